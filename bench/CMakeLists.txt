@@ -1,0 +1,6 @@
+# Benchmarks print throughput and ratios (docs/benchmarks.md lists the commands and figures).
+foreach(module sim acquisition drivers recon)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
+    add_subdirectory(${module})
+  endif()
+endforeach()

@@ -1,0 +1,26 @@
+# Every dependency comes from a Debian 12 package (scripts/install-deps.sh); none is vendored.
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(embree 3 REQUIRED)
+find_package(OpenEXR 3 REQUIRED)
+find_package(Ceres REQUIRED)
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(fmt REQUIRED)
+find_package(PNG REQUIRED)
+find_package(TBB REQUIRED)
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(Threads REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
+pkg_check_modules(LIBUSB REQUIRED IMPORTED_TARGET libusb-1.0)
+pkg_check_modules(SERIALPORT REQUIRED IMPORTED_TARGET libserialport)
+pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
+pkg_check_modules(FFTW3F REQUIRED IMPORTED_TARGET fftw3f)
+find_library(FFTW3_THREADS_LIB fftw3_threads REQUIRED)
+find_library(FFTW3F_THREADS_LIB fftw3f_threads REQUIRED)
+
+# One interface target for FFTW (double + float, threaded).
+add_library(umbra_fftw INTERFACE)
+target_link_libraries(umbra_fftw INTERFACE PkgConfig::FFTW3 PkgConfig::FFTW3F ${FFTW3_THREADS_LIB}
+                                           ${FFTW3F_THREADS_LIB} Threads::Threads)

@@ -1,0 +1,24 @@
+# umbra_add_library(NAME SOURCES ... DEPS ...): one library target per design folder, exported as Umbra::NAME.
+function(umbra_add_library name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
+  add_library(umbra_${name} ${ARG_SOURCES})
+  add_library(Umbra::${name} ALIAS umbra_${name})
+  set_target_properties(umbra_${name} PROPERTIES EXPORT_NAME ${name} OUTPUT_NAME umbra_${name})
+  target_include_directories(umbra_${name} PUBLIC
+    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+    $<INSTALL_INTERFACE:include/umbra>)
+  target_compile_options(umbra_${name} PRIVATE -Wall -Wextra -Wno-unused-parameter)
+  target_link_libraries(umbra_${name} PUBLIC ${ARG_PUBLIC_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
+  set_property(GLOBAL APPEND PROPERTY UMBRA_LIBRARIES umbra_${name})
+endfunction()
+
+# umbra_add_test(NAME SOURCES ... DEPS ...): one GoogleTest binary, tests discovered for ctest.
+# Tests find the real recordings through UMBRA_SHARED_DATA (../shared/data next to the checkout).
+function(umbra_add_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS} umbra_test_support GTest::gtest_main GTest::gmock)
+  target_compile_options(${name} PRIVATE -Wall -Wextra -Wno-unused-parameter)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+    PROPERTIES ENVIRONMENT "UMBRA_SHARED_DATA=${UMBRA_SHARED_DATA};UMBRA_BIN=$<TARGET_FILE:umbra>")
+endfunction()

@@ -1,0 +1,271 @@
+#include "core/sensor_model.h"
+
+#include <algorithm>
+#include <cmath>
+#include <fmt/format.h>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "core/units.h"
+
+namespace umbra {
+
+const char* IrfModelName(IrfModel model) {
+  switch (model) {
+    case IrfModel::kGaussian: return "gaussian";
+    case IrfModel::kEmg: return "emg";
+    case IrfModel::kTable: return "table";
+  }
+  return "unknown";
+}
+
+namespace {
+
+// Cumulative distribution of the IRF at t (ps), for analytic models.
+double AnalyticCdf(const Irf& irf, double t_ps) {
+  const double x = t_ps - irf.offset_ps;
+  const double s = std::max(irf.sigma_ps, 1e-9);
+  const double gauss_cdf = 0.5 * std::erfc(-x / (s * std::sqrt(2.0)));
+  if (irf.model == IrfModel::kGaussian || irf.tau_ps <= 0.0) return gauss_cdf;
+  // EMG CDF: Phi(x/s) - exp(-x/tau + s^2/(2 tau^2)) Phi(x/s - s/tau). Evaluated in log space for stability.
+  const double tau = irf.tau_ps;
+  const double u = x / s - s / tau;
+  const double log_term = -x / tau + s * s / (2 * tau * tau) + std::log(0.5 * std::erfc(-u / std::sqrt(2.0)));
+  return gauss_cdf - std::exp(log_term);
+}
+
+}  // namespace
+
+std::vector<double> Irf::Discretise(double bin_width_ps, double* first_bin_start_ps) const {
+  std::vector<double> kernel;
+  if (model == IrfModel::kTable) {
+    // Integrate the piecewise-constant table (each sample covers one step) over the output bins.
+    const double t0 = table_start_ps, t1 = table_start_ps + table.size() * table_step_ps;
+    const double start = std::floor(t0 / bin_width_ps) * bin_width_ps;
+    const int n = static_cast<int>(std::ceil((t1 - start) / bin_width_ps));
+    kernel.assign(std::max(n, 1), 0.0);
+    for (size_t i = 0; i < table.size(); ++i) {
+      const double a = t0 + i * table_step_ps, b = a + table_step_ps;
+      const double w = std::max(table[i], 0.0);
+      for (int k = static_cast<int>(std::floor((a - start) / bin_width_ps));
+           k <= static_cast<int>(std::floor((b - start) / bin_width_ps)) && k < n; ++k) {
+        const double lo = std::max(a, start + k * bin_width_ps), hi = std::min(b, start + (k + 1) * bin_width_ps);
+        if (hi > lo && k >= 0) kernel[k] += w * (hi - lo) / table_step_ps;
+      }
+    }
+    *first_bin_start_ps = start;
+  } else {
+    const double s = std::max(sigma_ps, 0.0);
+    const double tail = model == IrfModel::kEmg ? 10.0 * tau_ps : 0.0;
+    const double lo = offset_ps - 6.0 * s - 0.5 * bin_width_ps, hi = offset_ps + 6.0 * s + tail + 0.5 * bin_width_ps;
+    // Bins are centred so that a zero-width response falls into one bin centred on the offset.
+    const double start = std::floor(lo / bin_width_ps + 0.5) * bin_width_ps - 0.5 * bin_width_ps;
+    const int n = std::max(1, static_cast<int>(std::ceil((hi - start) / bin_width_ps)));
+    kernel.resize(n);
+    if (s <= 0.0 && tail <= 0.0) {
+      std::fill(kernel.begin(), kernel.end(), 0.0);
+      kernel[std::clamp(static_cast<int>(std::floor((offset_ps - start) / bin_width_ps)), 0, n - 1)] = 1.0;
+    } else {
+      for (int k = 0; k < n; ++k)
+        kernel[k] = AnalyticCdf(*this, start + (k + 1) * bin_width_ps) - AnalyticCdf(*this, start + k * bin_width_ps);
+    }
+    *first_bin_start_ps = start;
+  }
+  double sum = 0.0;
+  for (double v : kernel) sum += v;
+  if (sum > 0.0)
+    for (double& v : kernel) v /= sum;
+  return kernel;
+}
+
+double Irf::fwhm_ps() const {
+  if (model == IrfModel::kGaussian) return 2.0 * std::sqrt(2.0 * std::log(2.0)) * sigma_ps;
+  // Numerically: sample finely and measure the width at half the maximum.
+  double start = 0.0;
+  const double step = model == IrfModel::kTable ? std::max(table_step_ps / 4.0, 1e-3)
+                                                : std::max(std::min(sigma_ps, std::max(tau_ps, 1e-3)) / 50.0, 1e-3);
+  const std::vector<double> k = Discretise(step, &start);
+  if (k.empty()) return 0.0;
+  const auto peak = std::max_element(k.begin(), k.end());
+  const double half = *peak / 2.0;
+  const auto first = std::find_if(k.begin(), k.end(), [&](double v) { return v >= half; });
+  const auto last = std::find_if(k.rbegin(), k.rend(), [&](double v) { return v >= half; });
+  return (std::distance(first, last.base())) * step;
+}
+
+Status Irf::Validate() const {
+  if (!(sigma_ps >= 0.0) || !(tau_ps >= 0.0))
+    return InvalidArgumentError("sensor model: irf sigma_ps and tau_ps must be non-negative");
+  if (model == IrfModel::kTable && (table.empty() || !(table_step_ps > 0.0)))
+    return InvalidArgumentError("sensor model: irf table needs samples and a positive step");
+  return Status::Ok();
+}
+
+SensorModel SensorModel::Ideal() {
+  SensorModel m;
+  m.irf.sigma_ps = 0.0;
+  m.dark_count_rate_hz = 0.0;
+  m.background_counts_per_bin = 0.0;
+  m.afterpulsing_probability = 0.0;
+  m.dead_time_ns = 0.0;
+  return m;
+}
+
+double SensorModel::DarkCountsPerBin(double bin_width_s) const {
+  // Dark counts arrive uniformly in time; a bin is open once per laser pulse.
+  return dark_count_rate_hz * bin_width_s * laser_repetition_rate_hz * exposure_s;
+}
+
+Status SensorModel::Validate() const {
+  UMBRA_RETURN_IF_ERROR(irf.Validate());
+  for (const SensorParameter& p : SensorParameters()) {
+    const double v = p.member ? this->*p.member : irf.*p.irf_member;
+    if (!std::isfinite(v)) return InvalidArgumentError(fmt::format("sensor model: {} is not finite", p.name));
+    if (v < 0.0 && std::string(p.name) != "irf.offset_ps")
+      return InvalidArgumentError(fmt::format("sensor model: {} must be non-negative, got {}", p.name, v));
+  }
+  if (afterpulsing_probability >= 1.0)
+    return InvalidArgumentError("sensor model: afterpulsing_probability must be below 1");
+  if (!(laser_repetition_rate_hz > 0.0))
+    return InvalidArgumentError("sensor model: laser_repetition_rate_hz must be positive");
+  return Status::Ok();
+}
+
+const std::vector<SensorParameter>& SensorParameters() {
+  static const std::vector<SensorParameter> kParams = {
+      {"irf.sigma_ps", "ps", "Gaussian width of the timing jitter", nullptr, &Irf::sigma_ps},
+      {"irf.tau_ps", "ps", "exponential tail of the timing jitter (EMG)", nullptr, &Irf::tau_ps},
+      {"irf.offset_ps", "ps", "delay of the instrument response", nullptr, &Irf::offset_ps},
+      {"dark_count_rate_hz", "Hz", "detector dark count rate", &SensorModel::dark_count_rate_hz, nullptr},
+      {"background_counts_per_bin", "counts/bin", "ambient background per bin and point",
+       &SensorModel::background_counts_per_bin, nullptr},
+      {"afterpulsing_probability", "1", "probability of an afterpulse per detection",
+       &SensorModel::afterpulsing_probability, nullptr},
+      {"afterpulsing_tau_ns", "ns", "mean delay of afterpulses", &SensorModel::afterpulsing_tau_ns, nullptr},
+      {"dead_time_ns", "ns", "dead time after each detection", &SensorModel::dead_time_ns, nullptr},
+      {"laser_repetition_rate_hz", "Hz", "laser pulse repetition rate", &SensorModel::laser_repetition_rate_hz,
+       nullptr},
+      {"exposure_s", "s", "integration time per scan point", &SensorModel::exposure_s, nullptr},
+  };
+  return kParams;
+}
+
+namespace {
+const SensorParameter* FindParameter(const std::string& name) {
+  for (const SensorParameter& p : SensorParameters())
+    if (name == p.name) return &p;
+  return nullptr;
+}
+}  // namespace
+
+Result<double> GetSensorParameter(const SensorModel& model, const std::string& name) {
+  const SensorParameter* p = FindParameter(name);
+  if (!p) return NotFoundError("sensor model: no parameter named '" + name + "'");
+  return p->member ? model.*p->member : model.irf.*p->irf_member;
+}
+
+Status SetSensorParameter(SensorModel& model, const std::string& name, double value) {
+  const SensorParameter* p = FindParameter(name);
+  if (!p) return NotFoundError("sensor model: no parameter named '" + name + "'");
+  (p->member ? model.*p->member : model.irf.*p->irf_member) = value;
+  return Status::Ok();
+}
+
+nlohmann::json SensorModelToJson(const SensorModel& m) {
+  nlohmann::json irf = {{"model", IrfModelName(m.irf.model)},
+                        {"sigma_ps", m.irf.sigma_ps},
+                        {"tau_ps", m.irf.tau_ps},
+                        {"offset_ps", m.irf.offset_ps},
+                        {"fwhm_ps", m.irf.fwhm_ps()}};
+  if (m.irf.model == IrfModel::kTable) {
+    irf["table"] = m.irf.table;
+    irf["table_start_ps"] = m.irf.table_start_ps;
+    irf["table_step_ps"] = m.irf.table_step_ps;
+  }
+  nlohmann::json j = {{"irf", irf},
+                      {"dark_count_rate_hz", m.dark_count_rate_hz},
+                      {"background_counts_per_bin", m.background_counts_per_bin},
+                      {"afterpulsing_probability", m.afterpulsing_probability},
+                      {"afterpulsing_tau_ns", m.afterpulsing_tau_ns},
+                      {"dead_time_ns", m.dead_time_ns},
+                      {"laser_repetition_rate_hz", m.laser_repetition_rate_hz},
+                      {"exposure_s", m.exposure_s}};
+  if (!m.gain.empty()) j["gain"] = m.gain;
+  if (!m.time_offset_ps.empty()) j["time_offset_ps"] = m.time_offset_ps;
+  return j;
+}
+
+namespace {
+
+Status ReadNumber(const nlohmann::json& obj, const char* key, const std::string& source, const std::string& path,
+                  double* out) {
+  if (!obj.contains(key)) return Status::Ok();
+  const nlohmann::json& v = obj.at(key);
+  if (!v.is_number()) return FieldError(source, path + key, "expected a number, got " + std::string(v.type_name()));
+  *out = v.get<double>();
+  return Status::Ok();
+}
+
+Status ReadNumberArray(const nlohmann::json& obj, const char* key, const std::string& source,
+                       std::vector<double>* out) {
+  if (!obj.contains(key)) return Status::Ok();
+  const nlohmann::json& v = obj.at(key);
+  if (!v.is_array()) return FieldError(source, key, "expected an array of numbers");
+  out->clear();
+  for (const auto& e : v) {
+    if (!e.is_number()) return FieldError(source, key, "expected an array of numbers");
+    out->push_back(e.get<double>());
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
+Result<SensorModel> SensorModelFromJson(const nlohmann::json& j, const std::string& source) {
+  if (!j.is_object()) return FormatError(source + ": sensor model must be a JSON object");
+  SensorModel m;
+  if (j.contains("irf")) {
+    const nlohmann::json& irf = j.at("irf");
+    if (!irf.is_object()) return FieldError(source, "irf", "expected an object");
+    if (irf.contains("model")) {
+      if (!irf.at("model").is_string()) return FieldError(source, "irf.model", "expected a string");
+      const std::string name = irf.at("model").get<std::string>();
+      if (name == "gaussian") m.irf.model = IrfModel::kGaussian;
+      else if (name == "emg") m.irf.model = IrfModel::kEmg;
+      else if (name == "table") m.irf.model = IrfModel::kTable;
+      else return FieldError(source, "irf.model", "unknown model '" + name + "' (gaussian, emg, table)");
+    }
+    UMBRA_RETURN_IF_ERROR(ReadNumber(irf, "sigma_ps", source, "irf.", &m.irf.sigma_ps));
+    UMBRA_RETURN_IF_ERROR(ReadNumber(irf, "tau_ps", source, "irf.", &m.irf.tau_ps));
+    UMBRA_RETURN_IF_ERROR(ReadNumber(irf, "offset_ps", source, "irf.", &m.irf.offset_ps));
+    // fwhm_ps alone (no sigma) describes a Gaussian of that width.
+    if (irf.contains("fwhm_ps") && !irf.contains("sigma_ps") && m.irf.model == IrfModel::kGaussian) {
+      double fwhm = 0.0;
+      UMBRA_RETURN_IF_ERROR(ReadNumber(irf, "fwhm_ps", source, "irf.", &fwhm));
+      m.irf.sigma_ps = fwhm / (2.0 * std::sqrt(2.0 * std::log(2.0)));
+    }
+    UMBRA_RETURN_IF_ERROR(ReadNumberArray(irf, "table", source, &m.irf.table));
+    UMBRA_RETURN_IF_ERROR(ReadNumber(irf, "table_start_ps", source, "irf.", &m.irf.table_start_ps));
+    UMBRA_RETURN_IF_ERROR(ReadNumber(irf, "table_step_ps", source, "irf.", &m.irf.table_step_ps));
+  }
+  for (const SensorParameter& p : SensorParameters()) {
+    if (!p.member) continue;
+    UMBRA_RETURN_IF_ERROR(ReadNumber(j, p.name, source, "", &(m.*p.member)));
+  }
+  UMBRA_RETURN_IF_ERROR(ReadNumberArray(j, "gain", source, &m.gain));
+  UMBRA_RETURN_IF_ERROR(ReadNumberArray(j, "time_offset_ps", source, &m.time_offset_ps));
+  Status valid = m.Validate();
+  if (!valid.ok()) return FormatError(source + ": " + valid.message());
+  return m;
+}
+
+Result<SensorModel> ReadSensorModelFile(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) return NotFoundError(path + ": cannot open sensor model file");
+  nlohmann::json j = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
+  if (j.is_discarded()) return FormatError(path + ": not valid JSON");
+  if (j.is_object() && j.contains("sensor_model")) return SensorModelFromJson(j.at("sensor_model"), path);
+  return SensorModelFromJson(j, path);
+}
+
+}  // namespace umbra

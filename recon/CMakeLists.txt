@@ -1,0 +1,1 @@
+# recon: filled in by its issue

@@ -1,0 +1,24 @@
+#!/usr/bin/env bash
+# Installs exactly the Debian 12 packages Umbra builds and tests with. Idempotent; run as root (or via sudo).
+set -euo pipefail
+packages=(
+  build-essential cmake ninja-build ccache pkg-config clang-format
+  libeigen3-dev libembree-dev libopenexr-dev libceres-dev
+  libusb-1.0-0-dev libserialport-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
+  libhdf5-dev libmatio-dev nlohmann-json3-dev libcli11-dev libfmt-dev
+  libfftw3-dev libtbb-dev libpng-dev
+)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install-deps: all ${#packages[@]} packages present"
+  exit 0
+fi
+SUDO=""
+[ "$(id -u)" -eq 0 ] || SUDO="sudo"
+echo "install-deps: installing ${missing[*]}"
+$SUDO apt-get update -qq
+DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"

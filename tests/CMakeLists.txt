@@ -1,0 +1,16 @@
+include(GoogleTest)
+find_package(GTest REQUIRED)
+
+# Where the real recordings live; tests skip with a clear message when it is absent.
+set(UMBRA_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "Folder of the shared real recordings")
+
+add_library(umbra_test_support STATIC support/test_support.cpp)
+target_include_directories(umbra_test_support PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(umbra_test_support PUBLIC umbra_core GTest::gtest)
+
+# One test binary per module (tests/<module>/*_test.cpp).
+foreach(module core sim drivers acquisition calibration recon tools)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
+    add_subdirectory(${module})
+  endif()
+endforeach()

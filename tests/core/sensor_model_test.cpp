@@ -1,0 +1,102 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "core/sensor_model.h"
+#include "tests/support/test_support.h"
+
+namespace umbra {
+namespace {
+
+TEST(Irf, GaussianDiscretisationIsNormalisedAndCentred) {
+  Irf irf;
+  irf.sigma_ps = 30;
+  irf.offset_ps = 100;
+  double start = 0;
+  const std::vector<double> k = irf.Discretise(4.0, &start);
+  double sum = 0, mean = 0;
+  for (size_t i = 0; i < k.size(); ++i) {
+    sum += k[i];
+    mean += k[i] * (start + (i + 0.5) * 4.0);
+  }
+  EXPECT_NEAR(sum, 1.0, 1e-12);
+  EXPECT_NEAR(mean, 100.0, 0.5);
+  EXPECT_NEAR(irf.fwhm_ps(), 70.64, 0.01);
+}
+
+TEST(Irf, EmgHasALateTail) {
+  Irf irf;
+  irf.model = IrfModel::kEmg;
+  irf.sigma_ps = 10;
+  irf.tau_ps = 50;
+  double start = 0;
+  const std::vector<double> k = irf.Discretise(2.0, &start);
+  double sum = 0, mean = 0;
+  for (size_t i = 0; i < k.size(); ++i) {
+    sum += k[i];
+    mean += k[i] * (start + (i + 1) * 2.0 - 1.0);
+  }
+  EXPECT_NEAR(sum, 1.0, 1e-12);
+  EXPECT_NEAR(mean, 50.0, 1.0);  // the EMG mean is offset + tau
+  EXPECT_GT(irf.fwhm_ps(), 2.35 * 10);
+}
+
+TEST(Irf, ZeroWidthIsADelta) {
+  Irf irf;
+  irf.sigma_ps = 0;
+  double start = 0;
+  const std::vector<double> k = irf.Discretise(4.0, &start);
+  int nonzero = 0;
+  for (double v : k) nonzero += v > 0;
+  EXPECT_EQ(nonzero, 1);
+}
+
+TEST(SensorModel, JsonRoundTripKeepsEveryParameter) {
+  SensorModel m;
+  m.irf.model = IrfModel::kEmg;
+  m.irf.sigma_ps = 12;
+  m.irf.tau_ps = 40;
+  m.dead_time_ns = 77;
+  m.afterpulsing_probability = 0.02;
+  m.gain = {1.0, 0.9};
+  const nlohmann::json j = SensorModelToJson(m);
+  EXPECT_EQ(j["irf"]["model"], "emg");
+  EXPECT_TRUE(j["irf"].contains("fwhm_ps"));
+  auto back = SensorModelFromJson(j, "test.json");
+  ASSERT_TRUE(back.ok()) << back.status().message();
+  EXPECT_EQ(back->irf.model, IrfModel::kEmg);
+  EXPECT_DOUBLE_EQ(back->dead_time_ns, 77);
+  EXPECT_EQ(back->gain.size(), 2u);
+  for (const SensorParameter& p : SensorParameters())
+    EXPECT_DOUBLE_EQ(*GetSensorParameter(m, p.name), *GetSensorParameter(*back, p.name)) << p.name;
+}
+
+TEST(SensorModel, BadJsonNamesFileAndField) {
+  auto r = SensorModelFromJson(nlohmann::json{{"dead_time_ns", "fast"}}, "cal.json");
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find("cal.json"), std::string::npos);
+  EXPECT_NE(r.status().message().find("dead_time_ns"), std::string::npos);
+  EXPECT_FALSE(SensorModelFromJson(nlohmann::json{{"irf", {{"model", "lorentz"}}}}, "x").ok());
+  EXPECT_FALSE(SensorModelFromJson(nlohmann::json{{"afterpulsing_probability", 1.5}}, "x").ok());
+}
+
+TEST(SensorModel, ReadsCalFileWrapper) {
+  testing::TempDir dir;
+  testing::WriteTextFile(dir.file("cal.json"), R"({"sensor_model": {"irf": {"fwhm_ps": 60}}, "uncertainty": {}})");
+  auto r = ReadSensorModelFile(dir.file("cal.json"));
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  EXPECT_NEAR(r->irf.fwhm_ps(), 60.0, 1e-9);
+  testing::WriteTextFile(dir.file("bad.json"), "{ not json");
+  EXPECT_FALSE(ReadSensorModelFile(dir.file("bad.json")).ok());
+}
+
+TEST(SensorModel, ParametersCanBeSetByName) {
+  SensorModel m;
+  ASSERT_TRUE(SetSensorParameter(m, "irf.sigma_ps", 7.0).ok());
+  EXPECT_DOUBLE_EQ(m.irf.sigma_ps, 7.0);
+  EXPECT_FALSE(SetSensorParameter(m, "nope", 1).ok());
+}
+
+}  // namespace
+}  // namespace umbra

@@ -1,0 +1,15 @@
+#include "tools/command.h"
+
+namespace umbra::tools {
+namespace {
+class ConvertCommand : public Command {
+ public:
+  void Setup(CLI::App& sub) override { sub.add_option("files", files_)->required(); }
+  Status Run(const CommonFlags&) override { return UnimplementedError("not yet built"); }
+
+ private:
+  std::vector<std::string> files_;
+};
+}  // namespace
+std::unique_ptr<Command> MakeConvertCommand() { return std::make_unique<ConvertCommand>(); }
+}  // namespace umbra::tools

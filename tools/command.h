@@ -1,0 +1,49 @@
+// The `umbra` subcommands. Each lives in its own cmd_*.cpp: it declares its options on a CLI11
+// subcommand and runs by calling the libraries. The table in main.cpp lists every command explicitly.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "core/capture.h"
+#include "core/status.h"
+
+namespace umbra::tools {
+
+// Flags every command has (DESIGN.md section 4).
+struct CommonFlags {
+  bool json = false;   // print the summary as JSON on stdout
+  bool quiet = false;  // no progress output
+};
+
+class Command {
+ public:
+  virtual ~Command() = default;
+  // Declares the command's options on its subcommand.
+  virtual void Setup(CLI::App& sub) = 0;
+  // Runs the command after parsing; a non-OK status becomes "umbra: <message>" and exit code 1.
+  virtual Status Run(const CommonFlags& flags) = 0;
+};
+
+std::unique_ptr<Command> MakeInfoCommand();         // cmd_info.cpp
+std::unique_ptr<Command> MakeConvertCommand();      // cmd_convert.cpp
+std::unique_ptr<Command> MakeSimulateCommand();     // cmd_simulate.cpp
+std::unique_ptr<Command> MakeReconstructCommand();  // cmd_reconstruct.cpp
+std::unique_ptr<Command> MakeEvaluateCommand();     // cmd_evaluate.cpp
+std::unique_ptr<Command> MakeDevicesCommand();      // cmd_devices.cpp
+std::unique_ptr<Command> MakeAcquireCommand();      // cmd_acquire.cpp
+
+// PTU photon streams (ptu_commands.cpp), used by `info` and `convert`:
+// true when the file starts with PicoQuant's "PQTTTR" magic.
+bool IsPtuFile(const std::string& path);
+// The header summary with the keys of DESIGN.md section 6 (`umbra info --json FILE.ptu`).
+Result<nlohmann::json> DescribePtu(const std::string& path);
+// Histograms of a PTU file (per marker-delimited point when `plan_path` names a scan plan).
+Result<Capture> PtuToCapture(const std::string& path, const std::string& plan_path);
+
+// Prints `summary` as JSON (flags.json) or as "key: value" lines.
+void PrintSummary(const nlohmann::json& summary, const CommonFlags& flags);
+
+}  // namespace umbra::tools

@@ -1,0 +1,76 @@
+// `umbra`: one executable, subcommands (DESIGN.md section 4). Exit codes: 0 success, 1 failure with one
+// message naming the file and the problem, 2 bad usage.
+#include <cstdio>
+#include <functional>
+#include <vector>
+
+#include "tools/command.h"
+
+namespace {
+
+struct CommandEntry {
+  const char* name;
+  const char* description;
+  std::function<std::unique_ptr<umbra::tools::Command>()> make;
+};
+
+// Every command, in the order `umbra --help` lists them.
+const std::vector<CommandEntry>& Commands() {
+  using namespace umbra::tools;
+  static const std::vector<CommandEntry> kCommands = {
+      {"info", "what a capture, PTU, mesh or reconstruction holds", MakeInfoCommand},
+      {"convert", "any supported capture or PTU into the native HDF5", MakeConvertCommand},
+      {"simulate", "render a capture of a hidden scene", MakeSimulateCommand},
+      {"reconstruct", "reconstruct the hidden scene from a capture", MakeReconstructCommand},
+      {"evaluate", "coverage and depth error against a ground-truth mesh", MakeEvaluateCommand},
+      {"devices", "list devices found (sim always)", MakeDevicesCommand},
+      {"acquire", "run a scan", MakeAcquireCommand},
+  };
+  return kCommands;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"umbra: non-line-of-sight imaging (devices, acquisition, calibration, reconstruction)"};
+  app.require_subcommand(1, 1);
+  app.set_version_flag("--version", "umbra 0.1.0");
+  umbra::tools::CommonFlags flags;
+
+  struct Active {
+    CLI::App* sub;
+    std::unique_ptr<umbra::tools::Command> command;
+  };
+  std::vector<Active> active;
+  for (const CommandEntry& entry : Commands()) {
+    CLI::App* sub = app.add_subcommand(entry.name, entry.description);
+    sub->add_flag("--json", flags.json, "print the summary as JSON on stdout");
+    sub->add_flag("-q,--quiet", flags.quiet, "no progress output");
+    auto command = entry.make();
+    command->Setup(*sub);
+    active.push_back({sub, std::move(command)});
+  }
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : 2;
+  }
+
+  for (Active& a : active) {
+    if (!a.sub->parsed()) continue;
+    umbra::Status status;
+    try {
+      status = a.command->Run(flags);
+    } catch (const std::exception& e) {
+      status = umbra::InternalError(e.what());
+    }
+    if (!status.ok()) {
+      std::fprintf(stderr, "umbra %s: %s\n", a.sub->get_name().c_str(), status.message().c_str());
+      return 1;
+    }
+    return 0;
+  }
+  return 2;
+}
