@@ -1,1 +1,1 @@
-# calibration: filled in by its issue
+umbra_add_library(calibration SOURCES irf_fit.cpp PUBLIC_DEPS umbra_core PRIVATE_DEPS Ceres::ceres)

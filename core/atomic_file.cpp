@@ -29,8 +29,10 @@ Status WriteFileAtomically(const std::string& path, const std::function<Status(c
   const fs::path target(path);
   const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
   std::error_code ec;
-  if (!fs::is_directory(dir, ec)) return NotFoundError(path + ": folder '" + dir.string() + "' does not exist");
-  const std::string tmp = (dir / ("." + target.filename().string() + ".tmp-" + std::to_string(::getpid()))).string();
+  if (!fs::is_directory(dir, ec))
+    return NotFoundError(path + ": folder '" + dir.string() + "' does not exist");
+  const std::string tmp =
+      (dir / ("." + target.filename().string() + ".tmp-" + std::to_string(::getpid()))).string();
   Status s = write(tmp);
   if (s.ok()) s = FsyncPath(tmp);
   if (s.ok() && std::rename(tmp.c_str(), path.c_str()) != 0)

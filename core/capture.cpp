@@ -22,10 +22,12 @@ Status Capture::Validate() const {
   UMBRA_RETURN_IF_ERROR(time.Validate());
   const size_t expected = static_cast<size_t>(num_measurements()) * time.bins;
   if (histograms.size() != expected)
-    return InvalidArgumentError(fmt::format("capture: {} histogram values, expected {} ({} measurements x {} bins)",
-                                            histograms.size(), expected, num_measurements(), time.bins));
+    return InvalidArgumentError(
+        fmt::format("capture: {} histogram values, expected {} ({} measurements x {} bins)",
+                    histograms.size(), expected, num_measurements(), time.bins));
   if (!raw_counts.empty() && raw_counts.size() != expected)
-    return InvalidArgumentError(fmt::format("capture: {} raw counts, expected {}", raw_counts.size(), expected));
+    return InvalidArgumentError(
+        fmt::format("capture: {} raw counts, expected {}", raw_counts.size(), expected));
   if (sensor_model) UMBRA_RETURN_IF_ERROR(sensor_model->Validate());
   for (std::int32_t m : acquisition_order)
     if (m < 0 || m >= num_measurements())

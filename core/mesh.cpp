@@ -1,15 +1,18 @@
 #include "core/mesh.h"
 
-#include <Eigen/Geometry>
 #include <fmt/format.h>
+#include <Eigen/Geometry>
 
 namespace umbra {
 
 const char* BrdfModelName(BrdfModel model) {
   switch (model) {
-    case BrdfModel::kLambertian: return "lambertian";
-    case BrdfModel::kBlinnPhong: return "blinn_phong";
-    case BrdfModel::kGgx: return "ggx";
+    case BrdfModel::kLambertian:
+      return "lambertian";
+    case BrdfModel::kBlinnPhong:
+      return "blinn_phong";
+    case BrdfModel::kGgx:
+      return "ggx";
   }
   return "unknown";
 }
@@ -87,8 +90,8 @@ Status Mesh::Validate(bool allow_degenerate) const {
   for (int f = 0; f < num_faces(); ++f) {
     for (int k = 0; k < 3; ++k)
       if (faces[f][k] < 0 || faces[f][k] >= num_vertices())
-        return InvalidArgumentError(fmt::format("mesh: face {} refers to vertex {} of {}", f, faces[f][k],
-                                                num_vertices()));
+        return InvalidArgumentError(
+            fmt::format("mesh: face {} refers to vertex {} of {}", f, faces[f][k], num_vertices()));
     if (!allow_degenerate && !(face_area(f) > 0.0))
       return InvalidArgumentError(fmt::format("mesh: face {} is degenerate", f));
   }

@@ -1,17 +1,22 @@
 #include "core/scan_geometry.h"
 
-#include <cmath>
 #include <fmt/format.h>
+#include <cmath>
 
 namespace umbra {
 
 const char* ScanLayoutName(ScanLayout layout) {
   switch (layout) {
-    case ScanLayout::kConfocalGrid: return "confocal_grid";
-    case ScanLayout::kSingleLaserGrid: return "single_laser_grid";
-    case ScanLayout::kLaserSensorGrids: return "laser_sensor_grids";
-    case ScanLayout::kSensorList: return "sensor_list";
-    case ScanLayout::kPairList: return "pair_list";
+    case ScanLayout::kConfocalGrid:
+      return "confocal_grid";
+    case ScanLayout::kSingleLaserGrid:
+      return "single_laser_grid";
+    case ScanLayout::kLaserSensorGrids:
+      return "laser_sensor_grids";
+    case ScanLayout::kSensorList:
+      return "sensor_list";
+    case ScanLayout::kPairList:
+      return "pair_list";
   }
   return "unknown";
 }
@@ -111,7 +116,8 @@ Status ScanGeometry::Validate() const {
   const size_t nl = laser_points.size(), ns = sensor_points.size();
   switch (layout) {
     case ScanLayout::kConfocalGrid:
-      if (nl != ns) return InvalidArgumentError("scan geometry: confocal scan needs as many laser as sensor points");
+      if (nl != ns)
+        return InvalidArgumentError("scan geometry: confocal scan needs as many laser as sensor points");
       [[fallthrough]];
     case ScanLayout::kSingleLaserGrid:
       if (static_cast<size_t>(sensor_grid.count()) != ns)
@@ -128,7 +134,8 @@ Status ScanGeometry::Validate() const {
       if (nl != 1) return InvalidArgumentError("scan geometry: sensor list needs exactly one laser point");
       break;
     case ScanLayout::kPairList:
-      if (nl != ns) return InvalidArgumentError("scan geometry: pair list needs as many laser as sensor points");
+      if (nl != ns)
+        return InvalidArgumentError("scan geometry: pair list needs as many laser as sensor points");
       break;
   }
   auto check_normals = [](const std::vector<Eigen::Vector3d>& normals, const char* what) -> Status {

@@ -1,8 +1,8 @@
 #include "core/sensor_model.h"
 
+#include <fmt/format.h>
 #include <algorithm>
 #include <cmath>
-#include <fmt/format.h>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
@@ -12,9 +12,12 @@ namespace umbra {
 
 const char* IrfModelName(IrfModel model) {
   switch (model) {
-    case IrfModel::kGaussian: return "gaussian";
-    case IrfModel::kEmg: return "emg";
-    case IrfModel::kTable: return "table";
+    case IrfModel::kGaussian:
+      return "gaussian";
+    case IrfModel::kEmg:
+      return "emg";
+    case IrfModel::kTable:
+      return "table";
   }
   return "unknown";
 }
@@ -49,7 +52,8 @@ std::vector<double> Irf::Discretise(double bin_width_ps, double* first_bin_start
       const double w = std::max(table[i], 0.0);
       for (int k = static_cast<int>(std::floor((a - start) / bin_width_ps));
            k <= static_cast<int>(std::floor((b - start) / bin_width_ps)) && k < n; ++k) {
-        const double lo = std::max(a, start + k * bin_width_ps), hi = std::min(b, start + (k + 1) * bin_width_ps);
+        const double lo = std::max(a, start + k * bin_width_ps),
+                     hi = std::min(b, start + (k + 1) * bin_width_ps);
         if (hi > lo && k >= 0) kernel[k] += w * (hi - lo) / table_step_ps;
       }
     }
@@ -57,7 +61,8 @@ std::vector<double> Irf::Discretise(double bin_width_ps, double* first_bin_start
   } else {
     const double s = std::max(sigma_ps, 0.0);
     const double tail = model == IrfModel::kEmg ? 10.0 * tau_ps : 0.0;
-    const double lo = offset_ps - 6.0 * s - 0.5 * bin_width_ps, hi = offset_ps + 6.0 * s + tail + 0.5 * bin_width_ps;
+    const double lo = offset_ps - 6.0 * s - 0.5 * bin_width_ps,
+                 hi = offset_ps + 6.0 * s + tail + 0.5 * bin_width_ps;
     // Bins are centred so that a zero-width response falls into one bin centred on the offset.
     const double start = std::floor(lo / bin_width_ps + 0.5) * bin_width_ps - 0.5 * bin_width_ps;
     const int n = std::max(1, static_cast<int>(std::ceil((hi - start) / bin_width_ps)));
@@ -67,7 +72,8 @@ std::vector<double> Irf::Discretise(double bin_width_ps, double* first_bin_start
       kernel[std::clamp(static_cast<int>(std::floor((offset_ps - start) / bin_width_ps)), 0, n - 1)] = 1.0;
     } else {
       for (int k = 0; k < n; ++k)
-        kernel[k] = AnalyticCdf(*this, start + (k + 1) * bin_width_ps) - AnalyticCdf(*this, start + k * bin_width_ps);
+        kernel[k] =
+            AnalyticCdf(*this, start + (k + 1) * bin_width_ps) - AnalyticCdf(*this, start + k * bin_width_ps);
     }
     *first_bin_start_ps = start;
   }
@@ -82,8 +88,9 @@ double Irf::fwhm_ps() const {
   if (model == IrfModel::kGaussian) return 2.0 * std::sqrt(2.0 * std::log(2.0)) * sigma_ps;
   // Numerically: sample finely and measure the width at half the maximum.
   double start = 0.0;
-  const double step = model == IrfModel::kTable ? std::max(table_step_ps / 4.0, 1e-3)
-                                                : std::max(std::min(sigma_ps, std::max(tau_ps, 1e-3)) / 50.0, 1e-3);
+  const double step = model == IrfModel::kTable
+                          ? std::max(table_step_ps / 4.0, 1e-3)
+                          : std::max(std::min(sigma_ps, std::max(tau_ps, 1e-3)) / 50.0, 1e-3);
   const std::vector<double> k = Discretise(step, &start);
   if (k.empty()) return 0.0;
   const auto peak = std::max_element(k.begin(), k.end());
@@ -143,8 +150,8 @@ const std::vector<SensorParameter>& SensorParameters() {
        &SensorModel::afterpulsing_probability, nullptr},
       {"afterpulsing_tau_ns", "ns", "mean delay of afterpulses", &SensorModel::afterpulsing_tau_ns, nullptr},
       {"dead_time_ns", "ns", "dead time after each detection", &SensorModel::dead_time_ns, nullptr},
-      {"laser_repetition_rate_hz", "Hz", "laser pulse repetition rate", &SensorModel::laser_repetition_rate_hz,
-       nullptr},
+      {"laser_repetition_rate_hz", "Hz", "laser pulse repetition rate",
+       &SensorModel::laser_repetition_rate_hz, nullptr},
       {"exposure_s", "s", "integration time per scan point", &SensorModel::exposure_s, nullptr},
   };
   return kParams;
@@ -197,11 +204,12 @@ nlohmann::json SensorModelToJson(const SensorModel& m) {
 
 namespace {
 
-Status ReadNumber(const nlohmann::json& obj, const char* key, const std::string& source, const std::string& path,
-                  double* out) {
+Status ReadNumber(const nlohmann::json& obj, const char* key, const std::string& source,
+                  const std::string& path, double* out) {
   if (!obj.contains(key)) return Status::Ok();
   const nlohmann::json& v = obj.at(key);
-  if (!v.is_number()) return FieldError(source, path + key, "expected a number, got " + std::string(v.type_name()));
+  if (!v.is_number())
+    return FieldError(source, path + key, "expected a number, got " + std::string(v.type_name()));
   *out = v.get<double>();
   return Status::Ok();
 }
@@ -230,10 +238,14 @@ Result<SensorModel> SensorModelFromJson(const nlohmann::json& j, const std::stri
     if (irf.contains("model")) {
       if (!irf.at("model").is_string()) return FieldError(source, "irf.model", "expected a string");
       const std::string name = irf.at("model").get<std::string>();
-      if (name == "gaussian") m.irf.model = IrfModel::kGaussian;
-      else if (name == "emg") m.irf.model = IrfModel::kEmg;
-      else if (name == "table") m.irf.model = IrfModel::kTable;
-      else return FieldError(source, "irf.model", "unknown model '" + name + "' (gaussian, emg, table)");
+      if (name == "gaussian")
+        m.irf.model = IrfModel::kGaussian;
+      else if (name == "emg")
+        m.irf.model = IrfModel::kEmg;
+      else if (name == "table")
+        m.irf.model = IrfModel::kTable;
+      else
+        return FieldError(source, "irf.model", "unknown model '" + name + "' (gaussian, emg, table)");
     }
     UMBRA_RETURN_IF_ERROR(ReadNumber(irf, "sigma_ps", source, "irf.", &m.irf.sigma_ps));
     UMBRA_RETURN_IF_ERROR(ReadNumber(irf, "tau_ps", source, "irf.", &m.irf.tau_ps));

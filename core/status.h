@@ -59,7 +59,7 @@ Status FieldError(const std::string& file, const std::string& field, const std::
 template <typename T>
 class [[nodiscard]] Result {
  public:
-  Result(T value) : data_(std::move(value)) {}  // NOLINT: implicit by design
+  Result(T value) : data_(std::move(value)) {}        // NOLINT: implicit by design
   Result(Status status) : data_(std::move(status)) {  // NOLINT
     assert(!std::get<Status>(data_).ok() && "Result constructed from an OK status");
   }
@@ -87,9 +87,9 @@ class [[nodiscard]] Result {
 #define UMBRA_STATUS_CONCAT(a, b) UMBRA_STATUS_CONCAT_INNER(a, b)
 
 // Returns the Status from the enclosing function when `expr` is not OK.
-#define UMBRA_RETURN_IF_ERROR(expr)               \
-  do {                                            \
-    ::umbra::Status umbra_status_ = (expr);       \
+#define UMBRA_RETURN_IF_ERROR(expr)                \
+  do {                                             \
+    ::umbra::Status umbra_status_ = (expr);        \
     if (!umbra_status_.ok()) return umbra_status_; \
   } while (0)
 

@@ -1,7 +1,7 @@
 #include "core/volume.h"
 
-#include <algorithm>
 #include <fmt/format.h>
+#include <algorithm>
 
 #include "core/scan_geometry.h"
 
@@ -34,7 +34,8 @@ float Volume::max_value() const {
 Status Volume::Validate() const {
   if (nx <= 0 || ny <= 0 || nz <= 0) return InvalidArgumentError("volume: dimensions must be positive");
   if (values.size() != static_cast<size_t>(nx) * ny * nz)
-    return InvalidArgumentError(fmt::format("volume: {} values for {}x{}x{} voxels", values.size(), nx, ny, nz));
+    return InvalidArgumentError(
+        fmt::format("volume: {} values for {}x{}x{} voxels", values.size(), nx, ny, nz));
   if (x.size() != static_cast<size_t>(nx) || y.size() != static_cast<size_t>(ny) ||
       z.size() != static_cast<size_t>(nz))
     return InvalidArgumentError("volume: coordinate arrays do not match the dimensions");

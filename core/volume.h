@@ -15,7 +15,7 @@ struct Bounds {
 
 struct Volume {
   int nx = 0, ny = 0, nz = 0;
-  std::vector<float> values;  // x-major, z fastest: values[(ix * ny + iy) * nz + iz], the (X, Y, Z) layout
+  std::vector<float> values;    // x-major, z fastest: values[(ix * ny + iy) * nz + iz], the (X, Y, Z) layout
   std::vector<double> x, y, z;  // voxel centre coordinates (metres)
 
   // A zero volume of nx x ny x nz voxels filling `bounds` (centres at cell centres).

@@ -21,8 +21,8 @@ void Progress::Update(long done, const std::string& extra) {
   const double elapsed = std::chrono::duration<double>(now - start_).count();
   const double rate = elapsed > 0 ? done / elapsed : 0.0;
   const long eta = rate > 0 ? static_cast<long>((total_ - done) / rate) : 0;
-  std::fprintf(stderr, "\r%s  %ld/%ld  %3.0f%%  %.3g/s  ETA %ld:%02ld  %s\x1b[K", label_.c_str(), done, total_,
-               total_ > 0 ? 100.0 * done / total_ : 100.0, rate, eta / 60, eta % 60, extra.c_str());
+  std::fprintf(stderr, "\r%s  %ld/%ld  %3.0f%%  %.3g/s  ETA %ld:%02ld  %s\x1b[K", label_.c_str(), done,
+               total_, total_ > 0 ? 100.0 * done / total_ : 100.0, rate, eta / 60, eta % 60, extra.c_str());
 }
 
 void Progress::Finish() {

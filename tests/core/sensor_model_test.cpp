@@ -83,7 +83,8 @@ TEST(SensorModel, BadJsonNamesFileAndField) {
 
 TEST(SensorModel, ReadsCalFileWrapper) {
   testing::TempDir dir;
-  testing::WriteTextFile(dir.file("cal.json"), R"({"sensor_model": {"irf": {"fwhm_ps": 60}}, "uncertainty": {}})");
+  testing::WriteTextFile(dir.file("cal.json"),
+                         R"({"sensor_model": {"irf": {"fwhm_ps": 60}}, "uncertainty": {}})");
   auto r = ReadSensorModelFile(dir.file("cal.json"));
   ASSERT_TRUE(r.ok()) << r.status().message();
   EXPECT_NEAR(r->irf.fwhm_ps(), 60.0, 1e-9);

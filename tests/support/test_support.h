@@ -14,11 +14,11 @@ std::string SharedDataDir();
 std::string SharedDataPath(const std::string& relative);
 
 // Skips the current test, naming the missing file, when a shared recording is absent.
-#define UMBRA_REQUIRE_SHARED_DATA(relative)                                                         \
-  do {                                                                                              \
-    if (::umbra::testing::SharedDataPath(relative).empty())                                         \
+#define UMBRA_REQUIRE_SHARED_DATA(relative)                                                          \
+  do {                                                                                               \
+    if (::umbra::testing::SharedDataPath(relative).empty())                                          \
       GTEST_SKIP() << "shared recording '" << (relative) << "' not found (set UMBRA_SHARED_DATA to " \
-                   << "the shared/data folder)";                                                    \
+                   << "the shared/data folder)";                                                     \
   } while (0)
 
 // A fresh empty folder removed when the object goes out of scope.
