@@ -6,7 +6,8 @@ function(umbra_add_library name)
   set_target_properties(umbra_${name} PROPERTIES EXPORT_NAME ${name} OUTPUT_NAME umbra_${name})
   target_include_directories(umbra_${name} PUBLIC
     $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
-    $<INSTALL_INTERFACE:include/umbra>)
+    $<INSTALL_INTERFACE:include/umbra>
+    $<INSTALL_INTERFACE:include>)
   target_compile_options(umbra_${name} PRIVATE -Wall -Wextra -Wno-unused-parameter)
   target_link_libraries(umbra_${name} PUBLIC ${ARG_PUBLIC_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
   set_property(GLOBAL APPEND PROPERTY UMBRA_LIBRARIES umbra_${name})

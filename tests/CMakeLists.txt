@@ -9,7 +9,7 @@ target_include_directories(umbra_test_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(umbra_test_support PUBLIC umbra_core GTest::gtest)
 
 # One test binary per module (tests/<module>/*_test.cpp).
-foreach(module core sim drivers acquisition calibration recon tools)
+foreach(module core sim drivers acquisition calibration recon tools install)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()

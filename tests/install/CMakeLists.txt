@@ -1,0 +1,3 @@
+add_test(NAME install.FindPackageConsumer
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh ${PROJECT_BINARY_DIR})
+set_tests_properties(install.FindPackageConsumer PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
