@@ -14,12 +14,12 @@ function(umbra_add_library name)
 endfunction()
 
 # umbra_add_test(NAME SOURCES ... DEPS ...): one GoogleTest binary, tests discovered for ctest.
-# Tests find the real recordings through UMBRA_SHARED_DATA (../shared/data next to the checkout).
+# Tests find the real recordings through UMBRA_SHARED_DATA (../shared/data next to the checkout) and the
+# CLI through UMBRA_BIN; both default to the compiled-in paths (tests/support/test_main.cpp).
 function(umbra_add_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
-  target_link_libraries(${name} PRIVATE ${ARG_DEPS} umbra_test_support GTest::gtest_main GTest::gmock)
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS} umbra_test_support umbra_test_main GTest::gmock)
   target_compile_options(${name} PRIVATE -Wall -Wextra -Wno-unused-parameter)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
-    PROPERTIES ENVIRONMENT "UMBRA_SHARED_DATA=${UMBRA_SHARED_DATA};UMBRA_BIN=$<TARGET_FILE:umbra>")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()

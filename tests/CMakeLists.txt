@@ -8,6 +8,11 @@ add_library(umbra_test_support STATIC support/test_support.cpp)
 target_include_directories(umbra_test_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(umbra_test_support PUBLIC umbra_core GTest::gtest)
 
+add_library(umbra_test_main STATIC support/test_main.cpp)
+target_link_libraries(umbra_test_main PUBLIC GTest::gtest)
+target_compile_definitions(umbra_test_main PRIVATE UMBRA_DEFAULT_BIN="$<TARGET_FILE:umbra>"
+                                                   UMBRA_DEFAULT_SHARED_DATA="${UMBRA_SHARED_DATA}")
+
 # One test binary per module (tests/<module>/*_test.cpp).
 foreach(module core sim drivers acquisition calibration recon tools install)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
