@@ -1,12 +1,37 @@
+# TTTR record codecs (core/tttr/, issue 5): the bit layouts of PicoQuant's record types, decode/encode,
+# overflow, marker and sync handling. Pure code with no I/O, kept in core because the drivers library
+# (below acquisition) needs it for the simulated and USB time taggers.
+set(UMBRA_CORE_TTTR_SOURCES
+  tttr/record_format.cpp
+  tttr/record_codec.cpp
+  tttr/event_codec.cpp
+)
+
 umbra_add_library(core
   SOURCES
     atomic_file.cpp
     capture.cpp
+    capture_io.cpp
+    capture_summary.cpp
+    exr_io.cpp
+    galvo_io.cpp
+    hdf5_file.cpp
+    json_io.cpp
+    lct_io.cpp
+    mat_file.cpp
     mesh.cpp
+    mesh_io.cpp
+    phasor_io.cpp
+    png_io.cpp
     scan_geometry.cpp
     sensor_model.cpp
     status.cpp
+    tal_io.cpp
     time_axis.cpp
     volume.cpp
+    volume_io.cpp
+    zaragoza_io.cpp
+    ${UMBRA_CORE_TTTR_SOURCES}
   PUBLIC_DEPS Eigen3::Eigen nlohmann_json::nlohmann_json fmt::fmt
+  PRIVATE_DEPS HDF5::HDF5 PkgConfig::MATIO OpenEXR::OpenEXR PNG::PNG
 )

@@ -16,13 +16,15 @@ struct GridSize {
   bool operator==(const GridSize&) const = default;
 };
 
-// How the measurements are organised; each maps to one tal `H_format`.
+// How the measurements are organised and which tal `H_format` each is written as.
 enum class ScanLayout {
   kConfocalGrid,      // laser point == sensor point over an Sx x Sy grid   (tal T_Sx_Sy, confocal)
   kSingleLaserGrid,   // one laser point, an Sx x Sy sensor grid            (tal T_Sx_Sy)
   kLaserSensorGrids,  // every laser of Lx x Ly with every sensor of Sx x Sy (tal T_Lx_Ly_Sx_Sy)
   kSensorList,        // one laser point, a list of sensor points           (tal T_Si)
-  kPairList,          // arbitrary (laser_i, sensor_i) pairs                 (tal T_Li_Si)
+  kPairList,          // arbitrary (laser_i, sensor_i) pairs: tal T_Sx_Sy when laser and sensor grids
+                      // are equal and fill all points, else T_Si with (N, 3) lists (tal T_Li_Si is every
+                      // laser x every sensor, not pairs)
 };
 
 const char* ScanLayoutName(ScanLayout layout);

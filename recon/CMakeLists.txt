@@ -1,1 +1,16 @@
-# recon: filled in by its issue
+umbra_add_library(recon
+  SOURCES
+    backprojection.cpp
+    evaluate.cpp
+    fft.cpp
+    fk.cpp
+    lct.cpp
+    marching_cubes.cpp
+    method.cpp
+    outputs.cpp
+    phasor.cpp
+    preprocess.cpp
+    surface.cpp
+  PUBLIC_DEPS umbra_core
+  PRIVATE_DEPS umbra_fftw OpenMP::OpenMP_CXX
+)

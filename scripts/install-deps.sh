@@ -3,11 +3,12 @@
 set -euo pipefail
 packages=(
   build-essential cmake ninja-build ccache pkg-config clang-format
+  clang libclang-rt-14-dev          # libFuzzer run of the PTU reader (tests/acquisition/fuzz)
   libeigen3-dev libembree-dev libopenexr-dev libceres-dev
   libusb-1.0-0-dev libserialport-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libhdf5-dev libmatio-dev nlohmann-json3-dev libcli11-dev libfmt-dev
-  libfftw3-dev libtbb-dev libpng-dev
+  libfftw3-dev libtbb-dev libpng-dev zlib1g-dev
 )
 missing=()
 for p in "${packages[@]}"; do

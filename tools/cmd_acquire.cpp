@@ -1,13 +1,89 @@
-// Placeholder until its issue builds it: the command exists so the table in main.cpp is complete.
+// `umbra acquire --scanner CONN --tagger CONN --plan PLAN.json --out C.h5 [--ptu raw.ptu] [--resume]`
+#include <fmt/format.h>
+#include <csignal>
+
+#include "acquisition/scan_plan.h"
+#include "acquisition/scan_session.h"
+#include "drivers/registry.h"
 #include "tools/command.h"
+#include "tools/progress.h"
 
 namespace umbra::tools {
 namespace {
+
+std::atomic<bool> g_interrupted{false};
+void OnInterrupt(int) { g_interrupted.store(true); }
+
 class AcquireCommand : public Command {
  public:
-  void Setup(CLI::App& sub) override { sub.allow_extras(); }
-  Status Run(const CommonFlags&) override { return UnimplementedError("not yet built"); }
+  void Setup(CLI::App& sub) override {
+    sub.add_option("--scanner", scanner_, "galvo connection string (sim, serial:...)")->required();
+    sub.add_option("--tagger", tagger_,
+                   "time tagger connection string (sim:scene=..., usb:..., picoquant:...)")
+        ->required();
+    sub.add_option("--plan", plan_path_, "scan plan JSON")->required();
+    sub.add_option("--out", options_.out_path, "native HDF5 capture to write")->required();
+    sub.add_option("--ptu", options_.ptu_path, "also write the raw records to this PTU file");
+    sub.add_flag("--resume", options_.resume, "continue an interrupted scan from its journal");
+    sub.add_option("--journal", options_.journal_path, "journal path (default: OUT.journal)");
+    sub.add_option("--max-retries", options_.faults.max_retries, "attempts per point after a transient fault")
+        ->capture_default_str();
+    sub.add_option("--sync-timeout", options_.sync_timeout_s, "seconds without records before sync is lost")
+        ->capture_default_str();
+    sub.add_option("--marker-channel", options_.marker_channel, "marker input the scanner triggers (1..4)")
+        ->capture_default_str();
+    sub.add_option(
+           "--time-origin", time_origin_,
+           "dtime 0 is the laser sync (sync: wall legs in the time axis) or the wall (wall); default: wall "
+           "for the simulated tagger, sync otherwise")
+        ->check(CLI::IsMember({"sync", "wall"}));
+  }
+
+  Status Run(const CommonFlags& flags) override {
+    UMBRA_ASSIGN_OR_RETURN(const acquisition::ScanPlan plan, acquisition::ReadScanPlan(plan_path_));
+    UMBRA_ASSIGN_OR_RETURN(drivers::DeviceContext context, drivers::MakeDeviceContext(tagger_));
+    const bool sim_tagger = tagger_.rfind("sim", 0) == 0;
+    options_.time_includes_wall_legs = time_origin_.empty() ? !sim_tagger : time_origin_ == "sync";
+    UMBRA_ASSIGN_OR_RETURN(auto scanner, drivers::OpenGalvo(scanner_, context));
+    UMBRA_ASSIGN_OR_RETURN(auto tagger, drivers::OpenTagger(tagger_, context));
+    UMBRA_RETURN_IF_ERROR(tagger->Configure(drivers::TaggerConfig{}));
+    options_.provenance["command"] = {{"scanner", scanner_}, {"tagger", tagger_}, {"plan_file", plan_path_}};
+    options_.cancel = &g_interrupted;
+    std::signal(SIGINT, OnInterrupt);
+
+    Progress progress("acquire", plan.num_steps(), flags.quiet);
+    auto summary = acquisition::RunScanSession(
+        *scanner, *tagger, plan, options_, *context.GetClock(), [&](const acquisition::ScanProgress& p) {
+          progress.Update(p.steps_done, fmt::format("{:.3g} counts/s", p.count_rate_hz));
+        });
+    progress.Finish();
+    std::signal(SIGINT, SIG_DFL);
+    if (!summary.ok()) return summary.status();
+    if (!summary->complete)
+      return Status(
+          StatusCode::kIoError,
+          fmt::format("scan stopped after {} of {} points; they are kept in {} (continue with --resume)",
+                      summary->steps_done, summary->steps_total, options_.journal()));
+    PrintSummary({{"out", options_.out_path},
+                  {"points", summary->steps_done},
+                  {"points_resumed", summary->steps_resumed},
+                  {"photons", summary->photons},
+                  {"retries", summary->retries},
+                  {"faults", summary->faults},
+                  {"seconds", summary->seconds},
+                  {"scanner", scanner->Describe()},
+                  {"tagger", tagger->Describe()}},
+                 flags);
+    return Status::Ok();
+  }
+
+ private:
+  std::string scanner_, tagger_, plan_path_, time_origin_;
+  acquisition::ScanSessionOptions options_;
 };
+
 }  // namespace
+
 std::unique_ptr<Command> MakeAcquireCommand() { return std::make_unique<AcquireCommand>(); }
+
 }  // namespace umbra::tools

@@ -1,13 +1,64 @@
-// Placeholder until its issue builds it: the command exists so the table in main.cpp is complete.
+// `umbra evaluate --recon DIR --truth MESH.ply [--out m.json]`: coverage of the true silhouette, depth error
+// and excess area of a reconstruction against a ground-truth mesh, with a PNG error map.
+#include <fmt/format.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "core/json_io.h"
+#include "core/mesh_io.h"
+#include "core/png_io.h"
+#include "recon/evaluate.h"
+#include "recon/outputs.h"
+#include "recon/surface.h"
 #include "tools/command.h"
 
 namespace umbra::tools {
 namespace {
+
 class EvaluateCommand : public Command {
  public:
-  void Setup(CLI::App& sub) override { sub.allow_extras(); }
-  Status Run(const CommonFlags&) override { return UnimplementedError("not yet built"); }
+  void Setup(CLI::App& sub) override {
+    sub.description("Compare a reconstruction folder with a ground-truth mesh (wall coordinates, metres)");
+    sub.add_option("--recon", recon_, "folder written by `umbra reconstruct`")->required();
+    sub.add_option("--truth", truth_, "ground-truth mesh (PLY or OBJ)")->required();
+    sub.add_option("--out", out_, "metrics JSON file");
+    sub.add_option("--error-map", error_map_,
+                   "error map PNG (default: beside --out, else RECON/error_map.png)");
+    sub.add_option("--max-error", max_error_m_, "depth error drawn black in the map, metres (0.05)");
+  }
+
+  Status Run(const CommonFlags& flags) override {
+    UMBRA_ASSIGN_OR_RETURN(recon::ReconstructionFiles files, recon::ReadReconstruction(recon_));
+    UMBRA_ASSIGN_OR_RETURN(Mesh mesh, ReadMesh(truth_));
+    if (mesh.num_faces() == 0) return FormatError(fmt::format("{}: the mesh has no faces", truth_));
+    const Volume& v = files.volume;
+    const Image truth = recon::TruthDepthMap(mesh, v.x, v.y);
+    const double area = std::abs(v.voxel_size_x() * v.voxel_size_y());
+    const recon::Evaluation e = recon::EvaluateDepth(files.depth, truth, area);
+    nlohmann::json j = e.ToJson();
+    j["recon"] = recon_;
+    j["truth"] = truth_;
+    std::string map_path = error_map_;
+    if (map_path.empty())
+      map_path = out_.empty() ? recon_ + "/error_map.png"
+                              : std::filesystem::path(out_).replace_extension(".png").string();
+    j["error_map"] = map_path;
+    // Enlarged like the reconstruction previews.
+    const int f = std::max(1, (512 + v.nx - 1) / std::max(v.nx, 1));
+    const Image big_r = recon::Enlarge(files.depth, f), big_t = recon::Enlarge(truth, f);
+    UMBRA_RETURN_IF_ERROR(
+        WritePngRgb(map_path, big_r.width, big_r.height, recon::ErrorMapRgb(big_r, big_t, max_error_m_)));
+    if (!out_.empty()) UMBRA_RETURN_IF_ERROR(WriteJsonFile(out_, j));
+    PrintSummary(j, flags);
+    return Status::Ok();
+  }
+
+ private:
+  std::string recon_, truth_, out_, error_map_;
+  double max_error_m_ = 0.05;
 };
+
 }  // namespace
 std::unique_ptr<Command> MakeEvaluateCommand() { return std::make_unique<EvaluateCommand>(); }
 }  // namespace umbra::tools

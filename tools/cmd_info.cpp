@@ -1,15 +1,132 @@
+// `umbra info FILE...`: what a capture, PTU, mesh, volume or EXR image holds (DESIGN.md section 4).
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+
+#include "core/capture_io.h"
+#include "core/capture_summary.h"
+#include "core/exr_io.h"
+#include "core/mesh_io.h"
+#include "core/volume_io.h"
 #include "tools/command.h"
 
 namespace umbra::tools {
 namespace {
+
+namespace fs = std::filesystem;
+
+std::string Head(const std::string& path, size_t n) {
+  std::ifstream in(path, std::ios::binary);
+  std::string s(n, '\0');
+  in.read(s.data(), static_cast<std::streamsize>(n));
+  s.resize(static_cast<size_t>(std::max<std::streamsize>(0, in.gcount())));
+  return s;
+}
+
+std::string Extension(const std::string& path) {
+  std::string e = fs::path(path).extension().string();
+  for (char& c : e) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return e;
+}
+
+Result<nlohmann::json> DescribeMesh(const std::string& path) {
+  UMBRA_ASSIGN_OR_RETURN(Mesh mesh, ReadMesh(path));
+  Eigen::Vector3d lo, hi;
+  mesh.bounding_box(&lo, &hi);
+  return nlohmann::json{
+      {"format", Head(path, 3) == "ply" ? "ply" : "obj"},
+      {"vertices", mesh.num_vertices()},
+      {"faces", mesh.num_faces()},
+      {"area_m2", mesh.total_area()},
+      {"bounds_m", {{"x", {lo.x(), hi.x()}}, {"y", {lo.y(), hi.y()}}, {"z", {lo.z(), hi.z()}}}},
+      {"albedo", !mesh.vertex_albedo.empty() ? "per vertex"
+                 : !mesh.face_albedo.empty() ? "per face"
+                                             : "uniform"}};
+}
+
+Result<nlohmann::json> DescribeVolume(const std::string& path) {
+  UMBRA_ASSIGN_OR_RETURN(Volume v, ReadVolume(path));
+  auto range = [](const std::vector<double>& a) { return nlohmann::json{a.front(), a.back()}; };
+  return nlohmann::json{{"format", "volume_h5"}, {"voxels", {v.nx, v.ny, v.nz}},
+                        {"x_m", range(v.x)},     {"y_m", range(v.y)},
+                        {"z_m", range(v.z)},     {"max_value", v.max_value()}};
+}
+
+Result<nlohmann::json> DescribeExr(const std::string& path) {
+  UMBRA_ASSIGN_OR_RETURN(Image image, ReadExr(path));
+  size_t nan = 0;
+  float lo = INFINITY, hi = -INFINITY;
+  for (float p : image.pixels) {
+    if (std::isnan(p)) {
+      ++nan;
+      continue;
+    }
+    lo = std::min(lo, p);
+    hi = std::max(hi, p);
+  }
+  nlohmann::json j = {
+      {"format", "exr"}, {"width", image.width}, {"height", image.height}, {"nan_pixels", nan}};
+  if (nan < image.pixels.size()) j["range"] = {lo, hi};
+  return j;
+}
+
+Result<nlohmann::json> Describe(const std::string& path) {
+  std::error_code ec;
+  if (!fs::exists(path, ec)) return NotFoundError(path + ": file not found");
+  if (!fs::is_directory(path, ec)) {
+    if (fs::file_size(path, ec) == 0) return FormatError(path + ": file is empty");
+    if (IsPtuFile(path)) {
+      UMBRA_ASSIGN_OR_RETURN(nlohmann::json j, DescribePtu(path));
+      j["format"] = "ptu";
+      return j;
+    }
+    const std::string ext = Extension(path);
+    if (Head(path, 3) == "ply" || ext == ".ply" || ext == ".obj") return DescribeMesh(path);
+    if (Head(path, 4) == "\x76\x2f\x31\x01" || ext == ".exr") return DescribeExr(path);
+    if (IsVolumeFile(path)) return DescribeVolume(path);
+  }
+  UMBRA_ASSIGN_OR_RETURN(std::string format, DetectCaptureFormat(path));
+  UMBRA_ASSIGN_OR_RETURN(Capture capture, ReadCapture(path));
+  nlohmann::json j = {{"format", format}};
+  j.update(SummarizeCapture(capture));
+  return j;
+}
+
 class InfoCommand : public Command {
  public:
-  void Setup(CLI::App& sub) override { sub.add_option("files", files_)->required(); }
-  Status Run(const CommonFlags&) override { return UnimplementedError("not yet built"); }
+  void Setup(CLI::App& sub) override {
+    sub.add_option("files", files_,
+                   "captures (.h5, .mat, galvo folder), PTU, meshes (.ply, .obj), volume.h5, .exr")
+        ->required();
+  }
+  Status Run(const CommonFlags& flags) override {
+    nlohmann::json all = nlohmann::json::array();
+    for (const std::string& path : files_) {
+      UMBRA_ASSIGN_OR_RETURN(nlohmann::json summary, Describe(path));
+      nlohmann::json entry = {{"file", path}};
+      entry.update(summary);
+      all.push_back(entry);
+    }
+    if (all.size() == 1) {
+      PrintSummary(all[0], flags);
+    } else if (flags.json) {
+      std::printf("%s\n", all.dump(2).c_str());
+    } else {
+      for (size_t i = 0; i < all.size(); ++i) {
+        if (i > 0) std::printf("\n");
+        PrintSummary(all[i], flags);
+      }
+    }
+    return Status::Ok();
+  }
 
  private:
   std::vector<std::string> files_;
 };
+
 }  // namespace
 std::unique_ptr<Command> MakeInfoCommand() { return std::make_unique<InfoCommand>(); }
 }  // namespace umbra::tools

@@ -1,13 +1,127 @@
-// Placeholder until its issue builds it: the command exists so the table in main.cpp is complete.
+// `umbra reconstruct --method bp|fbp|lct|fk|phasor --in C.h5 --out DIR [--volume ... --voxels N]`: runs one
+// reconstruction method and writes the files of DESIGN.md section 3.
+#include <fmt/format.h>
+
+#include <chrono>
+#include <map>
+#include <sstream>
+
+#include "core/capture_io.h"
+#include "recon/method.h"
+#include "recon/outputs.h"
 #include "tools/command.h"
 
 namespace umbra::tools {
 namespace {
+
+Result<Bounds> ParseBounds(const std::string& text) {
+  std::vector<double> v;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    try {
+      size_t used = 0;
+      v.push_back(std::stod(item, &used));
+      if (used != item.size()) throw std::invalid_argument(item);
+    } catch (const std::exception&) {
+      return InvalidArgumentError(fmt::format("--volume: '{}' is not a number", item));
+    }
+  }
+  if (v.size() != 6)
+    return InvalidArgumentError("--volume: expected xmin,xmax,ymin,ymax,zmin,zmax (6 numbers)");
+  return Bounds{v[0], v[1], v[2], v[3], v[4], v[5]};
+}
+
 class ReconstructCommand : public Command {
  public:
-  void Setup(CLI::App& sub) override { sub.allow_extras(); }
-  Status Run(const CommonFlags&) override { return UnimplementedError("not yet built"); }
+  void Setup(CLI::App& sub) override {
+    sub.description(
+        "Reconstruct the hidden scene of a capture; writes volume.h5, surface.ply, depth.exr, "
+        "depth.png, mip.png and report.json into --out");
+    sub.add_option("--method", method_, "bp | fbp | lct | fk | phasor")->required();
+    sub.add_option("--in", in_, "capture (native HDF5, tal, Zaragoza, LCT .mat, phasor .mat, galvo folder)")
+        ->required();
+    sub.add_option("--out", out_, "output folder")->required();
+    sub.add_option("--volume", volume_,
+                   "xmin,xmax,ymin,ymax,zmin,zmax in metres (default: the scanned wall "
+                   "area and the depths the time axis reaches)");
+    sub.add_option("--voxels", options_.voxels, "voxels per axis for bp/fbp, depth planes for phasor (64)");
+    sub.add_option("--downsample", options_.downsample, "sum this many time bins first (1)");
+    sub.add_option("--gate", options_.gate_m, "zero bins with optical path below this, metres (0)");
+    sub.add_option("--snr", options_.snr, "lct: Wiener signal-to-noise ratio (0.8)");
+    sub.add_flag("--retroreflective", options_.retroreflective,
+                 "lct/fk: z^2 instead of the diffuse z^4 falloff");
+    sub.add_option("--log-sigma", options_.log_sigma_voxels,
+                   "fbp: Gaussian sigma of the LoG along z, voxels (1)");
+    sub.add_option("--wavelength", options_.wavelength_m,
+                   "phasor: virtual wavelength in metres (4x the wall spacing)");
+    sub.add_option("--cycles", options_.cycles, "phasor: cycles of the virtual pulse (4)");
+    sub.add_option("--threshold", surface_.threshold, "depth map: fraction of the volume peak (0.25)");
+    sub.add_option("--surface", surface_.mesh,
+                   "surface.ply: depth (mesh of the depth map) | isosurface (marching cubes of the volume)")
+        ->transform(CLI::CheckedTransformer(
+            std::map<std::string, recon::SurfaceMesh>{{"depth", recon::SurfaceMesh::kDepth},
+                                                      {"isosurface", recon::SurfaceMesh::kIsosurface}},
+            CLI::ignore_case));
+    sub.add_option("--iso-level", surface_.iso_level, "isosurface: fraction of the volume peak (0.5)");
+    sub.add_option("--threads", options_.threads, "threads (0: all)");
+    sub.add_flag("--no-sensor-model", no_sensor_model_, "ignore the capture's sensor model");
+    sub.add_option("--bin-width-ps", read_.bin_width_ps,
+                   "bin width for files that do not store it (LCT .mat: 4)");
+    sub.add_option("--length-unit", read_.length_unit, "phasor .mat positions: m or cm (detected)");
+  }
+
+  Status Run(const CommonFlags& flags) override {
+    const auto start = std::chrono::steady_clock::now();
+    auto seconds = [&] {
+      return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    };
+    if (!volume_.empty()) {
+      UMBRA_ASSIGN_OR_RETURN(Bounds b, ParseBounds(volume_));
+      options_.volume = b;
+    }
+    options_.use_sensor_model = !no_sensor_model_;
+    UMBRA_RETURN_IF_ERROR(options_.Validate());
+    UMBRA_RETURN_IF_ERROR(surface_.Validate());
+    UMBRA_ASSIGN_OR_RETURN(auto method, recon::MakeMethod(method_));
+    auto capture = ReadCapture(in_, read_);
+    if (!capture.ok()) return capture.status();
+    const double t_read = seconds();
+    recon::ReconSummary summary;
+    auto volume = method->Reconstruct(*capture, options_, &summary);
+    if (!volume.ok()) return volume.status().WithContext(fmt::format("{}: {}", in_, method_));
+    const double t_recon = seconds() - t_read;
+
+    nlohmann::json report = summary.ToJson();
+    nlohmann::json params = options_.ToJson();
+    params.update(summary.parameters);
+    report["parameters"] = params;
+    report["input"] = in_;
+    report["timings_s"]["read"] = t_read;
+    report["timings_s"]["reconstruct"] = t_recon;
+    report["timings_s"]["total"] = seconds();  // reading and reconstruction; writing the files excluded
+    nlohmann::json final_report = report;
+    UMBRA_RETURN_IF_ERROR(recon::WriteReconstruction(out_, *volume, surface_, &final_report));
+
+    nlohmann::json out = {{"method", method_},
+                          {"out", out_},
+                          {"volume", final_report["volume"]["shape"]},
+                          {"surface_pixels", final_report["surface"]["surface_pixels"]},
+                          {"threads", summary.threads},
+                          {"reconstruct_s", t_recon},
+                          {"total_s", seconds()}};
+    PrintSummary(out, flags);
+    return Status::Ok();
+  }
+
+ private:
+  std::string method_, in_, out_, volume_;
+  bool no_sensor_model_ = false;
+  recon::ReconOptions options_;
+  recon::SurfaceOptions surface_;
+  CaptureReadOptions read_;
 };
+
 }  // namespace
 std::unique_ptr<Command> MakeReconstructCommand() { return std::make_unique<ReconstructCommand>(); }
 }  // namespace umbra::tools

@@ -1,13 +1,284 @@
-// Placeholder until its issue builds it: the command exists so the table in main.cpp is complete.
+// `umbra simulate`: render a capture of a hidden scene (DESIGN.md sections 4 and 6) with the fast
+// three-bounce renderer (or the path tracer for --bounces > 3), scale it to --photons expected detected
+// photons per scan point, apply the sensor model and Poisson noise (unless --noiseless), and write the
+// native HDF5 plus a PNG streak image of one row.
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+
+#include <fmt/format.h>
+
+#include "core/capture_io.h"
+#include "core/image.h"
+#include "core/png_io.h"
+#include "core/units.h"
+#include "sim/path_tracer.h"
+#include "sim/scenes.h"
+#include "sim/sensor_simulation.h"
+#include "sim/transient_renderer.h"
 #include "tools/command.h"
+#include "tools/progress.h"
 
 namespace umbra::tools {
 namespace {
+
+Result<GridSize> ParseGrid(const std::string& text, const char* flag) {
+  int nx = 0, ny = 0;
+  char x = 0, extra = 0;
+  std::istringstream in(text);
+  if (!(in >> nx >> x >> ny) || (x != 'x' && x != 'X') || (in >> extra) || nx <= 0 || ny <= 0)
+    return InvalidArgumentError(
+        fmt::format("{} '{}': expected NxM with positive N and M (e.g. 32x32)", flag, text));
+  return GridSize{nx, ny};
+}
+
+Result<Eigen::Vector3d> ParseVector(const std::string& text, const char* flag) {
+  Eigen::Vector3d v;
+  char c1 = 0, c2 = 0, extra = 0;
+  std::istringstream in(text);
+  if (!(in >> v.x() >> c1 >> v.y() >> c2 >> v.z()) || c1 != ',' || c2 != ',' || (in >> extra) ||
+      !v.allFinite())
+    return InvalidArgumentError(fmt::format("{} '{}': expected x,y,z in metres", flag, text));
+  return v;
+}
+
+Result<BrdfModel> ParseBrdf(const std::string& name) {
+  if (name == "lambertian") return BrdfModel::kLambertian;
+  if (name == "blinn_phong" || name == "blinn-phong") return BrdfModel::kBlinnPhong;
+  if (name == "ggx") return BrdfModel::kGgx;
+  return InvalidArgumentError("--brdf '" + name + "': expected lambertian, blinn_phong or ggx");
+}
+
+// One row of the wall grid (sensor y index `row`; the first laser for laser x sensor grids) as an image:
+// one band of lines per x position (repeated so the image is at least 256 pixels tall), one column per bin.
+Image StreakImage(const Capture& c, int row) {
+  const GridSize g = c.geometry.sensor_grid;
+  const int repeat = std::max(1, 256 / g.nx);
+  Image img = Image::Zeros(c.time.bins, g.nx * repeat);
+  for (int ix = 0; ix < g.nx; ++ix) {
+    const auto h = c.histogram(ix * g.ny + row);  // first laser: measurement index == sensor index
+    for (int r = 0; r < repeat; ++r)
+      for (int b = 0; b < c.time.bins; ++b) img.at(b, ix * repeat + r) = h[b];
+  }
+  return img;
+}
+
 class SimulateCommand : public Command {
  public:
-  void Setup(CLI::App& sub) override { sub.allow_extras(); }
-  Status Run(const CommonFlags&) override { return UnimplementedError("not yet built"); }
+  void Setup(CLI::App& sub) override {
+    sub.add_option("--scene", scene_, "MESH.ply|MESH.obj|builtin:NAME (T, S, plate, sphere, bowl, mannequin)")
+        ->required();
+    sub.add_flag("--confocal", confocal_,
+                 "confocal scan: laser and sensor at the same wall points (default)");
+    sub.add_option("--laser-grid", laser_grid_,
+                   "non-confocal: every laser point of this NxM grid (over the same "
+                   "wall size) with every sensor point");
+    sub.add_option("--grid", grid_, "sensor (and confocal) grid NxM; cell centres -S/2 + (i + 0.5) S/N")
+        ->default_val("32x32");
+    sub.add_option("--wall-size", wall_size_m_, "side of the scanned wall square in metres")
+        ->default_val(1.0);
+    sub.add_option("--bins", bins_, "time bins per histogram")->default_val(512);
+    sub.add_option("--bin-width-ps", bin_width_ps_, "bin width in picoseconds")->default_val(16.0);
+    sub.add_option("--t-start-ps", t_start_ps_, "time of the left edge of bin 0 in picoseconds")
+        ->default_val(0.0);
+    sub.add_flag(
+        "--include-wall-legs", wall_legs_,
+        "the time axis includes the laser->wall and wall->sensor legs (from --laser-origin/--sensor-origin)");
+    sub.add_option("--laser-origin", laser_origin_, "laser position x,y,z in metres")->default_val("0,0,-1");
+    sub.add_option("--sensor-origin", sensor_origin_, "SPAD position x,y,z in metres")->default_val("0,0,-1");
+    sub.add_option("--sensor", sensor_path_,
+                   "sensor model JSON (DESIGN.md section 6); default: the standard model");
+    sub.add_option(
+           "--photons", photons_,
+           "expected detected signal photons per scan point, averaged over the scan points (scales the "
+           "rendered intensity before the sensor model)")
+        ->default_val(1e5);
+    sub.add_option("--seed", seed_, "random seed (sensor noise, path tracer)")->default_val(0);
+    sub.add_flag(
+        "--noiseless", noiseless_,
+        "write the expected histograms (float) instead of sampled counts; without --sensor a perfect "
+        "detector");
+    sub.add_option("--out", out_, "output capture (native HDF5)")->required();
+    sub.add_option("--depth", scene_options_.depth_m, "distance of the scene centre from the wall (m)")
+        ->default_val(0.5);
+    sub.add_option("--scene-size", scene_options_.size_m, "extent of a built-in scene (m)")->default_val(0.5);
+    sub.add_option("--tilt", scene_options_.tilt_deg, "rotation about the vertical axis (degrees)")
+        ->default_val(0.0);
+    sub.add_option("--offset", offset_, "translation x,y,z of the scene (m)")->default_val("0,0,0");
+    sub.add_option("--albedo", albedo_, "albedo (built-ins; files too when given)");
+    sub.add_option("--brdf", brdf_, "lambertian | blinn_phong | ggx")->default_val("lambertian");
+    sub.add_option("--specular", scene_options_.material.specular, "weight of the glossy lobe")
+        ->default_val(0.0);
+    sub.add_option("--shininess", scene_options_.material.shininess, "Blinn-Phong exponent")
+        ->default_val(50.0);
+    sub.add_option("--roughness", scene_options_.material.roughness, "GGX roughness alpha")->default_val(0.3);
+    sub.add_flag("--visibility", visibility_, "self-occlusion in the fast renderer (Embree)");
+    sub.add_option("--bounces", bounces_,
+                   "3: fast three-bounce renderer; more: path tracer with interreflections")
+        ->default_val(3);
+    sub.add_option("--samples", samples_, "path tracer: subpaths per laser point")->default_val(1 << 20);
+    sub.add_option("--streak-png", streak_png_, "PNG of one grid row over time (default: OUT_streak.png)");
+    sub.add_option("--streak-row", streak_row_,
+                   "grid row (y index) of the streak image (default: the middle)");
+  }
+
+  Status Run(const CommonFlags& flags) override {
+    // Parse and check everything before any work.
+    UMBRA_ASSIGN_OR_RETURN(const GridSize grid, ParseGrid(grid_, "--grid"));
+    UMBRA_ASSIGN_OR_RETURN(scene_options_.offset, ParseVector(offset_, "--offset"));
+    UMBRA_ASSIGN_OR_RETURN(const Eigen::Vector3d laser_origin, ParseVector(laser_origin_, "--laser-origin"));
+    UMBRA_ASSIGN_OR_RETURN(const Eigen::Vector3d sensor_origin,
+                           ParseVector(sensor_origin_, "--sensor-origin"));
+    UMBRA_ASSIGN_OR_RETURN(scene_options_.material.brdf, ParseBrdf(brdf_));
+    if (albedo_) {
+      scene_options_.albedo = *albedo_;
+      scene_options_.override_file_albedo = true;
+    }
+    if (confocal_ && !laser_grid_.empty())
+      return InvalidArgumentError("--confocal and --laser-grid exclude each other");
+    if (!(wall_size_m_ > 0.0)) return InvalidArgumentError("--wall-size must be positive");
+    if (bins_ <= 0) return InvalidArgumentError("--bins must be positive");
+    if (!(bin_width_ps_ > 0.0)) return InvalidArgumentError("--bin-width-ps must be positive");
+    if (!(photons_ > 0.0)) return InvalidArgumentError("--photons must be positive");
+    if (bounces_ < 3) return InvalidArgumentError("--bounces must be at least 3");
+    const int row = streak_row_ ? *streak_row_ : grid.ny / 2;
+    if (row < 0 || row >= grid.ny)
+      return InvalidArgumentError(fmt::format("--streak-row {}: the grid has rows 0..{}", row, grid.ny - 1));
+    SensorModel sensor = noiseless_ ? SensorModel::Ideal() : SensorModel{};
+    if (!sensor_path_.empty()) {
+      UMBRA_ASSIGN_OR_RETURN(sensor, ReadSensorModelFile(sensor_path_));
+    }
+
+    UMBRA_ASSIGN_OR_RETURN(Mesh mesh, sim::MakeScene(scene_, scene_options_));
+
+    ScanGeometry geometry;
+    if (laser_grid_.empty()) {
+      geometry = ScanGeometry::ConfocalGrid(grid, wall_size_m_);
+    } else {
+      UMBRA_ASSIGN_OR_RETURN(const GridSize lg, ParseGrid(laser_grid_, "--laser-grid"));
+      geometry = ScanGeometry::LaserSensorGrids(lg, wall_size_m_, grid, wall_size_m_);
+    }
+    geometry.laser_origin = laser_origin;
+    geometry.sensor_origin = sensor_origin;
+    const TimeAxis time{bins_, PicosecondsToSeconds(bin_width_ps_), PicosecondsToSeconds(t_start_ps_),
+                        wall_legs_};
+    Capture capture = Capture::Zeros(geometry, time);
+    if (!sensor.gain.empty() && sensor.gain.size() != static_cast<size_t>(capture.num_measurements()))
+      return InvalidArgumentError(fmt::format("{}: {} gains for {} measurements", sensor_path_,
+                                              sensor.gain.size(), capture.num_measurements()));
+
+    // Render.
+    nlohmann::json render_info;
+    if (bounces_ == 3) {
+      sim::RenderOptions ro;
+      ro.visibility = visibility_;
+      sim::RenderSummary rs;
+      UMBRA_RETURN_IF_ERROR(sim::RenderTransients(mesh, ro, &capture, &rs));
+      render_info = {{"renderer", "fast_three_bounce"},
+                     {"seconds", rs.seconds},
+                     {"elements", rs.elements},
+                     {"visibility", visibility_}};
+    } else {
+      sim::PathTracerOptions po;
+      po.max_bounces = bounces_;
+      po.samples_per_laser_point = samples_;
+      po.seed = seed_;
+      sim::PathTracerSummary ps;
+      UMBRA_RETURN_IF_ERROR(sim::PathTraceTransients(mesh, po, &capture, &ps));
+      render_info = {{"renderer", "path_tracer"},
+                     {"seconds", ps.seconds},
+                     {"bounces", bounces_},
+                     {"samples_per_laser_point", samples_}};
+    }
+    // Scale to the requested photons per scan point (mean over the scan points).
+    double total = 0.0;
+    for (float v : capture.histograms) total += v;
+    const double mean_per_point = total / capture.num_measurements();
+    if (!(mean_per_point > 0.0))
+      return InvalidArgumentError(
+          fmt::format("scene '{}': no light reaches the sensor within the time axis "
+                      "(check --depth, --bins, --bin-width-ps, --t-start-ps)",
+                      scene_));
+    const double scale = photons_ / mean_per_point;
+    for (float& v : capture.histograms) v = static_cast<float>(v * scale);
+
+    sim::SensorSimulationOptions so;
+    so.seed = seed_;
+    so.poisson = !noiseless_;
+    sim::SensorSimulationSummary ss;
+    Status simulated = sim::SimulateSensor(sensor, so, &capture, &ss);
+    if (!simulated.ok()) return sensor_path_.empty() ? simulated : simulated.WithContext(sensor_path_);
+
+    std::ostringstream yaml;
+    yaml << "scene: \"" << scene_ << "\"\n"
+         << "depth_m: " << scene_options_.depth_m << "\nsize_m: " << scene_options_.size_m
+         << "\ntilt_deg: " << scene_options_.tilt_deg << "\noffset_m: [" << scene_options_.offset.x() << ", "
+         << scene_options_.offset.y() << ", " << scene_options_.offset.z() << "]\n"
+         << "brdf: " << BrdfModelName(mesh.material.brdf) << "\ntriangles: " << mesh.num_faces() << "\n";
+    capture.scene_info = yaml.str();
+    capture.provenance = {
+        {"software", "umbra 0.1.0"},
+        {"command", "simulate"},
+        {"scene", scene_},
+        {"scene_options",
+         {{"depth_m", scene_options_.depth_m},
+          {"size_m", scene_options_.size_m},
+          {"tilt_deg", scene_options_.tilt_deg},
+          {"offset_m", {scene_options_.offset.x(), scene_options_.offset.y(), scene_options_.offset.z()}},
+          {"albedo", scene_options_.albedo},
+          {"brdf", BrdfModelName(mesh.material.brdf)},
+          {"specular", mesh.material.specular}}},
+        {"seed", seed_},
+        {"photons_per_point", photons_},
+        {"intensity_scale", scale},
+        {"noiseless", noiseless_},
+        {"sensor_model_file", sensor_path_},
+        {"render", render_info},
+    };
+
+    // Outputs: the PNG first, then the capture; nothing is left behind on failure.
+    const std::string png =
+        !streak_png_.empty() ? streak_png_
+                             : (std::filesystem::path(out_).replace_extension("").string() + "_streak.png");
+    const Image streak = StreakImage(capture, row);
+    float vmax = 0.0f;
+    for (float v : streak.pixels) vmax = std::max(vmax, v);
+    UMBRA_RETURN_IF_ERROR(WritePng(png, streak, Colormap::kInferno, 0.0, vmax > 0 ? vmax : 1.0, true));
+    Status written = WriteCapture(capture, out_);
+    if (!written.ok()) {
+      std::error_code ec;
+      std::filesystem::remove(png, ec);
+      return written;
+    }
+    PrintSummary({{"out", out_},
+                  {"streak_png", png},
+                  {"measurements", capture.num_measurements()},
+                  {"bins", bins_},
+                  {"triangles", mesh.num_faces()},
+                  {"render_seconds", render_info["seconds"]},
+                  {"expected_signal_counts", ss.expected_signal_counts},
+                  {"expected_background_counts", ss.expected_background_counts},
+                  {"total_counts", ss.total_counts},
+                  {"noiseless", noiseless_},
+                  {"seed", seed_}},
+                 flags);
+    return Status::Ok();
+  }
+
+ private:
+  std::string scene_, grid_, laser_grid_, offset_, laser_origin_, sensor_origin_, sensor_path_, out_, brdf_,
+      streak_png_;
+  bool confocal_ = false, wall_legs_ = false, noiseless_ = false, visibility_ = false;
+  double wall_size_m_ = 1.0, bin_width_ps_ = 16.0, t_start_ps_ = 0.0, photons_ = 1e5;
+  int bins_ = 512, bounces_ = 3;
+  std::int64_t samples_ = 1 << 20;
+  std::uint64_t seed_ = 0;
+  std::optional<double> albedo_;
+  std::optional<int> streak_row_;
+  sim::SceneOptions scene_options_;
 };
+
 }  // namespace
 std::unique_ptr<Command> MakeSimulateCommand() { return std::make_unique<SimulateCommand>(); }
 }  // namespace umbra::tools

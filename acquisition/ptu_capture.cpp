@@ -1,0 +1,133 @@
+#include "acquisition/ptu_capture.h"
+
+#include <fmt/format.h>
+#include <vector>
+
+#include "acquisition/ptu_file.h"
+#include "acquisition/t2_histogrammer.h"
+#include "acquisition/t3_histogrammer.h"
+
+namespace umbra::acquisition {
+namespace {
+
+constexpr int kDefaultT2Bins = 4096;
+
+// Feeds every record of `reader` to `feed`, turning its errors into "FILE: byte OFFSET: ..." messages.
+template <typename Histogrammer>
+Status FeedAll(PtuReader& reader, Histogrammer& h, size_t chunk) {
+  std::vector<std::uint32_t> buffer(chunk);
+  for (;;) {
+    UMBRA_ASSIGN_OR_RETURN(const size_t n, reader.Read(buffer));
+    if (n == 0) return Status::Ok();
+    const Status s = h.Feed(std::span<const std::uint32_t>(buffer.data(), n));
+    if (!s.ok()) {
+      return FormatError(fmt::format("{}: byte {}: {}", reader.info().path,
+                                     reader.info().record_offset(h.failed_record()), s.message()));
+    }
+  }
+}
+
+}  // namespace
+
+Status PtuCaptureOptions::Validate() const {
+  if (plan) UMBRA_RETURN_IF_ERROR(plan->Validate());
+  if (bins < 0) return InvalidArgumentError("bins must be >= 0");
+  if (!(bin_width_ps >= 0)) return InvalidArgumentError("bin width must be >= 0");
+  if (channel < -1 || channel > 64)
+    return InvalidArgumentError(fmt::format("channel {} out of range", channel));
+  if (chunk_records == 0) return InvalidArgumentError("chunk_records must be positive");
+  return Status::Ok();
+}
+
+Result<Capture> HistogramPtu(const std::string& path, const PtuCaptureOptions& options) {
+  UMBRA_RETURN_IF_ERROR(options.Validate());
+  UMBRA_ASSIGN_OR_RETURN(auto reader, PtuReader::Open(path));
+  const PtuInfo& info = reader->info();
+  const ScanPlan* plan = options.plan ? &*options.plan : nullptr;
+  const int channel = plan ? plan->channel : options.channel;
+  const double window_start_s = (plan ? plan->window_start_ps : options.window_start_ps) * 1e-12;
+
+  ScanGeometry geometry = ScanGeometry::ConfocalGrid({1, 1}, 0.0);
+  std::vector<std::int32_t> order = {0};
+  if (plan) {
+    UMBRA_ASSIGN_OR_RETURN(geometry, ScanPlanGeometry(*plan));
+    order = MeasurementOrder(*plan);
+  }
+  Capture capture;
+  nlohmann::json provenance = {{"source_file", path},
+                               {"source_format", "ptu"},
+                               {"record_type", tttr::RecordTypeHex(info.format.code)},
+                               {"record_format", info.format.name},
+                               {"records", info.num_records}};
+
+  if (info.is_t3()) {
+    T3HistogramOptions h;
+    h.bins = plan ? plan->bins : options.bins;
+    h.bin_width_s = (plan ? plan->bin_width_ps : options.bin_width_ps) * 1e-12;
+    h.window_start_s = window_start_s;
+    if (channel >= 0) h.channels = {channel};
+    if (plan) {
+      h.points.delimiter = plan->points_from;
+      h.points.marker_mask = plan->marker_mask;
+      h.points.dwell_s = plan->dwell_s.value_or(0.0);
+      h.points.photons_per_point = plan->photons_per_point.value_or(0);
+      h.points.max_points = static_cast<std::int64_t>(order.size());
+    }
+    UMBRA_ASSIGN_OR_RETURN(T3Histogrammer hist, T3Histogrammer::Create(info.format, info.global_resolution_s,
+                                                                       info.resolution_s, h));
+    UMBRA_RETURN_IF_ERROR(FeedAll(*reader, hist, options.chunk_records));
+    hist.Finish();
+    capture = Capture::Zeros(geometry, TimeAxis{hist.bins(), hist.bin_width_s(), window_start_s, true});
+    capture.raw_counts.assign(capture.histograms.size(), 0);
+    const std::int64_t points =
+        std::min<std::int64_t>(hist.finished_points(), static_cast<std::int64_t>(order.size()));
+    for (std::int64_t p = 0; p < points; ++p) {
+      const auto counts = hist.histogram(p, 0);
+      std::uint32_t* out =
+          capture.raw_counts.data() + static_cast<size_t>(order[static_cast<size_t>(p)]) * hist.bins();
+      for (int b = 0; b < hist.bins(); ++b) out[b] += counts[static_cast<size_t>(b)];
+    }
+    const HistogramSummary& s = hist.summary();
+    provenance["points_recorded"] = hist.finished_points();
+    provenance["points_expected"] = order.size();
+    provenance["photons"] = s.photons;
+    provenance["photons_counted"] = s.counted;
+    provenance["photons_out_of_window"] = s.out_of_window;
+    provenance["photons_unassigned"] = s.unassigned;
+  } else {
+    if (plan) {
+      return UnimplementedError(fmt::format("{}: scan plans split T3 streams into points; {} is a T2 file",
+                                            path, info.format.name));
+    }
+    T2HistogramOptions h;
+    h.mode = T2HistogramMode::kSinceStart;
+    h.start_channel = 0;
+    if (channel >= 0) h.stop_channels = {channel};
+    h.bins = options.bins > 0 ? options.bins : kDefaultT2Bins;
+    h.bin_width_s = options.bin_width_ps * 1e-12;
+    h.window_start_s = window_start_s;
+    UMBRA_ASSIGN_OR_RETURN(T2Histogrammer hist,
+                           T2Histogrammer::Create(info.format, info.global_resolution_s, h));
+    UMBRA_RETURN_IF_ERROR(FeedAll(*reader, hist, options.chunk_records));
+    capture = Capture::Zeros(geometry, TimeAxis{hist.bins(), hist.bin_width_s(), window_start_s, true});
+    capture.raw_counts.assign(capture.histograms.size(), 0);
+    for (int c : hist.channels()) {
+      const auto counts = hist.histogram(c);
+      for (int b = 0; b < hist.bins(); ++b)
+        capture.raw_counts[static_cast<size_t>(b)] += counts[static_cast<size_t>(b)];
+    }
+    provenance["t2_start_channel"] = 0;
+    provenance["t2_mode"] = T2HistogramModeName(h.mode);
+    provenance["photons_counted"] = hist.summary().counted;
+  }
+  if (plan) {
+    capture.acquisition_order = std::move(order);
+    provenance["scan_plan"] = plan->ToJson();
+  }
+  capture.HistogramsFromRawCounts();
+  capture.provenance = std::move(provenance);
+  UMBRA_RETURN_IF_ERROR(capture.Validate());
+  return capture;
+}
+
+}  // namespace umbra::acquisition

@@ -1,0 +1,429 @@
+#include "core/hdf5_file.h"
+
+#include <fmt/format.h>
+
+#include <cstring>
+#include <filesystem>
+#include <mutex>
+
+namespace umbra::h5 {
+
+void SilenceErrors() {
+  static std::once_flag once;
+  std::call_once(once, [] { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); });
+}
+
+template <>
+hid_t NativeType<double>() {
+  return H5T_NATIVE_DOUBLE;
+}
+template <>
+hid_t NativeType<float>() {
+  return H5T_NATIVE_FLOAT;
+}
+template <>
+hid_t NativeType<std::int8_t>() {
+  return H5T_NATIVE_INT8;
+}
+template <>
+hid_t NativeType<std::uint8_t>() {
+  return H5T_NATIVE_UINT8;
+}
+template <>
+hid_t NativeType<std::int16_t>() {
+  return H5T_NATIVE_INT16;
+}
+template <>
+hid_t NativeType<std::uint16_t>() {
+  return H5T_NATIVE_UINT16;
+}
+template <>
+hid_t NativeType<std::int32_t>() {
+  return H5T_NATIVE_INT32;
+}
+template <>
+hid_t NativeType<std::uint32_t>() {
+  return H5T_NATIVE_UINT32;
+}
+template <>
+hid_t NativeType<std::int64_t>() {
+  return H5T_NATIVE_INT64;
+}
+template <>
+hid_t NativeType<std::uint64_t>() {
+  return H5T_NATIVE_UINT64;
+}
+
+namespace {
+
+const char* ClassName(H5T_class_t c) {
+  switch (c) {
+    case H5T_INTEGER:
+      return "integer";
+    case H5T_FLOAT:
+      return "float";
+    case H5T_STRING:
+      return "string";
+    case H5T_BITFIELD:
+      return "bitfield";
+    case H5T_OPAQUE:
+      return "opaque";
+    case H5T_COMPOUND:
+      return "compound";
+    case H5T_REFERENCE:
+      return "reference";
+    case H5T_ENUM:
+      return "enum";
+    case H5T_VLEN:
+      return "variable-length";
+    case H5T_ARRAY:
+      return "array";
+    default:
+      return "unknown";
+  }
+}
+
+std::vector<std::string> SplitPath(const std::string& name) {
+  std::vector<std::string> parts;
+  std::string cur;
+  for (char ch : name) {
+    if (ch == '/') {
+      if (!cur.empty()) parts.push_back(cur);
+      cur.clear();
+    } else {
+      cur += ch;
+    }
+  }
+  if (!cur.empty()) parts.push_back(cur);
+  return parts;
+}
+
+// Converts `n` enum/integer elements of `size` bytes and signedness `is_signed` to doubles.
+std::vector<double> IntegersFromBytes(const std::vector<unsigned char>& bytes, size_t n, size_t size,
+                                      bool is_signed) {
+  std::vector<double> out(n);
+  for (size_t i = 0; i < n; ++i) {
+    const unsigned char* p = bytes.data() + i * size;
+    switch (size) {
+      case 1:
+        out[i] = is_signed ? double(*reinterpret_cast<const std::int8_t*>(p)) : double(*p);
+        break;
+      case 2: {
+        std::uint16_t v;
+        std::memcpy(&v, p, 2);
+        out[i] = is_signed ? double(static_cast<std::int16_t>(v)) : double(v);
+        break;
+      }
+      case 4: {
+        std::uint32_t v;
+        std::memcpy(&v, p, 4);
+        out[i] = is_signed ? double(static_cast<std::int32_t>(v)) : double(v);
+        break;
+      }
+      default: {
+        std::uint64_t v;
+        std::memcpy(&v, p, 8);
+        out[i] = is_signed ? double(static_cast<std::int64_t>(v)) : double(v);
+        break;
+      }
+    }
+  }
+  return out;
+}
+
+// Reads a string from an open dataset or attribute (`is_attribute`) of string type `ftype`.
+Result<std::string> ReadStringFrom(hid_t obj, hid_t ftype, hid_t space, bool is_attribute,
+                                   const std::string& where) {
+  const hssize_t n = H5Sget_simple_extent_npoints(space);
+  if (n != 1) return FormatError(fmt::format("{}: expected one string, got {}", where, n));
+  if (H5Tis_variable_str(ftype) > 0) {
+    Handle mem(H5Tcopy(H5T_C_S1), H5Tclose);
+    H5Tset_size(mem.get(), H5T_VARIABLE);
+    H5Tset_cset(mem.get(), H5Tget_cset(ftype));
+    char* text = nullptr;
+    const herr_t rc = is_attribute ? H5Aread(obj, mem.get(), &text)
+                                   : H5Dread(obj, mem.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, &text);
+    if (rc < 0) return FormatError(where + ": cannot read the string (truncated file?)");
+    std::string s = text ? text : "";
+    H5free_memory(text);
+    return s;
+  }
+  const size_t size = H5Tget_size(ftype);
+  Handle mem(H5Tcopy(ftype), H5Tclose);
+  std::string buffer(size, '\0');
+  const herr_t rc = is_attribute ? H5Aread(obj, mem.get(), buffer.data())
+                                 : H5Dread(obj, mem.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, buffer.data());
+  if (rc < 0) return FormatError(where + ": cannot read the string (truncated file?)");
+  while (!buffer.empty() && (buffer.back() == '\0' || buffer.back() == ' ')) buffer.pop_back();
+  const size_t nul = buffer.find('\0');
+  if (nul != std::string::npos) buffer.resize(nul);
+  return buffer;
+}
+
+}  // namespace
+
+Result<File> File::OpenReadOnly(const std::string& path) {
+  SilenceErrors();
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::exists(path, ec)) return NotFoundError(path + ": file not found");
+  if (fs::is_directory(path, ec)) return FormatError(path + ": is a folder, not an HDF5 file");
+  if (fs::file_size(path, ec) == 0) return FormatError(path + ": file is empty");
+  if (H5Fis_hdf5(path.c_str()) <= 0) return FormatError(path + ": not an HDF5 file");
+  Handle f(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+  if (!f.valid()) return FormatError(path + ": cannot open the HDF5 file (truncated or damaged)");
+  return File(path, std::move(f));
+}
+
+Result<File> File::Create(const std::string& path) {
+  SilenceErrors();
+  Handle f(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
+  if (!f.valid()) return IoError(path + ": cannot create the HDF5 file");
+  return File(path, std::move(f));
+}
+
+Status File::Error(const std::string& name, const std::string& problem) const {
+  return FormatError(fmt::format("{}: dataset '{}': {}", path_, name, problem));
+}
+
+bool File::Has(const std::string& name) const {
+  std::string cur;
+  for (const std::string& part : SplitPath(name)) {
+    cur += "/" + part;
+    if (H5Lexists(id(), cur.c_str(), H5P_DEFAULT) <= 0) return false;
+    if (H5Oexists_by_name(id(), cur.c_str(), H5P_DEFAULT) <= 0) return false;
+  }
+  return !cur.empty();
+}
+
+namespace {
+H5O_type_t ObjectType(hid_t file, const std::string& name) {
+  H5O_info_t info;
+  if (H5Oget_info_by_name(file, name.c_str(), &info, H5P_DEFAULT) < 0) return H5O_TYPE_UNKNOWN;
+  return info.type;
+}
+}  // namespace
+
+bool File::IsGroup(const std::string& name) const {
+  return (name == "/" || Has(name)) && ObjectType(id(), name) == H5O_TYPE_GROUP;
+}
+bool File::IsDataset(const std::string& name) const {
+  return Has(name) && ObjectType(id(), name) == H5O_TYPE_DATASET;
+}
+
+Result<std::vector<std::string>> File::List(const std::string& group) const {
+  if (!IsGroup(group)) return Error(group, "no such group");
+  Handle g(H5Gopen2(id(), group.c_str(), H5P_DEFAULT), H5Gclose);
+  if (!g.valid()) return Error(group, "cannot open the group");
+  H5G_info_t info;
+  if (H5Gget_info(g.get(), &info) < 0) return Error(group, "cannot read the group");
+  std::vector<std::string> names;
+  for (hsize_t i = 0; i < info.nlinks; ++i) {
+    const ssize_t len =
+        H5Lget_name_by_idx(g.get(), ".", H5_INDEX_NAME, H5_ITER_INC, i, nullptr, 0, H5P_DEFAULT);
+    if (len < 0) return Error(group, "cannot read a member name");
+    std::string n(static_cast<size_t>(len) + 1, '\0');
+    H5Lget_name_by_idx(g.get(), ".", H5_INDEX_NAME, H5_ITER_INC, i, n.data(), n.size(), H5P_DEFAULT);
+    n.resize(static_cast<size_t>(len));
+    names.push_back(n);
+  }
+  return names;
+}
+
+Result<Handle> File::OpenDataset(const std::string& name) const {
+  if (!Has(name)) return NotFoundError(fmt::format("{}: dataset '{}' is missing", path_, name));
+  if (ObjectType(id(), name) != H5O_TYPE_DATASET) return Error(name, "is a group, expected a dataset");
+  Handle d(H5Dopen2(id(), name.c_str(), H5P_DEFAULT), H5Dclose);
+  if (!d.valid()) return Error(name, "cannot open (damaged file?)");
+  return d;
+}
+
+Result<DatasetInfo> File::Info(const std::string& name) const {
+  UMBRA_ASSIGN_OR_RETURN(Handle d, OpenDataset(name));
+  Handle space(H5Dget_space(d.get()), H5Sclose);
+  Handle type(H5Dget_type(d.get()), H5Tclose);
+  if (!space.valid() || !type.valid()) return Error(name, "cannot read its shape or type");
+  DatasetInfo info;
+  info.type_class = H5Tget_class(type.get());
+  const H5S_class_t sc = H5Sget_simple_extent_type(space.get());
+  if (sc == H5S_NULL) {
+    info.is_null = true;
+    return info;
+  }
+  const int rank = H5Sget_simple_extent_ndims(space.get());
+  if (rank < 0) return Error(name, "cannot read its shape");
+  info.shape.resize(rank);
+  if (rank > 0) H5Sget_simple_extent_dims(space.get(), info.shape.data(), nullptr);
+  return info;
+}
+
+Status File::ReadRaw(const std::string& name, hid_t mem_type, void* buffer, size_t) const {
+  UMBRA_ASSIGN_OR_RETURN(Handle d, OpenDataset(name));
+  if (H5Dread(d.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, buffer) < 0)
+    return Error(name, "cannot read the data (truncated file or unconvertible type)");
+  return Status::Ok();
+}
+
+template <typename T>
+Result<std::vector<T>> File::Read(const std::string& name, std::vector<hsize_t>* shape) const {
+  UMBRA_ASSIGN_OR_RETURN(DatasetInfo info, Info(name));
+  if (shape) *shape = info.shape;
+  const size_t n = info.num_elements();
+  if (info.is_null || n == 0) return std::vector<T>();
+  if (info.type_class == H5T_ENUM) {
+    UMBRA_ASSIGN_OR_RETURN(Handle d, OpenDataset(name));
+    Handle ftype(H5Dget_type(d.get()), H5Tclose);
+    Handle mem(H5Tget_native_type(ftype.get(), H5T_DIR_ASCEND), H5Tclose);
+    Handle base(H5Tget_super(ftype.get()), H5Tclose);
+    const size_t size = H5Tget_size(mem.get());
+    std::vector<unsigned char> bytes(n * size);
+    if (H5Dread(d.get(), mem.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, bytes.data()) < 0)
+      return Error(name, "cannot read the enum values");
+    const std::vector<double> values =
+        IntegersFromBytes(bytes, n, size, H5Tget_sign(base.get()) == H5T_SGN_2);
+    return std::vector<T>(values.begin(), values.end());
+  }
+  if (info.type_class != H5T_INTEGER && info.type_class != H5T_FLOAT)
+    return Error(name, fmt::format("expected numbers, got a {} dataset", ClassName(info.type_class)));
+  std::vector<T> out(n);
+  UMBRA_RETURN_IF_ERROR(ReadRaw(name, NativeType<T>(), out.data(), n));
+  return out;
+}
+
+template Result<std::vector<double>> File::Read(const std::string&, std::vector<hsize_t>*) const;
+template Result<std::vector<float>> File::Read(const std::string&, std::vector<hsize_t>*) const;
+template Result<std::vector<std::int32_t>> File::Read(const std::string&, std::vector<hsize_t>*) const;
+template Result<std::vector<std::uint32_t>> File::Read(const std::string&, std::vector<hsize_t>*) const;
+template Result<std::vector<std::uint16_t>> File::Read(const std::string&, std::vector<hsize_t>*) const;
+template Result<std::vector<std::uint8_t>> File::Read(const std::string&, std::vector<hsize_t>*) const;
+template Result<std::vector<std::int64_t>> File::Read(const std::string&, std::vector<hsize_t>*) const;
+
+Result<double> File::ReadScalar(const std::string& name) const {
+  UMBRA_ASSIGN_OR_RETURN(DatasetInfo info, Info(name));
+  if (info.is_null) return Error(name, "is empty, expected one number");
+  if (info.num_elements() != 1)
+    return Error(name, fmt::format("expected one number, got {} values", info.num_elements()));
+  UMBRA_ASSIGN_OR_RETURN(std::vector<double> v, Read<double>(name));
+  return v[0];
+}
+
+Result<std::string> File::ReadString(const std::string& name) const {
+  UMBRA_ASSIGN_OR_RETURN(Handle d, OpenDataset(name));
+  Handle type(H5Dget_type(d.get()), H5Tclose);
+  Handle space(H5Dget_space(d.get()), H5Sclose);
+  if (H5Tget_class(type.get()) != H5T_STRING)
+    return Error(name,
+                 fmt::format("expected a string, got a {} dataset", ClassName(H5Tget_class(type.get()))));
+  return ReadStringFrom(d.get(), type.get(), space.get(), false,
+                        fmt::format("{}: dataset '{}'", path_, name));
+}
+
+Result<std::string> File::ReadStringAttribute(const std::string& object, const std::string& attribute) const {
+  const std::string where = fmt::format("{}: attribute '{}' of '{}'", path_, attribute, object);
+  if (object != "/" && !Has(object)) return NotFoundError(where + " is missing");
+  if (H5Aexists_by_name(id(), object.c_str(), attribute.c_str(), H5P_DEFAULT) <= 0)
+    return NotFoundError(where + " is missing");
+  Handle a(H5Aopen_by_name(id(), object.c_str(), attribute.c_str(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+  if (!a.valid()) return FormatError(where + ": cannot open");
+  Handle type(H5Aget_type(a.get()), H5Tclose);
+  Handle space(H5Aget_space(a.get()), H5Sclose);
+  if (H5Tget_class(type.get()) != H5T_STRING) return FormatError(where + ": not a string");
+  return ReadStringFrom(a.get(), type.get(), space.get(), true, where);
+}
+
+Status File::EnsureParentGroups(const std::string& name) {
+  const std::vector<std::string> parts = SplitPath(name);
+  std::string cur;
+  for (size_t i = 0; i + 1 < parts.size(); ++i) {
+    cur += "/" + parts[i];
+    if (H5Lexists(id(), cur.c_str(), H5P_DEFAULT) > 0) continue;
+    Handle g(H5Gcreate2(id(), cur.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
+    if (!g.valid()) return IoError(fmt::format("{}: cannot create group '{}'", path_, cur));
+  }
+  return Status::Ok();
+}
+
+Result<Handle> File::CreateDataset(const std::string& name, hid_t type, const std::vector<hsize_t>& shape) {
+  UMBRA_RETURN_IF_ERROR(EnsureParentGroups(name));
+  Handle space(shape.empty() ? H5Screate(H5S_SCALAR)
+                             : H5Screate_simple(static_cast<int>(shape.size()), shape.data(), nullptr),
+               H5Sclose);
+  if (!space.valid()) return IoError(fmt::format("{}: dataset '{}': bad shape", path_, name));
+  Handle d(H5Dcreate2(id(), name.c_str(), type, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+           H5Dclose);
+  if (!d.valid()) return IoError(fmt::format("{}: cannot create dataset '{}'", path_, name));
+  return d;
+}
+
+template <typename T>
+Status File::Write(const std::string& name, const std::vector<hsize_t>& shape, const T* data) {
+  UMBRA_ASSIGN_OR_RETURN(Handle d, CreateDataset(name, NativeType<T>(), shape));
+  size_t n = 1;
+  for (hsize_t s : shape) n *= s;
+  if (n > 0 && H5Dwrite(d.get(), NativeType<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0)
+    return IoError(fmt::format("{}: cannot write dataset '{}' (disk full?)", path_, name));
+  return Status::Ok();
+}
+
+template Status File::Write(const std::string&, const std::vector<hsize_t>&, const double*);
+template Status File::Write(const std::string&, const std::vector<hsize_t>&, const float*);
+template Status File::Write(const std::string&, const std::vector<hsize_t>&, const std::int32_t*);
+template Status File::Write(const std::string&, const std::vector<hsize_t>&, const std::uint32_t*);
+template Status File::Write(const std::string&, const std::vector<hsize_t>&, const std::uint16_t*);
+template Status File::Write(const std::string&, const std::vector<hsize_t>&, const std::uint8_t*);
+template Status File::Write(const std::string&, const std::vector<hsize_t>&, const std::int8_t*);
+template Status File::Write(const std::string&, const std::vector<hsize_t>&, const std::int64_t*);
+
+Status File::WriteScalar(const std::string& name, double value) { return Write(name, {}, &value); }
+
+Status File::WriteString(const std::string& name, const std::string& value) {
+  Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
+  H5Tset_size(type.get(), H5T_VARIABLE);
+  H5Tset_cset(type.get(), H5T_CSET_UTF8);
+  UMBRA_ASSIGN_OR_RETURN(Handle d, CreateDataset(name, type.get(), {}));
+  const char* text = value.c_str();
+  if (H5Dwrite(d.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, &text) < 0)
+    return IoError(fmt::format("{}: cannot write dataset '{}'", path_, name));
+  return Status::Ok();
+}
+
+Status File::WriteEnum(const std::string& name, const std::vector<std::pair<std::string, int>>& members,
+                       int value) {
+  Handle type(H5Tenum_create(H5T_NATIVE_INT32), H5Tclose);
+  for (const auto& [member, v] : members) {
+    const std::int32_t iv = v;
+    H5Tenum_insert(type.get(), member.c_str(), &iv);
+  }
+  UMBRA_ASSIGN_OR_RETURN(Handle d, CreateDataset(name, type.get(), {1}));
+  const std::int32_t iv = value;
+  if (H5Dwrite(d.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, &iv) < 0)
+    return IoError(fmt::format("{}: cannot write dataset '{}'", path_, name));
+  return Status::Ok();
+}
+
+Status File::WriteBool(const std::string& name, bool value) {
+  Handle type(H5Tenum_create(H5T_NATIVE_INT8), H5Tclose);
+  const std::int8_t f = 0, t = 1;
+  H5Tenum_insert(type.get(), "FALSE", &f);
+  H5Tenum_insert(type.get(), "TRUE", &t);
+  UMBRA_ASSIGN_OR_RETURN(Handle d, CreateDataset(name, type.get(), {}));
+  const std::int8_t v = value ? 1 : 0;
+  if (H5Dwrite(d.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, &v) < 0)
+    return IoError(fmt::format("{}: cannot write dataset '{}'", path_, name));
+  return Status::Ok();
+}
+
+Status File::WriteStringAttribute(const std::string& object, const std::string& attribute,
+                                  const std::string& value) {
+  Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
+  H5Tset_size(type.get(), std::max<size_t>(1, value.size()));
+  Handle space(H5Screate(H5S_SCALAR), H5Sclose);
+  Handle a(H5Acreate_by_name(id(), object.c_str(), attribute.c_str(), type.get(), space.get(), H5P_DEFAULT,
+                             H5P_DEFAULT, H5P_DEFAULT),
+           H5Aclose);
+  if (!a.valid() || H5Awrite(a.get(), type.get(), value.c_str()) < 0)
+    return IoError(fmt::format("{}: cannot write attribute '{}' of '{}'", path_, attribute, object));
+  return Status::Ok();
+}
+
+}  // namespace umbra::h5

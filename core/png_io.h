@@ -1,0 +1,23 @@
+// PNG images a person looks at (DESIGN.md section 3), through libpng. Writes are atomic.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/image.h"
+#include "core/status.h"
+
+namespace umbra {
+
+enum class Colormap { kGray, kViridis, kInferno, kCoolWarm };
+
+// Maps each pixel linearly from [vmin, vmax] (clamped) through `map` to 8-bit RGB. NaN pixels are drawn in
+// a neutral mid grey-blue. With `colour_bar`, a vertical bar of the colour map is added on the right.
+Status WritePng(const std::string& path, const Image& image, Colormap map, double vmin, double vmax,
+                bool colour_bar = false);
+
+// Writes 8-bit RGB pixels, rgb.size() == 3 * width * height, row-major, row 0 at the top.
+Status WritePngRgb(const std::string& path, int width, int height, const std::vector<std::uint8_t>& rgb);
+
+}  // namespace umbra

@@ -1,0 +1,60 @@
+#include "drivers/sim_bench.h"
+
+#include <algorithm>
+
+namespace umbra::drivers {
+
+void SimBench::SetFixedSensorPoint(const Eigen::Vector3d& point) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  fixed_sensor_ = true;
+  sensor_point_ = point;
+  beam_.sensor_point = point;
+}
+
+void SimBench::ClearFixedSensorPoint() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  fixed_sensor_ = false;
+}
+
+void SimBench::BeamMoving(double time_s) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  beam_.on = false;
+  beam_.since_s = time_s;
+  history_.push_back(beam_);
+}
+
+void SimBench::BeamSettled(const Eigen::Vector3d& laser_point, double time_s) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  beam_.on = true;
+  beam_.laser_point = laser_point;
+  beam_.sensor_point = fixed_sensor_ ? sensor_point_ : laser_point;
+  beam_.since_s = time_s;
+  history_.push_back(beam_);
+}
+
+void SimBench::PostMarker(int channel, double time_s) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  markers_.push_back({channel, time_s});
+}
+
+BeamState SimBench::beam() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return beam_;
+}
+
+std::vector<BeamState> SimBench::BeamHistory(size_t first) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (first >= history_.size()) return {};
+  return std::vector<BeamState>(history_.begin() + long(first), history_.end());
+}
+
+std::vector<MarkerEvent> SimBench::TakeMarkers() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  std::vector<MarkerEvent> out;
+  out.swap(markers_);
+  std::stable_sort(out.begin(), out.end(),
+                   [](const MarkerEvent& a, const MarkerEvent& b) { return a.time_s < b.time_s; });
+  return out;
+}
+
+}  // namespace umbra::drivers

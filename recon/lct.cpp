@@ -1,0 +1,202 @@
+#include "recon/lct.h"
+
+#include <cmath>
+#include <map>
+
+#include "recon/timer.h"
+
+namespace umbra::recon {
+
+SparseRows LctResamplingOperator(int m) {
+  SparseRows op;
+  op.row_start.push_back(0);
+  const double inv_m = 1.0 / m;
+  for (int i = 0; i < m; ++i) {
+    std::map<int, double> row;
+    // Fine samples x = i*m+1 .. (i+1)*m (1-based) of v, averaged into v-bin i.
+    for (long x = static_cast<long>(i) * m + 1; x <= static_cast<long>(i + 1) * m; ++x) {
+      const int c = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(x)))) - 1;
+      row[std::min(c, m - 1)] += inv_m / std::sqrt(static_cast<double>(x));
+    }
+    for (const auto& [c, w] : row) {
+      op.col.push_back(c);
+      op.weight.push_back(static_cast<float>(w));
+    }
+    op.row_start.push_back(static_cast<int>(op.col.size()));
+  }
+  return op;
+}
+
+Volume CubeVolume(const ConfocalCube& cube, const std::optional<Bounds>& bounds, int* ix0, int* iy0,
+                  int* iz0) {
+  auto range = [](double c0, double d, int n, double lo, double hi, int* first) {
+    int a = 0, b = n;
+    while (a < n && c0 + a * d < lo) ++a;
+    while (b > a && c0 + (b - 1) * d > hi) --b;
+    if (b <= a) {  // nothing inside: keep the nearest sample
+      a = std::clamp(static_cast<int>(std::lround((0.5 * (lo + hi) - c0) / d)), 0, n - 1);
+      b = a + 1;
+    }
+    *first = a;
+    return b - a;
+  };
+  const double dz = cube.depth_per_bin();
+  int nx = cube.nx, ny = cube.ny, nz = cube.bins;
+  *ix0 = *iy0 = *iz0 = 0;
+  if (bounds) {
+    nx = range(cube.x0, cube.dx, cube.nx, bounds->xmin, bounds->xmax, ix0);
+    ny = range(cube.y0, cube.dy, cube.ny, bounds->ymin, bounds->ymax, iy0);
+    nz = range(0.5 * dz, dz, cube.bins, bounds->zmin, bounds->zmax, iz0);
+  }
+  Volume v;
+  v.nx = nx;
+  v.ny = ny;
+  v.nz = nz;
+  v.values.assign(static_cast<size_t>(nx) * ny * nz, 0.0f);
+  for (int i = 0; i < nx; ++i) v.x.push_back(cube.x0 + (*ix0 + i) * cube.dx);
+  for (int i = 0; i < ny; ++i) v.y.push_back(cube.y0 + (*iy0 + i) * cube.dy);
+  for (int i = 0; i < nz; ++i) v.z.push_back((*iz0 + i + 0.5) * dz);
+  return v;
+}
+
+struct LctMethod::Cache {
+  int nx = 0, ny = 0, m = 0, threads = 0;
+  double ax = 0, ay = 0, snr = 0;  // lateral spacing / max depth, and the Wiener constant of `inverse`
+  SparseRows op;
+  std::unique_ptr<FftPlan> forward, backward;
+  FftwBuffer<float> real;
+  FftwBuffer<cfloat> spectrum, inverse;  // inverse: conj(K) / (|K|^2 + 1/snr) / N
+};
+
+LctMethod::LctMethod(Filter filter) : filter_(filter) {}
+LctMethod::~LctMethod() = default;
+
+Result<Volume> LctMethod::Reconstruct(const Capture& capture, const ReconOptions& options,
+                                      ReconSummary* summary) {
+  StageTimer timer;
+  UMBRA_ASSIGN_OR_RETURN(PreparedCapture prep, Prepare(capture, options));
+  UMBRA_ASSIGN_OR_RETURN(ConfocalCube cube, ToConfocalCube(prep, /*bins_pow2=*/true));
+  const int threads = ResolveThreads(options.threads);
+  if (summary) summary->AddTiming("preprocess", timer.Lap());
+  UMBRA_ASSIGN_OR_RETURN(Volume vol, ReconstructCube(cube, options, threads, summary));
+  if (summary) {
+    summary->method = name();
+    summary->threads = threads;
+    summary->AddTiming("total", timer.Total());
+    summary->used = prep.used;
+    summary->used["cube"] = cube.used;
+  }
+  return vol;
+}
+
+Result<Volume> LctMethod::ReconstructCube(const ConfocalCube& cube, const ReconOptions& options, int threads,
+                                          ReconSummary* summary) {
+  StageTimer timer;
+
+  const int nx = cube.nx, ny = cube.ny, m = cube.bins;
+  const int px = 2 * nx, py = 2 * ny, pm = 2 * m;
+  const double depth_max = m * cube.depth_per_bin();
+  const double ax = cube.dx / depth_max, ay = cube.dy / depth_max;
+  const std::vector<int> dims = {px, py, pm};
+  const size_t nreal = FftPlan::RealSize(dims), ncomplex = FftPlan::ComplexSize(dims);
+
+  Cache* c = cache_.get();
+  const bool same_size = c && c->nx == nx && c->ny == ny && c->m == m && c->threads == threads;
+  if (!same_size) {
+    cache_ = std::make_unique<Cache>();
+    c = cache_.get();
+    c->nx = nx, c->ny = ny, c->m = m, c->threads = threads;
+    c->op = LctResamplingOperator(m);
+    c->forward = FftPlan::Make(FftPlan::Kind::kR2C, dims, threads);
+    c->backward = FftPlan::Make(FftPlan::Kind::kC2R, dims, threads);
+    if (!c->forward || !c->backward) return InternalError("lct: FFTW could not plan the transforms");
+    c->real = FftwBuffer<float>(nreal);
+    c->spectrum = FftwBuffer<cfloat>(ncomplex);
+    c->inverse = FftwBuffer<cfloat>(ncomplex);
+  }
+  const double snr = filter_ == Filter::kWiener ? options.snr : 0.0;  // 0: the adjoint
+  if (!same_size || c->ax != ax || c->ay != ay || c->snr != snr) {
+    // The light cone in (x, y, v): one sample per lateral offset at v = rho^2 / depth_max^2 (nearest bin).
+    c->real.Zero();
+    double norm2 = 0;
+    for (int ix = 0; ix < px; ++ix)
+      for (int iy = 0; iy < py; ++iy) {
+        const double ox = (ix < nx ? ix : ix - px) * ax, oy = (iy < ny ? iy : iy - py) * ay;
+        const long k = std::lround((ox * ox + oy * oy) * m);
+        if (k < pm) {
+          c->real[(static_cast<size_t>(ix) * py + iy) * pm + k] = 1.0f;
+          norm2 += 1.0;
+        }
+      }
+    const float scale = static_cast<float>(1.0 / std::sqrt(norm2));
+    for (size_t i = 0; i < nreal; ++i) c->real[i] *= scale;
+    c->forward->Execute(c->real.data(), c->inverse.data());
+    const float inv_n = 1.0f / static_cast<float>(nreal);
+    const bool wiener = filter_ == Filter::kWiener;
+    const float inv_snr = wiener ? static_cast<float>(1.0 / snr) : 0.0f;
+#pragma omp parallel for schedule(static) num_threads(threads)
+    for (long i = 0; i < static_cast<long>(ncomplex); ++i) {
+      const cfloat k = c->inverse[i];
+      c->inverse[i] = wiener ? std::conj(k) / (std::norm(k) + inv_snr) * inv_n : std::conj(k) * inv_n;
+    }
+    c->ax = ax, c->ay = ay, c->snr = snr;
+  }
+  const double t_setup = timer.Lap();
+
+  // Radiometry and resampling into the padded array.
+  const int power = filter_ == Filter::kAdjoint ? 0 : options.retroreflective ? 2 : 4;
+  std::vector<float> falloff(m);
+  for (int b = 0; b < m; ++b) falloff[b] = static_cast<float>(std::pow((b + 0.5) / m, power));
+  c->real.Zero();
+  const SparseRows& op = c->op;
+#pragma omp parallel for collapse(2) schedule(static) num_threads(threads)
+  for (int ix = 0; ix < nx; ++ix)
+    for (int iy = 0; iy < ny; ++iy) {
+      const float* in = cube.column(ix, iy);
+      float* out = c->real.data() + (static_cast<size_t>(ix) * py + iy) * pm;
+      for (int i = 0; i < m; ++i) {
+        float s = 0;
+        for (int k = op.row_start[i]; k < op.row_start[i + 1]; ++k)
+          s += op.weight[k] * in[op.col[k]] * falloff[op.col[k]];
+        out[i] = s;
+      }
+    }
+  const double t_resample = timer.Lap();
+
+  c->forward->Execute(c->real.data(), c->spectrum.data());
+#pragma omp parallel for schedule(static) num_threads(threads)
+  for (long i = 0; i < static_cast<long>(ncomplex); ++i) c->spectrum[i] *= c->inverse[i];
+  c->backward->Execute(c->spectrum.data(), c->real.data());
+  const double t_fft = timer.Lap();
+
+  // Back from v to t with the transpose of the operator; positive part.
+  int ix0, iy0, iz0;
+  Volume vol = CubeVolume(cube, options.volume, &ix0, &iy0, &iz0);
+#pragma omp parallel for collapse(2) schedule(static) num_threads(threads)
+  for (int ix = 0; ix < vol.nx; ++ix)
+    for (int iy = 0; iy < vol.ny; ++iy) {
+      const float* in = c->real.data() + (static_cast<size_t>(ix + ix0) * py + iy + iy0) * pm;
+      std::vector<float> col(m, 0.0f);
+      for (int i = 0; i < m; ++i)
+        for (int k = op.row_start[i]; k < op.row_start[i + 1]; ++k) col[op.col[k]] += op.weight[k] * in[i];
+      for (int iz = 0; iz < vol.nz; ++iz) vol.at(ix, iy, iz) = std::max(0.0f, col[iz + iz0]);
+    }
+  const double t_back = timer.Lap();
+
+  if (summary) {
+    summary->AddTiming("setup", t_setup);
+    summary->AddTiming("resample", t_resample);
+    summary->AddTiming("fft", t_fft);
+    summary->AddTiming("resample_back", t_back);
+    summary->parameters = {{"padded_size", dims}, {"plans_reused", same_size}};
+    if (filter_ == Filter::kWiener) {
+      summary->parameters["snr"] = options.snr;
+      summary->parameters["radiometry"] = options.retroreflective ? "z^2 (retroreflective)" : "z^4 (diffuse)";
+    } else {
+      summary->parameters["filter"] = "adjoint (backprojection)";
+    }
+  }
+  return vol;
+}
+
+}  // namespace umbra::recon

@@ -1,0 +1,110 @@
+#include "recon/outputs.h"
+
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <system_error>
+
+#include "core/exr_io.h"
+#include "core/json_io.h"
+#include "core/mesh_io.h"
+#include "core/png_io.h"
+#include "core/volume_io.h"
+#include "recon/marching_cubes.h"
+
+namespace umbra::recon {
+namespace fs = std::filesystem;
+
+namespace {
+
+// Integer factor that makes a preview at least 512 pixels wide.
+int PreviewFactor(int width) { return std::max(1, (512 + width - 1) / std::max(width, 1)); }
+
+Status WriteAll(const std::string& dir, const Volume& volume, const SurfaceOptions& surface,
+                nlohmann::json* report) {
+  UMBRA_RETURN_IF_ERROR(WriteVolume(volume, dir + "/volume.h5"));
+  const DepthMap depth = ExtractDepthMap(volume, surface);
+  UMBRA_RETURN_IF_ERROR(WriteExr(dir + "/depth.exr", depth.depth));
+  const Mesh mesh = surface.mesh == SurfaceMesh::kDepth
+                        ? MeshFromDepthMap(depth)
+                        : ExtractIsosurface(volume, IsosurfaceOptions{surface.iso_level});
+  UMBRA_RETURN_IF_ERROR(WritePly(mesh, dir + "/surface.ply"));
+  // Previews: depth over the volume's z range with a colour bar; MIP normalised to its peak.
+  const int f = PreviewFactor(volume.nx);
+  double zlo = volume.z.front(), zhi = volume.z.back();
+  int valid = 0;
+  double dmin = 1e30, dmax = -1e30;
+  for (float z : depth.depth.pixels)
+    if (!std::isnan(z)) ++valid, dmin = std::min<double>(dmin, z), dmax = std::max<double>(dmax, z);
+  if (valid > 0 && dmax > dmin) zlo = dmin, zhi = dmax;
+  UMBRA_RETURN_IF_ERROR(
+      WritePng(dir + "/depth.png", Enlarge(depth.depth, f), Colormap::kViridis, zlo, zhi, true));
+  const float peak = volume.max_value();
+  UMBRA_RETURN_IF_ERROR(WritePng(dir + "/mip.png", Enlarge(depth.intensity, f), Colormap::kInferno, 0.0,
+                                 peak > 0 ? peak : 1.0, false));
+  (*report)["surface"] = {{"mesh", SurfaceMeshName(surface.mesh)},
+                          {"threshold", surface.threshold},
+                          {"subvoxel", surface.subvoxel},
+                          {"surface_pixels", valid},
+                          {"mesh_vertices", mesh.num_vertices()},
+                          {"mesh_faces", mesh.num_faces()},
+                          {"depth_range_m", valid ? nlohmann::json{dmin, dmax} : nlohmann::json(nullptr)}};
+  if (surface.mesh == SurfaceMesh::kIsosurface) (*report)["surface"]["iso_level"] = surface.iso_level;
+  (*report)["volume"] = {{"shape", {volume.nx, volume.ny, volume.nz}},
+                         {"x_m", {volume.x.front(), volume.x.back()}},
+                         {"y_m", {volume.y.front(), volume.y.back()}},
+                         {"z_m", {volume.z.front(), volume.z.back()}},
+                         {"max", peak}};
+  (*report)["files"] = {"volume.h5", "surface.ply", "depth.exr", "depth.png", "mip.png", "report.json"};
+  return WriteJsonFile(dir + "/report.json", *report);
+}
+
+}  // namespace
+
+Status WriteReconstruction(const std::string& dir, const Volume& volume, const SurfaceOptions& surface,
+                           nlohmann::json* report) {
+  UMBRA_RETURN_IF_ERROR(volume.Validate());
+  UMBRA_RETURN_IF_ERROR(surface.Validate());
+  std::error_code ec;
+  const fs::path target = fs::absolute(dir, ec);
+  if (fs::exists(target, ec) && !fs::is_directory(target, ec))
+    return InvalidArgumentError(fmt::format("{}: exists and is not a folder", dir));
+  const fs::path parent = target.parent_path();
+  if (!parent.empty() && !fs::exists(parent, ec)) fs::create_directories(parent, ec);
+  if (ec) return IoError(fmt::format("{}: cannot create the parent folder: {}", dir, ec.message()));
+  const fs::path staging = parent / fmt::format(".{}.staging-{}", target.filename().string(), ::getpid());
+  fs::remove_all(staging, ec);
+  if (!fs::create_directory(staging, ec) || ec)
+    return IoError(fmt::format("{}: cannot create the staging folder: {}", staging.string(), ec.message()));
+  Status st = WriteAll(staging.string(), volume, surface, report);
+  if (st.ok()) {
+    fs::create_directories(target, ec);
+    if (ec) st = IoError(fmt::format("{}: cannot create the folder: {}", dir, ec.message()));
+  }
+  if (st.ok()) {
+    for (const auto& entry : fs::directory_iterator(staging)) {
+      fs::rename(entry.path(), target / entry.path().filename(), ec);
+      if (ec) {
+        st = IoError(
+            fmt::format("{}: cannot move {} in: {}", dir, entry.path().filename().string(), ec.message()));
+        break;
+      }
+    }
+  }
+  fs::remove_all(staging, ec);
+  return st;
+}
+
+Result<ReconstructionFiles> ReadReconstruction(const std::string& dir) {
+  ReconstructionFiles f;
+  UMBRA_ASSIGN_OR_RETURN(f.volume, ReadVolume(dir + "/volume.h5"));
+  UMBRA_ASSIGN_OR_RETURN(f.depth, ReadExr(dir + "/depth.exr"));
+  if (f.depth.width != f.volume.nx || f.depth.height != f.volume.ny)
+    return FormatError(fmt::format("{}/depth.exr: {}x{} pixels, but volume.h5 is {}x{} in x-y", dir,
+                                   f.depth.width, f.depth.height, f.volume.nx, f.volume.ny));
+  return f;
+}
+
+}  // namespace umbra::recon

@@ -1,0 +1,29 @@
+// The files of a reconstruction (DESIGN.md section 3) in one folder: volume.h5, surface.ply, depth.exr,
+// depth.png, mip.png (maximum-intensity projection along z) and report.json. Everything is written into a
+// staging folder beside DIR first and moved in only when every file was written, so a failure leaves DIR as
+// it was.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "core/status.h"
+#include "core/volume.h"
+#include "recon/method.h"
+#include "recon/surface.h"
+
+namespace umbra::recon {
+
+// Writes the outputs; `report` is report.json's content (method, parameters, timings_s, ...), to which the
+// surface statistics and file names are added. Returns the final report through `report`.
+Status WriteReconstruction(const std::string& dir, const Volume& volume, const SurfaceOptions& surface,
+                           nlohmann::json* report);
+
+// Reads DIR/volume.h5 and DIR/depth.exr back (what `umbra evaluate` needs).
+struct ReconstructionFiles {
+  Volume volume;
+  Image depth;
+};
+Result<ReconstructionFiles> ReadReconstruction(const std::string& dir);
+
+}  // namespace umbra::recon

@@ -1,0 +1,91 @@
+#include "recon/surface.h"
+
+#include <cmath>
+#include <limits>
+
+namespace umbra::recon {
+
+const char* SurfaceMeshName(SurfaceMesh mesh) {
+  return mesh == SurfaceMesh::kDepth ? "depth" : "isosurface";
+}
+
+Status SurfaceOptions::Validate() const {
+  if (!(threshold >= 0 && threshold < 1))
+    return InvalidArgumentError("threshold: expected a fraction in [0, 1)");
+  if (!(iso_level > 0 && iso_level < 1)) return InvalidArgumentError("iso level: expected a fraction in (0, 1)");
+  return Status::Ok();
+}
+
+DepthMap ExtractDepthMap(const Volume& v, const SurfaceOptions& options) {
+  DepthMap d;
+  d.depth = Image::Zeros(v.nx, v.ny);
+  d.intensity = Image::Zeros(v.nx, v.ny);
+  d.x = v.x;
+  d.y = v.y;
+  const float peak = v.max_value();
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  for (int ix = 0; ix < v.nx; ++ix)
+    for (int iy = 0; iy < v.ny; ++iy) {
+      const float* col = &v.values[v.index(ix, iy, 0)];
+      int best = 0;
+      for (int iz = 1; iz < v.nz; ++iz)
+        if (col[iz] > col[best]) best = iz;
+      const int row = ImageRow(iy, v.ny), column = ImageCol(ix, v.nx);
+      d.intensity.at(column, row) = col[best];
+      if (!(peak > 0) || col[best] < options.threshold * peak || col[best] <= 0) {
+        d.depth.at(column, row) = nan;
+        continue;
+      }
+      double z = v.z[best];
+      if (options.subvoxel && best > 0 && best + 1 < v.nz) {
+        const double a = col[best - 1], b = col[best], c = col[best + 1];
+        const double den = a - 2 * b + c;
+        if (den < 0) z += std::clamp(0.5 * (a - c) / den, -0.5, 0.5) * v.voxel_size_z();
+      }
+      d.depth.at(column, row) = static_cast<float>(z);
+    }
+  return d;
+}
+
+Mesh MeshFromDepthMap(const DepthMap& d) {
+  Mesh mesh;
+  const int w = d.depth.width, h = d.depth.height;
+  std::vector<int> index(static_cast<size_t>(w) * h, -1);
+  for (int ix = 0; ix < w; ++ix)
+    for (int iy = 0; iy < h; ++iy) {
+      const float z = d.depth.at(ImageCol(ix, w), ImageRow(iy, h));
+      if (std::isnan(z)) continue;
+      index[static_cast<size_t>(ix) * h + iy] = mesh.num_vertices();
+      mesh.vertices.emplace_back(d.x[ix], d.y[iy], z);
+    }
+  auto id = [&](int ix, int iy) { return index[static_cast<size_t>(ix) * h + iy]; };
+  // Counter-clockwise seen from -z (the wall): (x, y) -> (x, y+1) -> (x+1, y) in a right-handed frame.
+  auto add = [&](int a, int b, int c) {
+    if (a >= 0 && b >= 0 && c >= 0) mesh.faces.emplace_back(a, b, c);
+  };
+  for (int ix = 0; ix + 1 < w; ++ix)
+    for (int iy = 0; iy + 1 < h; ++iy) {
+      const int a = id(ix, iy), b = id(ix + 1, iy), c = id(ix, iy + 1), e = id(ix + 1, iy + 1);
+      const int valid = (a >= 0) + (b >= 0) + (c >= 0) + (e >= 0);
+      if (valid == 4) {
+        add(a, c, b);
+        add(b, c, e);
+      } else if (valid == 3) {
+        if (a < 0) add(b, c, e);
+        if (b < 0) add(a, c, e);
+        if (c < 0) add(a, e, b);
+        if (e < 0) add(a, c, b);
+      }
+    }
+  return mesh;
+}
+
+Image Enlarge(const Image& image, int factor) {
+  if (factor <= 1) return image;
+  Image out = Image::Zeros(image.width * factor, image.height * factor);
+  for (int y = 0; y < out.height; ++y)
+    for (int x = 0; x < out.width; ++x) out.at(x, y) = image.at(x / factor, y / factor);
+  return out;
+}
+
+}  // namespace umbra::recon

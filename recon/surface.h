@@ -1,0 +1,50 @@
+// From a reconstructed volume to what a person looks at and what evaluation compares: the depth map (per
+// wall-grid (x, y) the z of the strongest voxel, kept where it exceeds a fraction of the volume's peak),
+// a triangle mesh of that surface, and the maximum-intensity projection along z.
+// Images show the hidden scene as seen from the relay wall (so that text on a target facing the wall reads
+// correctly): looking along +z with +y up, +x points to the left. Column 0 holds the largest x, row 0 the
+// largest y.
+#pragma once
+
+#include <cstddef>
+#include <vector>
+
+#include "core/image.h"
+#include "core/mesh.h"
+#include "core/status.h"
+#include "core/volume.h"
+
+namespace umbra::recon {
+
+// What surface.ply holds: the mesh of the depth map, or the marching-cubes isosurface of the volume.
+enum class SurfaceMesh { kDepth, kIsosurface };
+const char* SurfaceMeshName(SurfaceMesh mesh);
+
+struct SurfaceOptions {
+  double threshold =
+      0.25;              // relative to the volume's maximum; columns whose maximum is below have no surface
+  bool subvoxel = true;  // refine the depth with a parabola through the maximum and its neighbours
+  SurfaceMesh mesh = SurfaceMesh::kDepth;
+  double iso_level = 0.5;  // kIsosurface: isovalue as a fraction of the volume's maximum
+  Status Validate() const;
+};
+
+struct DepthMap {
+  Image depth;               // z in metres, NaN where there is no surface
+  Image intensity;           // the column maximum (the MIP), same raster
+  std::vector<double> x, y;  // wall-grid coordinates of the columns and rows (x[ix], y[iy])
+};
+
+// Column and row of the image holding wall-grid point (ix, iy).
+inline int ImageCol(int ix, int nx) { return nx - 1 - ix; }
+inline int ImageRow(int iy, int ny) { return ny - 1 - iy; }
+
+DepthMap ExtractDepthMap(const Volume& volume, const SurfaceOptions& options);
+
+// Two triangles per 2x2 block of valid depth pixels (one when three are valid), facing the wall (-z).
+Mesh MeshFromDepthMap(const DepthMap& depth);
+
+// Nearest-neighbour enlargement by an integer factor (previews of 32x32 grids are otherwise tiny).
+Image Enlarge(const Image& image, int factor);
+
+}  // namespace umbra::recon

@@ -1,0 +1,468 @@
+#include "sim/sensor_simulation.h"
+
+#include <fmt/format.h>
+#include <omp.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <queue>
+#include <random>
+
+#include "core/units.h"
+#include "sim/irf_kernel.h"
+
+namespace umbra::sim {
+
+Status SensorSimulationOptions::Validate() const {
+  if (threads < 0) return InvalidArgumentError("sensor simulation: threads must be >= 0");
+  return Status::Ok();
+}
+
+Status PhotonSamplerOptions::Validate() const {
+  if (channel < 0) return InvalidArgumentError("photon sampler: channel must be >= 0");
+  return Status::Ok();
+}
+
+// ---------------------------------------------------------------------------------------------------------
+// Random numbers.
+
+namespace {
+std::uint64_t SplitMix64(std::uint64_t& x) {
+  std::uint64_t z = (x += 0x9E3779B97F4A7C15ull);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+}  // namespace
+
+Rng::Rng(std::uint64_t seed, std::uint64_t stream) {
+  std::uint64_t x = seed ^ (stream * 0xD1B54A32D192ED03ull + 0x8CB92BA72F3D8DD7ull);
+  for (auto& s : s_) s = SplitMix64(x);
+}
+
+double Rng::Exponential(double mean) { return -mean * std::log1p(-Uniform()); }
+
+namespace {
+
+// Ziggurat tables for the exponential distribution, 256 layers (Marsaglia & Tsang 2000, "The ziggurat method
+// for generating random variables", J. Stat. Softw. 5(8)).
+struct ExponentialZiggurat {
+  static constexpr double kR = 7.697117470131487;
+  std::uint32_t k[256];
+  double w[256], f[256];
+  ExponentialZiggurat() {
+    const double m2 = 4294967296.0, v = 3.949659822581572e-3;
+    double de = kR, te = kR;
+    const double q = v / std::exp(-de);
+    k[0] = static_cast<std::uint32_t>((de / q) * m2);
+    k[1] = 0;
+    w[0] = q / m2;
+    w[255] = de / m2;
+    f[0] = 1.0;
+    f[255] = std::exp(-de);
+    for (int i = 254; i >= 1; --i) {
+      de = -std::log(v / de + std::exp(-de));
+      k[i + 1] = static_cast<std::uint32_t>((de / te) * m2);
+      te = de;
+      f[i] = std::exp(-de);
+      w[i] = de / m2;
+    }
+  }
+};
+
+const ExponentialZiggurat& Ziggurat() {
+  static const ExponentialZiggurat z;
+  return z;
+}
+
+}  // namespace
+
+double Rng::StandardExponential() {
+  const ExponentialZiggurat& z = Ziggurat();
+  while (true) {
+    const std::uint64_t r = (*this)();
+    const auto j = static_cast<std::uint32_t>(r >> 32);
+    const int i = static_cast<int>(r & 255u);
+    if (j < z.k[i]) return j * z.w[i];
+    if (i == 0) return ExponentialZiggurat::kR - std::log1p(-Uniform());  // the tail beyond R
+    const double x = j * z.w[i];
+    if (z.f[i] + Uniform() * (z.f[i - 1] - z.f[i]) < std::exp(-x)) return x;
+  }
+}
+
+// ---------------------------------------------------------------------------------------------------------
+// Expected counts.
+
+namespace {
+
+int ThreadCount(int requested) { return requested > 0 ? requested : omp_get_max_threads(); }
+
+// Shifts a histogram later by `shift` bins (fractional: split linearly between two bins).
+void ShiftHistogram(std::span<double> h, double shift) {
+  if (shift == 0.0) return;
+  const int n = static_cast<int>(h.size());
+  const double fl = std::floor(shift);
+  const int whole = static_cast<int>(fl);
+  const double frac = shift - fl;
+  std::vector<double> out(n, 0.0);
+  for (int b = 0; b < n; ++b) {
+    const int t0 = b + whole, t1 = t0 + 1;
+    if (t0 >= 0 && t0 < n) out[t0] += (1.0 - frac) * h[b];
+    if (t1 >= 0 && t1 < n) out[t1] += frac * h[b];
+  }
+  std::copy(out.begin(), out.end(), h.begin());
+}
+
+// Afterpulses (with cascades) of the detections `det` in the histogram window, folded into the laser period:
+// each detection at t triggers one with probability p at t + dead + Exp(tau) (after the detector recovers).
+// The window starts at bin `window_start` of a period of `period_bins` bins.
+std::vector<double> Afterpulses(std::span<const double> det, double p, double tau_bins, int dead_bins,
+                                int period_bins, int window_start) {
+  const int n = static_cast<int>(det.size());
+  std::vector<double> total(n, 0.0);
+  if (p <= 0.0 || period_bins <= 0) return total;
+  const double a = std::exp(-1.0 / std::max(tau_bins, 1e-12));
+  const double a_period = std::pow(a, period_bins);
+  auto wrap = [period_bins](long j) {
+    return static_cast<int>(((j % period_bins) + period_bins) % period_bins);
+  };
+  std::vector<double> source(period_bins, 0.0), response(period_bins);
+  for (int b = 0; b < n; ++b) source[wrap(window_start + b)] += det[b];
+  double det_sum = 0.0;
+  for (double v : det) det_sum += v;
+  for (int generation = 0; generation < 64; ++generation) {
+    // response = p * K (circularly) applied to source, K the exponential kernel delayed by dead_bins:
+    // y[j] = a y[j-1] + (1 - a) x[j - dead], periodic steady state.
+    auto pass = [&](double y0) {
+      double y = y0;
+      for (int j = 0; j < period_bins; ++j) {
+        y = a * y + (1.0 - a) * source[wrap(static_cast<long>(j) - dead_bins)];
+        response[j] = y;
+      }
+      return y;
+    };
+    const double end = pass(0.0);
+    pass(a_period < 1.0 ? end / (1.0 - a_period) : end);
+    double generated = 0.0;
+    for (int j = 0; j < period_bins; ++j) {
+      response[j] *= p;
+      generated += response[j];
+    }
+    for (int b = 0; b < n; ++b) total[b] += response[wrap(window_start + b)];
+    if (!(generated > 1e-12 * det_sum)) break;
+    source.swap(response);
+  }
+  return total;
+}
+
+}  // namespace
+
+std::vector<double> CoatesDetectionProbability(std::span<const double> lambda, int dead_bins) {
+  // Coates (1968): P(detect in b) = (1 - exp(-lambda_b)) * P(no detection within the dead time before b);
+  // with a dead time covering the window this is exp(-sum_{j<b} lambda_j) (1 - exp(-lambda_b)).
+  const int n = static_cast<int>(lambda.size());
+  std::vector<double> prob(n);
+  double window = 0.0;
+  for (int b = 0; b < n; ++b) {
+    prob[b] = -std::expm1(-lambda[b]) * std::exp(-window);
+    window += lambda[b];
+    if (b - dead_bins + 1 >= 0 && dead_bins < n) window -= lambda[b - dead_bins + 1];
+  }
+  return prob;
+}
+
+void ExpectedCounts(const SensorModel& model, const TimeAxis& time, int measurement,
+                    std::span<const float> intensity, bool convolve_irf, std::span<double> out,
+                    SensorSimulationSummary* summary) {
+  const int n = time.bins;
+  const double bw_ps = SecondsToPicoseconds(time.bin_width_s);
+  std::vector<double> x(intensity.begin(), intensity.end());
+  if (convolve_irf) ConvolveIrf(model.irf, time, std::span<double>(x));
+  ShiftHistogram(x, model.time_offset_ps_at(measurement) / bw_ps);
+  const double gain = model.gain_at(measurement);
+  const double background = model.background_counts_per_bin + model.DarkCountsPerBin(time.bin_width_s);
+  double signal_sum = 0.0;
+  for (int b = 0; b < n; ++b) {
+    x[b] *= gain;
+    signal_sum += x[b];
+    x[b] += background;
+  }
+  double lambda_sum = signal_sum + background * n;
+  // Dead time and pile-up per pulse.
+  const double pulses = model.laser_repetition_rate_hz * model.exposure_s;
+  std::vector<double> det = x;
+  if (model.dead_time_ns > 0.0 && pulses > 0.0) {
+    const int dead_bins = static_cast<int>(std::ceil(model.dead_time_ns * 1e3 / bw_ps));
+    std::vector<double> per_pulse(n);
+    for (int b = 0; b < n; ++b) per_pulse[b] = x[b] / pulses;
+    const std::vector<double> prob = CoatesDetectionProbability(per_pulse, dead_bins);
+    for (int b = 0; b < n; ++b) det[b] = prob[b] * pulses;
+  }
+  double det_sum = 0.0;
+  for (double v : det) det_sum += v;
+  double after_sum = 0.0;
+  if (model.afterpulsing_probability > 0.0) {
+    const double period_ps = 1e12 / model.laser_repetition_rate_hz;
+    const int period_bins = std::max(n, static_cast<int>(std::llround(period_ps / bw_ps)));
+    const int window_start = static_cast<int>(std::llround(SecondsToPicoseconds(time.start_s) / bw_ps));
+    const std::vector<double> after = Afterpulses(
+        det, model.afterpulsing_probability, model.afterpulsing_tau_ns * 1e3 / bw_ps,
+        static_cast<int>(std::llround(model.dead_time_ns * 1e3 / bw_ps)), period_bins, window_start);
+    for (int b = 0; b < n; ++b) {
+      det[b] += after[b];
+      after_sum += after[b];
+    }
+  }
+  std::copy(det.begin(), det.end(), out.begin());
+  if (summary) {
+    summary->expected_signal_counts += signal_sum;
+    summary->expected_background_counts += background * n;
+    summary->expected_afterpulse_counts += after_sum;
+    summary->pile_up_loss += lambda_sum - (det_sum);  // absolute here; normalised by SimulateSensor
+  }
+}
+
+void ConvolveIrf(const Irf& irf, const TimeAxis& time, std::span<double> histogram) {
+  const IrfKernel k = IrfKernel::Make(irf, SecondsToPicoseconds(time.bin_width_s));
+  if (k.identity()) return;
+  std::vector<double> in(histogram.begin(), histogram.end());
+  k.Apply<double>(in, histogram);
+}
+
+void ConvolveIrf(const Irf& irf, const TimeAxis& time, std::span<float> histograms) {
+  const IrfKernel k = IrfKernel::Make(irf, SecondsToPicoseconds(time.bin_width_s));
+  if (k.identity() || time.bins <= 0) return;
+  const size_t n = time.bins;
+  std::vector<float> in(n);
+  for (size_t m = 0; m + n <= histograms.size(); m += n) {
+    std::copy(histograms.begin() + m, histograms.begin() + m + n, in.begin());
+    k.Apply<float>(in, histograms.subspan(m, n));
+  }
+}
+
+Status SimulateSensor(const SensorModel& model, const SensorSimulationOptions& options, Capture* capture,
+                      SensorSimulationSummary* summary) {
+  const auto t0 = std::chrono::steady_clock::now();
+  UMBRA_RETURN_IF_ERROR(options.Validate());
+  UMBRA_RETURN_IF_ERROR(model.Validate());
+  const int nm = capture->num_measurements(), n = capture->time.bins;
+  if (capture->histograms.size() != static_cast<size_t>(nm) * n)
+    return InvalidArgumentError(
+        "sensor simulation: capture histograms do not match its geometry and time axis");
+  if (!model.gain.empty() && model.gain.size() != static_cast<size_t>(nm))
+    return InvalidArgumentError(
+        fmt::format("sensor model: {} gains for {} measurements", model.gain.size(), nm));
+  if (!model.time_offset_ps.empty() && model.time_offset_ps.size() != static_cast<size_t>(nm))
+    return InvalidArgumentError(
+        fmt::format("sensor model: {} time offsets for {} measurements", model.time_offset_ps.size(), nm));
+  std::vector<SensorSimulationSummary> parts(nm);
+  std::vector<std::uint32_t> counts(options.poisson ? static_cast<size_t>(nm) * n : 0);
+  const int threads = ThreadCount(options.threads);
+#pragma omp parallel for schedule(dynamic, 4) num_threads(threads)
+  for (int m = 0; m < nm; ++m) {
+    std::vector<double> expected(n);
+    ExpectedCounts(model, capture->time, m, capture->histogram(m), options.convolve_irf, expected, &parts[m]);
+    std::span<float> h = capture->histogram(m);
+    if (options.poisson) {
+      Rng rng(options.seed, static_cast<std::uint64_t>(m));
+      for (int b = 0; b < n; ++b) {
+        std::uint32_t k = 0;
+        if (expected[b] > 0.0) {
+          std::poisson_distribution<std::uint64_t> poisson(expected[b]);
+          k = static_cast<std::uint32_t>(std::min<std::uint64_t>(poisson(rng), 0xFFFFFFFFu));
+        }
+        counts[static_cast<size_t>(m) * n + b] = k;
+        h[b] = static_cast<float>(k);
+        parts[m].total_counts += k;
+      }
+    } else {
+      for (int b = 0; b < n; ++b) {
+        h[b] = static_cast<float>(expected[b]);
+        parts[m].total_counts += expected[b];
+      }
+    }
+  }
+  capture->raw_counts = std::move(counts);
+  capture->sensor_model = model;
+  if (summary) {
+    *summary = SensorSimulationSummary{};
+    double lambda_total = 0.0;
+    for (const auto& p : parts) {
+      summary->expected_signal_counts += p.expected_signal_counts;
+      summary->expected_background_counts += p.expected_background_counts;
+      summary->expected_afterpulse_counts += p.expected_afterpulse_counts;
+      summary->pile_up_loss += p.pile_up_loss;
+      summary->total_counts += p.total_counts;
+    }
+    lambda_total = summary->expected_signal_counts + summary->expected_background_counts;
+    summary->pile_up_loss = lambda_total > 0.0 ? summary->pile_up_loss / lambda_total : 0.0;
+    summary->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
+  return Status::Ok();
+}
+
+// ---------------------------------------------------------------------------------------------------------
+// Photon-by-photon sampling.
+
+Result<PhotonSampler> PhotonSampler::Create(std::span<const double> expected_per_pulse, const TimeAxis& time,
+                                            const SensorModel& model, int measurement,
+                                            const PhotonSamplerOptions& options) {
+  UMBRA_RETURN_IF_ERROR(options.Validate());
+  UMBRA_RETURN_IF_ERROR(model.Validate());
+  UMBRA_RETURN_IF_ERROR(time.Validate());
+  if (expected_per_pulse.size() != static_cast<size_t>(time.bins))
+    return InvalidArgumentError(
+        fmt::format("photon sampler: {} expected values for {} bins", expected_per_pulse.size(), time.bins));
+  PhotonSampler s;
+  // Separate streams for photons and afterpulses: the events do not depend on how pulses are batched.
+  s.rng_ = Rng(options.seed, 2 * static_cast<std::uint64_t>(measurement));
+  s.after_rng_ = Rng(options.seed, 2 * static_cast<std::uint64_t>(measurement) + 1);
+  s.channel_ = options.channel;
+  s.period_ps_ = 1e12 / model.laser_repetition_rate_hz;
+  s.dead_ps_ = model.dead_time_ns * 1e3;
+  s.afterpulse_p_ = model.afterpulsing_probability;
+  s.afterpulse_tau_ps_ = model.afterpulsing_tau_ns * 1e3;
+  s.bin_start_ps_ = SecondsToPicoseconds(time.start_s);
+  s.bin_width_ps_ = SecondsToPicoseconds(time.bin_width_s);
+  if (s.bin_start_ps_ < 0.0 || s.bin_start_ps_ + time.bins * s.bin_width_ps_ > s.period_ps_ * (1 + 1e-9))
+    return InvalidArgumentError("photon sampler: the histogram window must lie within one laser period");
+
+  // Signal (with IRF, offset, gain) + background per pulse.
+  std::vector<double> lambda(expected_per_pulse.begin(), expected_per_pulse.end());
+  if (options.apply_irf) ConvolveIrf(model.irf, time, std::span<double>(lambda));
+  ShiftHistogram(lambda, model.time_offset_ps_at(measurement) / s.bin_width_ps_);
+  const double pulses_per_exposure = model.laser_repetition_rate_hz * model.exposure_s;
+  double total = 0.0;
+  for (double& v : lambda) {
+    v = std::max(0.0, v * model.gain_at(measurement) + model.background_counts_per_bin / pulses_per_exposure);
+    total += v;
+  }
+  const double dark = model.dark_count_rate_hz / model.laser_repetition_rate_hz;
+  s.photons_per_pulse_ = total + dark;
+  s.dark_fraction_ = s.photons_per_pulse_ > 0.0 ? dark / s.photons_per_pulse_ : 0.0;
+  s.log_no_photon_ = -s.photons_per_pulse_;
+
+  // Walker's alias table (Vose's construction) over the bins.
+  const int n = time.bins;
+  s.alias_prob_.assign(n, 1.0);
+  s.alias_index_.resize(n);
+  for (int b = 0; b < n; ++b) s.alias_index_[b] = b;
+  if (total > 0.0) {
+    std::vector<double> scaled(n);
+    std::vector<int> small, large;
+    for (int b = 0; b < n; ++b) {
+      scaled[b] = lambda[b] / total * n;
+      (scaled[b] < 1.0 ? small : large).push_back(b);
+    }
+    while (!small.empty() && !large.empty()) {
+      const int lo = small.back(), hi = large.back();
+      small.pop_back();
+      s.alias_prob_[lo] = scaled[lo];
+      s.alias_index_[lo] = hi;
+      scaled[hi] -= 1.0 - scaled[lo];
+      if (scaled[hi] < 1.0) {
+        large.pop_back();
+        small.push_back(hi);
+      }
+    }
+  }
+  return s;
+}
+
+double PhotonSampler::SampleTimePs() {
+  const std::uint64_t r = rng_();
+  const int n = static_cast<int>(alias_prob_.size());
+  // High bits pick the column, a fresh uniform decides the alias and the position inside the bin.
+  const int column = static_cast<int>((r >> 32) * static_cast<std::uint64_t>(n) >> 32);
+  const double u = static_cast<double>(r & 0xFFFFFFFFull) * 0x1.0p-32;
+  const int bin = u < alias_prob_[column] ? column : static_cast<int>(alias_index_[column]);
+  return bin_start_ps_ + (bin + rng_.Uniform()) * bin_width_ps_;
+}
+
+void PhotonSampler::Emit(std::int64_t pulse, double time_ps, bool afterpulse,
+                         std::vector<PhotonEvent>* events) {
+  const double absolute_ps = static_cast<double>(pulse) * period_ps_ + time_ps;
+  if (absolute_ps < dead_until_ps_) {
+    ++stats_.lost_to_dead_time;
+    return;
+  }
+  events->push_back(PhotonEvent{pulse, time_ps, channel_, afterpulse});
+  ++stats_.detections;
+  if (afterpulse) ++stats_.afterpulses;
+  dead_until_ps_ = absolute_ps + dead_ps_;
+  if (afterpulse_p_ > 0.0 && after_rng_.Uniform() < afterpulse_p_) {
+    pending_after_.push_back(absolute_ps + dead_ps_ + after_rng_.Exponential(afterpulse_tau_ps_));
+    std::push_heap(pending_after_.begin(), pending_after_.end(), std::greater<>());
+  }
+}
+
+void PhotonSampler::FlushAfterpulses(double before_ps, std::vector<PhotonEvent>* events) {
+  while (!pending_after_.empty() && pending_after_.front() < before_ps) {
+    std::pop_heap(pending_after_.begin(), pending_after_.end(), std::greater<>());
+    const double t = pending_after_.back();
+    pending_after_.pop_back();
+    const auto pulse = static_cast<std::int64_t>(std::floor(t / period_ps_));
+    Emit(pulse, t - static_cast<double>(pulse) * period_ps_, true, events);
+  }
+}
+
+void PhotonSampler::Next(std::int64_t pulses, std::vector<PhotonEvent>* events) {
+  const std::int64_t end = next_pulse_ + pulses;
+  stats_.pulses += pulses;
+  if (photons_per_pulse_ <= 0.0) {
+    FlushAfterpulses(end * period_ps_, events);
+    next_pulse_ = end;
+    return;
+  }
+  const double p_empty = std::exp(log_no_photon_);
+  const double p_nonempty = -std::expm1(log_no_photon_);
+  const double first_term = photons_per_pulse_ * p_empty;  // P(exactly one photon)
+  const double inv_photons = 1.0 / photons_per_pulse_;
+  constexpr int kMaxPerPulse = 64;
+  double times[kMaxPerPulse];
+  bool dark[kMaxPerPulse];
+  while (true) {
+    if (pending_pulse_ < 0) {
+      // Pulses without any photon are skipped: the gap is geometric with P(empty) = exp(-photons per pulse).
+      // floor(E / photons per pulse) with E standard exponential: P(skip >= g) = exp(-g photons per pulse).
+      const double skip = p_empty < 1.0 ? std::floor(rng_.StandardExponential() * inv_photons) : 4e18;
+      pending_pulse_ = next_pulse_ + static_cast<std::int64_t>(std::min(skip, 4e18));
+    }
+    if (pending_pulse_ >= end) break;
+    const std::int64_t pulse = pending_pulse_;
+    // Number of photons in a non-empty pulse: zero-truncated Poisson, by inversion.
+    int k = 1;
+    const double lam = photons_per_pulse_;
+    double u = rng_.Uniform() * p_nonempty;
+    double term = first_term;
+    while (u > term && k < kMaxPerPulse) {
+      u -= term;
+      ++k;
+      term *= lam / k;
+    }
+    for (int i = 0; i < k; ++i) {
+      dark[i] = dark_fraction_ > 0.0 && rng_.Uniform() < dark_fraction_;
+      times[i] = dark[i] ? rng_.Uniform() * period_ps_ : SampleTimePs();
+    }
+    // Time order inside the pulse (k is almost always 1).
+    for (int i = 1; i < k; ++i)
+      for (int j = i; j > 0 && times[j] < times[j - 1]; --j) {
+        std::swap(times[j], times[j - 1]);
+        std::swap(dark[j], dark[j - 1]);
+      }
+    for (int i = 0; i < k; ++i) {
+      if (!pending_after_.empty())
+        FlushAfterpulses(static_cast<double>(pulse) * period_ps_ + times[i], events);
+      const std::int64_t before = stats_.detections;
+      Emit(pulse, times[i], false, events);
+      if (stats_.detections != before) ++(dark[i] ? stats_.dark : stats_.signal);
+    }
+    next_pulse_ = pulse + 1;
+    pending_pulse_ = -1;
+  }
+  FlushAfterpulses(end * period_ps_, events);
+  next_pulse_ = end;
+}
+
+}  // namespace umbra::sim

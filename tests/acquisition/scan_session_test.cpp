@@ -1,0 +1,326 @@
+// The acquisition session on the simulated devices: complete scans, interrupted and resumed scans, and every
+// device fault of the issue, each showing that no finished point is lost.
+#include "acquisition/scan_session.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "acquisition/point_journal.h"
+#include "core/capture_io.h"
+#include "drivers/registry.h"
+#include "tests/support/test_support.h"
+
+namespace umbra::acquisition {
+namespace {
+
+namespace fs = std::filesystem;
+
+ScanPlan SmallPlan() {
+  ScanPlan plan;
+  plan.mode = ScanMode::kConfocal;
+  plan.grid = {4, 4};
+  plan.wall_size_m = 0.8;  // within the sim galvo's +-20 deg from 1 m
+  plan.order = ScanOrder::kSerpentine;
+  plan.dwell_s = 0.004;
+  plan.bins = 128;
+  plan.bin_width_ps = 32;
+  return plan;
+}
+
+constexpr const char* kTagger = "sim:scene=builtin:T,seed=7,speed=max";
+
+// Fault injection around a real (simulated) device: the fault appears at the chosen call.
+enum class TaggerFault { kNone, kFifoOverflow, kDisconnect, kSyncLost };
+
+class FaultyTagger : public drivers::TimeTagger {
+ public:
+  FaultyTagger(drivers::TimeTagger& inner, TaggerFault fault, int at_read, int times)
+      : inner_(inner), fault_(fault), at_read_(at_read), times_(times) {}
+  std::string Describe() const override { return "faulty " + inner_.Describe(); }
+  Result<drivers::TaggerInfo> Info() override { return inner_.Info(); }
+  Status Configure(const drivers::TaggerConfig& c) override { return inner_.Configure(c); }
+  uint32_t record_type() const override { return inner_.record_type(); }
+  double resolution_s() const override { return inner_.resolution_s(); }
+  double global_resolution_s() const override { return inner_.global_resolution_s(); }
+  Status Start() override { return inner_.Start(); }
+  Status Stop() override { return inner_.Stop(); }
+  Status ReadRecords(std::vector<uint32_t>* records) override {
+    const bool active = ++reads_ >= at_read_ && injected_ < times_;
+    if (active && fault_ == TaggerFault::kFifoOverflow) {
+      ++injected_;
+      return DeviceError(Describe() + ": FIFO overflow, records were lost");
+    }
+    if (active && fault_ == TaggerFault::kDisconnect) {
+      ++injected_;
+      return NotFoundError(Describe() + ": device disconnected");
+    }
+    if (active && fault_ == TaggerFault::kSyncLost) {
+      sync_lost_ = true;
+      return Status::Ok();  // no records at all while the sync is gone
+    }
+    return inner_.ReadRecords(records);
+  }
+  Result<drivers::CountRates> GetCountRates() override {
+    auto rates = inner_.GetCountRates();
+    if (rates.ok() && sync_lost_) {
+      rates->sync_hz = 0;
+      ++injected_;
+      sync_lost_ = false;
+    }
+    return rates;
+  }
+  int injected() const { return injected_; }
+
+ private:
+  drivers::TimeTagger& inner_;
+  TaggerFault fault_;
+  int at_read_, times_;
+  int reads_ = 0, injected_ = 0;
+  bool sync_lost_ = false;
+};
+
+class FaultyScanner : public drivers::GalvoScanner {
+ public:
+  FaultyScanner(drivers::GalvoScanner& inner, Status fault, int at_move, int times)
+      : inner_(inner), fault_(std::move(fault)), at_move_(at_move), times_(times) {
+    set_geometry(inner.geometry());
+  }
+  std::string Describe() const override { return inner_.Describe(); }
+  drivers::GalvoLimits limits() const override { return inner_.limits(); }
+  Status MoveToAngles(const drivers::MirrorAngles& a) override {
+    if (++moves_ >= at_move_ && injected_ < times_) {
+      ++injected_;
+      return fault_;
+    }
+    return inner_.MoveToAngles(a);
+  }
+  Status WaitSettled() override { return inner_.WaitSettled(); }
+  Result<drivers::MirrorAngles> ReadPosition() override { return inner_.ReadPosition(); }
+  Status Park() override { return inner_.Park(); }
+  Status EmitMarker(int channel) override { return inner_.EmitMarker(channel); }
+
+ private:
+  drivers::GalvoScanner& inner_;
+  Status fault_;
+  int at_move_, times_;
+  int moves_ = 0, injected_ = 0;
+};
+
+// One set of simulated devices; `run` is called with them (possibly wrapped).
+struct SimDevices {
+  drivers::DeviceContext context;
+  std::unique_ptr<drivers::GalvoScanner> scanner;
+  std::unique_ptr<drivers::TimeTagger> tagger;
+  SimDevices() {
+    auto ctx = drivers::MakeDeviceContext(kTagger);
+    EXPECT_TRUE(ctx.ok()) << ctx.status().message();
+    context = std::move(ctx).value();
+    auto s = drivers::OpenGalvo("sim", context);
+    auto t = drivers::OpenTagger(kTagger, context);
+    EXPECT_TRUE(s.ok() && t.ok());
+    scanner = std::move(s).value();
+    tagger = std::move(t).value();
+    EXPECT_TRUE(tagger->Configure(drivers::TaggerConfig{}).ok());
+  }
+};
+
+ScanSessionOptions Options(const testing::TempDir& dir, const std::string& name) {
+  ScanSessionOptions o;
+  o.out_path = dir.file(name + ".h5");
+  o.time_includes_wall_legs = false;
+  return o;
+}
+
+Result<ScanSessionSummary> RunOnce(const ScanPlan& plan, const ScanSessionOptions& options) {
+  SimDevices d;
+  return RunScanSession(*d.scanner, *d.tagger, plan, options, *d.context.GetClock());
+}
+
+TEST(ScanSession, CompleteScanWritesTheCaptureAndRemovesTheJournal) {
+  testing::TempDir dir;
+  const ScanPlan plan = SmallPlan();
+  const ScanSessionOptions options = Options(dir, "full");
+  auto summary = RunOnce(plan, options);
+  ASSERT_TRUE(summary.ok()) << summary.status().message();
+  EXPECT_TRUE(summary->complete);
+  EXPECT_EQ(summary->steps_done, 16);
+  EXPECT_GT(summary->photons, 100u);
+  EXPECT_FALSE(fs::exists(options.journal()));
+  auto capture = ReadCapture(options.out_path);
+  ASSERT_TRUE(capture.ok()) << capture.status().message();
+  EXPECT_EQ(capture->num_measurements(), 16);
+  EXPECT_EQ(capture->time.bins, 128);
+  ASSERT_TRUE(capture->has_raw_counts());
+  std::uint64_t total = 0;
+  for (auto c : capture->raw_counts) total += c;
+  EXPECT_EQ(total, summary->photons);
+  EXPECT_EQ(capture->acquisition_order.size(), 16u);
+  // x is the fast axis (index = ix * ny + iy); serpentine: the second line (iy = 1) runs backwards.
+  EXPECT_EQ(capture->acquisition_order[1], 4);
+  EXPECT_EQ(capture->acquisition_order[4], 13);
+  EXPECT_TRUE(capture->provenance.contains("acquisition"));
+}
+
+TEST(ScanSession, InterruptedTwiceAndResumedEqualsUninterruptedBitForBit) {
+  testing::TempDir dir;
+  const ScanPlan plan = SmallPlan();
+  const ScanSessionOptions full = Options(dir, "full");
+  ASSERT_TRUE(RunOnce(plan, full).ok());
+
+  ScanSessionOptions part = Options(dir, "parts");
+  part.max_new_points = 5;
+  auto first = RunOnce(plan, part);
+  ASSERT_TRUE(first.ok()) << first.status().message();
+  EXPECT_FALSE(first->complete);
+  EXPECT_FALSE(fs::exists(part.out_path));
+  part.resume = true;
+  auto second = RunOnce(plan, part);
+  ASSERT_TRUE(second.ok());
+  EXPECT_EQ(second->steps_resumed, 5);
+  EXPECT_EQ(second->steps_done, 10);
+  part.max_new_points = 0;
+  auto third = RunOnce(plan, part);
+  ASSERT_TRUE(third.ok()) << third.status().message();
+  EXPECT_TRUE(third->complete);
+
+  auto a = ReadCapture(full.out_path);
+  auto b = ReadCapture(part.out_path);
+  ASSERT_TRUE(a.ok() && b.ok());
+  EXPECT_EQ(a->raw_counts, b->raw_counts);
+  EXPECT_EQ(a->histograms, b->histograms);
+}
+
+TEST(ScanSession, KilledMidPointLosesOnlyThatPoint) {
+  testing::TempDir dir;
+  const ScanPlan plan = SmallPlan();
+  ScanSessionOptions part = Options(dir, "killed");
+  part.max_new_points = 6;
+  ASSERT_TRUE(RunOnce(plan, part).ok());
+  // A kill -9 while the 7th point was being appended leaves a torn record at the end of the journal.
+  {
+    std::ofstream(part.journal(), std::ios::app | std::ios::binary)
+        << std::string("PNT1\x06\0\0\0garbage", 15);
+  }
+  part.resume = true;
+  part.max_new_points = 0;
+  auto resumed = RunOnce(plan, part);
+  ASSERT_TRUE(resumed.ok()) << resumed.status().message();
+  EXPECT_EQ(resumed->steps_resumed, 6);
+  EXPECT_TRUE(resumed->complete);
+  const ScanSessionOptions full = Options(dir, "full");
+  ASSERT_TRUE(RunOnce(plan, full).ok());
+  EXPECT_EQ(ReadCapture(full.out_path)->raw_counts, ReadCapture(part.out_path)->raw_counts);
+}
+
+// Runs the plan with a fault; returns the summary or error and how many points the journal kept.
+struct FaultRun {
+  Result<ScanSessionSummary> result = InternalError("not run");
+  size_t journal_points = 0;
+};
+
+FaultRun RunWithTaggerFault(const testing::TempDir& dir, TaggerFault fault, int at_read, int times,
+                            int max_retries) {
+  SimDevices d;
+  FaultyTagger tagger(*d.tagger, fault, at_read, times);
+  ScanSessionOptions o = Options(dir, "fault");
+  o.faults.max_retries = max_retries;
+  o.sync_timeout_s = 0.01;
+  FaultRun run;
+  run.result = RunScanSession(*d.scanner, tagger, SmallPlan(), o, *d.context.GetClock());
+  nlohmann::json header;
+  if (auto pts = PointJournal::ReadPoints(o.journal(), &header); pts.ok()) run.journal_points = pts->size();
+  return run;
+}
+
+TEST(ScanSessionFaults, FifoOverflowIsRetriedAndTheScanCompletes) {
+  testing::TempDir dir;
+  FaultRun run = RunWithTaggerFault(dir, TaggerFault::kFifoOverflow, 20, 1, 2);
+  ASSERT_TRUE(run.result.ok()) << run.result.status().message();
+  EXPECT_TRUE(run.result->complete);
+  EXPECT_EQ(run.result->retries, 1);
+  ASSERT_EQ(run.result->faults.size(), 1u);
+  EXPECT_NE(run.result->faults[0].find("FIFO overflow"), std::string::npos);
+}
+
+TEST(ScanSessionFaults, RepeatedFifoOverflowStopsWithEveryFinishedPointKept) {
+  testing::TempDir dir;
+  FaultRun run = RunWithTaggerFault(dir, TaggerFault::kFifoOverflow, 20, 100, 2);
+  ASSERT_FALSE(run.result.ok());
+  const std::string msg = run.result.status().message();
+  EXPECT_NE(msg.find("FIFO overflow"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("--resume"), std::string::npos) << msg;
+  EXPECT_GT(run.journal_points, 0u);
+  EXPECT_NE(msg.find(std::to_string(run.journal_points) + " of 16 points"), std::string::npos) << msg;
+  EXPECT_FALSE(fs::exists(dir.file("fault.h5")));
+}
+
+TEST(ScanSessionFaults, UsbDisconnectStopsAtOnceAndResumeFinishes) {
+  testing::TempDir dir;
+  FaultRun run = RunWithTaggerFault(dir, TaggerFault::kDisconnect, 30, 1, 5);
+  ASSERT_FALSE(run.result.ok());
+  EXPECT_EQ(run.result.status().code(), StatusCode::kNotFound);
+  EXPECT_NE(run.result.status().message().find("disconnected"), std::string::npos);
+  const size_t kept = run.journal_points;
+  EXPECT_GT(kept, 0u);
+  // Plugged back in: the scan continues from the journal.
+  ScanSessionOptions o = Options(dir, "fault");
+  o.resume = true;
+  auto resumed = RunOnce(SmallPlan(), o);
+  ASSERT_TRUE(resumed.ok()) << resumed.status().message();
+  EXPECT_EQ(resumed->steps_resumed, static_cast<int>(kept));
+  EXPECT_TRUE(resumed->complete);
+}
+
+TEST(ScanSessionFaults, LaserSyncLostIsNamed) {
+  testing::TempDir dir;
+  FaultRun run = RunWithTaggerFault(dir, TaggerFault::kSyncLost, 25, 100, 1);
+  ASSERT_FALSE(run.result.ok());
+  EXPECT_NE(run.result.status().message().find("laser sync lost"), std::string::npos)
+      << run.result.status().message();
+  EXPECT_GT(run.journal_points, 0u);
+}
+
+TEST(ScanSessionFaults, GalvoErrorReplyAndTimeoutAreRetriedOrStop) {
+  for (const Status& fault : {DeviceError("sim galvo: error reply 'ERR 3 coil overload'"),
+                              TimeoutError("sim galvo: no reply within 200 ms")}) {
+    testing::TempDir dir;
+    SimDevices d;
+    FaultyScanner once(*d.scanner, fault, 3, 1);
+    ScanSessionOptions o = Options(dir, "galvo");
+    auto ok = RunScanSession(once, *d.tagger, SmallPlan(), o, *d.context.GetClock());
+    ASSERT_TRUE(ok.ok()) << ok.status().message();
+    EXPECT_EQ(ok->retries, 1);
+
+    testing::TempDir dir2;
+    SimDevices d2;
+    FaultyScanner always(*d2.scanner, fault, 3, 1000);
+    ScanSessionOptions o2 = Options(dir2, "galvo");
+    auto stopped = RunScanSession(always, *d2.tagger, SmallPlan(), o2, *d2.context.GetClock());
+    ASSERT_FALSE(stopped.ok());
+    EXPECT_NE(stopped.status().message().find(fault.message()), std::string::npos);
+    nlohmann::json header;
+    auto pts = PointJournal::ReadPoints(o2.journal(), &header);
+    ASSERT_TRUE(pts.ok());
+    EXPECT_EQ(pts->size(), 2u);  // the two points before the failing move
+  }
+}
+
+TEST(ScanSession, RefusesToOverwriteOrToResumeNothing) {
+  testing::TempDir dir;
+  ScanSessionOptions o = Options(dir, "x");
+  o.resume = true;
+  auto r = RunOnce(SmallPlan(), o);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find("no scan journal"), std::string::npos);
+  testing::WriteTextFile(o.out_path, "existing");
+  o.resume = false;
+  r = RunOnce(SmallPlan(), o);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find("already exists"), std::string::npos);
+  EXPECT_EQ(testing::ReadTextFile(o.out_path), "existing");
+}
+
+}  // namespace
+}  // namespace umbra::acquisition

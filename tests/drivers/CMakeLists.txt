@@ -1,0 +1,19 @@
+# A stand-in for PicoQuant's vendor libraries, loaded by the dlopen driver under test.
+add_library(umbra_picoquant_stub MODULE picoquant_stub.cpp)
+set_target_properties(umbra_picoquant_stub PROPERTIES PREFIX "lib" OUTPUT_NAME "umbra_picoquant_stub")
+
+umbra_add_test(drivers_test
+  SOURCES
+    connection_string_test.cpp
+    fpga_tagger_test.cpp
+    picoquant_tagger_test.cpp
+    protocol_test.cpp
+    registry_test.cpp
+    pty_device.cpp
+    serial_galvo_test.cpp
+    sim_galvo_test.cpp
+    sim_tagger_test.cpp
+  DEPS umbra_drivers ${CMAKE_DL_LIBS}
+)
+add_dependencies(drivers_test umbra_picoquant_stub)
+target_compile_definitions(drivers_test PRIVATE UMBRA_PICOQUANT_STUB="$<TARGET_FILE:umbra_picoquant_stub>")

@@ -1,0 +1,123 @@
+// `umbra reconstruct` and `umbra evaluate` end to end on a rendered capture, on bad input, and on the real
+// LCT exit-sign recording.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "core/capture_io.h"
+#include "core/exr_io.h"
+#include "core/mesh_io.h"
+#include "sim/scenes.h"
+#include "sim/transient_renderer.h"
+#include "tests/support/test_support.h"
+
+namespace umbra {
+namespace {
+
+namespace fs = std::filesystem;
+
+// A rendered plate capture and its mesh in `dir`.
+void WritePlate(const testing::TempDir& dir) {
+  sim::SceneOptions so;
+  so.depth_m = 0.5;
+  so.size_m = 0.3;
+  auto mesh = sim::MakeScene("builtin:plate", so);
+  ASSERT_TRUE(mesh.ok());
+  Capture c;
+  c.geometry = ScanGeometry::ConfocalGrid({24, 24}, 0.6);
+  c.time = TimeAxis{256, PicosecondsToSeconds(32), 0.0, false};
+  ASSERT_TRUE(sim::RenderTransients(*mesh, sim::RenderOptions{}, &c).ok());
+  ASSERT_TRUE(WriteCapture(c, dir.file("plate.h5")).ok());
+  ASSERT_TRUE(WritePly(*mesh, dir.file("plate.ply")).ok());
+}
+
+TEST(ReconstructCli, SurfaceIsosurfaceWritesTheMarchingCubesMesh) {
+  testing::TempDir dir;
+  WritePlate(dir);
+  const auto r = testing::RunUmbra({"reconstruct", "--method", "lct", "--in", dir.file("plate.h5"), "--out",
+                                    dir.file("out"), "--surface", "isosurface", "--quiet"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto report = nlohmann::json::parse(testing::ReadTextFile(dir.file("out/report.json")));
+  EXPECT_EQ(report["surface"]["mesh"], "isosurface");
+  auto mesh = ReadMesh(dir.file("out/surface.ply"));
+  ASSERT_TRUE(mesh.ok()) << mesh.status().ToString();
+  ASSERT_GT(mesh->num_faces(), 0);
+  // The faces that look at the wall lie on the plate (0.5 m), within two bins (4.8 mm each).
+  std::vector<double> front;
+  for (int f = 0; f < mesh->num_faces(); ++f)
+    if (mesh->face_normal(f).z() < -0.9) front.push_back(mesh->vertices[mesh->faces[f][0]].z());
+  ASSERT_FALSE(front.empty());
+  std::nth_element(front.begin(), front.begin() + front.size() / 2, front.end());
+  EXPECT_NEAR(front[front.size() / 2], 0.5, 0.0096);
+  const auto bad = testing::RunUmbra({"reconstruct", "--method", "lct", "--in", dir.file("plate.h5"), "--out",
+                                      dir.file("bad"), "--surface", "voxels", "--quiet"});
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_FALSE(fs::exists(dir.file("bad")));
+}
+
+TEST(ReconstructCli, WritesTheFilesAndEvaluateScoresThem) {
+  testing::TempDir dir;
+  WritePlate(dir);
+  const auto r = testing::RunUmbra({"reconstruct", "--method", "lct", "--in", dir.file("plate.h5"), "--out",
+                                    dir.file("out"), "--json", "--quiet"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto summary = nlohmann::json::parse(r.out);
+  EXPECT_EQ(summary["method"], "lct");
+  for (const char* f : {"volume.h5", "surface.ply", "depth.exr", "depth.png", "mip.png", "report.json"})
+    EXPECT_TRUE(fs::exists(dir.file("out") + "/" + f)) << f;
+  const auto report = nlohmann::json::parse(testing::ReadTextFile(dir.file("out/report.json")));
+  EXPECT_EQ(report["method"], "lct");
+  EXPECT_TRUE(report["parameters"].contains("snr"));
+  EXPECT_GT(report["timings_s"]["total"].get<double>(), 0.0);
+
+  const auto e = testing::RunUmbra({"evaluate", "--recon", dir.file("out"), "--truth", dir.file("plate.ply"),
+                                    "--out", dir.file("m.json"), "--json"});
+  ASSERT_EQ(e.exit_code, 0) << e.err;
+  const auto m = nlohmann::json::parse(testing::ReadTextFile(dir.file("m.json")));
+  EXPECT_GE(m["coverage"].get<double>(), 0.8);
+  EXPECT_LT(m["median_abs_depth_error_m"].get<double>(), 0.005);
+  EXPECT_TRUE(fs::exists(dir.file("m.png")));
+}
+
+TEST(ReconstructCli, BadInputFailsCleanly) {
+  testing::TempDir dir;
+  const auto missing = testing::RunUmbra(
+      {"reconstruct", "--method", "fk", "--in", dir.file("nope.h5"), "--out", dir.file("out"), "--quiet"});
+  EXPECT_EQ(missing.exit_code, 1);
+  EXPECT_NE(missing.err.find("nope.h5"), std::string::npos) << missing.err;
+  testing::WriteTextFile(dir.file("junk.h5"), "not a capture");
+  const auto junk = testing::RunUmbra(
+      {"reconstruct", "--method", "lct", "--in", dir.file("junk.h5"), "--out", dir.file("out"), "--quiet"});
+  EXPECT_EQ(junk.exit_code, 1);
+  const auto method = testing::RunUmbra(
+      {"reconstruct", "--method", "magic", "--in", dir.file("junk.h5"), "--out", dir.file("out"), "--quiet"});
+  EXPECT_EQ(method.exit_code, 1);
+  EXPECT_NE(method.err.find("magic"), std::string::npos);
+  const auto volume = testing::RunUmbra({"reconstruct", "--method", "bp", "--in", dir.file("junk.h5"),
+                                         "--out", dir.file("out"), "--volume", "1,2,3", "--quiet"});
+  EXPECT_EQ(volume.exit_code, 1);
+  EXPECT_EQ(testing::ListDir(dir.path()), std::vector<std::string>{"junk.h5"});
+}
+
+TEST(ReconstructCli, RealExitSignAtItsDepth) {
+  UMBRA_REQUIRE_SHARED_DATA("lct/data_exit_sign.mat");
+  testing::TempDir dir;
+  const auto r = testing::RunUmbra({"reconstruct", "--method", "lct", "--in",
+                                    testing::SharedDataPath("lct/data_exit_sign.mat"), "--out",
+                                    dir.file("out"), "--downsample", "4", "--gate", "0.72", "--quiet"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  auto depth = ReadExr(dir.file("out/depth.exr"));
+  ASSERT_TRUE(depth.ok());
+  std::vector<float> z;
+  for (float v : depth->pixels)
+    if (!std::isnan(v)) z.push_back(v);
+  ASSERT_GT(z.size(), 100u);
+  std::nth_element(z.begin(), z.begin() + z.size() / 2, z.end());
+  EXPECT_NEAR(z[z.size() / 2], 0.8, 0.15);
+}
+
+}  // namespace
+}  // namespace umbra

@@ -1,0 +1,100 @@
+#include <gtest/gtest.h>
+
+#include "sim/path_tracer.h"
+#include "sim/scenes.h"
+#include "sim/transient_renderer.h"
+#include "tests/sim/sim_test_util.h"
+
+namespace umbra::sim {
+namespace {
+
+using testing::RelativeL2;
+using testing::Sum;
+
+// Fast renderer and path tracer at three bounces on the same scene and capture.
+double FastVersusPathTraced(const Mesh& mesh, Capture capture, std::int64_t samples) {
+  Capture fast = capture, traced = capture;
+  EXPECT_TRUE(RenderTransients(mesh, {}, &fast, nullptr).ok());
+  PathTracerOptions o;
+  o.samples_per_laser_point = samples;
+  o.seed = 3;
+  EXPECT_TRUE(PathTraceTransients(mesh, o, &traced, nullptr).ok());
+  return RelativeL2(traced.histograms, fast.histograms);
+}
+
+TEST(PathTracer, MatchesTheFastRendererOnATiltedPlate) {
+  SceneOptions so;
+  so.tilt_deg = 30;
+  so.depth_m = 0.5;
+  so.size_m = 0.4;
+  auto plate = MakeScene("builtin:plate", so);
+  ASSERT_TRUE(plate.ok());
+  Capture c = testing::ConfocalCapture(3, 0.8, 96, 0.01, 0.7);
+  EXPECT_LT(FastVersusPathTraced(*plate, c, 1 << 17), 0.02);
+  // Non-confocal too (one laser, several sensors).
+  Capture nc = Capture::Zeros(ScanGeometry::SingleLaserGrid({0.2, 0.1, 0.0}, {3, 3}, 0.8),
+                              TimeAxis::FromPath(96, 0.01, 0.7, false));
+  EXPECT_LT(FastVersusPathTraced(*plate, nc, 1 << 18), 0.02);
+}
+
+TEST(PathTracer, MatchesTheFastRendererOnASphere) {
+  SceneOptions so;
+  so.depth_m = 0.6;
+  so.size_m = 0.3;
+  so.sphere_subdivisions = 2;
+  auto sphere = MakeScene("builtin:sphere", so);
+  ASSERT_TRUE(sphere.ok());
+  Capture c = testing::ConfocalCapture(3, 0.8, 64, 0.01, 0.8);
+  EXPECT_LT(FastVersusPathTraced(*sphere, c, 1 << 17), 0.02);
+}
+
+TEST(PathTracer, MatchesTheFastRendererForAGlossyPlate) {
+  SceneOptions so;
+  so.tilt_deg = 15;
+  so.material.brdf = BrdfModel::kBlinnPhong;
+  so.material.specular = 0.5;
+  so.material.shininess = 10;
+  auto plate = MakeScene("builtin:plate", so);
+  ASSERT_TRUE(plate.ok());
+  Capture c = testing::ConfocalCapture(2, 0.6, 96, 0.01, 0.8);
+  EXPECT_LT(FastVersusPathTraced(*plate, c, 1 << 17), 0.03);
+}
+
+TEST(PathTracer, InterreflectionsAddLightInABowl) {
+  SceneOptions so;
+  so.sphere_subdivisions = 2;
+  auto bowl = MakeScene("builtin:bowl", so);
+  ASSERT_TRUE(bowl.ok());
+  Capture c3 = testing::ConfocalCapture(2, 0.4, 128, 0.01, 0.8), c5 = c3;
+  PathTracerOptions o;
+  o.samples_per_laser_point = 1 << 15;
+  ASSERT_TRUE(PathTraceTransients(*bowl, o, &c3, nullptr).ok());
+  o.max_bounces = 5;
+  ASSERT_TRUE(PathTraceTransients(*bowl, o, &c5, nullptr).ok());
+  // Same seed: the three-bounce part is identical, the rest is extra light arriving later.
+  EXPECT_GT(Sum(c5.histograms), 1.1 * Sum(c3.histograms));
+  for (int m = 0; m < c3.num_measurements(); ++m) {
+    const auto a = c3.histogram(m), b = c5.histogram(m);
+    int first_a = 0, first_b = 0;
+    while (a[first_a] == 0) ++first_a;
+    while (b[first_b] == 0) ++first_b;
+    EXPECT_EQ(first_a, first_b);
+  }
+}
+
+TEST(PathTracer, IsDeterministicAcrossThreadCounts) {
+  SceneOptions so;
+  auto mesh = MakeScene("builtin:T", so);
+  ASSERT_TRUE(mesh.ok());
+  Capture a = testing::ConfocalCapture(2, 0.6, 64, 0.02, 0.8), b = a;
+  PathTracerOptions o;
+  o.samples_per_laser_point = 20000;
+  o.threads = 1;
+  ASSERT_TRUE(PathTraceTransients(*mesh, o, &a, nullptr).ok());
+  o.threads = 2;
+  ASSERT_TRUE(PathTraceTransients(*mesh, o, &b, nullptr).ok());
+  EXPECT_EQ(a.histograms, b.histograms);
+}
+
+}  // namespace
+}  // namespace umbra::sim

@@ -1,0 +1,166 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "core/units.h"
+#include "sim/sensor_simulation.h"
+
+namespace umbra::sim {
+namespace {
+
+const TimeAxis kAxis{32, PicosecondsToSeconds(100.0), 0.0, false};
+
+std::vector<double> Histogram(const std::vector<PhotonEvent>& events, bool afterpulses_too = true) {
+  std::vector<double> h(kAxis.bins, 0.0);
+  for (const auto& e : events) {
+    if (!afterpulses_too && e.afterpulse) continue;
+    const int b = static_cast<int>(std::floor(e.time_ps / 100.0));
+    if (b >= 0 && b < kAxis.bins) h[b] += 1;
+  }
+  return h;
+}
+
+TEST(PhotonSampler, LowFluxCountsFollowTheExpectation) {
+  SensorModel m = SensorModel::Ideal();
+  std::vector<double> expected(32, 0.0);
+  expected[10] = 0.01;
+  expected[20] = 0.03;
+  auto s = PhotonSampler::Create(expected, kAxis, m, 0, {});
+  ASSERT_TRUE(s.ok()) << s.status().ToString();
+  std::vector<PhotonEvent> ev;
+  s->Next(400000, &ev);
+  const auto h = Histogram(ev);
+  const double n = 400000;
+  EXPECT_NEAR(h[10], n * (1 - std::exp(-0.01)), 5 * std::sqrt(n * 0.01));
+  EXPECT_NEAR(h[20], n * (1 - std::exp(-0.03)), 5 * std::sqrt(n * 0.03));
+  for (const auto& e : ev) {
+    EXPECT_EQ(e.channel, 1);
+    EXPECT_GE(e.time_ps, 0.0);
+    EXPECT_LT(e.time_ps, s->period_ps());
+  }
+  EXPECT_EQ(s->stats().pulses, 400000);
+}
+
+TEST(PhotonSampler, DeadTimePileUpMatchesCoates) {
+  SensorModel m = SensorModel::Ideal();
+  m.dead_time_ns = 20;                     // longer than the 3.2 ns window, shorter than the 100 ns period
+  std::vector<double> expected(32, 0.04);  // 1.28 photons per pulse: strong pile-up
+  auto s = PhotonSampler::Create(expected, kAxis, m, 0, {});
+  ASSERT_TRUE(s.ok());
+  std::vector<PhotonEvent> ev;
+  const double n = 200000;
+  s->Next(static_cast<std::int64_t>(n), &ev);
+  const auto h = Histogram(ev);
+  const auto p = CoatesDetectionProbability(expected, 1000);
+  for (int b = 0; b < 32; ++b) EXPECT_NEAR(h[b], n * p[b], 5 * std::sqrt(n * p[b])) << "bin " << b;
+  EXPECT_GT(h[0], 2.5 * h[31]);  // the distortion is real
+  EXPECT_GT(s->stats().lost_to_dead_time, 0);
+}
+
+TEST(PhotonSampler, DeadTimeCarriesAcrossPulses) {
+  SensorModel m = SensorModel::Ideal();
+  m.laser_repetition_rate_hz = 1e9;  // 1 ns period, a 3.2 ns window would not fit: use 8 bins
+  m.dead_time_ns = 1.5;
+  const TimeAxis axis{8, PicosecondsToSeconds(100.0), 0.0, false};
+  std::vector<double> expected(8, 0.2);
+  auto s = PhotonSampler::Create(expected, axis, m, 0, {});
+  ASSERT_TRUE(s.ok());
+  std::vector<PhotonEvent> ev;
+  s->Next(100000, &ev);
+  for (size_t i = 1; i < ev.size(); ++i) {
+    const double dt = (ev[i].pulse - ev[i - 1].pulse) * 1000.0 + ev[i].time_ps - ev[i - 1].time_ps;
+    ASSERT_GE(dt, 1500.0 - 1e-6);
+  }
+}
+
+TEST(PhotonSampler, AfterpulsingRateAndDelay) {
+  SensorModel m = SensorModel::Ideal();
+  m.afterpulsing_probability = 0.05;
+  m.afterpulsing_tau_ns = 30;
+  m.dead_time_ns = 10;
+  std::vector<double> expected(32, 0.0);
+  expected[3] = 0.02;
+  auto s = PhotonSampler::Create(expected, kAxis, m, 0, {});
+  ASSERT_TRUE(s.ok());
+  std::vector<PhotonEvent> ev;
+  s->Next(2000000, &ev);
+  const PhotonSamplerStats& st = s->stats();
+  const double frac = double(st.afterpulses) / st.detections;
+  EXPECT_NEAR(frac, 0.05, 5 * std::sqrt(0.05 / st.detections));
+  // Mean delay of an afterpulse after its parent: dead time + tau (when nothing intervenes, almost always).
+  double delay = 0;
+  int count = 0;
+  for (size_t i = 1; i < ev.size(); ++i)
+    if (ev[i].afterpulse && !ev[i - 1].afterpulse) {
+      delay += (ev[i].pulse - ev[i - 1].pulse) * s->period_ps() + ev[i].time_ps - ev[i - 1].time_ps;
+      ++count;
+    }
+  ASSERT_GT(count, 500);
+  EXPECT_NEAR(delay / count, 40000.0, 5 * 30000.0 / std::sqrt(count));
+}
+
+TEST(PhotonSampler, DarkCountsAreUniformOverThePeriod) {
+  SensorModel m = SensorModel::Ideal();
+  m.dark_count_rate_hz = 2e5;  // 0.02 per 100 ns period
+  std::vector<double> expected(32, 0.0);
+  auto s = PhotonSampler::Create(expected, kAxis, m, 0, {});
+  ASSERT_TRUE(s.ok());
+  std::vector<PhotonEvent> ev;
+  const double n = 1e6;
+  s->Next(static_cast<std::int64_t>(n), &ev);
+  EXPECT_NEAR(double(ev.size()), n * (1 - std::exp(-0.02)), 5 * std::sqrt(n * 0.02));
+  int first_half = 0;
+  for (const auto& e : ev) first_half += e.time_ps < 50000.0;
+  EXPECT_NEAR(first_half, ev.size() / 2.0, 5 * std::sqrt(ev.size() / 4.0));
+  EXPECT_EQ(s->stats().dark, static_cast<std::int64_t>(ev.size()));
+}
+
+TEST(PhotonSampler, EventsDoNotDependOnHowPulsesAreBatched) {
+  SensorModel m;
+  m.afterpulsing_probability = 0.1;
+  m.dead_time_ns = 30;
+  m.dark_count_rate_hz = 1e4;
+  std::vector<double> expected(32, 0.003);
+  PhotonSamplerOptions o;
+  o.seed = 99;
+  auto a = PhotonSampler::Create(expected, kAxis, m, 4, o);
+  auto b = PhotonSampler::Create(expected, kAxis, m, 4, o);
+  ASSERT_TRUE(a.ok() && b.ok());
+  std::vector<PhotonEvent> ea, eb;
+  a->Next(300000, &ea);
+  for (int i = 0; i < 300; ++i) b->Next(1000, &eb);
+  ASSERT_EQ(ea.size(), eb.size());
+  for (size_t i = 0; i < ea.size(); ++i) {
+    EXPECT_EQ(ea[i].pulse, eb[i].pulse);
+    EXPECT_EQ(ea[i].time_ps, eb[i].time_ps);
+  }
+}
+
+TEST(Rng, ZigguratExponentialHasTheRightMomentsAndTail) {
+  Rng rng(17);
+  const int n = 400000;
+  double mean = 0, m2 = 0;
+  int tail = 0;
+  for (int i = 0; i < n; ++i) {
+    const double e = rng.StandardExponential();
+    ASSERT_GE(e, 0.0);
+    mean += e;
+    m2 += e * e;
+    tail += e > 3.0;
+  }
+  mean /= n;
+  m2 /= n;
+  EXPECT_NEAR(mean, 1.0, 5 * std::sqrt(1.0 / n));
+  EXPECT_NEAR(m2 - mean * mean, 1.0, 5 * std::sqrt(8.0 / n));
+  EXPECT_NEAR(tail, n * std::exp(-3.0), 5 * std::sqrt(n * std::exp(-3.0)));
+}
+
+TEST(PhotonSampler, RejectsAWindowLongerThanThePeriod) {
+  SensorModel m;
+  m.laser_repetition_rate_hz = 1e9;
+  std::vector<double> expected(32, 0.0);
+  EXPECT_FALSE(PhotonSampler::Create(expected, kAxis, m, 0, {}).ok());
+}
+
+}  // namespace
+}  // namespace umbra::sim

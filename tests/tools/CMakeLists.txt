@@ -1,0 +1,5 @@
+umbra_add_test(tools_test
+  SOURCES
+    acquire_cli_test.cpp
+  DEPS umbra_sim umbra_core
+)
