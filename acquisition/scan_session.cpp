@@ -42,8 +42,9 @@ class Session {
 
  private:
   Status Prepare();
-  Result<PointResult> MeasurePoint(const Eigen::Vector3d& wall_point);
-  Result<PointResult> MeasurePointWithRetries(const Eigen::Vector3d& wall_point, int step);
+  Status MoveTo(std::int32_t measurement);
+  Result<PointResult> MeasurePoint(std::int32_t measurement);
+  Result<PointResult> MeasurePointWithRetries(std::int32_t measurement, int step);
   Status OpenRawOutput();
   Status Finish();
 
@@ -64,10 +65,10 @@ class Session {
 Status Session::Prepare() {
   UMBRA_RETURN_IF_ERROR(plan_.Validate());
   UMBRA_RETURN_IF_ERROR(options_.Validate());
-  if (plan_.mode != ScanMode::kConfocal)
-    return UnimplementedError(
-        "acquire: non-confocal plans need a second (detection) scanner, which this session does not drive "
-        "yet; use a confocal plan");
+  if (plan_.mode != ScanMode::kConfocal && !options_.detection_scanner)
+    return InvalidArgumentError(
+        "acquire: a non-confocal plan needs a second (detection) scanner that points the SPAD at each "
+        "sensor point (--detect-scanner); use a confocal plan or add one");
   UMBRA_ASSIGN_OR_RETURN(geometry_, ScanPlanGeometry(plan_));
   order_ = MeasurementOrder(plan_);
   const auto format = tttr::FindRecordFormat(tagger_.record_type());
@@ -114,8 +115,22 @@ Status Session::OpenRawOutput() {
   return Status::Ok();
 }
 
-Result<PointResult> Session::MeasurePoint(const Eigen::Vector3d& wall_point) {
-  UMBRA_RETURN_IF_ERROR(scanner_.MoveToWallPoint(wall_point));
+// Points the laser (and, non-confocal, the SPAD) at the measurement's wall points; both mirrors move at
+// once and both have settled on return.
+Status Session::MoveTo(std::int32_t measurement) {
+  const MeasurementPair pair = geometry_.pair(measurement);
+  const Eigen::Vector3d& laser = geometry_.laser_points[pair.laser];
+  drivers::GalvoScanner* detect = options_.detection_scanner;
+  if (plan_.mode == ScanMode::kConfocal || !detect) return scanner_.MoveToWallPoint(laser);
+  const Eigen::Vector3d& sensor = geometry_.sensor_points[pair.sensor];
+  UMBRA_RETURN_IF_ERROR(scanner_.MoveToAngles(scanner_.geometry().WallToAngles(laser)));
+  UMBRA_RETURN_IF_ERROR(detect->MoveToAngles(detect->geometry().WallToAngles(sensor)));
+  UMBRA_RETURN_IF_ERROR(scanner_.WaitSettled());
+  return detect->WaitSettled();
+}
+
+Result<PointResult> Session::MeasurePoint(std::int32_t measurement) {
+  UMBRA_RETURN_IF_ERROR(MoveTo(measurement));
 
   T3HistogramOptions h;
   h.bins = plan_.bins;
@@ -186,9 +201,9 @@ Result<PointResult> Session::MeasurePoint(const Eigen::Vector3d& wall_point) {
   return result;
 }
 
-Result<PointResult> Session::MeasurePointWithRetries(const Eigen::Vector3d& wall_point, int step) {
+Result<PointResult> Session::MeasurePointWithRetries(std::int32_t measurement, int step) {
   for (int attempt = 0;; ++attempt) {
-    auto result = MeasurePoint(wall_point);
+    auto result = MeasurePoint(measurement);
     if (result.ok()) return result;
     const Status& s = result.status();
     summary_.faults.push_back(fmt::format("step {}: {}", step, s.message()));
@@ -213,8 +228,7 @@ Result<ScanSessionSummary> Session::Run(const ProgressCallback& progress) {
     if (options_.max_new_points > 0 && new_points >= options_.max_new_points) break;
     if (options_.cancel && options_.cancel->load()) break;
     const std::int32_t m = order_[step];
-    const Eigen::Vector3d& point = geometry_.laser_points[geometry_.pair(m).laser];
-    auto measured = MeasurePointWithRetries(point, step);
+    auto measured = MeasurePointWithRetries(m, step);
     if (!measured.ok()) return stopped(measured.status());
     JournalPoint jp;
     jp.step = static_cast<std::uint32_t>(step);
@@ -248,13 +262,16 @@ Result<ScanSessionSummary> Session::Run(const ProgressCallback& progress) {
 }
 
 Status Session::Finish() {
-  UMBRA_ASSIGN_OR_RETURN(Capture capture, CaptureFromJournal(journal_->path(), plan_, options_.time_includes_wall_legs));
+  UMBRA_ASSIGN_OR_RETURN(Capture capture,
+                         CaptureFromJournal(journal_->path(), plan_, options_.time_includes_wall_legs));
   capture.provenance["acquisition"] = {{"scanner", scanner_.Describe()},
                                        {"tagger", tagger_.Describe()},
                                        {"record_type", tttr::RecordTypeHex(format_.code)},
                                        {"points_resumed", summary_.steps_resumed},
                                        {"retries", summary_.retries},
                                        {"faults", summary_.faults}};
+  if (plan_.mode != ScanMode::kConfocal)
+    capture.provenance["acquisition"]["detection_scanner"] = options_.detection_scanner->Describe();
   for (auto it = options_.provenance.begin(); it != options_.provenance.end(); ++it)
     capture.provenance[it.key()] = it.value();
   UMBRA_RETURN_IF_ERROR(WriteCapture(capture, options_.out_path));

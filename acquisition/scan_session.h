@@ -45,6 +45,9 @@ struct ScanSessionOptions {
   int max_new_points = 0;
   // Set (e.g. by a SIGINT handler) to stop cleanly after the point in progress; the journal keeps the rest.
   const std::atomic<bool>* cancel = nullptr;
+  // Non-confocal plans: the galvo that points the SPAD at each measurement's sensor point while the scanner
+  // points the laser at its laser point (not owned; required for non-confocal, unused for confocal).
+  drivers::GalvoScanner* detection_scanner = nullptr;
   nlohmann::json provenance = nlohmann::json::object();  // added to the capture's provenance
   Status Validate() const;
   std::string journal() const { return journal_path.empty() ? out_path + ".journal" : journal_path; }
@@ -71,7 +74,8 @@ struct ScanSessionSummary {
 
 using ProgressCallback = std::function<void(const ScanProgress&)>;
 
-// Runs (or resumes) the scan. The tagger must be in T3 mode. On success with the whole plan done, the
+// Runs (or resumes) the scan. The tagger must be in T3 mode. A non-confocal plan needs
+// options.detection_scanner; both mirrors settle before each point's integration starts. On success with the whole plan done, the
 // capture is written to options.out_path and the journal removed. On a fault that is not retried (or
 // retried too often) the error names the device and the problem; the journal keeps every finished point.
 Result<ScanSessionSummary> RunScanSession(drivers::GalvoScanner& scanner, drivers::TimeTagger& tagger,

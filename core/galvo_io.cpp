@@ -12,6 +12,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <limits>
 
 #include "core/capture_readers.h"
 #include "core/mat_file.h"
@@ -102,7 +103,7 @@ Result<Capture> ReadGalvoCapture(const std::string& folder_path, const std::stri
     c.acquisition_order[k] = Measurement(i, (i % 2 == 1) ? kSide - 1 - jr : jr);
   }
   for (double v : counts.values)
-    if (v < 0 || v != std::floor(v))
+    if (!(v >= 0 && v <= std::numeric_limits<std::uint32_t>::max() && v == std::floor(v)))
       return FormatError(fmt::format("{}: variable 'counts' holds {}, expected counts", counts_file, v));
   // `counts` is column-major: row k, bin b at k + rows * b.
   ForEachTiled(bins, kPoints, [&](size_t b, size_t k) {

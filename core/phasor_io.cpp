@@ -11,6 +11,7 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <limits>
 
 #include "core/capture_readers.h"
 #include "core/mat_file.h"
@@ -105,9 +106,15 @@ Result<Capture> ReadPhasorCapture(const std::string& path, const CaptureReadOpti
   size_t nt = 0;
   {
     auto t = ReadMatArray(path, "dataset.t");
-    if (t.ok())
-      nt = t->numel() == 1 ? static_cast<size_t>(t->values[0]) : t->numel();
-    else if (t.status().code() != StatusCode::kNotFound)
+    if (t.ok() && t->numel() == 1) {
+      const double n = t->values[0];
+      if (!(n >= 1 && n <= std::numeric_limits<int>::max() && n == std::floor(n)))
+        return FormatError(
+            fmt::format("{}: variable 'dataset.t' holds {}, expected a number of bins", path, n));
+      nt = static_cast<size_t>(n);
+    } else if (t.ok()) {
+      nt = t->numel();
+    } else if (t.status().code() != StatusCode::kNotFound)
       return t.status();
   }
   const size_t npoints = wall.size();

@@ -142,7 +142,8 @@ Result<Capture> ReadTalCapture(const h5::File& f) {
   int h_format = kUnknownH;
   if (f.Has("H_format")) {
     UMBRA_ASSIGN_OR_RETURN(double v, f.ReadScalar("H_format"));
-    h_format = static_cast<int>(v);
+    // Range first: casting a NaN or huge double to int is undefined.
+    if (v >= 0 && v <= kTLiSi && v == std::floor(v)) h_format = static_cast<int>(v);
     if (HRank(h_format) < 0) return f.Error("H_format", fmt::format("unsupported value {}", v));
   } else {
     h_format = rank == 3 ? kTSxSy : rank == 5 ? kTLxLySxSy : rank == 2 ? kTSi : kUnknownH;

@@ -158,6 +158,10 @@ class PicoQuantTagger : public TimeTagger {
     UMBRA_RETURN_IF_ERROR(Check(api_.SetMarkerEnable(dev, m, m, m, m), "SetMarkerEnable"));
     UMBRA_RETURN_IF_ERROR(Check(api_.GetResolution(dev, &resolution_ps_), "GetResolution"));
     config_ = c;
+    // The sync period as the meter reads it now, so that global_resolution_s() is known before Start
+    // (a histogrammer is set up before the measurement starts); Start measures it again.
+    UMBRA_ASSIGN_OR_RETURN(const CountRates rates, GetCountRates());
+    sync_rate_hz_ = rates.sync_hz;
     return Status::Ok();
   }
 

@@ -18,6 +18,7 @@ void SimBench::ClearFixedSensorPoint() {
 
 void SimBench::BeamMoving(double time_s) {
   std::lock_guard<std::mutex> lock(mutex_);
+  laser_settled_ = false;
   beam_.on = false;
   beam_.since_s = time_s;
   history_.push_back(beam_);
@@ -25,9 +26,29 @@ void SimBench::BeamMoving(double time_s) {
 
 void SimBench::BeamSettled(const Eigen::Vector3d& laser_point, double time_s) {
   std::lock_guard<std::mutex> lock(mutex_);
-  beam_.on = true;
+  laser_settled_ = true;
+  beam_.on = sensor_settled_;
   beam_.laser_point = laser_point;
   beam_.sensor_point = fixed_sensor_ ? sensor_point_ : laser_point;
+  beam_.since_s = time_s;
+  history_.push_back(beam_);
+}
+
+void SimBench::SensorMoving(double time_s) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  sensor_settled_ = false;
+  beam_.on = false;
+  beam_.since_s = time_s;
+  history_.push_back(beam_);
+}
+
+void SimBench::SensorSettled(const Eigen::Vector3d& sensor_point, double time_s) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  sensor_settled_ = true;
+  fixed_sensor_ = true;
+  sensor_point_ = sensor_point;
+  beam_.on = laser_settled_;
+  beam_.sensor_point = sensor_point;
   beam_.since_s = time_s;
   history_.push_back(beam_);
 }

@@ -34,9 +34,13 @@ class SimBench {
   void SetFixedSensorPoint(const Eigen::Vector3d& point);
   void ClearFixedSensorPoint();
 
-  // Galvo side.
+  // Galvo side. The beam is on once the laser mirror and (if there is one) the detection mirror settled.
   void BeamMoving(double time_s);
   void BeamSettled(const Eigen::Vector3d& laser_point, double time_s);
+  // A detection galvo (non-confocal): while it moves the SPAD sees nothing useful; once settled the SPAD
+  // looks at `sensor_point` (which then stays fixed, as with SetFixedSensorPoint).
+  void SensorMoving(double time_s);
+  void SensorSettled(const Eigen::Vector3d& sensor_point, double time_s);
   void PostMarker(int channel, double time_s);
 
   // Tagger side.
@@ -51,6 +55,8 @@ class SimBench {
   std::shared_ptr<Clock> clock_;
   BeamState beam_;
   std::vector<BeamState> history_;
+  bool laser_settled_ = false;
+  bool sensor_settled_ = true;
   bool fixed_sensor_ = false;
   Eigen::Vector3d sensor_point_ = Eigen::Vector3d::Zero();
   std::vector<MarkerEvent> markers_;

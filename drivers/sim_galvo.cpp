@@ -24,7 +24,10 @@ SimGalvo::SimGalvo(const SimGalvoOptions& options, std::shared_ptr<SimBench> ben
   move_time_s_ = bench_->clock().NowSeconds();
 }
 
-std::string SimGalvo::Describe() const { return fmt::format("sim galvo (settle {} ms)", options_.settle_ms); }
+std::string SimGalvo::Describe() const {
+  return fmt::format("sim {}galvo (settle {} ms)", options_.role == SimGalvoRole::kDetect ? "detection " : "",
+                     options_.settle_ms);
+}
 
 GalvoLimits SimGalvo::limits() const {
   const double l = options_.limit_deg;
@@ -47,7 +50,11 @@ Status SimGalvo::MoveToAngles(const MirrorAngles& target) {
   target_ = target;
   move_time_s_ = now;
   settled_ = false;
-  bench_->BeamMoving(now);
+  if (options_.role == SimGalvoRole::kDetect) {
+    bench_->SensorMoving(now);
+  } else {
+    bench_->BeamMoving(now);
+  }
   return Status::Ok();
 }
 
@@ -56,7 +63,12 @@ Status SimGalvo::WaitSettled() {
   const double left = move_time_s_ + settle_s() - clock.NowSeconds();
   if (left > 0) clock.SleepFor(left);
   settled_ = true;  // whatever the rounding of move time + settle time
-  bench_->BeamSettled(geometry().AnglesToWall(target_), clock.NowSeconds());
+  const Eigen::Vector3d point = geometry().AnglesToWall(target_);
+  if (options_.role == SimGalvoRole::kDetect) {
+    bench_->SensorSettled(point, clock.NowSeconds());
+  } else {
+    bench_->BeamSettled(point, clock.NowSeconds());
+  }
   return Status::Ok();
 }
 

@@ -1,6 +1,7 @@
-// The simulated galvo (`sim[,settle_ms=X][,limit_deg=L]`): moves with the step response of a critically
-// damped closed-loop galvo, settling to 1e-3 of the step in settle_ms, on the bench's injected clock; tells
-// the bench where the beam points once settled and posts a marker per scan point.
+// The simulated galvo (`sim[,settle_ms=X][,limit_deg=L][,role=laser|detect]`): moves with the step response
+// of a critically damped closed-loop galvo, settling to 1e-3 of the step in settle_ms, on the bench's
+// injected clock; tells the bench where the beam points once settled and posts a marker per scan point. With
+// role=detect it steers the SPAD's field of view instead (non-confocal scans): the bench's sensor point.
 #pragma once
 
 #include <memory>
@@ -10,9 +11,12 @@
 
 namespace umbra::drivers {
 
+enum class SimGalvoRole { kLaser, kDetect };
+
 struct SimGalvoOptions {
   double settle_ms = 1.0;   // time to settle within 1e-3 of a step (small-step galvos: 0.2 .. 1 ms)
   double limit_deg = 20.0;  // +- optical limit on both axes
+  SimGalvoRole role = SimGalvoRole::kLaser;
   Status Validate() const;
 };
 

@@ -90,6 +90,64 @@ void FftPlan::Execute(cfloat* in, cfloat* out) const {
   fftwf_execute_dft(plan_, reinterpret_cast<fftwf_complex*>(in), reinterpret_cast<fftwf_complex*>(out));
 }
 
+std::unique_ptr<PaddedFft3> PaddedFft3::Make(int nx, int ny, int m, int threads) {
+  std::unique_ptr<PaddedFft3> p(new PaddedFft3(nx, ny, m));
+  const int px = 2 * nx, py = 2 * ny, pm = 2 * m, mc = m + 1;
+  std::lock_guard<std::mutex> lock(PlannerMutex());
+  static const bool threads_ok = fftwf_init_threads() != 0;
+  if (threads_ok) fftwf_plan_with_nthreads(threads < 1 ? 1 : threads);
+  float* real = static_cast<float*>(fftwf_malloc(sizeof(float) * p->real_size()));
+  auto* spec = static_cast<fftwf_complex*>(fftwf_malloc(sizeof(fftwf_complex) * p->complex_size()));
+  const unsigned flags = FFTW_ESTIMATE;
+  // z: one transform per (x < nx, y < ny) column.
+  const fftwf_iodim z_dim = {pm, 1, 1};
+  const fftwf_iodim z_many[2] = {{nx, py * pm, py * mc}, {ny, pm, mc}};
+  const fftwf_iodim z_many_back[2] = {{nx, py * mc, py * pm}, {ny, mc, pm}};
+  p->z_r2c_ = fftwf_plan_guru_dft_r2c(1, &z_dim, 2, z_many, real, spec, flags);
+  p->z_c2r_ = fftwf_plan_guru_dft_c2r(1, &z_dim, 2, z_many_back, spec, real, flags);
+  // y: in place, one transform per (x < nx, kz).
+  const fftwf_iodim y_dim = {py, mc, mc};
+  const fftwf_iodim y_many[2] = {{nx, py * mc, py * mc}, {mc, 1, 1}};
+  p->y_forward_ = fftwf_plan_guru_dft(1, &y_dim, 2, y_many, spec, spec, FFTW_FORWARD, flags);
+  p->y_backward_ = fftwf_plan_guru_dft(1, &y_dim, 2, y_many, spec, spec, FFTW_BACKWARD, flags);
+  // x: in place, one transform per (ky, kz).
+  const fftwf_iodim x_dim = {px, py * mc, py * mc};
+  const fftwf_iodim x_many = {py * mc, 1, 1};
+  p->x_forward_ = fftwf_plan_guru_dft(1, &x_dim, 1, &x_many, spec, spec, FFTW_FORWARD, flags);
+  p->x_backward_ = fftwf_plan_guru_dft(1, &x_dim, 1, &x_many, spec, spec, FFTW_BACKWARD, flags);
+  fftwf_free(real);
+  fftwf_free(spec);
+  if (!p->z_r2c_ || !p->z_c2r_ || !p->y_forward_ || !p->y_backward_ || !p->x_forward_ || !p->x_backward_)
+    return nullptr;
+  g_plans_created += 6;
+  return p;
+}
+
+PaddedFft3::~PaddedFft3() {
+  std::lock_guard<std::mutex> lock(PlannerMutex());
+  for (fftwf_plan q : {z_r2c_, y_forward_, x_forward_, x_backward_, y_backward_, z_c2r_})
+    if (q) fftwf_destroy_plan(q);
+}
+
+void PaddedFft3::Forward(float* real, cfloat* spectrum) const {
+  const size_t py = 2 * ny_, mc = m_ + 1;
+  auto* spec = reinterpret_cast<fftwf_complex*>(spectrum);
+  // The lines the z pass does not write are zero: y >= ny of the low x planes, and every x >= nx plane.
+  for (int ix = 0; ix < nx_; ++ix)
+    std::memset(static_cast<void*>(spec + (ix * py + ny_) * mc), 0, sizeof(fftwf_complex) * ny_ * mc);
+  std::memset(static_cast<void*>(spec + nx_ * py * mc), 0, sizeof(fftwf_complex) * nx_ * py * mc);
+  fftwf_execute_dft_r2c(z_r2c_, real, spec);
+  fftwf_execute_dft(y_forward_, spec, spec);
+  fftwf_execute_dft(x_forward_, spec, spec);
+}
+
+void PaddedFft3::Inverse(cfloat* spectrum, float* real) const {
+  auto* spec = reinterpret_cast<fftwf_complex*>(spectrum);
+  fftwf_execute_dft(x_backward_, spec, spec);
+  fftwf_execute_dft(y_backward_, spec, spec);
+  fftwf_execute_dft_c2r(z_c2r_, spec, real);
+}
+
 long FftPlansCreated() { return g_plans_created.load(); }
 
 }  // namespace umbra::recon

@@ -77,6 +77,34 @@ class FftPlan {
   fftwf_plan plan_ = nullptr;
 };
 
+// The 3-D real FFT of a zero-padded array, pruned (the separable transform skips the lines that are all
+// zero on the way in and the lines nobody reads on the way out). The real array is [2 nx][2 ny][2 m]
+// (row-major) and is nonzero only in its low [nx][ny][m] corner; the spectrum is the r2c layout
+// [2 nx][2 ny][m + 1], exactly what a full r2c transform gives. Forward: r2c along z for the nx * ny
+// nonzero columns, c2c along y for the nx nonzero planes, c2c along x everywhere (3/4 and 1/2 of the first
+// two passes skipped). Inverse (unnormalised, like FFTW): the same passes backwards, c2r only for the
+// nx * ny columns of the low corner; the rest of the real array is left as it was.
+class PaddedFft3 {
+ public:
+  static std::unique_ptr<PaddedFft3> Make(int nx, int ny, int m, int threads);
+  ~PaddedFft3();
+  PaddedFft3(const PaddedFft3&) = delete;
+  PaddedFft3& operator=(const PaddedFft3&) = delete;
+
+  size_t real_size() const { return static_cast<size_t>(4) * nx_ * ny_ * 2 * m_; }
+  size_t complex_size() const { return static_cast<size_t>(4) * nx_ * ny_ * (m_ + 1); }
+  // `real` must be zero outside the low corner; `spectrum` is overwritten entirely.
+  void Forward(float* real, cfloat* spectrum) const;
+  // Destroys `spectrum`; writes the low corner of `real`.
+  void Inverse(cfloat* spectrum, float* real) const;
+
+ private:
+  PaddedFft3(int nx, int ny, int m) : nx_(nx), ny_(ny), m_(m) {}
+  int nx_, ny_, m_;
+  fftwf_plan z_r2c_ = nullptr, y_forward_ = nullptr, x_forward_ = nullptr;
+  fftwf_plan x_backward_ = nullptr, y_backward_ = nullptr, z_c2r_ = nullptr;
+};
+
 // Plans created so far (all threads), for tests that check plans are reused.
 long FftPlansCreated();
 

@@ -63,7 +63,8 @@ struct LctMethod::Cache {
   int nx = 0, ny = 0, m = 0, threads = 0;
   double ax = 0, ay = 0, snr = 0;  // lateral spacing / max depth, and the Wiener constant of `inverse`
   SparseRows op;
-  std::unique_ptr<FftPlan> forward, backward;
+  std::unique_ptr<FftPlan> forward;       // full r2c, for the kernel (nonzero everywhere)
+  std::unique_ptr<PaddedFft3> transform;  // pruned, for the data (zero-padded, low corner read back)
   FftwBuffer<float> real;
   FftwBuffer<cfloat> spectrum, inverse;  // inverse: conj(K) / (|K|^2 + 1/snr) / N
 };
@@ -108,8 +109,8 @@ Result<Volume> LctMethod::ReconstructCube(const ConfocalCube& cube, const ReconO
     c->nx = nx, c->ny = ny, c->m = m, c->threads = threads;
     c->op = LctResamplingOperator(m);
     c->forward = FftPlan::Make(FftPlan::Kind::kR2C, dims, threads);
-    c->backward = FftPlan::Make(FftPlan::Kind::kC2R, dims, threads);
-    if (!c->forward || !c->backward) return InternalError("lct: FFTW could not plan the transforms");
+    c->transform = PaddedFft3::Make(nx, ny, m, threads);
+    if (!c->forward || !c->transform) return InternalError("lct: FFTW could not plan the transforms");
     c->real = FftwBuffer<float>(nreal);
     c->spectrum = FftwBuffer<cfloat>(ncomplex);
     c->inverse = FftwBuffer<cfloat>(ncomplex);
@@ -147,7 +148,7 @@ Result<Volume> LctMethod::ReconstructCube(const ConfocalCube& cube, const ReconO
   const int power = filter_ == Filter::kAdjoint ? 0 : options.retroreflective ? 2 : 4;
   std::vector<float> falloff(m);
   for (int b = 0; b < m; ++b) falloff[b] = static_cast<float>(std::pow((b + 0.5) / m, power));
-  c->real.Zero();
+  // Only the low corner's columns are read by the pruned transform: their upper half must be zero.
   const SparseRows& op = c->op;
 #pragma omp parallel for collapse(2) schedule(static) num_threads(threads)
   for (int ix = 0; ix < nx; ++ix)
@@ -160,13 +161,14 @@ Result<Volume> LctMethod::ReconstructCube(const ConfocalCube& cube, const ReconO
           s += op.weight[k] * in[op.col[k]] * falloff[op.col[k]];
         out[i] = s;
       }
+      std::fill(out + m, out + pm, 0.0f);
     }
   const double t_resample = timer.Lap();
 
-  c->forward->Execute(c->real.data(), c->spectrum.data());
+  c->transform->Forward(c->real.data(), c->spectrum.data());
 #pragma omp parallel for schedule(static) num_threads(threads)
   for (long i = 0; i < static_cast<long>(ncomplex); ++i) c->spectrum[i] *= c->inverse[i];
-  c->backward->Execute(c->spectrum.data(), c->real.data());
+  c->transform->Inverse(c->spectrum.data(), c->real.data());
   const double t_fft = timer.Lap();
 
   // Back from v to t with the transpose of the operator; positive part.

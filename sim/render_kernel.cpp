@@ -30,8 +30,10 @@ constexpr int kChunk = 256;
   }
 }
 
-// Padding of the accumulation buffer: the fast path writes bins b0 .. b0 + 3 for b0 in [-kPad, bins].
+// Padding of the accumulation buffer: the fast paths write bins b0 .. b0 + kWide - 1 for b0 in [-kPad, bins].
 constexpr int kPad = 2;
+// Second fast path: elements whose path range covers 5 to kWide bins (coarse elements, fine bins).
+constexpr int kWide = 8;
 
 template <bool kConfocal, bool kVisibility>
 [[gnu::always_inline]] inline void Render(const ElementArrays& E, const MeasurementPoint& mp, const float* vl,
@@ -44,9 +46,12 @@ template <bool kConfocal, bool kVisibility>
   const float fbins = static_cast<float>(bins);
   // Per element: the first bin touched and the masses of it and the next three (common case: the path range
   // covers at most four bins), or a flag for the general loop.
-  alignas(64) float W[kChunk], P0[kChunk], P1[kChunk], P2[kChunk], M0[kChunk], M1[kChunk], M2[kChunk],
+  alignas(64) float W[kChunk], A[kChunk], B[kChunk], C[kChunk], M0[kChunk], M1[kChunk], M2[kChunk],
       M3[kChunk];
   alignas(64) int B0[kChunk], Slow[kChunk];
+  // Wide elements (index into the chunk), their first bin and the masses of kWide bins.
+  alignas(64) float WM[kWide][kChunk];
+  alignas(64) int Wide[kChunk], WB[kChunk], WSlow[kChunk];
   const float *v0x = E.v[0].data(), *v0y = E.v[1].data(), *v0z = E.v[2].data();
   const float *v1x = E.v[3].data(), *v1y = E.v[4].data(), *v1z = E.v[5].data();
   const float *v2x = E.v[6].data(), *v2y = E.v[7].data(), *v2z = E.v[8].data();
@@ -112,10 +117,11 @@ template <bool kConfocal, bool kVisibility>
       M3[i] = w * (1.0f - f3);
       B0[i] = static_cast<int>(fa);
       Slow[i] = (c > fa + 4.0f) | (a < -static_cast<float>(kPad)) | (fa > fbins);
-      P0[i] = p0;
-      P1[i] = p1;
-      P2[i] = p2;
+      A[i] = a;
+      B[i] = b;
+      C[i] = c;
     }
+    int nw = 0;
     for (int i = 0; i < count; ++i) {
       if (!(W[i] > 0.0f)) continue;
       if (!Slow[i]) {
@@ -125,7 +131,36 @@ template <bool kConfocal, bool kVisibility>
         t[2] += M2[i];
         t[3] += M3[i];
       } else {
-        SplatFloat(W[i], P0[i], P1[i], P2[i], bins, h);
+        Wide[nw++] = i;
+      }
+    }
+    // Wide elements: the same CDF differences at kWide - 1 edges, vectorised across elements.
+#pragma omp simd
+    for (int j = 0; j < nw; ++j) {
+      const int i = Wide[j];
+      const float a = A[i], b = B[i], c = C[i], w = W[i];
+      const float fa = std::floor(std::max(a, -4.0f));
+      const float span = c - a, d1 = b - a, d2 = c - b;
+      const float k1 = d1 > 0.0f ? 1.0f / (span * d1) : 0.0f;
+      const float k2 = d2 > 0.0f ? 1.0f / (span * d2) : 0.0f;
+      float prev = 0.0f;
+      for (int q = 0; q < kWide; ++q) {
+        const float x = fa + static_cast<float>(q + 1);
+        const float r = x <= b ? (x - a) * (x - a) * k1 : 1.0f - (c - x) * (c - x) * k2;
+        const float next = q == kWide - 1 || x >= c ? 1.0f : r;
+        WM[q][j] = w * (next - prev);
+        prev = next;
+      }
+      WB[j] = static_cast<int>(fa);
+      WSlow[j] = (c > fa + static_cast<float>(kWide)) | (a < -static_cast<float>(kPad)) | (fa > fbins);
+    }
+    for (int j = 0; j < nw; ++j) {
+      if (!WSlow[j]) {
+        double* t = h + WB[j];
+        for (int q = 0; q < kWide; ++q) t[q] += WM[q][j];
+      } else {
+        const int i = Wide[j];
+        SplatFloat(W[i], A[i], B[i], C[i], bins, h);
       }
     }
   }
@@ -162,7 +197,7 @@ void RenderLambertianFast(const ElementArrays& arrays, const MeasurementPoint& m
                           const float* laser_visibility, const float* sensor_visibility, int bins,
                           double* h_out) {
   const bool vis = laser_visibility && sensor_visibility;
-  std::vector<double> padded(bins + 2 * kPad + 2, 0.0);
+  std::vector<double> padded(bins + kPad + kWide + 1, 0.0);
   double* h = padded.data();
   if (mp.confocal) {
     if (vis)
@@ -176,6 +211,169 @@ void RenderLambertianFast(const ElementArrays& arrays, const MeasurementPoint& m
       RenderPair(arrays, mp, bins, h);
   }
   for (int b = 0; b < bins; ++b) h_out[b] += padded[b + kPad];
+}
+
+
+namespace {
+
+constexpr int kAdjointChunk = 64;
+
+// One measurement of LambertianAdjoint: the forward quantities of ShadeElement in double, then the reverse
+// pass by hand. Bin fractions are CDF differences F_q = C(x_{q+1}) - C(x_q) at edges x_q = fa + q, so
+// sum_q g_q F_q = g_{K-1} + sum_{q=1}^{K-1} C(x_q) (g_{q-1} - g_q), differentiated in the sorted path values.
+template <bool kConfocal>
+[[gnu::always_inline]] inline void AdjointMeasurement(const AdjointArrays& E, int begin, int count,
+                                                      const MeasurementPoint& mp, const double* gm,
+                                                      int bins, const float* vl, const float* vs,
+                                                      double* acc, int* slow) {
+  const double lx = mp.l.x(), ly = mp.l.y(), lz = mp.l.z();
+  const double sx = mp.s.x(), sy = mp.s.y(), sz = mp.s.z();
+  const double nlx = mp.nl.x(), nly = mp.nl.y(), nlz = mp.nl.z();
+  const double nsx = mp.ns.x(), nsy = mp.ns.y(), nsz = mp.ns.z();
+  const double ib = mp.inv_bin_width, off = mp.bin_offset;
+  const double* g = gm + kAdjointPad;
+  const double* V[9];
+  for (int j = 0; j < 9; ++j) V[j] = E.v[j].data() + begin;
+  const double *cx = E.c[0].data() + begin, *cy = E.c[1].data() + begin, *cz = E.c[2].data() + begin;
+  const double *nx = E.n[0].data() + begin, *ny = E.n[1].data() + begin, *nz = E.n[2].data() + begin;
+  const double *ek = E.k.data() + begin, *er = E.rho.data() + begin;
+  double* A[kAdjointSums];
+  for (int j = 0; j < kAdjointSums; ++j) A[j] = acc + j * count;
+  const double fbins = static_cast<double>(bins);
+#pragma omp simd
+  for (int i = 0; i < count; ++i) {
+    const double dlx = cx[i] - lx, dly = cy[i] - ly, dlz = cz[i] - lz;
+    const double q1 = dlx * dlx + dly * dly + dlz * dlz;
+    const double cl = nlx * dlx + nly * dly + nlz * dlz;
+    const double a = nx[i] * dlx + ny[i] * dly + nz[i] * dlz;
+    double dsx, dsy, dsz, q2, cs, b;
+    if constexpr (kConfocal) {
+      dsx = dlx, dsy = dly, dsz = dlz, q2 = q1, b = a;
+      cs = nsx * dlx + nsy * dly + nsz * dlz;
+    } else {
+      dsx = cx[i] - sx, dsy = cy[i] - sy, dsz = cz[i] - sz;
+      q2 = dsx * dsx + dsy * dsy + dsz * dsz;
+      cs = nsx * dsx + nsy * dsy + nsz * dsz;
+      b = nx[i] * dsx + ny[i] * dsy + nz[i] * dsz;
+    }
+    double vis = 1.0;
+    if (vl) vis = static_cast<double>(vl[begin + i]) * static_cast<double>(vs[begin + i]);
+    const bool valid = cl > 0.0 && cs > 0.0 && a < 0.0 && b < 0.0 && vis > 0.0;
+    // Reciprocals from two divisions.
+    const double r4 = 1.0 / (cl * cs * a * b), rq = 1.0 / (q1 * q2);
+    const double icl = r4 * cs * a * b, ics = r4 * cl * a * b, ia = r4 * cl * cs * b, ibb = r4 * cl * cs * a;
+    const double iq1 = rq * q2, iq2 = rq * q1;
+    const double wpa = ek[i] * cl * cs * a * b * rq * rq;
+    const double w = wpa * er[i];
+    // Vertex path lengths (bins) and the unit vectors of their legs.
+    double p[3], ux[3], uy[3], uz[3];
+    for (int k = 0; k < 3; ++k) {
+      const double x = V[3 * k][i], y = V[3 * k + 1][i], z = V[3 * k + 2][i];
+      const double ax = x - lx, ay = y - ly, az = z - lz;
+      const double ra = std::sqrt(ax * ax + ay * ay + az * az);
+      if constexpr (kConfocal) {
+        const double ir = 2.0 / ra;
+        p[k] = 2.0 * ra * ib + off;
+        ux[k] = ax * ir, uy[k] = ay * ir, uz[k] = az * ir;
+      } else {
+        const double bx = x - sx, by = y - sy, bz = z - sz;
+        const double rb = std::sqrt(bx * bx + by * by + bz * bz);
+        const double ir = 1.0 / (ra * rb);
+        p[k] = (ra + rb) * ib + off;
+        ux[k] = (ax * rb + bx * ra) * ir, uy[k] = (ay * rb + by * ra) * ir, uz[k] = (az * rb + bz * ra) * ir;
+      }
+    }
+    // Sort as SplatTriangle does, keeping which vertex is which.
+    double s0 = p[0], s1 = p[1], s2 = p[2];
+    int i0 = 0, i1 = 1, i2 = 2;
+    if (s0 > s1) std::swap(s0, s1), std::swap(i0, i1);
+    if (s1 > s2) std::swap(s1, s2), std::swap(i1, i2);
+    if (s0 > s1) std::swap(s0, s1), std::swap(i0, i1);
+    const double fa = std::floor(std::max(s0, -4.0));
+    const bool wide = s2 > fa + kAdjointBins || s0 < -double(kAdjointPad) || fa > fbins;
+    const double span = s2 - s0, d1 = s1 - s0, d2 = s2 - s1;
+    const double k1 = d1 > 0.0 ? 1.0 / (span * d1) : 0.0;
+    const double k2 = d2 > 0.0 ? 1.0 / (span * d2) : 0.0;
+    const int b0 = static_cast<int>(std::clamp(fa, -double(kAdjointPad), fbins));
+    double S = 0.0, dA = 0.0, dB = 0.0, dC = 0.0;
+    for (int q = 1; q < kAdjointBins; ++q) {
+      const double x = fa + q;
+      const double dg = g[b0 + q - 1] - g[b0 + q];
+      double C, ca, cb, cc;
+      if (x >= s2) {
+        C = 1.0, ca = 0.0, cb = 0.0, cc = 0.0;
+      } else if (x <= s1) {
+        const double t = x - s0, Cr = t * t * k1;
+        C = Cr, ca = -2.0 * t * k1 + Cr * k1 * (span + d1), cb = -Cr * k1 * span, cc = -Cr * k1 * d1;
+      } else {
+        const double t = s2 - x, G = t * t * k2;
+        C = 1.0 - G, ca = -G * k2 * d2, cb = -G * k2 * span, cc = G * k2 * (d2 + span) - 2.0 * t * k2;
+      }
+      S += C * dg;
+      dA += ca * dg;
+      dB += cb * dg;
+      dC += cc * dg;
+    }
+    S += g[b0 + kAdjointBins - 1];
+    const bool ok = valid && !wide;
+    const double coef = vis * S, cw = coef * w, pw = vis * w * ib;
+    A[0][i] += ok ? cw * (nlx * icl + nsx * ics - 5.0 * (dlx * iq1 + dsx * iq2)) : 0.0;
+    A[1][i] += ok ? cw * (nly * icl + nsy * ics - 4.0 * (dly * iq1 + dsy * iq2)) : 0.0;
+    A[2][i] += ok ? cw * (nlz * icl + nsz * ics - 4.0 * (dlz * iq1 + dsz * iq2)) : 0.0;
+    A[3][i] += ok ? cw * (ia + ibb) : 0.0;
+    A[4][i] += ok ? cw * (dlx * ia + dsx * ibb) : 0.0;
+    A[5][i] += ok ? cw * (dly * ia + dsy * ibb) : 0.0;
+    A[6][i] += ok ? cw * (dlz * ia + dsz * ibb) : 0.0;
+    A[7][i] += ok ? cw : 0.0;
+    A[17][i] += ok ? coef * wpa : 0.0;
+    for (int k = 0; k < 3; ++k) {
+      const double dp = pw * (i0 == k ? dA : i1 == k ? dB : dC);
+      A[8 + 3 * k][i] += ok ? dp * ux[k] : 0.0;
+      A[9 + 3 * k][i] += ok ? dp * uy[k] : 0.0;
+      A[10 + 3 * k][i] += ok ? dp * uz[k] : 0.0;
+    }
+    slow[i] = valid && wide;
+  }
+}
+
+}  // namespace
+namespace {
+
+[[gnu::target_clones("avx512f", "avx2", "default")]] void AdjointChunk(
+    const AdjointArrays& elements, int begin, int count, const MeasurementPoint* points, int measurements,
+    const double* g, int bins, const float* laser_visibility, const float* sensor_visibility, int ne,
+    double* acc, std::vector<std::pair<int, int>>* fallback) {
+  const int stride = AdjointRowStride(bins);
+  alignas(64) int slow[kAdjointChunk];
+  for (int m = 0; m < measurements; ++m) {
+    const MeasurementPoint& mp = points[m];
+    const double* gm = g + static_cast<size_t>(m) * stride;
+    const float* vl = laser_visibility ? laser_visibility + static_cast<size_t>(mp.laser) * ne : nullptr;
+    const float* vs = sensor_visibility ? sensor_visibility + static_cast<size_t>(mp.sensor) * ne : nullptr;
+    if (mp.confocal)
+      AdjointMeasurement<true>(elements, begin, count, mp, gm, bins, vl, vs, acc, slow);
+    else
+      AdjointMeasurement<false>(elements, begin, count, mp, gm, bins, vl, vs, acc, slow);
+    for (int i = 0; i < count; ++i)
+      if (slow[i]) fallback->emplace_back(begin + i, m);
+  }
+}
+
+}  // namespace
+
+void LambertianAdjoint(const AdjointArrays& elements, int begin, int count, const MeasurementPoint* points,
+                       int measurements, const double* g, int bins, const float* laser_visibility,
+                       const float* sensor_visibility, int ne, double* acc,
+                       std::vector<std::pair<int, int>>* fallback) {
+  for (int start = 0; start < count; start += kAdjointChunk) {
+    const int n = std::min(kAdjointChunk, count - start);
+    // acc rows are `count` long; the chunk kernel works on rows of n: use a local block.
+    alignas(64) double block[kAdjointSums * kAdjointChunk] = {};
+    AdjointChunk(elements, begin + start, n, points, measurements, g, bins, laser_visibility,
+                 sensor_visibility, ne, block, fallback);
+    for (int j = 0; j < kAdjointSums; ++j)
+      for (int i = 0; i < n; ++i) acc[j * count + start + i] += block[j * n + i];
+  }
 }
 
 }  // namespace umbra::sim

@@ -207,3 +207,73 @@ void RenderLambertianFast(const ElementArrays& arrays, const MeasurementPoint& m
                           const float* laser_visibility, const float* sensor_visibility, int bins, double* h);
 
 }  // namespace umbra::sim
+
+namespace umbra::sim {
+
+// Lambertian elements in double structure-of-arrays form for the hand-written adjoint.
+struct AdjointArrays {
+  std::vector<double> v[9];     // vertex k coordinate c at v[3k + c]
+  std::vector<double> c[3];     // centroid
+  std::vector<double> n[3];     // N = (u1 - u0) x (u2 - u0), not normalised
+  std::vector<double> k, rho;   // 1 / (2 pi |N|), albedo
+  int size = 0;
+  void Resize(int count) {
+    size = count;
+    for (auto& a : v) a.resize(count);
+    for (auto& a : c) a.resize(count);
+    for (auto& a : n) a.resize(count);
+    k.resize(count);
+    rho.resize(count);
+  }
+  void Set(int e, const Eigen::Matrix3d& u, double albedo) {
+    for (int j = 0; j < 3; ++j)
+      for (int d = 0; d < 3; ++d) v[3 * j + d][e] = u(d, j);
+    const Eigen::Vector3d cross = (u.col(1) - u.col(0)).cross(u.col(2) - u.col(0));
+    const Eigen::Vector3d cc = u.rowwise().mean();
+    for (int d = 0; d < 3; ++d) {
+      c[d][e] = cc[d];
+      n[d][e] = cross[d];
+    }
+    const double len = cross.norm();
+    k[e] = len > 0.0 ? 1.0 / (2.0 * kPi * len) : 0.0;
+    rho[e] = albedo;
+  }
+};
+
+// Per-element sums over measurements that LambertianAdjoint accumulates (layout [sum][element of the chunk]),
+// with coef = visibility * sum_b g_b F_b and cw = coef * W (see LambertianWeightGradient for the symbols):
+//   0-2: sum cw (nl/cl + ns/cs - 4 dl/q1 - 4 ds/q2)   3: sum cw (1/a + 1/b)
+//   4-6: sum cw (dl/a + ds/b)                           7: sum cw
+//   8-16: vertex k: sum visibility W dF/dp_k grad p_k  17: sum coef W/rho
+// so that dW/dc = [0-2] + N [3], dW/dN = [4-6] - N/|N|^2 [7] (LambertianAdjointToVertices).
+constexpr int kAdjointSums = 18;
+// Rows of g are padded: g[m * AdjointRowStride(bins) + kAdjointPad + bin], zero outside [0, bins).
+constexpr int kAdjointPad = 2;
+constexpr int kAdjointBins = 8;  // elements covering at most this many bins take the fast adjoint
+inline int AdjointRowStride(int bins) { return bins + kAdjointPad + kAdjointBins + 1; }
+
+// The adjoint of the Lambertian kernel for elements [begin, begin + count) over all
+// measurements: adds into acc[kAdjointSums][count] (zeroed by the caller). (element, measurement) pairs whose
+// path range is wider than kAdjointBins bins are appended to `fallback` for the generic kernel. Visibility
+// tables are [point][element] with `ne` elements per point, or null.
+void LambertianAdjoint(const AdjointArrays& elements, int begin, int count, const MeasurementPoint* points,
+                       int measurements, const double* g, int bins, const float* laser_visibility,
+                       const float* sensor_visibility, int ne, double* acc,
+                       std::vector<std::pair<int, int>>* fallback);
+
+// The element gradient (nine vertex coordinates) and albedo derivative from the sums above.
+inline void LambertianAdjointToVertices(const Eigen::Matrix3d& u, const double* s,
+                                        Eigen::Matrix<double, 9, 1>* grad, double* d_albedo) {
+  const Eigen::Vector3d e1 = u.col(1) - u.col(0), e2 = u.col(2) - u.col(0);
+  const Eigen::Vector3d N = e1.cross(e2);
+  const double L2 = N.squaredNorm();
+  const Eigen::Vector3d g_c = Eigen::Vector3d(s[0], s[1], s[2]) + N * s[3];
+  const Eigen::Vector3d g_n = Eigen::Vector3d(s[4], s[5], s[6]) - N * (L2 > 0.0 ? s[7] / L2 : 0.0);
+  const Eigen::Vector3d g1 = e2.cross(g_n), g2 = g_n.cross(e1);
+  grad->segment<3>(0) = g_c / 3.0 - g1 - g2 + Eigen::Vector3d(s[8], s[9], s[10]);
+  grad->segment<3>(3) = g_c / 3.0 + g1 + Eigen::Vector3d(s[11], s[12], s[13]);
+  grad->segment<3>(6) = g_c / 3.0 + g2 + Eigen::Vector3d(s[14], s[15], s[16]);
+  *d_albedo = s[17];
+}
+
+}  // namespace umbra::sim

@@ -331,50 +331,86 @@ Status TransientRenderer::RenderWithGradient(const Mesh& mesh, const Capture& ca
                                                                        : impl_->sensor_visibility.data())
                                            : nullptr;
 
-#pragma omp parallel for schedule(dynamic, 16) num_threads(threads)
-  for (int e = 0; e < ne; ++e) {
-    Eigen::Matrix3d u;
-    ElementVertices(mesh, prep.elements[e], &u);
-    Eigen::Matrix<Jet, 3, 1> uj[3];
-    if (!lambertian)
+  // One (element, measurement) pair with the generic kernel, adding into acc / acc_alb.
+  auto generic = [&](int e, int m, const Eigen::Matrix3d& u, double rho, Eigen::Matrix<double, 9, 1>* acc,
+                     double* acc_alb) {
+    const MeasurementPoint& mp = prep.points[m];
+    const double v = (vis_l ? vis_l[static_cast<size_t>(mp.laser) * ne + e] : 1.0) *
+                     (vis_s ? vis_s[static_cast<size_t>(mp.sensor) * ne + e] : 1.0);
+    if (v == 0.0) return;
+    double w, w_per_albedo;
+    Eigen::Matrix<double, 9, 1> dw;
+    if (lambertian) {
+      if (!LambertianWeightGradient(u.col(0), u.col(1), u.col(2), rho, mp, &w, &w_per_albedo, &dw)) return;
+    } else {
+      Eigen::Matrix<Jet, 3, 1> uj[3];
       for (int k = 0; k < 3; ++k)
         for (int c = 0; c < 3; ++c) uj[k][c] = Jet(u(c, k), 3 * k + c);
-    const double rho = ElementAlbedo(mesh, prep.elements[e]);
-    Eigen::Matrix<double, 9, 1> acc = Eigen::Matrix<double, 9, 1>::Zero();
-    double acc_alb = 0.0;
-    for (int m = 0; m < nm; ++m) {
-      const MeasurementPoint& mp = prep.points[m];
-      const double v = (vis_l ? vis_l[static_cast<size_t>(mp.laser) * ne + e] : 1.0) *
-                       (vis_s ? vis_s[static_cast<size_t>(mp.sensor) * ne + e] : 1.0);
-      if (v == 0.0) continue;
-      double w, w_per_albedo;
-      Eigen::Matrix<double, 9, 1> dw;
-      if (lambertian) {
-        if (!LambertianWeightGradient(u.col(0), u.col(1), u.col(2), rho, mp, &w, &w_per_albedo, &dw))
-          continue;
-      } else {
-        Jet wj, wpa;
-        if (!ElementWeight<Jet>(uj[0], uj[1], uj[2], Jet(rho), mesh.material, mp, &wj, &wpa)) continue;
-        w = wj.a;
-        w_per_albedo = wpa.a;
-        dw = wj.v;
-      }
-      const double* gm = g.data() + static_cast<size_t>(m) * bins;
-      double sum_gf = 0.0;
-      Eigen::Vector3d sum_gdf = Eigen::Vector3d::Zero();
-      SplatTriangle<Jet3>(Jet3(PathInBins<double>(u.col(0), mp), 0),
-                          Jet3(PathInBins<double>(u.col(1), mp), 1),
-                          Jet3(PathInBins<double>(u.col(2), mp), 2), bins, [&](int b, const Jet3& f) {
-                            sum_gf += gm[b] * f.a;
-                            sum_gdf += gm[b] * f.v;
-                          });
-      if (sum_gf == 0.0 && sum_gdf.isZero()) continue;
-      acc += v * sum_gf * dw;
-      for (int k = 0; k < 3; ++k) acc.segment<3>(3 * k) += (v * w * sum_gdf[k]) * PathGradient(u.col(k), mp);
-      acc_alb += v * sum_gf * w_per_albedo;
+      Jet wj, wpa;
+      if (!ElementWeight<Jet>(uj[0], uj[1], uj[2], Jet(rho), mesh.material, mp, &wj, &wpa)) return;
+      w = wj.a;
+      w_per_albedo = wpa.a;
+      dw = wj.v;
     }
-    d_elem[e] = acc;
-    d_alb[e] = acc_alb;
+    const double* gm = g.data() + static_cast<size_t>(m) * bins;
+    double sum_gf = 0.0;
+    Eigen::Vector3d sum_gdf = Eigen::Vector3d::Zero();
+    SplatTriangle<Jet3>(Jet3(PathInBins<double>(u.col(0), mp), 0), Jet3(PathInBins<double>(u.col(1), mp), 1),
+                        Jet3(PathInBins<double>(u.col(2), mp), 2), bins, [&](int b, const Jet3& f) {
+                          sum_gf += gm[b] * f.a;
+                          sum_gdf += gm[b] * f.v;
+                        });
+    if (sum_gf == 0.0 && sum_gdf.isZero()) return;
+    *acc += v * sum_gf * dw;
+    for (int k = 0; k < 3; ++k) acc->segment<3>(3 * k) += (v * w * sum_gdf[k]) * PathGradient(u.col(k), mp);
+    *acc_alb += v * sum_gf * w_per_albedo;
+  };
+
+  if (lambertian && options_.fast_adjoint) {
+    // Hand-written adjoint over blocks of elements (render_kernel.h), the generic kernel for the rare wide
+    // (element, measurement) pairs.
+    AdjointArrays arrays;
+    arrays.Resize(ne);
+    for (int e = 0; e < ne; ++e) {
+      Eigen::Matrix3d u;
+      ElementVertices(mesh, prep.elements[e], &u);
+      arrays.Set(e, u, ElementAlbedo(mesh, prep.elements[e]));
+    }
+    const int stride = AdjointRowStride(bins);
+    std::vector<double> gp(static_cast<size_t>(nm) * stride, 0.0);
+    for (int m = 0; m < nm; ++m)
+      std::copy_n(g.data() + static_cast<size_t>(m) * bins, bins, gp.data() + static_cast<size_t>(m) * stride + kAdjointPad);
+    constexpr int kBlock = 64;
+    const int blocks = (ne + kBlock - 1) / kBlock;
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
+    for (int blk = 0; blk < blocks; ++blk) {
+      const int begin = blk * kBlock, count = std::min(kBlock, ne - begin);
+      std::vector<double> sums(static_cast<size_t>(kAdjointSums) * count, 0.0);
+      std::vector<std::pair<int, int>> fallback;
+      LambertianAdjoint(arrays, begin, count, prep.points.data(), nm, gp.data(), bins, vis_l, vis_s, ne,
+                        sums.data(), &fallback);
+      for (int i = 0; i < count; ++i) {
+        const int e = begin + i;
+        Eigen::Matrix3d u;
+        ElementVertices(mesh, prep.elements[e], &u);
+        double s[kAdjointSums];
+        for (int j = 0; j < kAdjointSums; ++j) s[j] = sums[static_cast<size_t>(j) * count + i];
+        LambertianAdjointToVertices(u, s, &d_elem[e], &d_alb[e]);
+      }
+      for (const auto& [e, m] : fallback) {
+        Eigen::Matrix3d u;
+        ElementVertices(mesh, prep.elements[e], &u);
+        generic(e, m, u, arrays.rho[e], &d_elem[e], &d_alb[e]);
+      }
+    }
+  } else {
+#pragma omp parallel for schedule(dynamic, 16) num_threads(threads)
+    for (int e = 0; e < ne; ++e) {
+      Eigen::Matrix3d u;
+      ElementVertices(mesh, prep.elements[e], &u);
+      const double rho = ElementAlbedo(mesh, prep.elements[e]);
+      for (int m = 0; m < nm; ++m) generic(e, m, u, rho, &d_elem[e], &d_alb[e]);
+    }
   }
 
   // Chain rule to the mesh parameters, in element order (deterministic).

@@ -45,6 +45,9 @@ struct RenderOptions {
   // Lambertian surfaces use a float SIMD kernel (about 1e-6 relative rounding); false: the double kernel the
   // gradient uses (for finite-difference checks and the last digits).
   bool float_kernel = true;
+  // Lambertian RenderWithGradient uses the hand-written vectorised adjoint (render_kernel.h); false: the
+  // per-pair kernel with dual numbers for the bin fractions (the reference the tests compare it with).
+  bool fast_adjoint = true;
   int threads = 0;  // 0 = all
   Status Validate() const;
 };

@@ -1,4 +1,5 @@
-// `umbra acquire --scanner CONN --tagger CONN --plan PLAN.json --out C.h5 [--ptu raw.ptu] [--resume]`
+// `umbra acquire --scanner CONN --tagger CONN --plan PLAN.json --out C.h5 [--detect-scanner CONN] [--ptu raw.ptu]
+// [--resume]`
 #include <fmt/format.h>
 #include <csignal>
 
@@ -22,6 +23,8 @@ class AcquireCommand : public Command {
                    "time tagger connection string (sim:scene=..., usb:..., picoquant:...)")
         ->required();
     sub.add_option("--plan", plan_path_, "scan plan JSON")->required();
+    sub.add_option("--detect-scanner", detect_scanner_,
+                   "non-confocal plans: the galvo that points the SPAD (sim,role=detect; serial:...)");
     sub.add_option("--out", options_.out_path, "native HDF5 capture to write")->required();
     sub.add_option("--ptu", options_.ptu_path, "also write the raw records to this PTU file");
     sub.add_flag("--resume", options_.resume, "continue an interrupted scan from its journal");
@@ -45,9 +48,15 @@ class AcquireCommand : public Command {
     const bool sim_tagger = tagger_.rfind("sim", 0) == 0;
     options_.time_includes_wall_legs = time_origin_.empty() ? !sim_tagger : time_origin_ == "sync";
     UMBRA_ASSIGN_OR_RETURN(auto scanner, drivers::OpenGalvo(scanner_, context));
+    std::unique_ptr<drivers::GalvoScanner> detect;
+    if (!detect_scanner_.empty()) {
+      UMBRA_ASSIGN_OR_RETURN(detect, drivers::OpenGalvo(detect_scanner_, context));
+      options_.detection_scanner = detect.get();
+    }
     UMBRA_ASSIGN_OR_RETURN(auto tagger, drivers::OpenTagger(tagger_, context));
     UMBRA_RETURN_IF_ERROR(tagger->Configure(drivers::TaggerConfig{}));
     options_.provenance["command"] = {{"scanner", scanner_}, {"tagger", tagger_}, {"plan_file", plan_path_}};
+    if (detect) options_.provenance["command"]["detect_scanner"] = detect_scanner_;
     options_.cancel = &g_interrupted;
     std::signal(SIGINT, OnInterrupt);
 
@@ -78,7 +87,7 @@ class AcquireCommand : public Command {
   }
 
  private:
-  std::string scanner_, tagger_, plan_path_, time_origin_;
+  std::string scanner_, detect_scanner_, tagger_, plan_path_, time_origin_;
   acquisition::ScanSessionOptions options_;
 };
 

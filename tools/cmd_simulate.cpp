@@ -11,6 +11,7 @@
 
 #include "core/capture_io.h"
 #include "core/image.h"
+#include "core/mesh_io.h"
 #include "core/png_io.h"
 #include "core/units.h"
 #include "sim/path_tracer.h"
@@ -121,6 +122,9 @@ class SimulateCommand : public Command {
     sub.add_option("--streak-png", streak_png_, "PNG of one grid row over time (default: OUT_streak.png)");
     sub.add_option("--streak-row", streak_row_,
                    "grid row (y index) of the streak image (default: the middle)");
+    sub.add_option("--scene-out", scene_out_,
+                   "also write the placed scene mesh (wall coordinates) as PLY: the ground truth for `umbra "
+                   "evaluate`");
   }
 
   Status Run(const CommonFlags& flags) override {
@@ -245,14 +249,17 @@ class SimulateCommand : public Command {
     float vmax = 0.0f;
     for (float v : streak.pixels) vmax = std::max(vmax, v);
     UMBRA_RETURN_IF_ERROR(WritePng(png, streak, Colormap::kInferno, 0.0, vmax > 0 ? vmax : 1.0, true));
-    Status written = WriteCapture(capture, out_);
+    Status written = scene_out_.empty() ? Status::Ok() : WritePly(mesh, scene_out_);
+    if (written.ok()) written = WriteCapture(capture, out_);
     if (!written.ok()) {
       std::error_code ec;
       std::filesystem::remove(png, ec);
+      if (!scene_out_.empty()) std::filesystem::remove(scene_out_, ec);
       return written;
     }
     PrintSummary({{"out", out_},
                   {"streak_png", png},
+                  {"scene_out", scene_out_},
                   {"measurements", capture.num_measurements()},
                   {"bins", bins_},
                   {"triangles", mesh.num_faces()},
@@ -268,7 +275,7 @@ class SimulateCommand : public Command {
 
  private:
   std::string scene_, grid_, laser_grid_, offset_, laser_origin_, sensor_origin_, sensor_path_, out_, brdf_,
-      streak_png_;
+      streak_png_, scene_out_;
   bool confocal_ = false, wall_legs_ = false, noiseless_ = false, visibility_ = false;
   double wall_size_m_ = 1.0, bin_width_ps_ = 16.0, t_start_ps_ = 0.0, photons_ = 1e5;
   int bins_ = 512, bounces_ = 3;

@@ -1,3 +1,5 @@
 add_executable(recon_bench recon_bench.cpp)
 target_link_libraries(recon_bench PRIVATE umbra_recon umbra_sim OpenMP::OpenMP_CXX)
 target_compile_definitions(recon_bench PRIVATE UMBRA_DEFAULT_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
+add_executable(evaluate_example evaluate_example.cpp)
+target_link_libraries(evaluate_example PRIVATE umbra_sim umbra_core)

@@ -4,11 +4,14 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 
 #include "acquisition/point_journal.h"
 #include "core/capture_io.h"
+#include "core/units.h"
 #include "drivers/registry.h"
 #include "tests/support/test_support.h"
 
@@ -320,6 +323,112 @@ TEST(ScanSession, RefusesToOverwriteOrToResumeNothing) {
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.status().message().find("already exists"), std::string::npos);
   EXPECT_EQ(testing::ReadTextFile(o.out_path), "existing");
+}
+
+// Non-confocal: a 2x2 laser grid, each laser point with a 4x4 sensor grid, over a plate 0.5 m from the wall.
+ScanPlan NonConfocalPlan() {
+  ScanPlan plan;
+  plan.mode = ScanMode::kNonConfocal;
+  plan.laser_grid = GridSize{2, 2};
+  plan.grid = {4, 4};
+  plan.wall_size_m = 0.8;
+  plan.dwell_s = 0.002;
+  plan.bins = 128;
+  plan.bin_width_ps = 64;
+  return plan;
+}
+
+constexpr const char* kPlateTagger = "sim:scene=builtin:plate,depth_m=0.5,size_m=0.5,seed=5,speed=max";
+
+// A laser galvo and a detection galvo on the same bench.
+struct NonConfocalDevices {
+  drivers::DeviceContext context;
+  std::unique_ptr<drivers::GalvoScanner> laser, detect;
+  std::unique_ptr<drivers::TimeTagger> tagger;
+  NonConfocalDevices() {
+    auto ctx = drivers::MakeDeviceContext(kPlateTagger);
+    EXPECT_TRUE(ctx.ok()) << ctx.status().message();
+    context = std::move(ctx).value();
+    auto l = drivers::OpenGalvo("sim", context);
+    auto d = drivers::OpenGalvo("sim,role=detect", context);
+    auto t = drivers::OpenTagger(kPlateTagger, context);
+    EXPECT_TRUE(l.ok() && d.ok() && t.ok());
+    laser = std::move(l).value();
+    detect = std::move(d).value();
+    tagger = std::move(t).value();
+    EXPECT_TRUE(tagger->Configure(drivers::TaggerConfig{}).ok());
+  }
+};
+
+Result<ScanSessionSummary> RunNonConfocal(ScanSessionOptions options) {
+  NonConfocalDevices d;
+  options.detection_scanner = d.detect.get();
+  return RunScanSession(*d.laser, *d.tagger, NonConfocalPlan(), options, *d.context.GetClock());
+}
+
+TEST(ScanSessionNonConfocal, TimeOfFlightFollowsTheLaserAndTheSensorPoint) {
+  testing::TempDir dir;
+  const ScanSessionOptions options = Options(dir, "nc");
+  auto summary = RunNonConfocal(options);
+  ASSERT_TRUE(summary.ok()) << summary.status().message();
+  EXPECT_TRUE(summary->complete);
+  EXPECT_EQ(summary->steps_done, 64);
+  auto capture = ReadCapture(options.out_path);
+  ASSERT_TRUE(capture.ok()) << capture.status().message();
+  EXPECT_EQ(capture->geometry.layout, ScanLayout::kLaserSensorGrids);
+  ASSERT_EQ(capture->num_measurements(), 64);
+  EXPECT_EQ(capture->provenance["acquisition"]["detection_scanner"], "sim detection galvo (settle 1 ms)");
+  // The first return of a plate at depth d parallel to the wall comes from the point midway between l and s:
+  // |l - x| + |x - s| = 2 sqrt(d^2 + |l - s|^2 / 4) (the transient starts at the wall, no wall legs).
+  const double bin_m = SecondsToMetres(PicosecondsToSeconds(NonConfocalPlan().bin_width_ps));
+  double expected_min = 1e9, expected_max = 0;
+  for (int m = 0; m < 64; ++m) {
+    const MeasurementPair p = capture->geometry.pair(m);
+    const Eigen::Vector3d& l = capture->geometry.laser_points[p.laser];
+    const Eigen::Vector3d& s = capture->geometry.sensor_points[p.sensor];
+    const double path_m = 2.0 * std::sqrt(0.25 + (l - s).squaredNorm() / 4.0);
+    const double expected_bin = path_m / bin_m;
+    expected_min = std::min(expected_min, expected_bin);
+    expected_max = std::max(expected_max, expected_bin);
+    const float* h = capture->histograms.data() + static_cast<size_t>(m) * capture->time.bins;
+    const int peak = static_cast<int>(std::max_element(h, h + capture->time.bins) - h);
+    EXPECT_NEAR(peak, expected_bin, 2.5) << "measurement " << m;
+  }
+  // The pairs' paths differ by many bins: a scan that ignored the sensor point would fail above.
+  EXPECT_GT(expected_max - expected_min, 10.0);
+}
+
+TEST(ScanSessionNonConfocal, InterruptedAndResumedEqualsUninterrupted) {
+  testing::TempDir dir;
+  const ScanSessionOptions full = Options(dir, "full");
+  ASSERT_TRUE(RunNonConfocal(full).ok());
+  ScanSessionOptions part = Options(dir, "parts");
+  part.max_new_points = 21;  // stops inside the second laser point's sensor grid
+  auto first = RunNonConfocal(part);
+  ASSERT_TRUE(first.ok()) << first.status().message();
+  EXPECT_FALSE(first->complete);
+  part.resume = true;
+  part.max_new_points = 0;
+  auto second = RunNonConfocal(part);
+  ASSERT_TRUE(second.ok()) << second.status().message();
+  EXPECT_EQ(second->steps_resumed, 21);
+  EXPECT_TRUE(second->complete);
+  auto a = ReadCapture(full.out_path);
+  auto b = ReadCapture(part.out_path);
+  ASSERT_TRUE(a.ok() && b.ok());
+  EXPECT_EQ(a->raw_counts, b->raw_counts);
+}
+
+TEST(ScanSessionNonConfocal, WithoutADetectionScannerFailsClearly) {
+  testing::TempDir dir;
+  const ScanSessionOptions o = Options(dir, "nc");
+  NonConfocalDevices d;
+  auto r = RunScanSession(*d.laser, *d.tagger, NonConfocalPlan(), o, *d.context.GetClock());
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find("non-confocal plan needs a second (detection) scanner"), std::string::npos)
+      << r.status().message();
+  EXPECT_FALSE(fs::exists(o.out_path));
+  EXPECT_FALSE(fs::exists(o.journal()));
 }
 
 }  // namespace

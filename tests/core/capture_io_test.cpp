@@ -83,7 +83,9 @@ void ExpectSameCapture(const Capture& a, const Capture& b) {
   EXPECT_EQ(a.histograms, b.histograms);
   EXPECT_EQ(a.raw_counts, b.raw_counts);
   ASSERT_EQ(a.sensor_model.has_value(), b.sensor_model.has_value());
-  if (a.sensor_model) EXPECT_EQ(SensorModelToJson(*a.sensor_model), SensorModelToJson(*b.sensor_model));
+  if (a.sensor_model) {
+    EXPECT_EQ(SensorModelToJson(*a.sensor_model), SensorModelToJson(*b.sensor_model));
+  }
   EXPECT_EQ(a.acquisition_order, b.acquisition_order);
   ASSERT_EQ(a.auxiliary.size(), b.auxiliary.size());
   for (const auto& [name, arr] : a.auxiliary) {
@@ -383,7 +385,7 @@ INSTANTIATE_TEST_SUITE_P(Layouts, TalOnlyWrite,
                                            ScanLayout::kLaserSensorGrids, ScanLayout::kSensorList,
                                            ScanLayout::kPairList));
 
-TEST(TalOnlyWrite, CountsEqualToTheHistogramsAreWrittenAsIntegerH) {
+TEST(TalOnlyFile, CountsEqualToTheHistogramsAreWrittenAsIntegerH) {
   TempDir dir;
   Capture c = FullCapture(ScanLayout::kConfocalGrid);
   c.raw_counts[5] = 4000000000u;  // exact as float32 too
@@ -403,7 +405,7 @@ TEST(TalOnlyWrite, CountsEqualToTheHistogramsAreWrittenAsIntegerH) {
   EXPECT_EQ(back->raw_counts, c.raw_counts);
 }
 
-TEST(TalOnlyWrite, DefaultStillWritesTheUmbraGroup) {
+TEST(TalOnlyFile, DefaultStillWritesTheUmbraGroup) {
   TempDir dir;
   ASSERT_TRUE(WriteCapture(FullCapture(ScanLayout::kConfocalGrid), dir.file("n.h5"), {}).ok());
   const auto keys = TopLevelKeys(dir.file("n.h5"));
@@ -447,8 +449,9 @@ void WriteZaragoza(const std::string& path, bool column_major, bool with_attribu
   ASSERT_TRUE(f->WriteScalar("deltaT", 0.0012).ok());
   ASSERT_TRUE(f->WriteScalar("t0", 1.5).ok());
   ASSERT_TRUE(f->WriteScalar("isConfocal", 1).ok());
-  if (with_attribute)
+  if (with_attribute) {
     ASSERT_TRUE(f->WriteStringAttribute("/", "data order", column_major ? "column-major" : "row-major").ok());
+  }
 }
 
 TEST(ZaragozaRead, BothAxisOrdersGiveTheSameCapture) {
@@ -761,8 +764,21 @@ TEST(CaptureBadInput, WrongTypesShapesAndMissingFields) {
       H5Sclose(s);
     };
   };
+  auto replace_with_scalar = [](const char* ds, double value) {
+    return [ds, value](hid_t f) {
+      H5Ldelete(f, ds, H5P_DEFAULT);
+      hid_t s = H5Screate(H5S_SCALAR);
+      hid_t d = H5Dcreate2(f, ds, H5T_NATIVE_DOUBLE, s, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+      H5Dwrite(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, &value);
+      H5Dclose(d);
+      H5Sclose(s);
+    };
+  };
   const std::vector<Case> cases = {
       {"H string", replace_with_string("H"), "'H'"},
+      {"H_format huge", replace_with_scalar("H_format", 1e300), "'H_format'"},
+      {"H_format NaN", replace_with_scalar("H_format", std::nan("")), "'H_format'"},
+      {"H_format fraction", replace_with_scalar("H_format", 1.5), "'H_format'"},
       {"H rank 4", replace_with_floats("H", {7, 3, 2, 1}), "'H'"},
       {"H wrong shape", replace_with_floats("H", {7, 2, 3}), "'H'"},
       {"delta_t missing", [](hid_t f) { H5Ldelete(f, "delta_t", H5P_DEFAULT); }, "'delta_t'"},

@@ -1,10 +1,20 @@
 // A stand-in for PicoQuant's mhlib / hhlib / phlib, built as a shared library in the tests: it exports the
 // functions of the vendor headers (MH_*, HH_*, PH_*) that the dlopen driver calls, logs every call, and
 // serves a deterministic TTTR stream in each family's record layout. PQStub_* lets the test inspect it.
+// With UMBRA_PQSTUB_SIM set at OpenDevice (the settings of a `sim:` tagger, e.g.
+// "scene=builtin:plate,seed=1,signal_per_pulse=0.1"), MultiHarp / HydraHarp serve the simulated tagger's
+// stream instead (drivers/sim_tagger.h, generic layout, resolution = the family's base resolution), with
+// its beam held at `wall_x`, `wall_y` (UMBRA_PQSTUB_WALL="x,y", default the wall centre) and 1 ms of
+// stream per FIFO read: the vendor-library path then carries a real scene's photons.
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
+#include <memory>
 #include <string>
+#include <vector>
+
+#include "drivers/registry.h"
 
 namespace {
 
@@ -23,6 +33,74 @@ struct Stub {
 };
 Stub g_stub;
 
+// The simulated device behind the stub (UMBRA_PQSTUB_SIM).
+struct SimDevice {
+  umbra::drivers::DeviceContext context;
+  std::unique_ptr<umbra::drivers::TimeTagger> tagger;
+  std::unique_ptr<umbra::drivers::GalvoScanner> galvo;
+  std::vector<unsigned> queue;
+  size_t head = 0;
+};
+std::unique_ptr<SimDevice> g_sim;
+
+int SimFail(const umbra::Status& s) {
+  std::fprintf(stderr, "picoquant stub: %s\n", s.ToString().c_str());
+  g_sim.reset();
+  return -1;
+}
+
+// Opens the simulated device when UMBRA_PQSTUB_SIM asks for one (0: none asked or opened, -1: failed).
+int OpenSim(double base_resolution_ps) {
+  g_sim.reset();
+  const char* settings = std::getenv("UMBRA_PQSTUB_SIM");
+  if (!settings) return 0;
+  const std::string conn = std::string("sim:") + settings + ",speed=max,resolution_ps=" +
+                           std::to_string(base_resolution_ps);
+  double x = 0, y = 0;
+  if (const char* wall = std::getenv("UMBRA_PQSTUB_WALL"); wall && std::sscanf(wall, "%lf,%lf", &x, &y) != 2)
+    return SimFail(umbra::InvalidArgumentError("UMBRA_PQSTUB_WALL: expected x,y"));
+  g_sim = std::make_unique<SimDevice>();
+  auto context = umbra::drivers::MakeDeviceContext(conn);
+  if (!context.ok()) return SimFail(context.status());
+  g_sim->context = *context;
+  auto tagger = umbra::drivers::OpenTagger(conn, g_sim->context);
+  if (!tagger.ok()) return SimFail(tagger.status());
+  auto galvo = umbra::drivers::OpenGalvo("sim,settle_ms=0", g_sim->context);
+  if (!galvo.ok()) return SimFail(galvo.status());
+  g_sim->tagger = std::move(*tagger);
+  g_sim->galvo = std::move(*galvo);
+  if (auto s = g_sim->galvo->MoveToWallPoint({x, y, 0.0}); !s.ok()) return SimFail(s);
+  return 0;
+}
+
+int StartSim() {
+  if (!g_sim) return 0;
+  umbra::drivers::TaggerConfig config;
+  config.mode = g_stub.mode == 2 ? umbra::drivers::TaggerMode::kT2 : umbra::drivers::TaggerMode::kT3;
+  config.sync_divider = g_stub.sync_div;
+  config.binning = g_stub.binning;
+  if (auto s = g_sim->tagger->Configure(config); !s.ok()) return SimFail(s);
+  g_sim->queue.clear();
+  g_sim->head = 0;
+  if (auto s = g_sim->tagger->Start(); !s.ok()) return SimFail(s);
+  return 0;
+}
+
+// Up to `count` records of the simulated stream, generating 1 ms more when the queue is empty.
+int ReadSim(unsigned* buffer, int count, int* nactual) {
+  if (g_sim->head == g_sim->queue.size()) {
+    g_sim->queue.clear();
+    g_sim->head = 0;
+    g_sim->context.GetClock()->SleepFor(1e-3);
+    if (auto s = g_sim->tagger->ReadRecords(&g_sim->queue); !s.ok()) return SimFail(s);
+  }
+  const size_t n = std::min(size_t(count), g_sim->queue.size() - g_sim->head);
+  std::copy_n(g_sim->queue.begin() + long(g_sim->head), n, buffer);
+  g_sim->head += n;
+  *nactual = int(n);
+  return 0;
+}
+
 void Log(const char* prefix, const std::string& call) { g_stub.log += std::string(prefix) + call + ";"; }
 
 // The i-th record of the stream: every 16th is an overflow, the rest photons on channel field 1 / 0.
@@ -40,6 +118,11 @@ unsigned Record(Family f, int i) {
 
 int ReadFiFo(Family f, const char* prefix, unsigned* buffer, int count, int* nactual) {
   if (!g_stub.open || g_stub.mode == 0) return -1;
+  if (g_sim) {
+    if (f == kPH) return -1;  // the simulated stream is in the generic (MultiHarp / HydraHarp) layout
+    Log(prefix, "ReadFiFo");
+    return ReadSim(buffer, count, nactual);
+  }
   const int n = std::min({256, count, g_stub.total - g_stub.served});
   for (int k = 0; k < n; ++k) buffer[k] = Record(f, g_stub.served + k);
   g_stub.served += n;
@@ -60,11 +143,12 @@ int ReadFiFo(Family f, const char* prefix, unsigned* buffer, int count, int* nac
     if (dev != 0) return -1;                                                                             \
     std::strcpy(serial, "STUB0001");                                                                     \
     g_stub.open = true;                                                                                  \
-    return 0;                                                                                            \
+    return OpenSim(FAM == kMH ? 80.0 : FAM == kHH ? 1.0 : 4.0);                                          \
   }                                                                                                      \
   extern "C" int P##CloseDevice(int) {                                                                   \
     Log(#P, "CloseDevice");                                                                              \
     g_stub.open = false;                                                                                 \
+    g_sim.reset();                                                                                       \
     return 0;                                                                                            \
   }                                                                                                      \
   extern "C" int P##GetHardwareInfo(int, char* model, char* part, char* version) {                       \
@@ -91,10 +175,11 @@ int ReadFiFo(Family f, const char* prefix, unsigned* buffer, int count, int* nac
   extern "C" int P##SetMarkerEnable(int, int, int, int, int) { return 0; }                               \
   extern "C" int P##StartMeas(int, int tacq) {                                                           \
     Log(#P, "StartMeas");                                                                                \
-    return 0;                                                                                            \
+    return StartSim();                                                                                   \
   }                                                                                                      \
   extern "C" int P##StopMeas(int) {                                                                      \
     Log(#P, "StopMeas");                                                                                 \
+    if (g_sim) (void)g_sim->tagger->Stop();                                                              \
     return 0;                                                                                            \
   }                                                                                                      \
   extern "C" int P##GetResolution(int, double* res) {                                                    \
@@ -178,6 +263,7 @@ extern "C" int PH_ReadFiFo(int, unsigned* buffer, int count, int* nactual) {
 extern "C" const char* PQStub_CallLog() { return g_stub.log.c_str(); }
 extern "C" void PQStub_Reset(int total_records) {
   g_stub = Stub();
+  g_sim.reset();
   g_stub.total = total_records;
 }
 extern "C" void PQStub_SetFifoFull(int on) { g_stub.fifo_full = on; }

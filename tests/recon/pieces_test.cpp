@@ -188,6 +188,38 @@ TEST(Fft, PlansAreReusedAcrossCallsOfEqualSize) {
   EXPECT_NEAR(v1->z[iz], z, 2 * bin);
 }
 
+TEST(Fft, PaddedTransformMatchesTheFullOne) {
+  const int nx = 6, ny = 5, m = 8;
+  const std::vector<int> dims = {2 * nx, 2 * ny, 2 * m};
+  auto padded = PaddedFft3::Make(nx, ny, m, 2);
+  auto full_r2c = FftPlan::Make(FftPlan::Kind::kR2C, dims, 1);
+  auto full_c2r = FftPlan::Make(FftPlan::Kind::kC2R, dims, 1);
+  ASSERT_TRUE(padded && full_r2c && full_c2r);
+  const size_t nr = FftPlan::RealSize(dims), nc = FftPlan::ComplexSize(dims);
+  ASSERT_EQ(padded->real_size(), nr);
+  ASSERT_EQ(padded->complex_size(), nc);
+  FftwBuffer<float> real(nr), out_full(nr), out_padded(nr);
+  FftwBuffer<cfloat> spec_full(nc), spec_padded(nc);
+  real.Zero();
+  for (int ix = 0; ix < nx; ++ix)
+    for (int iy = 0; iy < ny; ++iy)
+      for (int iz = 0; iz < m; ++iz)
+        real[(static_cast<size_t>(ix) * 2 * ny + iy) * 2 * m + iz] = std::sin(1.0f + ix + 3.0f * iy + 7.0f * iz);
+  full_r2c->Execute(real.data(), spec_full.data());
+  for (size_t i = 0; i < nc; ++i) spec_padded[i] = cfloat(99.0f, -1.0f);  // overwritten entirely
+  padded->Forward(real.data(), spec_padded.data());
+  for (size_t i = 0; i < nc; ++i) ASSERT_LT(std::abs(spec_full[i] - spec_padded[i]), 1e-4f) << i;
+  full_c2r->Execute(spec_full.data(), out_full.data());
+  padded->Inverse(spec_padded.data(), out_padded.data());
+  for (int ix = 0; ix < nx; ++ix)
+    for (int iy = 0; iy < ny; ++iy)
+      for (int iz = 0; iz < m; ++iz) {
+        const size_t i = (static_cast<size_t>(ix) * 2 * ny + iy) * 2 * m + iz;
+        ASSERT_NEAR(out_padded[i], out_full[i], 1e-3f) << i;
+        ASSERT_NEAR(out_padded[i], real[i] * nr, 1e-3f) << i;  // unnormalised round trip
+      }
+}
+
 TEST(Backprojection, LaplacianFilterPeaksOnAStepEdgeBump) {
   Volume v = Volume::Zeros(Bounds{0, 1, 0, 1, 0, 1}, 1, 1, 32);
   for (int iz = 0; iz < 32; ++iz)

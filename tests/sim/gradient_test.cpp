@@ -105,6 +105,44 @@ TEST(RendererGradient, HandDerivedLambertianGradientMatchesDualNumbers) {
   for (size_t i = 0; i < a.size(); ++i) EXPECT_LT((a[i] - b[i]).norm(), 1e-8 * scale) << "vertex " << i;
 }
 
+// The vectorised hand-written adjoint against the per-pair dual-number kernel: pair and confocal scans,
+// visibility, per-vertex albedo, and elements wide enough in bins to take the generic fallback.
+TEST(RendererGradient, FastAdjointMatchesTheDualNumberKernel) {
+  for (int variant = 0; variant < 3; ++variant) {
+    GradientCase g = MakeCase(Material{});
+    g.mesh.vertex_albedo.assign(g.mesh.num_vertices(), 0.5);
+    for (size_t i = 0; i < g.mesh.vertex_albedo.size(); ++i) g.mesh.vertex_albedo[i] += 0.01 * (i % 7);
+    if (variant == 1) {  // confocal, with self-occlusion
+      g.capture = Capture::Zeros(ScanGeometry::ConfocalGrid({3, 3}, 0.5), TimeAxis::FromPath(160, 0.005, 0.6, false));
+      g.options.visibility = true;
+    }
+    if (variant == 2) {  // coarse elements, fine bins: path ranges of up to ~20 bins
+      g.capture = Capture::Zeros(ScanGeometry::LaserSensorGrids({2, 2}, 0.5, {2, 2}, 0.4),
+                                 TimeAxis::FromPath(800, 0.001, 0.6, false));
+      g.options.max_subdivision_level = 0;
+    }
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<float> w(-1.0f, 1.0f);
+    g.weights.resize(g.capture.histograms.size());
+    for (float& x : g.weights) x = w(rng);
+    RenderOptions reference = g.options;
+    reference.fast_adjoint = false;
+    std::vector<Eigen::Vector3d> a, b;
+    std::vector<double> aa, ba;
+    ASSERT_TRUE(TransientRenderer(g.options).RenderWithGradient(g.mesh, g.capture, g.weights, &a, &aa).ok());
+    ASSERT_TRUE(TransientRenderer(reference).RenderWithGradient(g.mesh, g.capture, g.weights, &b, &ba).ok());
+    double scale = 0.0, ascale = 0.0;
+    for (const auto& v : b) scale = std::max(scale, v.cwiseAbs().maxCoeff());
+    for (double v : ba) ascale = std::max(ascale, std::abs(v));
+    ASSERT_GT(scale, 0.0);
+    ASSERT_GT(ascale, 0.0);
+    for (size_t i = 0; i < a.size(); ++i)
+      EXPECT_LT((a[i] - b[i]).norm(), 1e-6 * scale) << "variant " << variant << " vertex " << i;
+    for (size_t i = 0; i < aa.size(); ++i)
+      EXPECT_NEAR(aa[i], ba[i], 1e-6 * ascale) << "variant " << variant << " albedo " << i;
+  }
+}
+
 TEST(RendererGradient, AlbedoGradientPerFacePerVertexAndGlobal) {
   GradientCase g = MakeCase(Material{});
   TransientRenderer r(g.options);

@@ -1,5 +1,6 @@
 umbra_add_test(tools_test
   SOURCES
     acquire_cli_test.cpp
+    simulate_evaluate_cli_test.cpp
   DEPS umbra_sim umbra_core
 )
