@@ -27,6 +27,17 @@ Status FeedAll(PtuReader& reader, Histogrammer& h, size_t chunk) {
   }
 }
 
+// How the plan splits a recorded stream into its `steps` points.
+PointOptions PlanPoints(const ScanPlan& plan, size_t steps) {
+  PointOptions p;
+  p.delimiter = plan.points_from;
+  p.marker_mask = plan.marker_mask;
+  p.dwell_s = plan.dwell_s.value_or(0.0);
+  p.photons_per_point = plan.photons_per_point.value_or(0);
+  p.max_points = static_cast<std::int64_t>(steps);
+  return p;
+}
+
 }  // namespace
 
 Status PtuCaptureOptions::Validate() const {
@@ -66,13 +77,7 @@ Result<Capture> HistogramPtu(const std::string& path, const PtuCaptureOptions& o
     h.bin_width_s = (plan ? plan->bin_width_ps : options.bin_width_ps) * 1e-12;
     h.window_start_s = window_start_s;
     if (channel >= 0) h.channels = {channel};
-    if (plan) {
-      h.points.delimiter = plan->points_from;
-      h.points.marker_mask = plan->marker_mask;
-      h.points.dwell_s = plan->dwell_s.value_or(0.0);
-      h.points.photons_per_point = plan->photons_per_point.value_or(0);
-      h.points.max_points = static_cast<std::int64_t>(order.size());
-    }
+    if (plan) h.points = PlanPoints(*plan, order.size());
     UMBRA_ASSIGN_OR_RETURN(T3Histogrammer hist, T3Histogrammer::Create(info.format, info.global_resolution_s,
                                                                        info.resolution_s, h));
     UMBRA_RETURN_IF_ERROR(FeedAll(*reader, hist, options.chunk_records));
@@ -95,27 +100,35 @@ Result<Capture> HistogramPtu(const std::string& path, const PtuCaptureOptions& o
     provenance["photons_out_of_window"] = s.out_of_window;
     provenance["photons_unassigned"] = s.unassigned;
   } else {
-    if (plan) {
-      return UnimplementedError(fmt::format("{}: scan plans split T3 streams into points; {} is a T2 file",
-                                            path, info.format.name));
-    }
     T2HistogramOptions h;
     h.mode = T2HistogramMode::kSinceStart;
     h.start_channel = 0;
     if (channel >= 0) h.stop_channels = {channel};
-    h.bins = options.bins > 0 ? options.bins : kDefaultT2Bins;
-    h.bin_width_s = options.bin_width_ps * 1e-12;
+    h.bins = plan ? plan->bins : (options.bins > 0 ? options.bins : kDefaultT2Bins);
+    h.bin_width_s = (plan ? plan->bin_width_ps : options.bin_width_ps) * 1e-12;
     h.window_start_s = window_start_s;
+    if (plan) h.points = PlanPoints(*plan, order.size());
     UMBRA_ASSIGN_OR_RETURN(T2Histogrammer hist,
                            T2Histogrammer::Create(info.format, info.global_resolution_s, h));
     UMBRA_RETURN_IF_ERROR(FeedAll(*reader, hist, options.chunk_records));
     capture = Capture::Zeros(geometry, TimeAxis{hist.bins(), hist.bin_width_s(), window_start_s, true});
     capture.raw_counts.assign(capture.histograms.size(), 0);
-    for (int c : hist.channels()) {
-      const auto counts = hist.histogram(c);
-      for (int b = 0; b < hist.bins(); ++b)
-        capture.raw_counts[static_cast<size_t>(b)] += counts[static_cast<size_t>(b)];
+    const std::int64_t points =
+        std::min<std::int64_t>(hist.points(), static_cast<std::int64_t>(order.size()));
+    for (std::int64_t p = 0; p < points; ++p) {
+      std::uint32_t* out =
+          capture.raw_counts.data() + static_cast<size_t>(order[static_cast<size_t>(p)]) * hist.bins();
+      for (int c : hist.channels()) {
+        const auto counts = hist.histogram(p, c);
+        for (int b = 0; b < hist.bins(); ++b) out[b] += counts[static_cast<size_t>(b)];
+      }
     }
+    if (plan) {
+      provenance["points_recorded"] = hist.points();
+      provenance["points_expected"] = order.size();
+      provenance["photons_unassigned"] = hist.summary().unassigned;
+    }
+    provenance["photons_out_of_window"] = hist.summary().out_of_window;
     provenance["t2_start_channel"] = 0;
     provenance["t2_mode"] = T2HistogramModeName(h.mode);
     provenance["photons_counted"] = hist.summary().counted;

@@ -1,6 +1,7 @@
 // A PTU file (+ an optional scan plan) histogrammed into a Capture's raw counts (`umbra convert
-// file.ptu hist.h5 [--plan plan.json]`). T3 files: dtime histograms per scan point; T2 files: the
-// histogram of stop-channel times since the last start-channel event (channel 0, the sync).
+// file.ptu hist.h5 [--plan plan.json]`). T3 files: dtime histograms per scan point; T2 files: histograms
+// of stop-channel times since the last start-channel event (channel 0, the sync) per scan point. Points
+// come from the plan's `points_from` (marker / dwell / photons) in both.
 #pragma once
 
 #include <optional>

@@ -75,9 +75,10 @@ struct ScanSessionSummary {
 using ProgressCallback = std::function<void(const ScanProgress&)>;
 
 // Runs (or resumes) the scan. The tagger must be in T3 mode. A non-confocal plan needs
-// options.detection_scanner; both mirrors settle before each point's integration starts. On success with the whole plan done, the
-// capture is written to options.out_path and the journal removed. On a fault that is not retried (or
-// retried too often) the error names the device and the problem; the journal keeps every finished point.
+// options.detection_scanner; both mirrors settle before each point's integration starts. On success with the
+// whole plan done, the capture is written to options.out_path and the journal removed. On a fault that is not
+// retried (or retried too often) the error names the device and the problem; the journal keeps every finished
+// point.
 Result<ScanSessionSummary> RunScanSession(drivers::GalvoScanner& scanner, drivers::TimeTagger& tagger,
                                           const ScanPlan& plan, const ScanSessionOptions& options,
                                           drivers::Clock& clock, const ProgressCallback& progress = {});

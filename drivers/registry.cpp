@@ -78,16 +78,17 @@ std::vector<Backend> MakeBackends() {
   sim_galvo.scheme = "sim";
   sim_galvo.summary = "simulated galvo: critically damped step response, a marker per point";
   sim_galvo.example = "sim,settle_ms=1";
-  sim_galvo.capabilities = {Real("settle_ms", "ms", 0, 1000, "1", "time to settle within 1e-3 of a step"),
-                            Real("limit_deg", "deg", 0.1, 90, "20", "+- optical limit on both axes"),
-                            {"role",
-                             SettingType::kChoice,
-                             "",
-                             0,
-                             -1,
-                             "laser",
-                             {"laser", "detect"},
-                             "what the mirror steers: the laser, or the SPAD's view (non-confocal detection)"}};
+  sim_galvo.capabilities = {
+      Real("settle_ms", "ms", 0, 1000, "1", "time to settle within 1e-3 of a step"),
+      Real("limit_deg", "deg", 0.1, 90, "20", "+- optical limit on both axes"),
+      {"role",
+       SettingType::kChoice,
+       "",
+       0,
+       -1,
+       "laser",
+       {"laser", "detect"},
+       "what the mirror steers: the laser, or the SPAD's view (non-confocal detection)"}};
   sim_galvo.open_galvo = [](const ConnectionString&, const Settings& s,
                             DeviceContext& ctx) -> Result<std::unique_ptr<GalvoScanner>> {
     SimGalvoOptions o;

@@ -294,7 +294,8 @@ class SimTagger : public TimeTagger {
       Pending p;
       p.event.kind = tttr::RecordKind::kPhoton;
       p.event.channel = photon_channel_;
-      p.key = std::int64_t(std::floor((double(state_pulse_ + e.pulse) * period_ps_ + e.time_ps) / o_.resolution_ps));
+      p.key = std::int64_t(
+          std::floor((double(state_pulse_ + e.pulse) * period_ps_ + e.time_ps) / o_.resolution_ps));
       p.event.time = std::uint64_t(p.key);
       out.push_back(p);
     }

@@ -8,7 +8,7 @@
 namespace umbra::recon {
 
 SparseRows LctResamplingOperator(int m) {
-  SparseRows op;
+  SparseRows op, op_t;  // t -> v and its transpose v -> t
   op.row_start.push_back(0);
   const double inv_m = 1.0 / m;
   for (int i = 0; i < m; ++i) {
@@ -26,6 +26,28 @@ SparseRows LctResamplingOperator(int m) {
   }
   return op;
 }
+
+namespace {
+
+// The transpose (rows become columns), so that resampling back gathers instead of scattering.
+SparseRows Transpose(const SparseRows& op, int cols) {
+  SparseRows t;
+  t.row_start.assign(cols + 1, 0);
+  for (int c : op.col) ++t.row_start[c + 1];
+  for (int c = 0; c < cols; ++c) t.row_start[c + 1] += t.row_start[c];
+  t.col.resize(op.col.size());
+  t.weight.resize(op.col.size());
+  std::vector<int> fill(t.row_start.begin(), t.row_start.end() - 1);
+  for (int i = 0; i < op.rows(); ++i)
+    for (int k = op.row_start[i]; k < op.row_start[i + 1]; ++k) {
+      const int at = fill[op.col[k]]++;
+      t.col[at] = i;
+      t.weight[at] = op.weight[k];
+    }
+  return t;
+}
+
+}  // namespace
 
 Volume CubeVolume(const ConfocalCube& cube, const std::optional<Bounds>& bounds, int* ix0, int* iy0,
                   int* iz0) {
@@ -61,8 +83,8 @@ Volume CubeVolume(const ConfocalCube& cube, const std::optional<Bounds>& bounds,
 
 struct LctMethod::Cache {
   int nx = 0, ny = 0, m = 0, threads = 0;
-  double ax = 0, ay = 0, snr = 0;  // lateral spacing / max depth, and the Wiener constant of `inverse`
-  SparseRows op;
+  double ax = 0, ay = 0, snr = 0;         // lateral spacing / max depth, and the Wiener constant of `inverse`
+  SparseRows op, op_t;                    // t -> v and its transpose v -> t
   std::unique_ptr<FftPlan> forward;       // full r2c, for the kernel (nonzero everywhere)
   std::unique_ptr<PaddedFft3> transform;  // pruned, for the data (zero-padded, low corner read back)
   FftwBuffer<float> real;
@@ -108,6 +130,7 @@ Result<Volume> LctMethod::ReconstructCube(const ConfocalCube& cube, const ReconO
     c = cache_.get();
     c->nx = nx, c->ny = ny, c->m = m, c->threads = threads;
     c->op = LctResamplingOperator(m);
+    c->op_t = Transpose(c->op, m);
     c->forward = FftPlan::Make(FftPlan::Kind::kR2C, dims, threads);
     c->transform = PaddedFft3::Make(nx, ny, m, threads);
     if (!c->forward || !c->transform) return InternalError("lct: FFTW could not plan the transforms");
@@ -173,15 +196,18 @@ Result<Volume> LctMethod::ReconstructCube(const ConfocalCube& cube, const ReconO
 
   // Back from v to t with the transpose of the operator; positive part.
   int ix0, iy0, iz0;
+  const SparseRows& op_t = c->op_t;
   Volume vol = CubeVolume(cube, options.volume, &ix0, &iy0, &iz0);
 #pragma omp parallel for collapse(2) schedule(static) num_threads(threads)
   for (int ix = 0; ix < vol.nx; ++ix)
     for (int iy = 0; iy < vol.ny; ++iy) {
       const float* in = c->real.data() + (static_cast<size_t>(ix + ix0) * py + iy + iy0) * pm;
-      std::vector<float> col(m, 0.0f);
-      for (int i = 0; i < m; ++i)
-        for (int k = op.row_start[i]; k < op.row_start[i + 1]; ++k) col[op.col[k]] += op.weight[k] * in[i];
-      for (int iz = 0; iz < vol.nz; ++iz) vol.at(ix, iy, iz) = std::max(0.0f, col[iz + iz0]);
+      for (int iz = 0; iz < vol.nz; ++iz) {
+        const int b = iz + iz0;
+        float s = 0;
+        for (int k = op_t.row_start[b]; k < op_t.row_start[b + 1]; ++k) s += op_t.weight[k] * in[op_t.col[k]];
+        vol.at(ix, iy, iz) = std::max(0.0f, s);
+      }
     }
   const double t_back = timer.Lap();
 

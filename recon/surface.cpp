@@ -3,16 +3,16 @@
 #include <cmath>
 #include <limits>
 
+#include "recon/marching_cubes.h"
+
 namespace umbra::recon {
 
-const char* SurfaceMeshName(SurfaceMesh mesh) {
-  return mesh == SurfaceMesh::kDepth ? "depth" : "isosurface";
-}
+const char* SurfaceMeshName(SurfaceMesh mesh) { return mesh == SurfaceMesh::kDepth ? "depth" : "isosurface"; }
 
 Status SurfaceOptions::Validate() const {
   if (!(threshold >= 0 && threshold < 1))
     return InvalidArgumentError("threshold: expected a fraction in [0, 1)");
-  if (!(iso_level > 0 && iso_level < 1)) return InvalidArgumentError("iso level: expected a fraction in (0, 1)");
+  UMBRA_RETURN_IF_ERROR(IsosurfaceOptions{iso_level}.Validate());
   return Status::Ok();
 }
 

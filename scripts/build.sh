@@ -11,6 +11,8 @@ if [ "${1:-}" = "--sanitize" ]; then
   args=(-DCMAKE_BUILD_TYPE=RelWithDebInfo -DUMBRA_SANITIZE=ON -DUMBRA_BUILD_BENCH=OFF)
 fi
 "$root/scripts/install-deps.sh"
+# Compiler cache shared by every checkout of the project (paths below the root are hashed relative).
+export CCACHE_BASEDIR="$root"
 cmake -S "$root" -B "$build" -G Ninja "${args[@]}" "$@" >/dev/null
 cmake --build "$build" -j "$(nproc)"
 echo "build: $build"

@@ -213,7 +213,6 @@ void RenderLambertianFast(const ElementArrays& arrays, const MeasurementPoint& m
   for (int b = 0; b < bins; ++b) h_out[b] += padded[b + kPad];
 }
 
-
 namespace {
 
 constexpr int kAdjointChunk = 64;
@@ -221,26 +220,42 @@ constexpr int kAdjointChunk = 64;
 // One measurement of LambertianAdjoint: the forward quantities of ShadeElement in double, then the reverse
 // pass by hand. Bin fractions are CDF differences F_q = C(x_{q+1}) - C(x_q) at edges x_q = fa + q, so
 // sum_q g_q F_q = g_{K-1} + sum_{q=1}^{K-1} C(x_q) (g_{q-1} - g_q), differentiated in the sorted path values.
-template <bool kConfocal>
+template <bool kConfocal, bool kVisibility>
 [[gnu::always_inline]] inline void AdjointMeasurement(const AdjointArrays& E, int begin, int count,
-                                                      const MeasurementPoint& mp, const double* gm,
-                                                      int bins, const float* vl, const float* vs,
-                                                      double* acc, int* slow) {
+                                                      const MeasurementPoint& mp, const double* gm, int bins,
+                                                      const float* vl, const float* vs, double* acc,
+                                                      int* slow) {
   const double lx = mp.l.x(), ly = mp.l.y(), lz = mp.l.z();
   const double sx = mp.s.x(), sy = mp.s.y(), sz = mp.s.z();
   const double nlx = mp.nl.x(), nly = mp.nl.y(), nlz = mp.nl.z();
   const double nsx = mp.ns.x(), nsy = mp.ns.y(), nsz = mp.ns.z();
   const double ib = mp.inv_bin_width, off = mp.bin_offset;
+  const double fbins = static_cast<double>(bins);
   const double* g = gm + kAdjointPad;
-  const double* V[9];
-  for (int j = 0; j < 9; ++j) V[j] = E.v[j].data() + begin;
+  const double *v0x = E.v[0].data() + begin, *v0y = E.v[1].data() + begin, *v0z = E.v[2].data() + begin;
+  const double *v1x = E.v[3].data() + begin, *v1y = E.v[4].data() + begin, *v1z = E.v[5].data() + begin;
+  const double *v2x = E.v[6].data() + begin, *v2y = E.v[7].data() + begin, *v2z = E.v[8].data() + begin;
   const double *cx = E.c[0].data() + begin, *cy = E.c[1].data() + begin, *cz = E.c[2].data() + begin;
   const double *nx = E.n[0].data() + begin, *ny = E.n[1].data() + begin, *nz = E.n[2].data() + begin;
   const double *ek = E.k.data() + begin, *er = E.rho.data() + begin;
-  double* A[kAdjointSums];
-  for (int j = 0; j < kAdjointSums; ++j) A[j] = acc + j * count;
-  const double fbins = static_cast<double>(bins);
-#pragma omp simd
+  struct Leg {
+    double p, ux, uy, uz;  // path length in bins and its gradient direction (sum of the two unit legs)
+  };
+  auto leg = [&](double x, double y, double z) {
+    const double ax = x - lx, ay = y - ly, az = z - lz;
+    const double ra = std::sqrt(ax * ax + ay * ay + az * az);
+    if constexpr (kConfocal) {
+      const double ir = 2.0 / ra;
+      return Leg{2.0 * ra * ib + off, ax * ir, ay * ir, az * ir};
+    } else {
+      const double bx = x - sx, by = y - sy, bz = z - sz;
+      const double rb = std::sqrt(bx * bx + by * by + bz * bz);
+      const double ir = 1.0 / (ra * rb);
+      return Leg{(ra + rb) * ib + off, (ax * rb + bx * ra) * ir, (ay * rb + by * ra) * ir,
+                 (az * rb + bz * ra) * ir};
+    }
+  };
+#pragma omp simd simdlen(8)
   for (int i = 0; i < count; ++i) {
     const double dlx = cx[i] - lx, dly = cy[i] - ly, dlz = cz[i] - lz;
     const double q1 = dlx * dlx + dly * dly + dlz * dlz;
@@ -257,82 +272,86 @@ template <bool kConfocal>
       b = nx[i] * dsx + ny[i] * dsy + nz[i] * dsz;
     }
     double vis = 1.0;
-    if (vl) vis = static_cast<double>(vl[begin + i]) * static_cast<double>(vs[begin + i]);
-    const bool valid = cl > 0.0 && cs > 0.0 && a < 0.0 && b < 0.0 && vis > 0.0;
+    if constexpr (kVisibility) vis = static_cast<double>(vl[begin + i]) * static_cast<double>(vs[begin + i]);
+    // 64-bit masks (not bool) keep the vectorisation factor at the double width.
+    const long valid = long{cl > 0.0} & long{cs > 0.0} & long{a < 0.0} & long{b < 0.0} & long{vis > 0.0};
     // Reciprocals from two divisions.
     const double r4 = 1.0 / (cl * cs * a * b), rq = 1.0 / (q1 * q2);
     const double icl = r4 * cs * a * b, ics = r4 * cl * a * b, ia = r4 * cl * cs * b, ibb = r4 * cl * cs * a;
     const double iq1 = rq * q2, iq2 = rq * q1;
     const double wpa = ek[i] * cl * cs * a * b * rq * rq;
     const double w = wpa * er[i];
-    // Vertex path lengths (bins) and the unit vectors of their legs.
-    double p[3], ux[3], uy[3], uz[3];
-    for (int k = 0; k < 3; ++k) {
-      const double x = V[3 * k][i], y = V[3 * k + 1][i], z = V[3 * k + 2][i];
-      const double ax = x - lx, ay = y - ly, az = z - lz;
-      const double ra = std::sqrt(ax * ax + ay * ay + az * az);
-      if constexpr (kConfocal) {
-        const double ir = 2.0 / ra;
-        p[k] = 2.0 * ra * ib + off;
-        ux[k] = ax * ir, uy[k] = ay * ir, uz[k] = az * ir;
-      } else {
-        const double bx = x - sx, by = y - sy, bz = z - sz;
-        const double rb = std::sqrt(bx * bx + by * by + bz * bz);
-        const double ir = 1.0 / (ra * rb);
-        p[k] = (ra + rb) * ib + off;
-        ux[k] = (ax * rb + bx * ra) * ir, uy[k] = (ay * rb + by * ra) * ir, uz[k] = (az * rb + bz * ra) * ir;
-      }
+    const Leg L0 = leg(v0x[i], v0y[i], v0z[i]), L1 = leg(v1x[i], v1y[i], v1z[i]),
+              L2 = leg(v2x[i], v2y[i], v2z[i]);
+    // Sort as SplatTriangle does (same comparisons), keeping which vertex is which.
+    double s0 = L0.p, s1 = L1.p, s2 = L2.p, i0 = 0.0, i1 = 1.0, i2 = 2.0;
+    {
+      const bool c = s0 > s1;
+      const double t = s0, ti = i0;
+      s0 = c ? s1 : s0, s1 = c ? t : s1, i0 = c ? i1 : i0, i1 = c ? ti : i1;
     }
-    // Sort as SplatTriangle does, keeping which vertex is which.
-    double s0 = p[0], s1 = p[1], s2 = p[2];
-    int i0 = 0, i1 = 1, i2 = 2;
-    if (s0 > s1) std::swap(s0, s1), std::swap(i0, i1);
-    if (s1 > s2) std::swap(s1, s2), std::swap(i1, i2);
-    if (s0 > s1) std::swap(s0, s1), std::swap(i0, i1);
+    {
+      const bool c = s1 > s2;
+      const double t = s1, ti = i1;
+      s1 = c ? s2 : s1, s2 = c ? t : s2, i1 = c ? i2 : i1, i2 = c ? ti : i2;
+    }
+    {
+      const bool c = s0 > s1;
+      const double t = s0, ti = i0;
+      s0 = c ? s1 : s0, s1 = c ? t : s1, i0 = c ? i1 : i0, i1 = c ? ti : i1;
+    }
     const double fa = std::floor(std::max(s0, -4.0));
-    const bool wide = s2 > fa + kAdjointBins || s0 < -double(kAdjointPad) || fa > fbins;
+    const long wide = long{s2 > fa + kAdjointBins} | long{s0 < -double(kAdjointPad)} | long{fa > fbins};
     const double span = s2 - s0, d1 = s1 - s0, d2 = s2 - s1;
     const double k1 = d1 > 0.0 ? 1.0 / (span * d1) : 0.0;
     const double k2 = d2 > 0.0 ? 1.0 / (span * d2) : 0.0;
-    const int b0 = static_cast<int>(std::clamp(fa, -double(kAdjointPad), fbins));
-    double S = 0.0, dA = 0.0, dB = 0.0, dC = 0.0;
+    const int b0 = static_cast<int>(std::min(std::max(fa, -double(kAdjointPad)), fbins));
+    double gq[kAdjointBins];
+#pragma GCC unroll 8
+    for (int q = 0; q < kAdjointBins; ++q) gq[q] = g[b0 + q];
+    double S = gq[kAdjointBins - 1], dA = 0.0, dB = 0.0, dC = 0.0;
+#pragma GCC unroll 8
     for (int q = 1; q < kAdjointBins; ++q) {
       const double x = fa + q;
-      const double dg = g[b0 + q - 1] - g[b0 + q];
-      double C, ca, cb, cc;
-      if (x >= s2) {
-        C = 1.0, ca = 0.0, cb = 0.0, cc = 0.0;
-      } else if (x <= s1) {
-        const double t = x - s0, Cr = t * t * k1;
-        C = Cr, ca = -2.0 * t * k1 + Cr * k1 * (span + d1), cb = -Cr * k1 * span, cc = -Cr * k1 * d1;
-      } else {
-        const double t = s2 - x, G = t * t * k2;
-        C = 1.0 - G, ca = -G * k2 * d2, cb = -G * k2 * span, cc = G * k2 * (d2 + span) - 2.0 * t * k2;
-      }
+      const double dg = gq[q - 1] - gq[q];
+      const double tr = x - s0, Cr = tr * tr * k1;
+      const double tf = s2 - x, G = tf * tf * k2;
+      const bool rising = x <= s1, beyond = x >= s2;
+      const double C = beyond ? 1.0 : rising ? Cr : 1.0 - G;
+      const double ca = beyond ? 0.0 : rising ? -2.0 * tr * k1 + Cr * k1 * (span + d1) : -G * k2 * d2;
+      const double cb = beyond ? 0.0 : rising ? -Cr * k1 * span : -G * k2 * span;
+      const double cc = beyond ? 0.0 : rising ? -Cr * k1 * d1 : G * k2 * (d2 + span) - 2.0 * tf * k2;
       S += C * dg;
       dA += ca * dg;
       dB += cb * dg;
       dC += cc * dg;
     }
-    S += g[b0 + kAdjointBins - 1];
-    const bool ok = valid && !wide;
+    const bool ok = (valid & ~wide) != 0;
     const double coef = vis * S, cw = coef * w, pw = vis * w * ib;
-    A[0][i] += ok ? cw * (nlx * icl + nsx * ics - 5.0 * (dlx * iq1 + dsx * iq2)) : 0.0;
-    A[1][i] += ok ? cw * (nly * icl + nsy * ics - 4.0 * (dly * iq1 + dsy * iq2)) : 0.0;
-    A[2][i] += ok ? cw * (nlz * icl + nsz * ics - 4.0 * (dlz * iq1 + dsz * iq2)) : 0.0;
-    A[3][i] += ok ? cw * (ia + ibb) : 0.0;
-    A[4][i] += ok ? cw * (dlx * ia + dsx * ibb) : 0.0;
-    A[5][i] += ok ? cw * (dly * ia + dsy * ibb) : 0.0;
-    A[6][i] += ok ? cw * (dlz * ia + dsz * ibb) : 0.0;
-    A[7][i] += ok ? cw : 0.0;
-    A[17][i] += ok ? coef * wpa : 0.0;
-    for (int k = 0; k < 3; ++k) {
-      const double dp = pw * (i0 == k ? dA : i1 == k ? dB : dC);
-      A[8 + 3 * k][i] += ok ? dp * ux[k] : 0.0;
-      A[9 + 3 * k][i] += ok ? dp * uy[k] : 0.0;
-      A[10 + 3 * k][i] += ok ? dp * uz[k] : 0.0;
-    }
-    slow[i] = valid && wide;
+    double* A = acc + i;
+    A[0 * kAdjointChunk] += ok ? cw * (nlx * icl + nsx * ics - 4.0 * (dlx * iq1 + dsx * iq2)) : 0.0;
+    A[1 * kAdjointChunk] += ok ? cw * (nly * icl + nsy * ics - 4.0 * (dly * iq1 + dsy * iq2)) : 0.0;
+    A[2 * kAdjointChunk] += ok ? cw * (nlz * icl + nsz * ics - 4.0 * (dlz * iq1 + dsz * iq2)) : 0.0;
+    A[3 * kAdjointChunk] += ok ? cw * (ia + ibb) : 0.0;
+    A[4 * kAdjointChunk] += ok ? cw * (dlx * ia + dsx * ibb) : 0.0;
+    A[5 * kAdjointChunk] += ok ? cw * (dly * ia + dsy * ibb) : 0.0;
+    A[6 * kAdjointChunk] += ok ? cw * (dlz * ia + dsz * ibb) : 0.0;
+    A[7 * kAdjointChunk] += ok ? cw : 0.0;
+    A[17 * kAdjointChunk] += ok ? coef * wpa : 0.0;
+    // d(sum)/d(vertex path): dA for the vertex sorted first, dB second, dC third.
+    const double dp0 = pw * (i0 == 0.0 ? dA : i1 == 0.0 ? dB : dC);
+    const double dp1 = pw * (i0 == 1.0 ? dA : i1 == 1.0 ? dB : dC);
+    const double dp2 = pw * (i0 == 2.0 ? dA : i1 == 2.0 ? dB : dC);
+    A[8 * kAdjointChunk] += ok ? dp0 * L0.ux : 0.0;
+    A[9 * kAdjointChunk] += ok ? dp0 * L0.uy : 0.0;
+    A[10 * kAdjointChunk] += ok ? dp0 * L0.uz : 0.0;
+    A[11 * kAdjointChunk] += ok ? dp1 * L1.ux : 0.0;
+    A[12 * kAdjointChunk] += ok ? dp1 * L1.uy : 0.0;
+    A[13 * kAdjointChunk] += ok ? dp1 * L1.uz : 0.0;
+    A[14 * kAdjointChunk] += ok ? dp2 * L2.ux : 0.0;
+    A[15 * kAdjointChunk] += ok ? dp2 * L2.uy : 0.0;
+    A[16 * kAdjointChunk] += ok ? dp2 * L2.uz : 0.0;
+    slow[i] = static_cast<int>(valid & wide);
   }
 }
 
@@ -350,10 +369,14 @@ namespace {
     const double* gm = g + static_cast<size_t>(m) * stride;
     const float* vl = laser_visibility ? laser_visibility + static_cast<size_t>(mp.laser) * ne : nullptr;
     const float* vs = sensor_visibility ? sensor_visibility + static_cast<size_t>(mp.sensor) * ne : nullptr;
-    if (mp.confocal)
-      AdjointMeasurement<true>(elements, begin, count, mp, gm, bins, vl, vs, acc, slow);
+    if (mp.confocal && vl)
+      AdjointMeasurement<true, true>(elements, begin, count, mp, gm, bins, vl, vs, acc, slow);
+    else if (mp.confocal)
+      AdjointMeasurement<true, false>(elements, begin, count, mp, gm, bins, vl, vs, acc, slow);
+    else if (vl)
+      AdjointMeasurement<false, true>(elements, begin, count, mp, gm, bins, vl, vs, acc, slow);
     else
-      AdjointMeasurement<false>(elements, begin, count, mp, gm, bins, vl, vs, acc, slow);
+      AdjointMeasurement<false, false>(elements, begin, count, mp, gm, bins, vl, vs, acc, slow);
     for (int i = 0; i < count; ++i)
       if (slow[i]) fallback->emplace_back(begin + i, m);
   }
@@ -367,12 +390,12 @@ void LambertianAdjoint(const AdjointArrays& elements, int begin, int count, cons
                        std::vector<std::pair<int, int>>* fallback) {
   for (int start = 0; start < count; start += kAdjointChunk) {
     const int n = std::min(kAdjointChunk, count - start);
-    // acc rows are `count` long; the chunk kernel works on rows of n: use a local block.
+    // The chunk kernel works on rows of kAdjointChunk (a fixed stride keeps its stores independent).
     alignas(64) double block[kAdjointSums * kAdjointChunk] = {};
     AdjointChunk(elements, begin + start, n, points, measurements, g, bins, laser_visibility,
                  sensor_visibility, ne, block, fallback);
     for (int j = 0; j < kAdjointSums; ++j)
-      for (int i = 0; i < n; ++i) acc[j * count + start + i] += block[j * n + i];
+      for (int i = 0; i < n; ++i) acc[j * count + start + i] += block[j * kAdjointChunk + i];
   }
 }
 

@@ -212,10 +212,10 @@ namespace umbra::sim {
 
 // Lambertian elements in double structure-of-arrays form for the hand-written adjoint.
 struct AdjointArrays {
-  std::vector<double> v[9];     // vertex k coordinate c at v[3k + c]
-  std::vector<double> c[3];     // centroid
-  std::vector<double> n[3];     // N = (u1 - u0) x (u2 - u0), not normalised
-  std::vector<double> k, rho;   // 1 / (2 pi |N|), albedo
+  std::vector<double> v[9];    // vertex k coordinate c at v[3k + c]
+  std::vector<double> c[3];    // centroid
+  std::vector<double> n[3];    // N = (u1 - u0) x (u2 - u0), not normalised
+  std::vector<double> k, rho;  // 1 / (2 pi |N|), albedo
   int size = 0;
   void Resize(int count) {
     size = count;

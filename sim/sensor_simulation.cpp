@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <queue>
 #include <random>
 
@@ -321,7 +322,6 @@ Result<PhotonSampler> PhotonSampler::Create(std::span<const double> expected_per
   s.channel_ = options.channel;
   s.period_ps_ = 1e12 / model.laser_repetition_rate_hz;
   s.dead_ps_ = model.dead_time_ns * 1e3;
-  s.afterpulse_p_ = model.afterpulsing_probability;
   s.afterpulse_tau_ps_ = model.afterpulsing_tau_ns * 1e3;
   s.bin_start_ps_ = SecondsToPicoseconds(time.start_s);
   s.bin_width_ps_ = SecondsToPicoseconds(time.bin_width_s);
@@ -340,25 +340,26 @@ Result<PhotonSampler> PhotonSampler::Create(std::span<const double> expected_per
   }
   const double dark = model.dark_count_rate_hz / model.laser_repetition_rate_hz;
   s.photons_per_pulse_ = total + dark;
-  s.dark_fraction_ = s.photons_per_pulse_ > 0.0 ? dark / s.photons_per_pulse_ : 0.0;
-  s.log_no_photon_ = -s.photons_per_pulse_;
+  s.inv_photons_ = s.photons_per_pulse_ > 0.0 ? 1.0 / s.photons_per_pulse_ : 0.0;
+  s.afterpulse_rate_ = -std::log1p(-model.afterpulsing_probability);
 
-  // Walker's alias table (Vose's construction) over the bins.
+  // Walker's alias table (Vose's construction) over the bins and, as entry n, the dark counts.
   const int n = time.bins;
-  s.alias_prob_.assign(n, 1.0);
-  s.alias_index_.resize(n);
-  for (int b = 0; b < n; ++b) s.alias_index_[b] = b;
-  if (total > 0.0) {
-    std::vector<double> scaled(n);
+  const int columns = n + 1;
+  std::vector<double> prob(columns, 1.0);
+  s.alias_index_.resize(columns);
+  for (int c = 0; c < columns; ++c) s.alias_index_[c] = c;
+  if (s.photons_per_pulse_ > 0.0) {
+    std::vector<double> scaled(columns);
     std::vector<int> small, large;
-    for (int b = 0; b < n; ++b) {
-      scaled[b] = lambda[b] / total * n;
-      (scaled[b] < 1.0 ? small : large).push_back(b);
+    for (int c = 0; c < columns; ++c) {
+      scaled[c] = (c < n ? lambda[c] : dark) / s.photons_per_pulse_ * columns;
+      (scaled[c] < 1.0 ? small : large).push_back(c);
     }
     while (!small.empty() && !large.empty()) {
       const int lo = small.back(), hi = large.back();
       small.pop_back();
-      s.alias_prob_[lo] = scaled[lo];
+      prob[lo] = scaled[lo];
       s.alias_index_[lo] = hi;
       scaled[hi] -= 1.0 - scaled[lo];
       if (scaled[hi] < 1.0) {
@@ -367,17 +368,63 @@ Result<PhotonSampler> PhotonSampler::Create(std::span<const double> expected_per
       }
     }
   }
+  s.alias_threshold_.resize(columns);
+  s.alias_scale_.resize(2 * static_cast<size_t>(columns));
+  for (int c = 0; c < columns; ++c) {
+    const long double t = static_cast<long double>(prob[c]) * 0x1.0p64L;
+    s.alias_threshold_[c] = prob[c] >= 1.0 ? ~std::uint64_t{0} : static_cast<std::uint64_t>(t);
+    const double accept = static_cast<double>(s.alias_threshold_[c]);
+    s.alias_scale_[2 * c] = accept > 0.0 ? 0x1.0p11 / accept : 0.0;
+    s.alias_scale_[2 * c + 1] = accept < 0x1.0p64 ? 0x1.0p11 / (0x1.0p64 - accept) : 0.0;
+  }
+  s.pulse_arrivals_.reserve(16);
+  if (s.photons_per_pulse_ > 0.0) {
+    s.photon_pulse_ = -1;  // the process starts at the beginning of pulse 0
+    s.photon_fraction_ = 1.0;
+    s.AdvanceToNextPhoton();
+  }
+  if (model.afterpulsing_probability > 0.0)
+    s.until_afterpulse_ = static_cast<std::int64_t>(
+        std::min(std::floor(s.after_rng_.StandardExponential() / s.afterpulse_rate_), 4e18));
   return s;
 }
 
-double PhotonSampler::SampleTimePs() {
+inline PhotonSampler::Arrival PhotonSampler::SampleArrival() {
+  // One 64-bit draw: r * columns = column + fraction; the fraction (64 bits) decides the alias and, rescaled
+  // to [0, 1) within the branch taken, gives the position inside the bin (or the period, for dark counts).
   const std::uint64_t r = rng_();
-  const int n = static_cast<int>(alias_prob_.size());
-  // High bits pick the column, a fresh uniform decides the alias and the position inside the bin.
-  const int column = static_cast<int>((r >> 32) * static_cast<std::uint64_t>(n) >> 32);
-  const double u = static_cast<double>(r & 0xFFFFFFFFull) * 0x1.0p-32;
-  const int bin = u < alias_prob_[column] ? column : static_cast<int>(alias_index_[column]);
-  return bin_start_ps_ + (bin + rng_.Uniform()) * bin_width_ps_;
+  const auto columns = static_cast<std::uint64_t>(alias_index_.size());
+  const unsigned __int128 product = static_cast<unsigned __int128>(r) * columns;
+  const auto column = static_cast<std::uint32_t>(product >> 64);
+  const auto fraction = static_cast<std::uint64_t>(product);
+  const std::uint64_t threshold = alias_threshold_[column];
+  std::uint32_t entry;
+  double u;
+  if (fraction < threshold) {
+    entry = column;
+    u = static_cast<double>(static_cast<std::int64_t>(fraction >> 11)) * alias_scale_[2 * column];
+  } else {
+    entry = alias_index_[column];
+    u = static_cast<double>(static_cast<std::int64_t>((fraction - threshold) >> 11)) *
+        alias_scale_[2 * column + 1];
+  }
+  u = std::min(u, 0x1.fffffffffffffp-1);  // rounding of the 64-bit fraction to double
+  const auto n = static_cast<std::uint32_t>(columns - 1);
+  if (entry == n) return {u * period_ps_, true};
+  return {bin_start_ps_ + (entry + u) * bin_width_ps_, false};
+}
+
+inline void PhotonSampler::AdvanceToNextPhoton() {
+  // Photons form a Poisson process of rate photons_per_pulse_ on the pulse axis (pulse index + position):
+  // exponential gaps give Poisson counts per pulse and skip empty pulses without a draw each.
+  const double x = photon_fraction_ + rng_.StandardExponential() * inv_photons_;
+  const double whole = std::floor(x);
+  if (whole >= 4e18) {
+    photon_pulse_ = std::numeric_limits<std::int64_t>::max();
+    return;
+  }
+  photon_pulse_ += static_cast<std::int64_t>(whole);
+  photon_fraction_ = x - whole;
 }
 
 void PhotonSampler::Emit(std::int64_t pulse, double time_ps, bool afterpulse,
@@ -391,10 +438,14 @@ void PhotonSampler::Emit(std::int64_t pulse, double time_ps, bool afterpulse,
   ++stats_.detections;
   if (afterpulse) ++stats_.afterpulses;
   dead_until_ps_ = absolute_ps + dead_ps_;
-  if (afterpulse_p_ > 0.0 && after_rng_.Uniform() < afterpulse_p_) {
-    pending_after_.push_back(absolute_ps + dead_ps_ + after_rng_.Exponential(afterpulse_tau_ps_));
-    std::push_heap(pending_after_.begin(), pending_after_.end(), std::greater<>());
-  }
+  // Each detection triggers an afterpulse with probability p: the detections between triggers are
+  // geometric, skipped with one exponential draw (P(skip >= g) = (1 - p)^g).
+  if (until_afterpulse_ < 0) return;
+  if (until_afterpulse_-- > 0) return;
+  pending_after_.push_back(absolute_ps + dead_ps_ + after_rng_.StandardExponential() * afterpulse_tau_ps_);
+  std::push_heap(pending_after_.begin(), pending_after_.end(), std::greater<>());
+  until_afterpulse_ = static_cast<std::int64_t>(
+      std::min(std::floor(after_rng_.StandardExponential() / afterpulse_rate_), 4e18));
 }
 
 void PhotonSampler::FlushAfterpulses(double before_ps, std::vector<PhotonEvent>* events) {
@@ -410,56 +461,32 @@ void PhotonSampler::FlushAfterpulses(double before_ps, std::vector<PhotonEvent>*
 void PhotonSampler::Next(std::int64_t pulses, std::vector<PhotonEvent>* events) {
   const std::int64_t end = next_pulse_ + pulses;
   stats_.pulses += pulses;
-  if (photons_per_pulse_ <= 0.0) {
-    FlushAfterpulses(end * period_ps_, events);
-    next_pulse_ = end;
-    return;
-  }
-  const double p_empty = std::exp(log_no_photon_);
-  const double p_nonempty = -std::expm1(log_no_photon_);
-  const double first_term = photons_per_pulse_ * p_empty;  // P(exactly one photon)
-  const double inv_photons = 1.0 / photons_per_pulse_;
-  constexpr int kMaxPerPulse = 64;
-  double times[kMaxPerPulse];
-  bool dark[kMaxPerPulse];
-  while (true) {
-    if (pending_pulse_ < 0) {
-      // Pulses without any photon are skipped: the gap is geometric with P(empty) = exp(-photons per pulse).
-      // floor(E / photons per pulse) with E standard exponential: P(skip >= g) = exp(-g photons per pulse).
-      const double skip = p_empty < 1.0 ? std::floor(rng_.StandardExponential() * inv_photons) : 4e18;
-      pending_pulse_ = next_pulse_ + static_cast<std::int64_t>(std::min(skip, 4e18));
+  auto detect = [&](std::int64_t pulse, const Arrival& a) {
+    if (!pending_after_.empty())
+      FlushAfterpulses(static_cast<double>(pulse) * period_ps_ + a.time_ps, events);
+    const std::int64_t before = stats_.detections;
+    Emit(pulse, a.time_ps, false, events);
+    if (stats_.detections != before) ++(a.dark ? stats_.dark : stats_.signal);
+  };
+  while (photons_per_pulse_ > 0.0 && photon_pulse_ < end) {
+    const std::int64_t pulse = photon_pulse_;
+    const Arrival first = SampleArrival();
+    AdvanceToNextPhoton();
+    if (photon_pulse_ != pulse) {  // one photon in this pulse: almost always
+      detect(pulse, first);
+      continue;
     }
-    if (pending_pulse_ >= end) break;
-    const std::int64_t pulse = pending_pulse_;
-    // Number of photons in a non-empty pulse: zero-truncated Poisson, by inversion.
-    int k = 1;
-    const double lam = photons_per_pulse_;
-    double u = rng_.Uniform() * p_nonempty;
-    double term = first_term;
-    while (u > term && k < kMaxPerPulse) {
-      u -= term;
-      ++k;
-      term *= lam / k;
-    }
-    for (int i = 0; i < k; ++i) {
-      dark[i] = dark_fraction_ > 0.0 && rng_.Uniform() < dark_fraction_;
-      times[i] = dark[i] ? rng_.Uniform() * period_ps_ : SampleTimePs();
-    }
-    // Time order inside the pulse (k is almost always 1).
-    for (int i = 1; i < k; ++i)
-      for (int j = i; j > 0 && times[j] < times[j - 1]; --j) {
-        std::swap(times[j], times[j - 1]);
-        std::swap(dark[j], dark[j - 1]);
-      }
-    for (int i = 0; i < k; ++i) {
-      if (!pending_after_.empty())
-        FlushAfterpulses(static_cast<double>(pulse) * period_ps_ + times[i], events);
-      const std::int64_t before = stats_.detections;
-      Emit(pulse, times[i], false, events);
-      if (stats_.detections != before) ++(dark[i] ? stats_.dark : stats_.signal);
-    }
-    next_pulse_ = pulse + 1;
-    pending_pulse_ = -1;
+    // All photons of this pulse, in time order.
+    pulse_arrivals_.assign(1, first);
+    do {
+      pulse_arrivals_.push_back(SampleArrival());
+      AdvanceToNextPhoton();
+    } while (photon_pulse_ == pulse);
+    const size_t k = pulse_arrivals_.size();
+    for (size_t i = 1; i < k; ++i)
+      for (size_t j = i; j > 0 && pulse_arrivals_[j].time_ps < pulse_arrivals_[j - 1].time_ps; --j)
+        std::swap(pulse_arrivals_[j], pulse_arrivals_[j - 1]);
+    for (const Arrival& a : pulse_arrivals_) detect(pulse, a);
   }
   FlushAfterpulses(end * period_ps_, events);
   next_pulse_ = end;

@@ -8,8 +8,10 @@
 //
 // PhotonSampler draws the individual detections (pulse index, time in the pulse, channel) of one scan point
 // pulse by pulse, for the simulated time tagger: dead time carried across pulses, afterpulses, dark counts,
-// jitter. Cheap per photon: pulses without a detection are skipped with one geometric draw, times come from
-// an alias table.
+// jitter. Cheap per photon: photons are a Poisson process on the pulse axis, so one exponential gap per
+// photon gives its pulse (empty pulses skipped, counts per pulse Poisson); one 64-bit draw gives its time
+// from an alias table over the bins plus one dark-count entry; afterpulses are decided by a geometric skip
+// over detections.
 #pragma once
 
 #include <cstdint>
@@ -134,7 +136,12 @@ class PhotonSampler {
 
  private:
   PhotonSampler() = default;
-  double SampleTimePs();  // arrival time of one photon in its pulse
+  struct Arrival {
+    double time_ps;
+    bool dark;
+  };
+  Arrival SampleArrival();  // arrival time of one photon in its pulse, and whether it is a dark count
+  void AdvanceToNextPhoton();
   void Emit(std::int64_t pulse, double time_ps, bool afterpulse, std::vector<PhotonEvent>* events);
   void FlushAfterpulses(double before_ps, std::vector<PhotonEvent>* events);
 
@@ -143,20 +150,24 @@ class PhotonSampler {
   int channel_ = 1;
   double period_ps_ = 0.0;
   double dead_ps_ = 0.0;
-  double afterpulse_p_ = 0.0;
   double afterpulse_tau_ps_ = 0.0;
+  double afterpulse_rate_ = 0.0;  // -log(1 - afterpulsing probability): geometric skip over detections
   double photons_per_pulse_ = 0.0;
-  double dark_fraction_ = 0.0;  // of photons_per_pulse_
-  double log_no_photon_ = 0.0;  // log(P(no photon in a pulse))
-  // Alias table over the bins of the signal + background distribution.
-  std::vector<double> alias_prob_;
+  double inv_photons_ = 0.0;  // 1 / photons_per_pulse_: exponential gap (in pulses) between photons
+  // Alias table over the bins of the signal + background distribution and one last entry for dark counts
+  // (uniform over the period); acceptance thresholds scaled to 2^64.
+  std::vector<std::uint64_t> alias_threshold_;
   std::vector<std::uint32_t> alias_index_;
+  std::vector<double> alias_scale_;  // per column: 2^11 / (2^64 P(accept)) and 2^11 / (2^64 P(alias))
   double bin_start_ps_ = 0.0;
   double bin_width_ps_ = 0.0;
   std::int64_t next_pulse_ = 0;
-  std::int64_t pending_pulse_ = -1;    // next pulse with a photon, drawn ahead (-1: not yet drawn)
-  double dead_until_ps_ = -1e300;      // absolute time (pulse * period + t)
-  std::vector<double> pending_after_;  // absolute times of pending afterpulses (min-heap)
+  std::int64_t photon_pulse_ = 0;        // pulse of the next photon, drawn ahead
+  double photon_fraction_ = 0.0;         // its position in that pulse on the process axis, in [0, 1)
+  std::int64_t until_afterpulse_ = -1;   // detections before the next one that triggers an afterpulse
+  double dead_until_ps_ = -1e300;        // absolute time (pulse * period + t)
+  std::vector<double> pending_after_;    // absolute times of pending afterpulses (min-heap)
+  std::vector<Arrival> pulse_arrivals_;  // photons of the pulse being emitted
   PhotonSamplerStats stats_;
 };
 

@@ -379,7 +379,8 @@ Status TransientRenderer::RenderWithGradient(const Mesh& mesh, const Capture& ca
     const int stride = AdjointRowStride(bins);
     std::vector<double> gp(static_cast<size_t>(nm) * stride, 0.0);
     for (int m = 0; m < nm; ++m)
-      std::copy_n(g.data() + static_cast<size_t>(m) * bins, bins, gp.data() + static_cast<size_t>(m) * stride + kAdjointPad);
+      std::copy_n(g.data() + static_cast<size_t>(m) * bins, bins,
+                  gp.data() + static_cast<size_t>(m) * stride + kAdjointPad);
     constexpr int kBlock = 64;
     const int blocks = (ne + kBlock - 1) / kBlock;
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads)

@@ -1,5 +1,5 @@
-// `umbra acquire --scanner CONN --tagger CONN --plan PLAN.json --out C.h5 [--detect-scanner CONN] [--ptu raw.ptu]
-// [--resume]`
+// `umbra acquire --scanner CONN --tagger CONN --plan PLAN.json --out C.h5 [--detect-scanner CONN]
+//  [--ptu raw.ptu] [--resume]`
 #include <fmt/format.h>
 #include <csignal>
 

@@ -7,8 +7,8 @@
 // the decode + histogram-only baseline.
 //   drivers_e2e_bench [signal photons/pulse ...]   (default: 0.05 0.2 0.5; dead time 22 ns, 10 MHz laser)
 #include <time.h>
-#include <cstdio>
 #include <unistd.h>
+#include <cstdio>
 
 #include <cstdlib>
 #include <filesystem>
@@ -55,8 +55,8 @@ Result<acquisition::T3Histogrammer> MakeHistogrammer(TimeTagger& tagger, double 
 
 int Run(double signal, const std::string& sensor_path) {
   const int points = 16;
-  const double dwell_s = 0.1;   // 1e6 pulses per point at 10 MHz
-  const double read_s = 0.01;   // one FIFO read per 1e5 pulses
+  const double dwell_s = 0.1;  // 1e6 pulses per point at 10 MHz
+  const double read_s = 0.01;  // one FIFO read per 1e5 pulses
   const std::string conn = "sim:scene=builtin:T,seed=1,speed=max,sensor=" + sensor_path +
                            ",signal_per_pulse=" + std::to_string(signal);
   auto ctx = MakeDeviceContext(conn);
@@ -127,8 +127,9 @@ int Run(double signal, const std::string& sensor_path) {
                  (unsigned long long)baseline_photons, (unsigned long long)photons);
     return 1;
   }
-  std::printf("signal %.3g photons/pulse (dead time on), %d points x %.0f pulses, one core (thread CPU time)\n", signal, points,
-              dwell_s * 1e7);
+  std::printf(
+      "signal %.3g photons/pulse (dead time on), %d points x %.0f pulses, one core (thread CPU time)\n",
+      signal, points, dwell_s * 1e7);
   std::printf("  photons %llu (%.3g per pulse detected), %llu in the histogram window\n",
               (unsigned long long)photons, photons / (points * dwell_s * 1e7), (unsigned long long)counted);
   std::printf("  render (once per point, excluded):    %.3f s = %.3g s/point\n", render_s, render_s / points);
@@ -152,9 +153,9 @@ int main(int argc, char** argv) {
   SensorModel model;
   model.dead_time_ns = 22.0;
   model.dark_count_rate_hz = 100.0;
-  const std::string sensor_path =
-      (std::filesystem::temp_directory_path() / ("drivers_e2e_bench_sensor_" + std::to_string(getpid()) + ".json"))
-          .string();
+  const std::string sensor_path = (std::filesystem::temp_directory_path() /
+                                   ("drivers_e2e_bench_sensor_" + std::to_string(getpid()) + ".json"))
+                                      .string();
   std::ofstream(sensor_path) << SensorModelToJson(model).dump(2);
   int rc = 0;
   for (double s : signals) rc |= Run(s, sensor_path);

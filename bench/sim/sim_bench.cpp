@@ -1,6 +1,6 @@
 // Throughput of the fast transient renderer, its gradient, the sensor model and the photon sampler.
 // Prints (triangle x measurement) contributions per second, single- and multi-threaded, for confocal
-// 16x16 and 64x64 grids and 1k-100k triangle meshes. Usage: sim_bench [--quick]
+// 16x16 and 64x64 grids and 1k-100k triangle meshes. Usage: sim_bench [--quick | --gradient]
 #include <omp.h>
 #include <algorithm>
 #include <chrono>
@@ -55,6 +55,7 @@ double Seconds(const std::chrono::steady_clock::time_point& t0) {
 
 int main(int argc, char** argv) {
   const bool quick = argc > 1 && std::strcmp(argv[1], "--quick") == 0;
+  const bool gradient_only = argc > 1 && std::strcmp(argv[1], "--gradient") == 0;
   const int max_threads = omp_get_max_threads();
   std::printf(
       "fast renderer: confocal grid, 256 bins of 14 ps, Lambertian, no visibility; %d threads available\n",
@@ -63,6 +64,7 @@ int main(int argc, char** argv) {
               "tri*meas/s", "elem*meas/s", "per-cpu-s", "speedup");
   const int sizes[] = {23, 71, 224};  // 1058, 10082, 100352 triangles
   for (int grid : {16, 64}) {
+    if (gradient_only) break;
     for (int n : sizes) {
       const Mesh mesh = Terrain(n);
       Capture c = Capture::Zeros(umbra::ScanGeometry::ConfocalGrid({grid, grid}, 1.0),
@@ -94,25 +96,38 @@ int main(int argc, char** argv) {
     }
   }
 
-  {  // Gradient (vector-Jacobian product) cost relative to a render.
+  {  // Gradient (vector-Jacobian product) cost relative to a render: best CPU time of 3, one thread.
     const Mesh mesh = Terrain(71);
     Capture c = Capture::Zeros(umbra::ScanGeometry::ConfocalGrid({16, 16}, 1.0),
                                umbra::TimeAxis::FromPath(256, umbra::SecondsToMetres(14e-12), 0.9, false));
-    umbra::sim::TransientRenderer r;
-    if (!r.Render(mesh, &c).ok()) return 1;
     std::vector<float> g(c.histograms.size(), 1.0f);
     std::vector<Eigen::Vector3d> dv;
     std::vector<double> da;
-    auto t0 = std::chrono::steady_clock::now();
-    if (!r.Render(mesh, &c).ok()) return 1;
-    const double tr = Seconds(t0);
-    t0 = std::chrono::steady_clock::now();
-    if (!r.RenderWithGradient(mesh, c, g, &dv, &da).ok()) return 1;
-    const double tg = Seconds(t0);
-    std::printf("gradient: %d triangles into 16x16x256: render %.1f ms, render+gradient %.1f ms (%.1fx)\n",
-                mesh.num_faces(), tr * 1e3, tg * 1e3, tg / tr);
+    umbra::sim::RenderOptions o;
+    o.threads = 1;
+    auto best_of = [&](auto&& f) {
+      double best = 1e300;
+      for (int k = 0; k < 3; ++k) {
+        const double c0 = CpuSeconds();
+        if (!f()) return -1.0;
+        best = std::min(best, CpuSeconds() - c0);
+      }
+      return best;
+    };
+    umbra::sim::TransientRenderer r(o);
+    const double tr = best_of([&] { return r.Render(mesh, &c).ok(); });
+    const double tg = best_of([&] { return r.RenderWithGradient(mesh, c, g, &dv, &da).ok(); });
+    o.fast_adjoint = false;
+    umbra::sim::TransientRenderer ref(o);
+    const double tref = best_of([&] { return ref.RenderWithGradient(mesh, c, g, &dv, &da).ok(); });
+    if (tr < 0 || tg < 0 || tref < 0) return 1;
+    std::printf(
+        "gradient: %d triangles into 16x16x256, 1 thread, CPU time: render %.1f ms, gradient %.1f ms (%.1f "
+        "renders; dual-number reference kernel %.1f ms = %.1f renders)\n",
+        mesh.num_faces(), tr * 1e3, tg * 1e3, tg / tr, tref * 1e3, tref / tr);
   }
 
+  if (gradient_only) return 0;
   {  // Accuracy: fast renderer against the path tracer at three bounces (the test scenes, more samples).
     for (const char* name : {"builtin:plate", "builtin:sphere"}) {
       umbra::sim::SceneOptions so;

@@ -340,5 +340,30 @@ TEST(T2Histogrammer, PicoHarpChannelZeroAsStart) {
   EXPECT_EQ(wide->histogram(1)[40], 50u);
 }
 
+// T2 scan points on a time schedule: the dwell boundaries are true times from the timetags.
+TEST(T2Histogrammer, DwellPointsSplitAtTrueTimes) {
+  const auto f = *tttr::FindRecordFormat(tttr::kHydraHarpV2T2);
+  std::vector<tttr::Event> ev;
+  for (int k = 0; k < 30; ++k) {  // a sync every 10 us, a photon 100 ps later
+    const std::uint64_t t = 10000000ull * k;
+    ev.push_back(Sync(t));
+    ev.push_back(Photon(t + 100, 1));
+  }
+  T2HistogramOptions o;
+  o.bins = 10;
+  o.bin_width_s = 50e-12;
+  o.points.delimiter = PointDelimiter::kSchedule;
+  o.points.dwell_s = 100e-6;  // 10 periods per point
+  o.points.max_points = 2;
+  auto h = T2Histogrammer::Create(f, 1e-12, o);
+  ASSERT_TRUE(h.ok()) << h.status().ToString();
+  ASSERT_TRUE(h->Feed(Encode(f, ev)).ok());
+  EXPECT_EQ(h->points(), 2);
+  EXPECT_EQ(h->histogram(0, 1)[2], 10u);
+  EXPECT_EQ(h->histogram(1, 1)[2], 10u);
+  EXPECT_TRUE(h->histogram(2, 1).empty());
+  EXPECT_EQ(h->summary().unassigned, 10u);  // the third 100 us: past max_points
+}
+
 }  // namespace
 }  // namespace umbra::acquisition

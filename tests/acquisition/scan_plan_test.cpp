@@ -173,10 +173,89 @@ TEST(PtuCapture, RealT2FileHistogramsAgainstChannelZero) {
   EXPECT_GT(total, 0u);
   EXPECT_LE(total, 388700u);  // at most every channel-1 photon
   EXPECT_EQ(c->provenance["photons_counted"], total);
-  // A scan plan needs T3 records.
-  o.plan = Plan("");
-  EXPECT_EQ(HistogramPtu(umbra::testing::SharedDataPath("picoquant/picoharp300_t2.ptu"), o).status().code(),
-            StatusCode::kUnimplemented);
+}
+
+// A confocal 3 x 2 serpentine scan recorded as a HydraHarp T2 stream (1 ps tags, sync = channel 0) with a
+// marker per point: measurement m gets m + 1 photons 64 m .. 64 m + 10 ps after their sync.
+TEST(PtuCapture, T2MarkerScanIntoCaptureRawCounts) {
+  const auto f = *tttr::FindRecordFormat(tttr::kHydraHarpV2T2);
+  const ScanPlan plan = Plan(R"(, "order": "serpentine", "points_from": "marker")");
+  const auto order = MeasurementOrder(plan);
+  std::vector<tttr::Event> ev;
+  std::uint64_t t = 1000;
+  ev.push_back(testing::Sync(t));
+  ev.push_back(testing::Photon(t + 5, 1));  // before the first marker: no point
+  for (size_t step = 0; step < order.size(); ++step) {
+    ev.push_back(testing::Marker(t += 100000, 1));
+    const int m = order[step];
+    for (int k = 0; k <= m; ++k) {
+      ev.push_back(testing::Sync(t += 20000000));  // 20 us: crosses the 2^25 ps wrap now and then
+      ev.push_back(testing::Photon(t + 64 * m + 10 * (k % 2), 1));
+    }
+  }
+  TempDir dir;
+  testing::WriteTestPtu(dir.file("scan.ptu"), tttr::kHydraHarpV2T2, testing::Encode(f, ev), 1e-12, 1e-12);
+  PtuCaptureOptions o;
+  o.plan = plan;
+  const auto c = HistogramPtu(dir.file("scan.ptu"), o);
+  ASSERT_TRUE(c.ok()) << c.status().ToString();
+  EXPECT_EQ(c->num_measurements(), 6);
+  EXPECT_EQ(c->time.bins, 8);
+  EXPECT_EQ(c->acquisition_order, order);
+  for (int m = 0; m < 6; ++m) {
+    for (int b = 0; b < 8; ++b)
+      EXPECT_EQ(c->raw_counts[m * 8 + b], b == m ? static_cast<std::uint32_t>(m + 1) : 0u) << m << " " << b;
+  }
+  EXPECT_EQ(c->provenance["points_recorded"], 6);
+  EXPECT_EQ(c->provenance["photons_unassigned"], 1);
+  // Photon-count points on the same stream (markers ignored): 22 photons, 3 per point, 6 points.
+  auto photons =
+      ParseScanPlan(nlohmann::json::parse(R"({"mode": "confocal", "grid": [3, 2], "wall_size_m": 0.6,
+      "photons_per_point": 3, "points_from": "photons", "bins": 8, "bin_width_ps": 64, "order": "raster"})"),
+                    "plan");
+  ASSERT_TRUE(photons.ok()) << photons.status().ToString();
+  o.plan = *photons;
+  const auto by_photons = HistogramPtu(dir.file("scan.ptu"), o);
+  ASSERT_TRUE(by_photons.ok()) << by_photons.status().ToString();
+  std::uint64_t first = 0, total = 0;
+  for (int b = 0; b < 8; ++b) first += by_photons->raw_counts[b];
+  for (std::uint32_t v : by_photons->raw_counts) total += v;
+  EXPECT_EQ(first, 3u);
+  EXPECT_EQ(total, 18u);
+  EXPECT_EQ(by_photons->provenance["photons_unassigned"], 4);
+}
+
+// The real PicoHarp T2 recording (7.65 s) split into 6 points of 1.3 s: the points' histograms add up to
+// the histogram of the whole file, and every point has photons.
+TEST(PtuCapture, RealT2FileWithADwellPlanSumsToTheWholeFile) {
+  UMBRA_REQUIRE_SHARED_DATA("picoquant/picoharp300_t2.ptu");
+  const std::string path = umbra::testing::SharedDataPath("picoquant/picoharp300_t2.ptu");
+  PtuCaptureOptions whole;
+  whole.bins = 1000;
+  whole.bin_width_ps = 1000;
+  const auto w = HistogramPtu(path, whole);
+  ASSERT_TRUE(w.ok()) << w.status().ToString();
+  PtuCaptureOptions o;
+  const auto j = nlohmann::json::parse(R"({"mode": "confocal", "grid": [3, 2], "wall_size_m": 0.6,
+      "dwell_s": 1.3, "points_from": "dwell", "bins": 1000, "bin_width_ps": 1000, "order": "raster"})");
+  auto plan = ParseScanPlan(j, "plan");
+  ASSERT_TRUE(plan.ok()) << plan.status().ToString();
+  o.plan = *plan;
+  const auto c = HistogramPtu(path, o);
+  ASSERT_TRUE(c.ok()) << c.status().ToString();
+  ASSERT_EQ(c->num_measurements(), 6);
+  EXPECT_EQ(c->provenance["points_recorded"], 6);
+  EXPECT_EQ(c->provenance["photons_unassigned"], 0);
+  std::vector<std::uint32_t> sum(1000, 0);
+  for (int m = 0; m < 6; ++m) {
+    std::uint64_t in_point = 0;
+    for (int b = 0; b < 1000; ++b) {
+      sum[b] += c->raw_counts[m * 1000 + b];
+      in_point += c->raw_counts[m * 1000 + b];
+    }
+    EXPECT_GT(in_point, 1000u) << "point " << m;
+  }
+  EXPECT_EQ(sum, w->raw_counts);
 }
 
 TEST(Phu, WriteReadAndBadOffsets) {

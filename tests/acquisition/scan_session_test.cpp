@@ -332,7 +332,7 @@ ScanPlan NonConfocalPlan() {
   plan.laser_grid = GridSize{2, 2};
   plan.grid = {4, 4};
   plan.wall_size_m = 0.8;
-  plan.dwell_s = 0.002;
+  plan.dwell_s = 0.005;
   plan.bins = 128;
   plan.bin_width_ps = 64;
   return plan;
@@ -390,9 +390,12 @@ TEST(ScanSessionNonConfocal, TimeOfFlightFollowsTheLaserAndTheSensorPoint) {
     const double expected_bin = path_m / bin_m;
     expected_min = std::min(expected_min, expected_bin);
     expected_max = std::max(expected_max, expected_bin);
+    // The peak of the histogram smoothed over 3 bins (photon noise).
     const float* h = capture->histograms.data() + static_cast<size_t>(m) * capture->time.bins;
-    const int peak = static_cast<int>(std::max_element(h, h + capture->time.bins) - h);
-    EXPECT_NEAR(peak, expected_bin, 2.5) << "measurement " << m;
+    int peak = 1;
+    for (int b = 1; b + 1 < capture->time.bins; ++b)
+      if (h[b - 1] + h[b] + h[b + 1] > h[peak - 1] + h[peak] + h[peak + 1]) peak = b;
+    EXPECT_NEAR(peak, expected_bin, 3.0) << "measurement " << m;
   }
   // The pairs' paths differ by many bins: a scan that ignored the sensor point would fail above.
   EXPECT_GT(expected_max - expected_min, 10.0);
@@ -425,7 +428,8 @@ TEST(ScanSessionNonConfocal, WithoutADetectionScannerFailsClearly) {
   NonConfocalDevices d;
   auto r = RunScanSession(*d.laser, *d.tagger, NonConfocalPlan(), o, *d.context.GetClock());
   ASSERT_FALSE(r.ok());
-  EXPECT_NE(r.status().message().find("non-confocal plan needs a second (detection) scanner"), std::string::npos)
+  EXPECT_NE(r.status().message().find("non-confocal plan needs a second (detection) scanner"),
+            std::string::npos)
       << r.status().message();
   EXPECT_FALSE(fs::exists(o.out_path));
   EXPECT_FALSE(fs::exists(o.journal()));

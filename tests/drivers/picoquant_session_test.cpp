@@ -31,9 +31,7 @@ class StubServesSimulation : public ::testing::Test {
   void TearDown() override { unsetenv("UMBRA_PQSTUB_SIM"); }
 };
 
-int ExpectedPeakBin() {
-  return int(std::floor(SecondsToPicoseconds(MetresToSeconds(2 * kDepthM)) / kBinPs));
-}
+int ExpectedPeakBin() { return int(std::floor(SecondsToPicoseconds(MetresToSeconds(2 * kDepthM)) / kBinPs)); }
 
 acquisition::ScanPlan Plan() {
   acquisition::ScanPlan plan;
@@ -80,9 +78,10 @@ TEST_F(StubServesSimulation, ScanSessionThroughTheVendorLibraryPathFindsThePlate
 TEST_F(StubServesSimulation, AcquireCliLoadsTheStubThroughTheLibKey) {
   umbra::testing::TempDir dir;
   umbra::testing::WriteTextFile(dir.file("plan.json"), Plan().ToJson().dump());
-  const auto r = umbra::testing::RunUmbra({"acquire", "--quiet", "--scanner", "sim,settle_ms=0", "--tagger",
-                                    std::string("picoquant:mhlib?lib=") + UMBRA_PICOQUANT_STUB, "--plan",
-                                    dir.file("plan.json"), "--out", dir.file("cli.h5"), "--time-origin", "wall"});
+  const auto r =
+      umbra::testing::RunUmbra({"acquire", "--quiet", "--scanner", "sim,settle_ms=0", "--tagger",
+                                std::string("picoquant:mhlib?lib=") + UMBRA_PICOQUANT_STUB, "--plan",
+                                dir.file("plan.json"), "--out", dir.file("cli.h5"), "--time-origin", "wall"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   auto capture = ReadCapture(dir.file("cli.h5"));
   ASSERT_TRUE(capture.ok()) << capture.status().ToString();

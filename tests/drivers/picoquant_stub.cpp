@@ -54,8 +54,8 @@ int OpenSim(double base_resolution_ps) {
   g_sim.reset();
   const char* settings = std::getenv("UMBRA_PQSTUB_SIM");
   if (!settings) return 0;
-  const std::string conn = std::string("sim:") + settings + ",speed=max,resolution_ps=" +
-                           std::to_string(base_resolution_ps);
+  const std::string conn =
+      std::string("sim:") + settings + ",speed=max,resolution_ps=" + std::to_string(base_resolution_ps);
   double x = 0, y = 0;
   if (const char* wall = std::getenv("UMBRA_PQSTUB_WALL"); wall && std::sscanf(wall, "%lf,%lf", &x, &y) != 2)
     return SimFail(umbra::InvalidArgumentError("UMBRA_PQSTUB_WALL: expected x,y"));

@@ -35,8 +35,9 @@ TEST(Registry, ErrorsNameTheConnectionAndTheChoices) {
   auto bad_protocol = OpenGalvo("serial:/dev/ttyUSB7?protocol=modbus", ctx);
   EXPECT_NE(bad_protocol.status().message().find("unknown protocol 'modbus'"), std::string::npos);
   auto bad_setting = OpenGalvo("sim,settle=1", ctx);
-  EXPECT_NE(bad_setting.status().message().find("unknown setting 'settle' (known: settle_ms, limit_deg, role)"),
-            std::string::npos)
+  EXPECT_NE(
+      bad_setting.status().message().find("unknown setting 'settle' (known: settle_ms, limit_deg, role)"),
+      std::string::npos)
       << bad_setting.status().message();
   auto bad_value = OpenGalvo("serial:/dev/ttyUSB7?protocol=optotune&mode=turbo", ctx);
   EXPECT_NE(bad_value.status().message().find("'turbo' is not one of simple, binary"), std::string::npos);

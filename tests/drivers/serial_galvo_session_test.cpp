@@ -23,7 +23,8 @@ namespace {
 // `garbage_from` on gets line noise.
 class ScheduledFaultBoard {
  public:
-  ScheduledFaultBoard(int silent_move, int garbage_from) : silent_move_(silent_move), garbage_from_(garbage_from) {}
+  ScheduledFaultBoard(int silent_move, int garbage_from)
+      : silent_move_(silent_move), garbage_from_(garbage_from) {}
   std::string Handle(const std::string& bytes) {
     std::lock_guard<std::mutex> lock(mutex_);
     framer_.Feed(bytes);

@@ -37,6 +37,31 @@ TEST(SimGalvo, SettlesOnTheInjectedClockWithACriticallyDampedStep) {
   EXPECT_TRUE(beam.sensor_point.isApprox(expected));  // confocal by default
 }
 
+// Non-confocal: a detection galvo steers the sensor point; the beam is on only when both mirrors settled.
+TEST(SimGalvo, DetectionRoleSteersTheSensorPoint) {
+  auto clock = std::make_shared<ManualClock>(0.0);
+  auto bench = std::make_shared<SimBench>(clock);
+  SimGalvo laser({.settle_ms = 1.0, .limit_deg = 20.0}, bench);
+  SimGalvo detect({.settle_ms = 2.0, .limit_deg = 20.0, .role = SimGalvoRole::kDetect}, bench);
+  const Eigen::Vector3d l(0.1, 0.0, 0.0), s(-0.2, 0.15, 0.0);
+  ASSERT_TRUE(laser.MoveToAngles(laser.geometry().WallToAngles(l)).ok());
+  ASSERT_TRUE(detect.MoveToAngles(detect.geometry().WallToAngles(s)).ok());
+  ASSERT_TRUE(laser.WaitSettled().ok());
+  EXPECT_FALSE(bench->beam().on);  // the SPAD's mirror still moves
+  ASSERT_TRUE(detect.WaitSettled().ok());
+  BeamState beam = bench->beam();
+  EXPECT_TRUE(beam.on);
+  EXPECT_TRUE(beam.laser_point.isApprox(l));
+  EXPECT_TRUE(beam.sensor_point.isApprox(s));
+  EXPECT_DOUBLE_EQ(clock->NowSeconds(), 2e-3);  // the moves overlapped
+  // A new laser point keeps the SPAD where the detection galvo points.
+  ASSERT_TRUE(laser.MoveToWallPoint(Eigen::Vector3d(0.0, -0.1, 0.0)).ok());
+  beam = bench->beam();
+  EXPECT_TRUE(beam.on);
+  EXPECT_TRUE(beam.sensor_point.isApprox(s));
+  EXPECT_NE(detect.Describe().find("detection"), std::string::npos);
+}
+
 TEST(SimGalvo, MovesToWallPointsAndPostsMarkers) {
   auto clock = std::make_shared<ManualClock>();
   auto bench = std::make_shared<SimBench>(clock);

@@ -59,7 +59,8 @@ Topology Analyse(const Mesh& mesh) {
   return t;
 }
 
-// f = 2R - |x - c| (positive inside 2R), c at a voxel centre: peak 2R, so level 0.5 is the sphere of radius R.
+// f = 2R - |x - c| (positive inside 2R), c at a voxel centre: peak 2R, so level 0.5 is the sphere of radius
+// R.
 Volume SphereField(double radius, int n) {
   Volume v = Volume::Zeros(Bounds{-1, 1, -1, 1, -1, 1}, n, n, n);
   for (int ix = 0; ix < n; ++ix)

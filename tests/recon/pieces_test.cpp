@@ -204,7 +204,8 @@ TEST(Fft, PaddedTransformMatchesTheFullOne) {
   for (int ix = 0; ix < nx; ++ix)
     for (int iy = 0; iy < ny; ++iy)
       for (int iz = 0; iz < m; ++iz)
-        real[(static_cast<size_t>(ix) * 2 * ny + iy) * 2 * m + iz] = std::sin(1.0f + ix + 3.0f * iy + 7.0f * iz);
+        real[(static_cast<size_t>(ix) * 2 * ny + iy) * 2 * m + iz] =
+            std::sin(1.0f + ix + 3.0f * iy + 7.0f * iz);
   full_r2c->Execute(real.data(), spec_full.data());
   for (size_t i = 0; i < nc; ++i) spec_padded[i] = cfloat(99.0f, -1.0f);  // overwritten entirely
   padded->Forward(real.data(), spec_padded.data());

@@ -113,7 +113,8 @@ TEST(RendererGradient, FastAdjointMatchesTheDualNumberKernel) {
     g.mesh.vertex_albedo.assign(g.mesh.num_vertices(), 0.5);
     for (size_t i = 0; i < g.mesh.vertex_albedo.size(); ++i) g.mesh.vertex_albedo[i] += 0.01 * (i % 7);
     if (variant == 1) {  // confocal, with self-occlusion
-      g.capture = Capture::Zeros(ScanGeometry::ConfocalGrid({3, 3}, 0.5), TimeAxis::FromPath(160, 0.005, 0.6, false));
+      g.capture =
+          Capture::Zeros(ScanGeometry::ConfocalGrid({3, 3}, 0.5), TimeAxis::FromPath(160, 0.005, 0.6, false));
       g.options.visibility = true;
     }
     if (variant == 2) {  // coarse elements, fine bins: path ranges of up to ~20 bins

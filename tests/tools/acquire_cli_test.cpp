@@ -122,5 +122,29 @@ TEST(AcquireCli, BadPlanAndBadDeviceFailWithOneLineAndNoOutput) {
   EXPECT_EQ(testing::ListDir(dir.path()), std::vector<std::string>{"plan.json"});
 }
 
+// Non-confocal: a detection galvo points the SPAD; without one the plan is refused before anything is
+// written.
+TEST(AcquireCli, NonConfocalNeedsAndUsesADetectScanner) {
+  testing::TempDir dir;
+  testing::WriteTextFile(dir.file("nc.json"), R"({"mode": "nonconfocal", "laser_grid": [2, 1], "grid": [2, 2],
+      "wall_size_m": 0.5, "dwell_s": 0.001, "bins": 64, "bin_width_ps": 64})");
+  const std::vector<std::string> args = {"acquire",  "--quiet",        "--scanner", "sim",
+                                         "--tagger", kTagger,          "--plan",    dir.file("nc.json"),
+                                         "--out",    dir.file("nc.h5")};
+  auto r = testing::RunUmbra(args);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("--detect-scanner"), std::string::npos) << r.err;
+  EXPECT_EQ(testing::ListDir(dir.path()), std::vector<std::string>{"nc.json"});
+  std::vector<std::string> with = args;
+  with.insert(with.end(), {"--detect-scanner", "sim,role=detect"});
+  r = testing::RunUmbra(with);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto capture = ReadCapture(dir.file("nc.h5"));
+  ASSERT_TRUE(capture.ok()) << capture.status().message();
+  EXPECT_EQ(capture->geometry.layout, ScanLayout::kLaserSensorGrids);
+  EXPECT_EQ(capture->num_measurements(), 8);
+  EXPECT_EQ(capture->provenance["command"]["detect_scanner"], "sim,role=detect");
+}
+
 }  // namespace
 }  // namespace umbra
