@@ -14,6 +14,7 @@ umbra_add_library(core
     capture_io.cpp
     capture_summary.cpp
     exr_io.cpp
+    file_head.cpp
     galvo_io.cpp
     hdf5_file.cpp
     json_io.cpp

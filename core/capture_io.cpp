@@ -1,4 +1,5 @@
 #include "core/capture_io.h"
+#include "core/file_head.h"
 
 #include <fmt/format.h>
 
@@ -42,14 +43,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string Head(const std::string& path, size_t n) {
-  std::ifstream in(path, std::ios::binary);
-  std::string s(n, '\0');
-  in.read(s.data(), static_cast<std::streamsize>(n));
-  s.resize(static_cast<size_t>(std::max<std::streamsize>(0, in.gcount())));
-  return s;
-}
-
 bool IsGalvoFolder(const fs::path& folder) {
   std::error_code ec;
   return fs::exists(folder / "data_tuan.mat", ec) && fs::exists(folder / "laserpoints.mat", ec) &&
@@ -80,7 +73,7 @@ Result<std::string> DetectCaptureFormat(const std::string& path) {
                        "detectpoints.mat of the galvo non-confocal capture)");
   }
   if (fs::file_size(path, ec) == 0) return FormatError(path + ": file is empty");
-  const std::string head = Head(path, 128);
+  const std::string head = ReadFileHead(path, 128);
   if (head.rfind(std::string("PQTTTR\0\0", 8), 0) == 0)
     return FormatError(
         path + ": is a PicoQuant PTU photon stream, not histograms (use `umbra convert` with --plan)");

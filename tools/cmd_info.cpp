@@ -9,6 +9,7 @@
 #include "core/capture_io.h"
 #include "core/capture_summary.h"
 #include "core/exr_io.h"
+#include "core/file_head.h"
 #include "core/mesh_io.h"
 #include "core/volume_io.h"
 #include "tools/command.h"
@@ -17,14 +18,6 @@ namespace umbra::tools {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string Head(const std::string& path, size_t n) {
-  std::ifstream in(path, std::ios::binary);
-  std::string s(n, '\0');
-  in.read(s.data(), static_cast<std::streamsize>(n));
-  s.resize(static_cast<size_t>(std::max<std::streamsize>(0, in.gcount())));
-  return s;
-}
 
 std::string Extension(const std::string& path) {
   std::string e = fs::path(path).extension().string();
@@ -37,7 +30,7 @@ Result<nlohmann::json> DescribeMesh(const std::string& path) {
   Eigen::Vector3d lo, hi;
   mesh.bounding_box(&lo, &hi);
   return nlohmann::json{
-      {"format", Head(path, 3) == "ply" ? "ply" : "obj"},
+      {"format", ReadFileHead(path, 3) == "ply" ? "ply" : "obj"},
       {"vertices", mesh.num_vertices()},
       {"faces", mesh.num_faces()},
       {"area_m2", mesh.total_area()},
@@ -84,8 +77,8 @@ Result<nlohmann::json> Describe(const std::string& path) {
       return j;
     }
     const std::string ext = Extension(path);
-    if (Head(path, 3) == "ply" || ext == ".ply" || ext == ".obj") return DescribeMesh(path);
-    if (Head(path, 4) == "\x76\x2f\x31\x01" || ext == ".exr") return DescribeExr(path);
+    if (ReadFileHead(path, 3) == "ply" || ext == ".ply" || ext == ".obj") return DescribeMesh(path);
+    if (ReadFileHead(path, 4) == "\x76\x2f\x31\x01" || ext == ".exr") return DescribeExr(path);
     if (IsVolumeFile(path)) return DescribeVolume(path);
   }
   UMBRA_ASSIGN_OR_RETURN(std::string format, DetectCaptureFormat(path));

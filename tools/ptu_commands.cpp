@@ -1,20 +1,14 @@
 // PTU photon streams for `umbra info` and `umbra convert` (the work is in the acquisition library).
-#include <cstring>
-#include <fstream>
 
 #include "acquisition/ptu_capture.h"
 #include "acquisition/ptu_file.h"
 #include "acquisition/ptu_stats.h"
+#include "core/file_head.h"
 #include "tools/command.h"
 
 namespace umbra::tools {
 
-bool IsPtuFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  char magic[8] = {};
-  in.read(magic, 8);
-  return in.gcount() == 8 && std::memcmp(magic, "PQTTTR\0\0", 8) == 0;
-}
+bool IsPtuFile(const std::string& path) { return ReadFileHead(path, 8) == std::string("PQTTTR\0\0", 8); }
 
 Result<nlohmann::json> DescribePtu(const std::string& path) {
   UMBRA_ASSIGN_OR_RETURN(auto reader, acquisition::PtuReader::Open(path));
