@@ -1,4 +1,4 @@
-# Benchmarks print throughput and ratios (docs/benchmarks.md lists the commands and figures).
+# Benchmarks print throughput and ratios; docs/benchmarks.md lists the commands and the figures.
 foreach(module sim acquisition drivers recon)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
