@@ -3,47 +3,18 @@
 #include <cmath>
 #include <vector>
 
+#include "recon/ellipsoid_sum.h"
 #include "recon/timer.h"
 
 namespace umbra::recon {
 
 Volume Backproject(const PreparedCapture& prep, const Bounds& bounds, int nx, int ny, int nz, int threads) {
   Volume vol = Volume::Zeros(bounds, nx, ny, nz);
-  const ScanGeometry& g = prep.geometry;
-  const int n = prep.num_measurements();
-  const int bins = prep.time.bins;
-  const float inv_dp = static_cast<float>(1.0 / prep.time.bin_width_m());
-  // Continuous bin position of path d: (d - p0) / dp - 0.5 (bin i is centred on i).
-  const float off = static_cast<float>(prep.time.path_start_m() / prep.time.bin_width_m() + 0.5);
-  std::vector<float> zs(vol.z.begin(), vol.z.end());
-  std::vector<Eigen::Vector3f> ls(n), ss(n);
-  for (int m = 0; m < n; ++m) {
-    const MeasurementPair p = g.pair(m);
-    ls[m] = g.laser_points[p.laser].cast<float>();
-    ss[m] = g.sensor_points[p.sensor].cast<float>();
-  }
-#pragma omp parallel for collapse(2) schedule(dynamic, 4) num_threads(threads)
-  for (int ix = 0; ix < nx; ++ix)
-    for (int iy = 0; iy < ny; ++iy) {
-      const float x = static_cast<float>(vol.x[ix]), y = static_cast<float>(vol.y[iy]);
-      std::vector<float> acc(nz, 0.0f);
-      for (int m = 0; m < n; ++m) {
-        const float* h = prep.histogram(m);
-        const float lx = x - ls[m].x(), ly = y - ls[m].y(), lz = ls[m].z();
-        const float sx = x - ss[m].x(), sy = y - ss[m].y(), sz = ss[m].z();
-        const float l2 = lx * lx + ly * ly, s2 = sx * sx + sy * sy;
-        for (int iz = 0; iz < nz; ++iz) {
-          const float dl = zs[iz] - lz, ds = zs[iz] - sz;
-          const float d = std::sqrt(l2 + dl * dl) + std::sqrt(s2 + ds * ds);
-          const float pos = d * inv_dp - off;
-          const int i0 = static_cast<int>(std::floor(pos));
-          if (i0 < 0 || i0 + 1 >= bins) continue;
-          const float f = pos - i0;
-          acc[iz] += h[i0] + f * (h[i0 + 1] - h[i0]);
-        }
-      }
-      std::copy(acc.begin(), acc.end(), &vol.values[vol.index(ix, iy, 0)]);
-    }
+  SumOverEllipsoids<float>(
+      prep, vol, threads, [&](int m) { return prep.histogram(m); },
+      [&](int ix, int iy, const std::vector<float>& acc) {
+        std::copy(acc.begin(), acc.end(), &vol.values[vol.index(ix, iy, 0)]);
+      });
   return vol;
 }
 

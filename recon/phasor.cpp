@@ -6,6 +6,7 @@
 #include <memory>
 
 #include "core/units.h"
+#include "recon/ellipsoid_sum.h"
 #include "recon/fft.h"
 #include "recon/lct.h"
 #include "recon/timer.h"
@@ -156,39 +157,11 @@ Status PairRsd(const PreparedCapture& prep, const PhasorPulse& pulse, int thread
   std::vector<cfloat> field;
   UMBRA_RETURN_IF_ERROR(
       FilterAll(prep.histograms.data(), n, bins, prep.time.bin_width_m(), pulse, threads, &field));
-  const ScanGeometry& g = prep.geometry;
-  const float inv_dp = static_cast<float>(1.0 / prep.time.bin_width_m());
-  const float off = static_cast<float>(prep.time.path_start_m() / prep.time.bin_width_m() + 0.5);
-  std::vector<Eigen::Vector3f> ls(n), ss(n);
-  for (int m = 0; m < n; ++m) {
-    const MeasurementPair p = g.pair(m);
-    ls[m] = g.laser_points[p.laser].cast<float>();
-    ss[m] = g.sensor_points[p.sensor].cast<float>();
-  }
-  const int nz = vol->nz;
-  std::vector<float> zs(vol->z.begin(), vol->z.end());
-#pragma omp parallel for collapse(2) schedule(dynamic, 4) num_threads(threads)
-  for (int ix = 0; ix < vol->nx; ++ix)
-    for (int iy = 0; iy < vol->ny; ++iy) {
-      const float x = static_cast<float>(vol->x[ix]), y = static_cast<float>(vol->y[iy]);
-      std::vector<cfloat> acc(nz, cfloat(0, 0));
-      for (int m = 0; m < n; ++m) {
-        const cfloat* h = field.data() + static_cast<size_t>(m) * bins;
-        const float lx = x - ls[m].x(), ly = y - ls[m].y(), lz = ls[m].z();
-        const float sx = x - ss[m].x(), sy = y - ss[m].y(), sz = ss[m].z();
-        const float l2 = lx * lx + ly * ly, s2 = sx * sx + sy * sy;
-        for (int iz = 0; iz < nz; ++iz) {
-          const float dl = zs[iz] - lz, ds = zs[iz] - sz;
-          const float d = std::sqrt(l2 + dl * dl) + std::sqrt(s2 + ds * ds);
-          const float pos = d * inv_dp - off;
-          const int i0 = static_cast<int>(std::floor(pos));
-          if (i0 < 0 || i0 + 1 >= bins) continue;
-          const float f = pos - i0;
-          acc[iz] += h[i0] + f * (h[i0 + 1] - h[i0]);
-        }
-      }
-      for (int iz = 0; iz < nz; ++iz) vol->at(ix, iy, iz) = std::abs(acc[iz]);
-    }
+  SumOverEllipsoids<cfloat>(
+      prep, *vol, threads, [&](int m) { return field.data() + static_cast<size_t>(m) * bins; },
+      [&](int ix, int iy, const std::vector<cfloat>& acc) {
+        for (int iz = 0; iz < vol->nz; ++iz) vol->at(ix, iy, iz) = std::abs(acc[iz]);
+      });
   (*used)["propagator"] = "rsd_direct_pairs";
   return Status::Ok();
 }
