@@ -44,6 +44,12 @@ PointKey Key(const BeamState& s) {
           s.sensor_point.x(), s.sensor_point.y(), s.sensor_point.z()};
 }
 
+// Times from the clock are differences of large doubles (seconds since the clock's start): within this
+// fraction of a pulse of a pulse boundary they count as on it, so the rounding of hours of (virtual) time
+// cannot move a read or a beam change by a pulse, and the stream depends only on the clock's readings
+// relative to the start.
+constexpr double kPulseSnap = 1e-3;
+
 // One event before encoding, ordered by its absolute time in base-resolution units.
 struct Pending {
   std::int64_t key = 0;
@@ -124,8 +130,9 @@ class SimTagger : public TimeTagger {
   Status ReadRecords(std::vector<uint32_t>* records) override {
     if (!running_) return Status::Ok();
     const double now_s = bench_->clock().NowSeconds() - start_s_;
-    const std::int64_t end_pulse = std::min<std::int64_t>(
-        std::int64_t(std::floor(now_s * 1e12 / period_ps_ + 1e-9)), next_pulse_ + o_.max_pulses_per_read);
+    const std::int64_t end_pulse =
+        std::min<std::int64_t>(std::int64_t(std::floor(now_s * 1e12 / period_ps_ + kPulseSnap)),
+                               next_pulse_ + o_.max_pulses_per_read);
     if (end_pulse <= next_pulse_) return Status::Ok();
     std::vector<BeamState> changes = bench_->BeamHistory(history_cursor_);
     for (const MarkerEvent& m : bench_->TakeMarkers()) pending_markers_.push_back(m);
@@ -174,7 +181,7 @@ class SimTagger : public TimeTagger {
  private:
   std::int64_t FirstPulse(const BeamState& change) const {
     const double t_ps = (change.since_s - start_s_) * 1e12;
-    return std::max<std::int64_t>(0, std::int64_t(std::ceil(t_ps / period_ps_ - 1e-9)));
+    return std::max<std::int64_t>(0, std::int64_t(std::ceil(t_ps / period_ps_ - kPulseSnap)));
   }
 
   double unit_ps() const {
@@ -326,15 +333,20 @@ class SimTagger : public TimeTagger {
     const double unit = unit_ps();
     const std::uint64_t wrap = format_.wrap_period;
     std::uint64_t base = encoder_->overflows() * wrap;
+    // Locals: the record stores could alias the members, which would then be reloaded per photon.
+    const std::int64_t first_pulse = state_pulse_;
+    const double period = period_ps_, max_dtime = max_dtime_;
+    const std::uint32_t photon_word = photon_word_;
+    const int dtime_shift = dtime_shift_;
     for (const sim::PhotonEvent& e : events_) {
-      const std::int64_t pulse = state_pulse_ + e.pulse;
-      const double since_sync_ps = div == 1 ? e.time_ps : double(pulse % div) * period_ps_ + e.time_ps;
+      const std::int64_t pulse = first_pulse + e.pulse;
+      const double since_sync_ps = div == 1 ? e.time_ps : double(pulse % div) * period + e.time_ps;
       const double dtime = std::floor(since_sync_ps / unit);
-      if (dtime > max_dtime_) continue;  // beyond the T3 range: the hardware loses it too
+      if (dtime > max_dtime) continue;  // beyond the T3 range: the hardware loses it too
       const std::uint64_t nsync = std::uint64_t(div == 1 ? pulse : pulse / div);
       if (!markers_.empty()) {
         const std::int64_t key =
-            std::int64_t(std::floor((double(pulse) * period_ps_ + e.time_ps) / o_.resolution_ps));
+            std::int64_t(std::floor((double(pulse) * period + e.time_ps) / o_.resolution_ps));
         UMBRA_RETURN_IF_ERROR(FlushMarkers(key, records));
         base = encoder_->overflows() * wrap;
       }
@@ -345,7 +357,7 @@ class SimTagger : public TimeTagger {
         UMBRA_RETURN_IF_ERROR(encoder_->Append(overflow, records));
         base = encoder_->overflows() * wrap;
       }
-      records->push_back(photon_word_ | (std::uint32_t(dtime) << dtime_shift_) | std::uint32_t(nsync - base));
+      records->push_back(photon_word | (std::uint32_t(dtime) << dtime_shift) | std::uint32_t(nsync - base));
     }
     return Status::Ok();
   }

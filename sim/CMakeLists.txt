@@ -4,6 +4,7 @@ umbra_add_library(sim
     irf_kernel.cpp
     path_tracer.cpp
     render_kernel.cpp
+    rng.cpp
     scenes.cpp
     sensor_simulation.cpp
     transient_renderer.cpp

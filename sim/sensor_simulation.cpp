@@ -26,73 +26,6 @@ Status PhotonSamplerOptions::Validate() const {
 }
 
 // ---------------------------------------------------------------------------------------------------------
-// Random numbers.
-
-namespace {
-std::uint64_t SplitMix64(std::uint64_t& x) {
-  std::uint64_t z = (x += 0x9E3779B97F4A7C15ull);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  return z ^ (z >> 31);
-}
-}  // namespace
-
-Rng::Rng(std::uint64_t seed, std::uint64_t stream) {
-  std::uint64_t x = seed ^ (stream * 0xD1B54A32D192ED03ull + 0x8CB92BA72F3D8DD7ull);
-  for (auto& s : s_) s = SplitMix64(x);
-}
-
-double Rng::Exponential(double mean) { return -mean * std::log1p(-Uniform()); }
-
-namespace {
-
-// Ziggurat tables for the exponential distribution, 256 layers (Marsaglia & Tsang 2000, "The ziggurat method
-// for generating random variables", J. Stat. Softw. 5(8)).
-struct ExponentialZiggurat {
-  static constexpr double kR = 7.697117470131487;
-  std::uint32_t k[256];
-  double w[256], f[256];
-  ExponentialZiggurat() {
-    const double m2 = 4294967296.0, v = 3.949659822581572e-3;
-    double de = kR, te = kR;
-    const double q = v / std::exp(-de);
-    k[0] = static_cast<std::uint32_t>((de / q) * m2);
-    k[1] = 0;
-    w[0] = q / m2;
-    w[255] = de / m2;
-    f[0] = 1.0;
-    f[255] = std::exp(-de);
-    for (int i = 254; i >= 1; --i) {
-      de = -std::log(v / de + std::exp(-de));
-      k[i + 1] = static_cast<std::uint32_t>((de / te) * m2);
-      te = de;
-      f[i] = std::exp(-de);
-      w[i] = de / m2;
-    }
-  }
-};
-
-const ExponentialZiggurat& Ziggurat() {
-  static const ExponentialZiggurat z;
-  return z;
-}
-
-}  // namespace
-
-double Rng::StandardExponential() {
-  const ExponentialZiggurat& z = Ziggurat();
-  while (true) {
-    const std::uint64_t r = (*this)();
-    const auto j = static_cast<std::uint32_t>(r >> 32);
-    const int i = static_cast<int>(r & 255u);
-    if (j < z.k[i]) return j * z.w[i];
-    if (i == 0) return ExponentialZiggurat::kR - std::log1p(-Uniform());  // the tail beyond R
-    const double x = j * z.w[i];
-    if (z.f[i] + Uniform() * (z.f[i - 1] - z.f[i]) < std::exp(-x)) return x;
-  }
-}
-
-// ---------------------------------------------------------------------------------------------------------
 // Expected counts.
 
 namespace {
@@ -306,6 +239,31 @@ Status SimulateSensor(const SensorModel& model, const SensorSimulationOptions& o
 // ---------------------------------------------------------------------------------------------------------
 // Photon-by-photon sampling.
 
+namespace {
+
+// Position on the photon process axis (below) in fixed point: pulse index << kFractionBits | position in
+// the pulse. Integer adds keep the loop's dependency chain one cycle long; 2^-24 of a pulse is far finer
+// than any gap matters, and 2^40 pulses (30 hours at 10 MHz) is far longer than one scan point.
+constexpr int kFractionBits = 24;
+constexpr std::uint64_t kNoMorePhotons = ~std::uint64_t{0};
+
+// Photons form a Poisson process of rate 1 / mean_gap per pulse on the pulse axis: exponential gaps give
+// Poisson counts per pulse and skip empty pulses without a draw each. `gap_scale` = mean gap * 2^24.
+inline void AdvanceToNextPhoton(Rng& rng, double gap_scale, std::uint64_t& position) {
+  const double gap = rng.StandardExponential() * gap_scale;
+  if (gap >= 0x1.0p62 || position >= kNoMorePhotons - static_cast<std::uint64_t>(gap)) [[unlikely]] {
+    position = kNoMorePhotons;
+    return;
+  }
+  position += static_cast<std::uint64_t>(gap);
+}
+
+inline std::int64_t PulseOf(std::uint64_t position) {
+  return static_cast<std::int64_t>(position >> kFractionBits);
+}
+
+}  // namespace
+
 Result<PhotonSampler> PhotonSampler::Create(std::span<const double> expected_per_pulse, const TimeAxis& time,
                                             const SensorModel& model, int measurement,
                                             const PhotonSamplerOptions& options) {
@@ -340,7 +298,7 @@ Result<PhotonSampler> PhotonSampler::Create(std::span<const double> expected_per
   }
   const double dark = model.dark_count_rate_hz / model.laser_repetition_rate_hz;
   s.photons_per_pulse_ = total + dark;
-  s.inv_photons_ = s.photons_per_pulse_ > 0.0 ? 1.0 / s.photons_per_pulse_ : 0.0;
+  s.gap_scale_ = s.photons_per_pulse_ > 0.0 ? 0x1.0p24 / s.photons_per_pulse_ : 0.0;
   s.afterpulse_rate_ = -std::log1p(-model.afterpulsing_probability);
 
   // Walker's alias table (Vose's construction) over the bins and, as entry n, the dark counts.
@@ -378,10 +336,10 @@ Result<PhotonSampler> PhotonSampler::Create(std::span<const double> expected_per
     s.alias_scale_[2 * c + 1] = accept < 0x1.0p64 ? 0x1.0p11 / (0x1.0p64 - accept) : 0.0;
   }
   s.pulse_arrivals_.reserve(16);
+  s.photon_position_ = kNoMorePhotons;
   if (s.photons_per_pulse_ > 0.0) {
-    s.photon_pulse_ = -1;  // the process starts at the beginning of pulse 0
-    s.photon_fraction_ = 1.0;
-    s.AdvanceToNextPhoton();
+    s.photon_position_ = 0;  // the process starts at the beginning of pulse 0
+    AdvanceToNextPhoton(s.rng_, s.gap_scale_, s.photon_position_);
   }
   if (model.afterpulsing_probability > 0.0)
     s.until_afterpulse_ = static_cast<std::int64_t>(
@@ -389,107 +347,112 @@ Result<PhotonSampler> PhotonSampler::Create(std::span<const double> expected_per
   return s;
 }
 
-inline PhotonSampler::Arrival PhotonSampler::SampleArrival() {
+inline PhotonSampler::Arrival PhotonSampler::SampleArrival(Rng& rng) const {
   // One 64-bit draw: r * columns = column + fraction; the fraction (64 bits) decides the alias and, rescaled
   // to [0, 1) within the branch taken, gives the position inside the bin (or the period, for dark counts).
-  const std::uint64_t r = rng_();
+  const std::uint64_t r = rng();
   const auto columns = static_cast<std::uint64_t>(alias_index_.size());
   const unsigned __int128 product = static_cast<unsigned __int128>(r) * columns;
   const auto column = static_cast<std::uint32_t>(product >> 64);
   const auto fraction = static_cast<std::uint64_t>(product);
   const std::uint64_t threshold = alias_threshold_[column];
-  std::uint32_t entry;
-  double u;
-  if (fraction < threshold) {
-    entry = column;
-    u = static_cast<double>(static_cast<std::int64_t>(fraction >> 11)) * alias_scale_[2 * column];
-  } else {
-    entry = alias_index_[column];
-    u = static_cast<double>(static_cast<std::int64_t>((fraction - threshold) >> 11)) *
-        alias_scale_[2 * column + 1];
-  }
+  // Branch-free: which side of the threshold the fraction falls is a coin toss for the processor.
+  const bool accept = fraction < threshold;
+  const std::uint32_t entry = accept ? column : alias_index_[column];
+  const std::uint64_t within = accept ? fraction : fraction - threshold;
+  double u = static_cast<double>(static_cast<std::int64_t>(within >> 11)) *
+             alias_scale_[2 * column + (accept ? 0 : 1)];
   u = std::min(u, 0x1.fffffffffffffp-1);  // rounding of the 64-bit fraction to double
   const auto n = static_cast<std::uint32_t>(columns - 1);
   if (entry == n) return {u * period_ps_, true};
   return {bin_start_ps_ + (entry + u) * bin_width_ps_, false};
 }
 
-inline void PhotonSampler::AdvanceToNextPhoton() {
-  // Photons form a Poisson process of rate photons_per_pulse_ on the pulse axis (pulse index + position):
-  // exponential gaps give Poisson counts per pulse and skip empty pulses without a draw each.
-  const double x = photon_fraction_ + rng_.StandardExponential() * inv_photons_;
-  const double whole = std::floor(x);
-  if (whole >= 4e18) {
-    photon_pulse_ = std::numeric_limits<std::int64_t>::max();
-    return;
-  }
-  photon_pulse_ += static_cast<std::int64_t>(whole);
-  photon_fraction_ = x - whole;
-}
-
-void PhotonSampler::Emit(std::int64_t pulse, double time_ps, bool afterpulse,
-                         std::vector<PhotonEvent>* events) {
-  const double absolute_ps = static_cast<double>(pulse) * period_ps_ + time_ps;
-  if (absolute_ps < dead_until_ps_) {
-    ++stats_.lost_to_dead_time;
-    return;
-  }
-  events->push_back(PhotonEvent{pulse, time_ps, channel_, afterpulse});
-  ++stats_.detections;
-  if (afterpulse) ++stats_.afterpulses;
-  dead_until_ps_ = absolute_ps + dead_ps_;
+std::int64_t PhotonSampler::ScheduleAfterpulse(double dead_end_ps) {
+  pending_after_.push_back(dead_end_ps + after_rng_.StandardExponential() * afterpulse_tau_ps_);
+  std::push_heap(pending_after_.begin(), pending_after_.end(), std::greater<>());
   // Each detection triggers an afterpulse with probability p: the detections between triggers are
   // geometric, skipped with one exponential draw (P(skip >= g) = (1 - p)^g).
-  if (until_afterpulse_ < 0) return;
-  if (until_afterpulse_-- > 0) return;
-  pending_after_.push_back(absolute_ps + dead_ps_ + after_rng_.StandardExponential() * afterpulse_tau_ps_);
-  std::push_heap(pending_after_.begin(), pending_after_.end(), std::greater<>());
-  until_afterpulse_ = static_cast<std::int64_t>(
+  return static_cast<std::int64_t>(
       std::min(std::floor(after_rng_.StandardExponential() / afterpulse_rate_), 4e18));
-}
-
-void PhotonSampler::FlushAfterpulses(double before_ps, std::vector<PhotonEvent>* events) {
-  while (!pending_after_.empty() && pending_after_.front() < before_ps) {
-    std::pop_heap(pending_after_.begin(), pending_after_.end(), std::greater<>());
-    const double t = pending_after_.back();
-    pending_after_.pop_back();
-    const auto pulse = static_cast<std::int64_t>(std::floor(t / period_ps_));
-    Emit(pulse, t - static_cast<double>(pulse) * period_ps_, true, events);
-  }
 }
 
 void PhotonSampler::Next(std::int64_t pulses, std::vector<PhotonEvent>* events) {
   const std::int64_t end = next_pulse_ + pulses;
   stats_.pulses += pulses;
-  auto detect = [&](std::int64_t pulse, const Arrival& a) {
-    if (!pending_after_.empty())
-      FlushAfterpulses(static_cast<double>(pulse) * period_ps_ + a.time_ps, events);
-    const std::int64_t before = stats_.detections;
-    Emit(pulse, a.time_ps, false, events);
-    if (stats_.detections != before) ++(a.dark ? stats_.dark : stats_.signal);
+  next_pulse_ = end;
+  if (PulseOf(photon_position_) < end)
+    events->reserve(events->size() + 64 +
+                    static_cast<size_t>(std::min(1.0, 1.05 * photons_per_pulse_) *
+                                        static_cast<double>(end - PulseOf(photon_position_))));
+  // The loop works on local copies of the state: an event's store could alias the members, which the
+  // compiler would then reload after every event.
+  Rng rng = rng_;
+  std::uint64_t position = photon_position_;
+  double dead_until = dead_until_ps_;
+  std::int64_t until_afterpulse = until_afterpulse_;
+  const double period = period_ps_, dead = dead_ps_, gap_scale = gap_scale_;
+  const int channel = channel_;
+  std::int64_t detections = 0, signal = 0, dark = 0, afterpulses = 0, lost = 0;
+
+  // Records a detection unless it falls in the dead time of the previous one; true when recorded.
+  auto emit = [&](std::int64_t pulse, double time_ps, bool afterpulse) {
+    const double absolute_ps = static_cast<double>(pulse) * period + time_ps;
+    if (absolute_ps < dead_until) {
+      ++lost;
+      return false;
+    }
+    events->push_back(PhotonEvent{pulse, time_ps, channel, afterpulse});
+    ++detections;
+    dead_until = absolute_ps + dead;
+    if (until_afterpulse >= 0 && until_afterpulse-- == 0) until_afterpulse = ScheduleAfterpulse(dead_until);
+    return true;
   };
-  while (photons_per_pulse_ > 0.0 && photon_pulse_ < end) {
-    const std::int64_t pulse = photon_pulse_;
-    const Arrival first = SampleArrival();
-    AdvanceToNextPhoton();
-    if (photon_pulse_ != pulse) {  // one photon in this pulse: almost always
+  auto flush_afterpulses = [&](double before_ps) {
+    while (!pending_after_.empty() && pending_after_.front() < before_ps) {
+      std::pop_heap(pending_after_.begin(), pending_after_.end(), std::greater<>());
+      const double t = pending_after_.back();
+      pending_after_.pop_back();
+      const auto pulse = static_cast<std::int64_t>(std::floor(t / period));
+      if (emit(pulse, t - static_cast<double>(pulse) * period, true)) ++afterpulses;
+    }
+  };
+  auto detect = [&](std::int64_t pulse, const Arrival& a) {
+    if (!pending_after_.empty()) flush_afterpulses(static_cast<double>(pulse) * period + a.time_ps);
+    if (emit(pulse, a.time_ps, false)) ++(a.dark ? dark : signal);
+  };
+
+  while (PulseOf(position) < end) {
+    const std::int64_t pulse = PulseOf(position);
+    const Arrival first = SampleArrival(rng);
+    AdvanceToNextPhoton(rng, gap_scale, position);
+    if (PulseOf(position) != pulse) [[likely]] {  // one photon in this pulse: almost always
       detect(pulse, first);
       continue;
     }
     // All photons of this pulse, in time order.
     pulse_arrivals_.assign(1, first);
     do {
-      pulse_arrivals_.push_back(SampleArrival());
-      AdvanceToNextPhoton();
-    } while (photon_pulse_ == pulse);
+      pulse_arrivals_.push_back(SampleArrival(rng));
+      AdvanceToNextPhoton(rng, gap_scale, position);
+    } while (PulseOf(position) == pulse);
     const size_t k = pulse_arrivals_.size();
     for (size_t i = 1; i < k; ++i)
       for (size_t j = i; j > 0 && pulse_arrivals_[j].time_ps < pulse_arrivals_[j - 1].time_ps; --j)
         std::swap(pulse_arrivals_[j], pulse_arrivals_[j - 1]);
     for (const Arrival& a : pulse_arrivals_) detect(pulse, a);
   }
-  FlushAfterpulses(end * period_ps_, events);
-  next_pulse_ = end;
+  flush_afterpulses(static_cast<double>(end) * period);
+
+  rng_ = rng;
+  photon_position_ = position;
+  dead_until_ps_ = dead_until;
+  until_afterpulse_ = until_afterpulse;
+  stats_.detections += detections;
+  stats_.signal += signal;
+  stats_.dark += dark;
+  stats_.afterpulses += afterpulses;
+  stats_.lost_to_dead_time += lost;
 }
 
 }  // namespace umbra::sim

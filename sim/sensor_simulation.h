@@ -15,7 +15,6 @@
 #pragma once
 
 #include <cstdint>
-#include <random>
 #include <span>
 #include <vector>
 
@@ -23,6 +22,7 @@
 #include "core/sensor_model.h"
 #include "core/status.h"
 #include "core/time_axis.h"
+#include "sim/rng.h"
 
 namespace umbra::sim {
 
@@ -64,34 +64,6 @@ void ConvolveIrf(const Irf& irf, const TimeAxis& time, std::span<double> histogr
 // Coates (1968) pile-up: detection probabilities per pulse from the expected photons per pulse and bin, for
 // a dead time of `dead_bins` bins (>= bins: at most one detection per pulse).
 std::vector<double> CoatesDetectionProbability(std::span<const double> photons_per_pulse, int dead_bins);
-
-// A fast, seedable generator (xoshiro256++, Blackman & Vigna 2019) satisfying UniformRandomBitGenerator.
-class Rng {
- public:
-  using result_type = std::uint64_t;
-  explicit Rng(std::uint64_t seed, std::uint64_t stream = 0);
-  static constexpr result_type min() { return 0; }
-  static constexpr result_type max() { return ~result_type{0}; }
-  result_type operator()() {
-    const std::uint64_t result = Rotl(s_[0] + s_[3], 23) + s_[0];
-    const std::uint64_t t = s_[1] << 17;
-    s_[2] ^= s_[0];
-    s_[3] ^= s_[1];
-    s_[1] ^= s_[2];
-    s_[0] ^= s_[3];
-    s_[2] ^= t;
-    s_[3] = Rotl(s_[3], 45);
-    return result;
-  }
-  double Uniform() { return static_cast<double>((*this)() >> 11) * 0x1.0p-53; }  // [0, 1)
-  double Exponential(double mean);
-  // A standard exponential variate by the ziggurat method (Marsaglia & Tsang 2000): one draw almost always.
-  double StandardExponential();
-
- private:
-  static std::uint64_t Rotl(std::uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
-  std::uint64_t s_[4];
-};
 
 // One detection event of the simulated time tagger.
 struct PhotonEvent {
@@ -140,10 +112,11 @@ class PhotonSampler {
     double time_ps;
     bool dark;
   };
-  Arrival SampleArrival();  // arrival time of one photon in its pulse, and whether it is a dark count
-  void AdvanceToNextPhoton();
-  void Emit(std::int64_t pulse, double time_ps, bool afterpulse, std::vector<PhotonEvent>* events);
-  void FlushAfterpulses(double before_ps, std::vector<PhotonEvent>* events);
+  // Arrival time of one photon in its pulse, and whether it is a dark count.
+  Arrival SampleArrival(Rng& rng) const;
+  // Queues the afterpulse of a detection whose dead time ends at `dead_end_ps` (absolute); returns the
+  // number of detections until the next one that triggers an afterpulse.
+  std::int64_t ScheduleAfterpulse(double dead_end_ps);
 
   Rng rng_{0};
   Rng after_rng_{0};
@@ -153,7 +126,7 @@ class PhotonSampler {
   double afterpulse_tau_ps_ = 0.0;
   double afterpulse_rate_ = 0.0;  // -log(1 - afterpulsing probability): geometric skip over detections
   double photons_per_pulse_ = 0.0;
-  double inv_photons_ = 0.0;  // 1 / photons_per_pulse_: exponential gap (in pulses) between photons
+  double gap_scale_ = 0.0;  // mean gap between photons in pulses, times 2^24 (fixed-point process axis)
   // Alias table over the bins of the signal + background distribution and one last entry for dark counts
   // (uniform over the period); acceptance thresholds scaled to 2^64.
   std::vector<std::uint64_t> alias_threshold_;
@@ -162,8 +135,7 @@ class PhotonSampler {
   double bin_start_ps_ = 0.0;
   double bin_width_ps_ = 0.0;
   std::int64_t next_pulse_ = 0;
-  std::int64_t photon_pulse_ = 0;        // pulse of the next photon, drawn ahead
-  double photon_fraction_ = 0.0;         // its position in that pulse on the process axis, in [0, 1)
+  std::uint64_t photon_position_ = 0;    // of the next photon (drawn ahead) on the process axis, fixed point
   std::int64_t until_afterpulse_ = -1;   // detections before the next one that triggers an afterpulse
   double dead_until_ps_ = -1e300;        // absolute time (pulse * period + t)
   std::vector<double> pending_after_;    // absolute times of pending afterpulses (min-heap)
