@@ -16,8 +16,8 @@ namespace umbra::acquisition {
 namespace {
 
 constexpr char kMagic[8] = {'U', 'M', 'B', 'R', 'A', 'J', 'N', 'L'};
-constexpr std::uint32_t kVersion = 1;
-constexpr std::uint32_t kPointMagic = 0x31544e50;  // "PNT1"
+constexpr std::uint32_t kVersion = 2;
+constexpr std::uint32_t kPointMagic = 0x32544e50;  // "PNT2"
 constexpr std::uint32_t kMaxBins = 1u << 24;
 constexpr std::uint32_t kMaxHeader = 1u << 26;
 
@@ -60,6 +60,7 @@ std::string EncodePoint(const JournalPoint& p) {
   Put(&body, p.repeat);
   Put(&body, static_cast<std::uint32_t>(p.counts.size()));
   Put(&body, p.photons);
+  Put(&body, p.raw_records);
   body.append(reinterpret_cast<const char*>(p.counts.data()), p.counts.size() * sizeof(std::uint32_t));
   std::string record;
   Put(&record, kPointMagic);
@@ -78,7 +79,10 @@ Result<size_t> ParseHeader(const std::string& bytes, const std::string& path, nl
   if (!Get(bytes, &pos, &version) || !Get(bytes, &pos, &n))
     return FormatError(path + ": journal header truncated");
   if (version != kVersion)
-    return FormatError(fmt::format("{}: journal version {} not supported", path, version));
+    return FormatError(
+        fmt::format("{}: journal version {} is not this build's ({}); finish that scan with "
+                    "the Umbra that started it",
+                    path, version, kVersion));
   if (n > kMaxHeader || pos + n + 4 > bytes.size()) return FormatError(path + ": journal header truncated");
   const std::string text = bytes.substr(pos, n);
   pos += n;
@@ -100,7 +104,8 @@ std::vector<JournalPoint> ParsePoints(const std::string& bytes, size_t pos, size
     if (!Get(bytes, &p, &magic) || magic != kPointMagic) break;
     const size_t body_start = p;
     if (!Get(bytes, &p, &pt.step) || !Get(bytes, &p, &pt.measurement) || !Get(bytes, &p, &pt.repeat) ||
-        !Get(bytes, &p, &bins) || !Get(bytes, &p, &pt.photons) || bins > kMaxBins)
+        !Get(bytes, &p, &bins) || !Get(bytes, &p, &pt.photons) || !Get(bytes, &p, &pt.raw_records) ||
+        bins > kMaxBins)
       break;
     if (p + bins * sizeof(std::uint32_t) + 4 > bytes.size()) break;
     pt.counts.resize(bins);

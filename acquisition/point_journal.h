@@ -3,9 +3,9 @@
 // in progress and `umbra acquire --resume` continues from the last finished point.
 //
 // File layout (little endian):
-//   "UMBRAJNL" | u32 version (1) | u32 n | n bytes of header JSON (plan, bins, devices, seed) | u32 crc32
-//   then per point: u32 'PNT1' | u32 step | u32 measurement | u32 repeat | u32 bins | u64 photons
-//                   | bins x u32 counts | u32 crc32 of everything after the magic
+//   "UMBRAJNL" | u32 version (2) | u32 n | n bytes of header JSON (plan, bins, devices, seed) | u32 crc32
+//   then per point: u32 'PNT2' | u32 step | u32 measurement | u32 repeat | u32 bins | u64 photons
+//                   | u64 raw_records | bins x u32 counts | u32 crc32 of everything after the magic
 // A trailing partial or corrupt record (the point being written when the process died) is dropped on open.
 #pragma once
 
@@ -23,7 +23,8 @@ struct JournalPoint {
   std::uint32_t step = 0;         // position in the scan order
   std::uint32_t measurement = 0;  // measurement index in the capture
   std::uint32_t repeat = 0;
-  std::uint64_t photons = 0;  // photons histogrammed for this point
+  std::uint64_t photons = 0;      // photons histogrammed for this point
+  std::uint64_t raw_records = 0;  // records in the scan's raw PTU once this point was in it (0: no PTU)
   std::vector<std::uint32_t> counts;
 };
 

@@ -1,6 +1,7 @@
 #include "acquisition/ptu_file.h"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <fmt/format.h>
@@ -102,11 +103,11 @@ Result<PtuInfo> ReadPtuInfo(const ByteSource& source, const std::string& file, c
                     info.num_records, info.data_offset + 4 * info.num_records, whole));
   }
   if (data_bytes != 4 * info.num_records) {
-    return At(
-        file, info.data_offset + 4 * info.num_records,
-        fmt::format("the header says {} records but {} more bytes follow the last one (the record count "
-                    "in {} is wrong)",
-                    info.num_records, data_bytes - 4 * info.num_records, kTagNumRecords));
+    return At(file, info.data_offset + 4 * info.num_records,
+              fmt::format(
+                  "the header says {} records but {} more bytes follow the last one (the record count "
+                  "in {} is wrong; the raw output of an interrupted `umbra acquire`? --resume completes it)",
+                  info.num_records, data_bytes - 4 * info.num_records, kTagNumRecords));
   }
   return info;
 }
@@ -176,52 +177,127 @@ TaggedHeader MakePtuHeader(const tttr::RecordFormat& format, double global_resol
   return h;
 }
 
-Result<std::unique_ptr<PtuWriter>> PtuWriter::Create(const std::string& path, TaggedHeader header) {
+namespace {
+
+// The header bytes of a new file, with the record count as the last tag (so it can be patched in place),
+// and where that count's value sits.
+Result<std::pair<std::string, std::uint64_t>> NewFileHeader(const std::string& path, TaggedHeader header) {
   if (header.magic != kPtuMagic)
     return InvalidArgumentError(fmt::format("{}: a PTU header needs magic PQTTTR", path));
   const Tag* type = header.Find(kTagRecordType);
   if (type == nullptr || !tttr::FindRecordFormat(static_cast<std::uint32_t>(type->int_value))) {
     return InvalidArgumentError(fmt::format("{}: header has no known {}", path, kTagRecordType));
   }
-  // The record count goes last so Close() can patch it in place.
   std::erase_if(header.tags, [](const Tag& t) { return t.ident == kTagNumRecords; });
   header.tags.push_back(Tag::Int(kTagNumRecords, 0));
-  UMBRA_ASSIGN_OR_RETURN(const std::string bytes, SerializeTaggedHeader(header));
+  UMBRA_ASSIGN_OR_RETURN(std::string bytes, SerializeTaggedHeader(header));
+  const std::uint64_t count_offset = bytes.size() - 48 /* Header_End */ - 8 /* the value of the count tag */;
+  return std::make_pair(std::move(bytes), count_offset);
+}
 
+// A tag is a 32-byte identifier, an int32 index and a uint32 type, then its 8-byte value.
+constexpr std::uint64_t kTagValueOffset = 40;
+
+}  // namespace
+
+Result<std::unique_ptr<PtuWriter>> PtuWriter::Create(const std::string& path, TaggedHeader header) {
+  UMBRA_ASSIGN_OR_RETURN(const auto bytes, NewFileHeader(path, std::move(header)));
   std::unique_ptr<PtuWriter> w(new PtuWriter());
   w->path_ = path;
   const std::filesystem::path p(path);
   w->temp_path_ = (p.parent_path() / fmt::format(".{}.tmp-{}", p.filename().string(), ::getpid())).string();
   w->fd_ = ::open(w->temp_path_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (w->fd_ < 0) return IoError(fmt::format("{}: cannot create: {}", path, std::strerror(errno)));
-  w->count_value_offset_ = bytes.size() - 48 /* Header_End */ - 8 /* the value of the count tag */;
-  UMBRA_RETURN_IF_ERROR(WriteAll(w->fd_, bytes.data(), bytes.size(), path));
+  w->count_value_offset_ = bytes.second;
+  UMBRA_RETURN_IF_ERROR(WriteAll(w->fd_, bytes.first.data(), bytes.first.size(), path));
+  return w;
+}
+
+Result<std::unique_ptr<PtuWriter>> PtuWriter::CreateCheckpointed(const std::string& path,
+                                                                 TaggedHeader header) {
+  UMBRA_ASSIGN_OR_RETURN(const auto bytes, NewFileHeader(path, std::move(header)));
+  std::unique_ptr<PtuWriter> w(new PtuWriter());
+  w->path_ = path;
+  w->fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+  if (w->fd_ < 0 && errno == EEXIST)
+    return InvalidArgumentError(
+        fmt::format("{}: already exists; choose another raw output or remove it", path));
+  if (w->fd_ < 0) return IoError(fmt::format("{}: cannot create: {}", path, std::strerror(errno)));
+  w->count_value_offset_ = bytes.second;
+  UMBRA_RETURN_IF_ERROR(WriteAll(w->fd_, bytes.first.data(), bytes.first.size(), path));
+  UMBRA_RETURN_IF_ERROR(w->PatchRecordCount());
+  return w;
+}
+
+Result<std::unique_ptr<PtuWriter>> PtuWriter::ResumeCheckpointed(const std::string& path,
+                                                                 std::uint64_t keep_records,
+                                                                 std::uint32_t record_type) {
+  std::unique_ptr<PtuWriter> w(new PtuWriter());
+  w->path_ = path;
+  w->fd_ = ::open(path.c_str(), O_RDWR | O_CLOEXEC);
+  if (w->fd_ < 0)
+    return IoError(fmt::format("{}: cannot open the scan's raw records to continue them: {}", path,
+                               std::strerror(errno)));
+  struct stat st {};
+  if (::fstat(w->fd_, &st) != 0)
+    return IoError(fmt::format("{}: stat failed: {}", path, std::strerror(errno)));
+  const FileByteSource source(w->fd_, static_cast<std::uint64_t>(st.st_size), path);
+  UMBRA_ASSIGN_OR_RETURN(const TaggedHeader header, ParseTaggedHeader(source, path, HeaderLimits{}));
+  const Tag* type = header.Find(kTagRecordType);
+  const Tag* count = header.Find(kTagNumRecords);
+  if (header.magic != kPtuMagic || type == nullptr || count == nullptr || count->type != TagType::kInt8)
+    return FormatError(
+        fmt::format("{}: not a PTU file with {} and {}", path, kTagRecordType, kTagNumRecords));
+  if (static_cast<std::uint32_t>(type->int_value) != record_type)
+    return FormatError(fmt::format("{}: holds records of type {}, the tagger delivers {}", path,
+                                   tttr::RecordTypeHex(static_cast<std::uint32_t>(type->int_value)),
+                                   tttr::RecordTypeHex(record_type)));
+  const std::uint64_t held = (static_cast<std::uint64_t>(st.st_size) - header.data_offset) / 4;
+  if (held < keep_records)
+    return FormatError(fmt::format("{}: holds {} records, but the scan's finished points wrote {}", path,
+                                   held, keep_records));
+  const std::uint64_t end = header.data_offset + 4 * keep_records;
+  if (::ftruncate(w->fd_, static_cast<off_t>(end)) != 0 ||
+      ::lseek(w->fd_, static_cast<off_t>(end), SEEK_SET) < 0)
+    return IoError(fmt::format("{}: cannot cut off the unfinished point: {}", path, std::strerror(errno)));
+  w->count_value_offset_ = count->offset + kTagValueOffset;
+  w->records_ = keep_records;
+  UMBRA_RETURN_IF_ERROR(w->PatchRecordCount());
   return w;
 }
 
 PtuWriter::~PtuWriter() {
   if (fd_ >= 0) {
     ::close(fd_);
-    ::unlink(temp_path_.c_str());
+    if (!temp_path_.empty()) ::unlink(temp_path_.c_str());
   }
+}
+
+Status PtuWriter::PatchRecordCount() {
+  const auto count = static_cast<std::int64_t>(records_);
+  if (::pwrite(fd_, &count, sizeof(count), static_cast<off_t>(count_value_offset_)) != sizeof(count) ||
+      ::fsync(fd_) != 0) {
+    return IoError(fmt::format("{}: updating the record count failed: {}", path_, std::strerror(errno)));
+  }
+  return Status::Ok();
 }
 
 Status PtuWriter::Append(std::span<const std::uint32_t> records) {
   if (fd_ < 0) return InvalidArgumentError(fmt::format("{}: writer already closed", path_));
   UMBRA_RETURN_IF_ERROR(WriteAll(fd_, records.data(), records.size_bytes(), path_));
   records_ += records.size();
+  // Checkpointed: the count follows at once (a process killed in between leaves records after the count,
+  // which a resume cuts off); one fsync makes both durable before the scan journal records the point.
+  if (temp_path_.empty()) return PatchRecordCount();
   return Status::Ok();
 }
 
 Status PtuWriter::Close() {
   if (fd_ < 0) return InvalidArgumentError(fmt::format("{}: writer already closed", path_));
-  const auto count = static_cast<std::int64_t>(records_);
-  if (::pwrite(fd_, &count, sizeof(count), static_cast<off_t>(count_value_offset_)) != sizeof(count) ||
-      ::fsync(fd_) != 0) {
-    return IoError(fmt::format("{}: finishing the file failed: {}", path_, std::strerror(errno)));
-  }
+  UMBRA_RETURN_IF_ERROR(PatchRecordCount());
   ::close(fd_);
   fd_ = -1;
+  if (temp_path_.empty()) return Status::Ok();
   if (std::rename(temp_path_.c_str(), path_.c_str()) != 0) {
     const Status s = IoError(fmt::format("{}: rename failed: {}", path_, std::strerror(errno)));
     ::unlink(temp_path_.c_str());

@@ -1,6 +1,6 @@
 // PTU photon-stream files: the header values needed to decode the records, a streaming reader with a
 // bounded buffer (any file size), and a writer whose files PicoQuant's demo readers (ptudemo.cc,
-// Read_PTU.py) accept. The file is written beside its target and renamed on Close().
+// Read_PTU.py) accept.
 #pragma once
 
 #include <cstdint>
@@ -72,11 +72,23 @@ class PtuReader {
 TaggedHeader MakePtuHeader(const tttr::RecordFormat& format, double global_resolution_s, double resolution_s,
                            double sync_rate_hz);
 
-// Writes a PTU file: header, then records appended in chunks; Close() sets TTResult_NumberOfRecords,
-// fsyncs and renames the temporary over `path`. Destroyed without Close(), nothing is left behind.
+// Writes a PTU file: header, then records appended in chunks; Close() sets TTResult_NumberOfRecords and
+// fsyncs. Two kinds:
+// - Create: written beside `path` and renamed over it on Close(); destroyed without Close(), nothing is left
+//   behind (`umbra convert`, tests).
+// - CreateCheckpointed / ResumeCheckpointed: a scan's raw output, written at `path` from the start; every
+//   Append leaves a complete file (records fsync'ed, then the record count patched and fsync'ed), so a
+//   killed scan keeps every appended point's records and --resume continues the same file.
 class PtuWriter {
  public:
   static Result<std::unique_ptr<PtuWriter>> Create(const std::string& path, TaggedHeader header);
+  // `path` must not exist.
+  static Result<std::unique_ptr<PtuWriter>> CreateCheckpointed(const std::string& path, TaggedHeader header);
+  // Reopens a checkpointed file after its first `keep_records` records (records after them, of a point the
+  // scan did not finish, are cut off). The file must hold records of type `record_type`.
+  static Result<std::unique_ptr<PtuWriter>> ResumeCheckpointed(const std::string& path,
+                                                               std::uint64_t keep_records,
+                                                               std::uint32_t record_type);
   ~PtuWriter();
   PtuWriter(const PtuWriter&) = delete;
   PtuWriter& operator=(const PtuWriter&) = delete;
@@ -87,7 +99,8 @@ class PtuWriter {
 
  private:
   PtuWriter() = default;
-  std::string path_, temp_path_;
+  Status PatchRecordCount();      // writes records_ into the header and fsyncs
+  std::string path_, temp_path_;  // temp_path_ empty: checkpointed, written in place
   int fd_ = -1;
   std::uint64_t count_value_offset_ = 0;  // where TTResult_NumberOfRecords's value lives
   std::uint64_t records_ = 0;

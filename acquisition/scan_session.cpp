@@ -97,21 +97,35 @@ Status Session::Prepare() {
   } else {
     if (std::filesystem::exists(options_.out_path))
       return InvalidArgumentError(options_.out_path + ": already exists; choose another output or remove it");
+    if (!options_.ptu_path.empty() && std::filesystem::exists(options_.ptu_path))
+      return InvalidArgumentError(options_.ptu_path +
+                                  ": already exists; choose another raw output (--ptu) or remove it");
     UMBRA_ASSIGN_OR_RETURN(PointJournal j, PointJournal::Create(journal_path, header));
     journal_ = std::make_unique<PointJournal>(std::move(j));
   }
   return OpenRawOutput();
 }
 
+// The raw PTU is checkpointed like the journal: each point's records are durable before the point enters
+// the journal, which records the file's length after it; a resumed scan cuts off what came after the
+// journal's last point and continues the same file.
 Status Session::OpenRawOutput() {
   if (options_.ptu_path.empty()) return Status::Ok();
-  std::string path = options_.ptu_path;
-  // A resumed scan writes its records next to the first part rather than rewriting it.
-  for (int part = 2; options_.resume && std::filesystem::exists(path); ++part)
-    path = fmt::format("{}.part{}", options_.ptu_path, part);
+  const std::string& path = options_.ptu_path;
+  const std::uint64_t keep = journal_->points().empty() ? 0 : journal_->points().back().raw_records;
+  if (options_.resume && std::filesystem::exists(path)) {
+    UMBRA_ASSIGN_OR_RETURN(raw_, PtuWriter::ResumeCheckpointed(path, keep, format_.code));
+    return Status::Ok();
+  }
+  if (keep > 0)
+    return NotFoundError(
+        fmt::format("{}: the raw records of the scan's first {} points are missing (restore "
+                    "the file, or resume with another --ptu)",
+                    path, journal_->points().size()));
   const double sync_rate = tagger_.global_resolution_s() > 0 ? 1.0 / tagger_.global_resolution_s() : 0.0;
-  UMBRA_ASSIGN_OR_RETURN(raw_, PtuWriter::Create(path, MakePtuHeader(format_, tagger_.global_resolution_s(),
-                                                                     tagger_.resolution_s(), sync_rate)));
+  UMBRA_ASSIGN_OR_RETURN(
+      raw_, PtuWriter::CreateCheckpointed(path, MakePtuHeader(format_, tagger_.global_resolution_s(),
+                                                              tagger_.resolution_s(), sync_rate)));
   return Status::Ok();
 }
 
@@ -236,13 +250,12 @@ Result<ScanSessionSummary> Session::Run(const ProgressCallback& progress) {
     jp.repeat = static_cast<std::uint32_t>(step / plan_.steps_per_repeat());
     jp.photons = measured->photons;
     jp.counts = std::move(measured->counts);
-    // Durable before the next point starts.
-    Status s = journal_->Append(jp);
-    if (!s.ok()) return stopped(s);
+    // Durable before the next point starts: its raw records first, then the journal entry.
     if (raw_) {
-      s = raw_->Append(point_records_);
-      if (!s.ok()) return stopped(s);
+      if (Status s = raw_->Append(point_records_); !s.ok()) return stopped(s);
+      jp.raw_records = raw_->records_written();
     }
+    if (Status s = journal_->Append(jp); !s.ok()) return stopped(s);
     summary_.photons += jp.photons;
     ++new_points;
     if (progress) {

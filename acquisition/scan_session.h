@@ -31,7 +31,7 @@ struct FaultPolicy {
 struct ScanSessionOptions {
   std::string out_path;      // the native HDF5 capture written at the end
   std::string journal_path;  // default: out_path + ".journal"
-  std::string ptu_path;      // optional: the raw records as a PTU file (".partN" appended on resume)
+  std::string ptu_path;  // optional: the raw records as a PTU file, durable per point, continued on resume
   bool resume = false;
   FaultPolicy faults;
   // No record and no sync for this long while integrating means the laser sync is lost.

@@ -198,6 +198,72 @@ TEST(PtuWriter, AbandonedWriterLeavesNothing) {
   EXPECT_TRUE(umbra::testing::ListDir(dir.path()).empty());
 }
 
+// A checkpointed writer (a scan's raw output) leaves a complete file after every Append, kept when the
+// writer is abandoned; resuming cuts off the records of an unfinished point and continues the same file.
+TEST(PtuWriter, CheckpointedFileIsCompleteAfterEveryAppendAndResumes) {
+  TempDir dir;
+  const std::string path = dir.file("scan.ptu");
+  const auto format = *tttr::FindRecordFormat(tttr::kGenericT3);
+  const std::vector<std::uint32_t> first = {0x10000001, 0x10000002, 0x10000003};
+  const std::vector<std::uint32_t> second = {0x10000004, 0x10000005};
+  {
+    auto w = PtuWriter::CreateCheckpointed(path, MakePtuHeader(format, 1e-7, 5e-12, 1e7));
+    ASSERT_TRUE(w.ok()) << w.status().ToString();
+    auto empty = PtuReader::Open(path);
+    ASSERT_TRUE(empty.ok()) << empty.status().ToString();
+    EXPECT_EQ((*empty)->info().num_records, 0u);
+    ASSERT_TRUE((*w)->Append(first).ok());
+    auto one = PtuReader::Open(path);
+    ASSERT_TRUE(one.ok()) << one.status().ToString();
+    EXPECT_EQ(ReadAll(**one), first);
+  }  // abandoned, as by a killed scan: the file stays
+  auto kept = PtuReader::Open(path);
+  ASSERT_TRUE(kept.ok()) << kept.status().ToString();
+  EXPECT_EQ(ReadAll(**kept), first);
+  EXPECT_EQ(umbra::testing::ListDir(dir.path()), std::vector<std::string>{"scan.ptu"});
+
+  // Killed while the next point's records were being written: bytes beyond the record count.
+  WriteBytes(path, ReadBytes(path) + std::string("\x07\x00\x00\x10\x08\x00", 6));
+  EXPECT_FALSE(PtuReader::Open(path).ok());
+  {
+    auto w = PtuWriter::ResumeCheckpointed(path, first.size(), tttr::kGenericT3);
+    ASSERT_TRUE(w.ok()) << w.status().ToString();
+    EXPECT_EQ((*w)->records_written(), first.size());
+    ASSERT_TRUE((*w)->Append(second).ok());
+    ASSERT_TRUE((*w)->Close().ok());
+  }
+  auto both = PtuReader::Open(path);
+  ASSERT_TRUE(both.ok()) << both.status().ToString();
+  std::vector<std::uint32_t> expected = first;
+  expected.insert(expected.end(), second.begin(), second.end());
+  EXPECT_EQ(ReadAll(**both), expected);
+}
+
+TEST(PtuWriter, CheckpointedRefusesWhatCannotBeContinued) {
+  TempDir dir;
+  const std::string path = dir.file("scan.ptu");
+  const auto format = *tttr::FindRecordFormat(tttr::kGenericT3);
+  {
+    auto w = PtuWriter::CreateCheckpointed(path, MakePtuHeader(format, 1e-7, 5e-12, 1e7));
+    ASSERT_TRUE(w.ok());
+    const std::uint32_t r[2] = {0x10000001, 0x10000002};
+    ASSERT_TRUE((*w)->Append(r).ok());
+  }
+  auto exists = PtuWriter::CreateCheckpointed(path, MakePtuHeader(format, 1e-7, 5e-12, 1e7));
+  ASSERT_FALSE(exists.ok());
+  EXPECT_NE(exists.status().message().find("already exists"), std::string::npos);
+  auto too_few = PtuWriter::ResumeCheckpointed(path, 3, tttr::kGenericT3);
+  ASSERT_FALSE(too_few.ok());
+  EXPECT_NE(too_few.status().message().find("holds 2 records"), std::string::npos)
+      << too_few.status().message();
+  auto other_type = PtuWriter::ResumeCheckpointed(path, 2, tttr::kHydraHarpV2T3);
+  ASSERT_FALSE(other_type.ok());
+  EXPECT_NE(other_type.status().message().find(path), std::string::npos);
+  auto missing = PtuWriter::ResumeCheckpointed(dir.file("none.ptu"), 0, tttr::kGenericT3);
+  ASSERT_FALSE(missing.ok());
+  EXPECT_NE(missing.status().message().find("none.ptu"), std::string::npos);
+}
+
 // The writer's header follows the layout PicoQuant's demo readers parse: magic, version, 48-byte tags,
 // the tags they look up, Header_End last, then the records.
 TEST(PtuWriter, HeaderHasWhatTheDemoReadersNeed) {

@@ -10,7 +10,9 @@
 #include <fstream>
 
 #include "acquisition/point_journal.h"
+#include "acquisition/ptu_file.h"
 #include "core/capture_io.h"
+#include "core/tttr/record_codec.h"
 #include "core/units.h"
 #include "drivers/registry.h"
 #include "tests/support/test_support.h"
@@ -141,6 +143,24 @@ Result<ScanSessionSummary> RunOnce(const ScanPlan& plan, const ScanSessionOption
   return RunScanSession(*d.scanner, *d.tagger, plan, options, *d.context.GetClock());
 }
 
+// The records of a PTU file, and how many of them are markers (one per scan point).
+std::vector<std::uint32_t> PtuRecords(const std::string& path) {
+  auto reader = PtuReader::Open(path);
+  EXPECT_TRUE(reader.ok()) << reader.status().message();
+  if (!reader.ok()) return {};
+  std::vector<std::uint32_t> all((*reader)->info().num_records);
+  auto n = (*reader)->Read(all);
+  EXPECT_TRUE(n.ok() && *n == all.size());
+  return all;
+}
+
+size_t Markers(const std::vector<std::uint32_t>& records) {
+  const tttr::RecordLayout layout = tttr::FindRecordFormat(tttr::kGenericT3)->layout;
+  return static_cast<size_t>(std::count_if(records.begin(), records.end(), [&](std::uint32_t r) {
+    return tttr::DecodeRecord(layout, r).kind == tttr::RecordKind::kMarker;
+  }));
+}
+
 TEST(ScanSession, CompleteScanWritesTheCaptureAndRemovesTheJournal) {
   testing::TempDir dir;
   const ScanPlan plan = SmallPlan();
@@ -195,16 +215,45 @@ TEST(ScanSession, InterruptedTwiceAndResumedEqualsUninterruptedBitForBit) {
   EXPECT_EQ(a->histograms, b->histograms);
 }
 
+// The raw PTU is durable per point like the journal, and a resumed scan continues the same file: after
+// two interruptions it holds exactly the records of the uninterrupted scan.
+TEST(ScanSession, RawPtuOfAnInterruptedScanEqualsTheUninterruptedOne) {
+  testing::TempDir dir;
+  const ScanPlan plan = SmallPlan();
+  ScanSessionOptions full = Options(dir, "full");
+  full.ptu_path = dir.file("full.ptu");
+  ASSERT_TRUE(RunOnce(plan, full).ok());
+  const std::vector<std::uint32_t> expected = PtuRecords(full.ptu_path);
+  EXPECT_EQ(Markers(expected), 16u);
+
+  ScanSessionOptions part = Options(dir, "parts");
+  part.ptu_path = dir.file("parts.ptu");
+  part.max_new_points = 5;
+  ASSERT_TRUE(RunOnce(plan, part).ok());
+  EXPECT_EQ(Markers(PtuRecords(part.ptu_path)), 5u);
+  part.resume = true;
+  ASSERT_TRUE(RunOnce(plan, part).ok());
+  part.max_new_points = 0;
+  auto last = RunOnce(plan, part);
+  ASSERT_TRUE(last.ok()) << last.status().message();
+  EXPECT_TRUE(last->complete);
+  EXPECT_EQ(PtuRecords(part.ptu_path), expected);
+  EXPECT_FALSE(fs::exists(dir.file("parts.ptu.part2")));
+}
+
 TEST(ScanSession, KilledMidPointLosesOnlyThatPoint) {
   testing::TempDir dir;
   const ScanPlan plan = SmallPlan();
   ScanSessionOptions part = Options(dir, "killed");
+  part.ptu_path = dir.file("killed.ptu");
   part.max_new_points = 6;
   ASSERT_TRUE(RunOnce(plan, part).ok());
-  // A kill -9 while the 7th point was being appended leaves a torn record at the end of the journal.
+  // A kill -9 while the 7th point was being saved: its raw records partly written after the PTU's last
+  // counted record, and a torn record at the end of the journal.
   {
+    std::ofstream(part.ptu_path, std::ios::app | std::ios::binary) << std::string("\x01\x02\x00\x10\x05", 5);
     std::ofstream(part.journal(), std::ios::app | std::ios::binary)
-        << std::string("PNT1\x06\0\0\0garbage", 15);
+        << std::string("PNT2\x06\0\0\0garbage", 15);
   }
   part.resume = true;
   part.max_new_points = 0;
@@ -212,15 +261,18 @@ TEST(ScanSession, KilledMidPointLosesOnlyThatPoint) {
   ASSERT_TRUE(resumed.ok()) << resumed.status().message();
   EXPECT_EQ(resumed->steps_resumed, 6);
   EXPECT_TRUE(resumed->complete);
-  const ScanSessionOptions full = Options(dir, "full");
+  ScanSessionOptions full = Options(dir, "full");
+  full.ptu_path = dir.file("full.ptu");
   ASSERT_TRUE(RunOnce(plan, full).ok());
   EXPECT_EQ(ReadCapture(full.out_path)->raw_counts, ReadCapture(part.out_path)->raw_counts);
+  EXPECT_EQ(PtuRecords(full.ptu_path), PtuRecords(part.ptu_path));
 }
 
 // Runs the plan with a fault; returns the summary or error and how many points the journal kept.
 struct FaultRun {
   Result<ScanSessionSummary> result = InternalError("not run");
   size_t journal_points = 0;
+  size_t ptu_points = 0;  // points (markers) in the raw PTU
 };
 
 FaultRun RunWithTaggerFault(const testing::TempDir& dir, TaggerFault fault, int at_read, int times,
@@ -228,12 +280,14 @@ FaultRun RunWithTaggerFault(const testing::TempDir& dir, TaggerFault fault, int 
   SimDevices d;
   FaultyTagger tagger(*d.tagger, fault, at_read, times);
   ScanSessionOptions o = Options(dir, "fault");
+  o.ptu_path = dir.file("fault.ptu");
   o.faults.max_retries = max_retries;
   o.sync_timeout_s = 0.01;
   FaultRun run;
   run.result = RunScanSession(*d.scanner, tagger, SmallPlan(), o, *d.context.GetClock());
   nlohmann::json header;
   if (auto pts = PointJournal::ReadPoints(o.journal(), &header); pts.ok()) run.journal_points = pts->size();
+  run.ptu_points = Markers(PtuRecords(o.ptu_path));
   return run;
 }
 
@@ -257,6 +311,7 @@ TEST(ScanSessionFaults, RepeatedFifoOverflowStopsWithEveryFinishedPointKept) {
   EXPECT_GT(run.journal_points, 0u);
   EXPECT_NE(msg.find(std::to_string(run.journal_points) + " of 16 points"), std::string::npos) << msg;
   EXPECT_FALSE(fs::exists(dir.file("fault.h5")));
+  EXPECT_EQ(run.ptu_points, run.journal_points);  // the raw records of every finished point are kept too
 }
 
 TEST(ScanSessionFaults, UsbDisconnectStopsAtOnceAndResumeFinishes) {
@@ -267,13 +322,16 @@ TEST(ScanSessionFaults, UsbDisconnectStopsAtOnceAndResumeFinishes) {
   EXPECT_NE(run.result.status().message().find("disconnected"), std::string::npos);
   const size_t kept = run.journal_points;
   EXPECT_GT(kept, 0u);
+  EXPECT_EQ(run.ptu_points, kept);
   // Plugged back in: the scan continues from the journal.
   ScanSessionOptions o = Options(dir, "fault");
+  o.ptu_path = dir.file("fault.ptu");
   o.resume = true;
   auto resumed = RunOnce(SmallPlan(), o);
   ASSERT_TRUE(resumed.ok()) << resumed.status().message();
   EXPECT_EQ(resumed->steps_resumed, static_cast<int>(kept));
   EXPECT_TRUE(resumed->complete);
+  EXPECT_EQ(Markers(PtuRecords(o.ptu_path)), 16u);
 }
 
 TEST(ScanSessionFaults, LaserSyncLostIsNamed) {
@@ -283,6 +341,7 @@ TEST(ScanSessionFaults, LaserSyncLostIsNamed) {
   EXPECT_NE(run.result.status().message().find("laser sync lost"), std::string::npos)
       << run.result.status().message();
   EXPECT_GT(run.journal_points, 0u);
+  EXPECT_EQ(run.ptu_points, run.journal_points);
 }
 
 TEST(ScanSessionFaults, GalvoErrorReplyAndTimeoutAreRetriedOrStop) {
@@ -420,6 +479,37 @@ TEST(ScanSessionNonConfocal, InterruptedAndResumedEqualsUninterrupted) {
   auto b = ReadCapture(part.out_path);
   ASSERT_TRUE(a.ok() && b.ok());
   EXPECT_EQ(a->raw_counts, b->raw_counts);
+}
+
+// A fault of the detection galvo (the second scanner) is retried once, and stops the scan keeping every
+// finished point when it persists.
+TEST(ScanSessionNonConfocal, DetectionGalvoFaultIsRetriedOrStopsKeepingFinishedPoints) {
+  const Status fault = TimeoutError("sim detection galvo: no reply within 200 ms");
+  {
+    testing::TempDir dir;
+    NonConfocalDevices d;
+    FaultyScanner once(*d.detect, fault, 10, 1);
+    ScanSessionOptions o = Options(dir, "nc");
+    o.detection_scanner = &once;
+    auto ok = RunScanSession(*d.laser, *d.tagger, NonConfocalPlan(), o, *d.context.GetClock());
+    ASSERT_TRUE(ok.ok()) << ok.status().message();
+    EXPECT_TRUE(ok->complete);
+    EXPECT_EQ(ok->retries, 1);
+  }
+  testing::TempDir dir;
+  NonConfocalDevices d;
+  FaultyScanner always(*d.detect, fault, 10, 1000);
+  ScanSessionOptions o = Options(dir, "nc");
+  o.detection_scanner = &always;
+  auto stopped = RunScanSession(*d.laser, *d.tagger, NonConfocalPlan(), o, *d.context.GetClock());
+  ASSERT_FALSE(stopped.ok());
+  EXPECT_NE(stopped.status().message().find(fault.message()), std::string::npos)
+      << stopped.status().message();
+  nlohmann::json header;
+  auto pts = PointJournal::ReadPoints(o.journal(), &header);
+  ASSERT_TRUE(pts.ok());
+  EXPECT_EQ(pts->size(), 9u);  // the points before the failing move
+  EXPECT_FALSE(fs::exists(o.out_path));
 }
 
 TEST(ScanSessionNonConfocal, WithoutADetectionScannerFailsClearly) {

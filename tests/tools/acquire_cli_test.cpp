@@ -1,6 +1,6 @@
 // End to end through the `umbra` executable: a simulated scan of the letter T, killed (SIGKILL) twice and
-// resumed, equals the uninterrupted scan bit for bit, and `umbra reconstruct` + `umbra evaluate` recover
-// the letter from it.
+// resumed, equals the uninterrupted scan bit for bit (capture and raw PTU), and `umbra reconstruct` + `umbra
+// evaluate` recover the letter from it.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <thread>
 
+#include "acquisition/ptu_file.h"
 #include "core/capture_io.h"
 #include "core/json_io.h"
 #include "core/mesh_io.h"
@@ -25,8 +26,19 @@ constexpr const char* kTagger = "sim:scene=builtin:T,seed=11,speed=max";
 constexpr const char* kScanner = "sim,limit_deg=30";
 
 std::vector<std::string> AcquireArgs(const testing::TempDir& dir, const std::string& out) {
-  return {"acquire", "--quiet", "--scanner",           kScanner, "--tagger",
-          kTagger,   "--plan",  dir.file("plan.json"), "--out",  dir.file(out)};
+  return {"acquire",  "--quiet",     "--scanner", kScanner,
+          "--tagger", kTagger,       "--plan",    dir.file("plan.json"),
+          "--out",    dir.file(out), "--ptu",     dir.file(out + ".ptu")};
+}
+
+std::vector<std::uint32_t> PtuRecords(const std::string& path) {
+  auto reader = acquisition::PtuReader::Open(path);
+  EXPECT_TRUE(reader.ok()) << reader.status().message();
+  if (!reader.ok()) return {};
+  std::vector<std::uint32_t> all((*reader)->info().num_records);
+  auto n = (*reader)->Read(all);
+  EXPECT_TRUE(n.ok() && *n == all.size());
+  return all;
 }
 
 // Starts `umbra acquire`, waits until its journal holds more than `points` points, then kills it with
@@ -70,8 +82,8 @@ TEST(AcquireCli, KilledTwiceAndResumedEqualsUninterruptedAndRecoversTheLetter) {
   const auto full = testing::RunUmbra(AcquireArgs(dir, "full.h5"));
   ASSERT_EQ(full.exit_code, 0) << full.err;
 
-  // Each point is 256 counts of 4 bytes plus 28 bytes of framing; kill after about 100 and 300 points.
-  const size_t point_bytes = 256 * 4 + 28;
+  // Each point is 256 counts of 4 bytes plus 36 bytes of framing; kill after about 100 and 300 points.
+  const size_t point_bytes = 256 * 4 + 36;
   ASSERT_TRUE(KillMidScan(dir, "resumed.h5", 100 * point_bytes)) << "the scan ended before the first kill";
   ASSERT_TRUE(fs::exists(dir.file("resumed.h5.journal")));
   EXPECT_FALSE(fs::exists(dir.file("resumed.h5")));
@@ -89,6 +101,7 @@ TEST(AcquireCli, KilledTwiceAndResumedEqualsUninterruptedAndRecoversTheLetter) {
   ASSERT_TRUE(a.ok() && b.ok());
   EXPECT_EQ(a->raw_counts, b->raw_counts);
   EXPECT_GT(b->provenance["acquisition"]["points_resumed"].get<int>(), 250);
+  EXPECT_EQ(PtuRecords(dir.file("full.h5.ptu")), PtuRecords(dir.file("resumed.h5.ptu")));
 
   // The truth mesh of the simulated tagger's scene (its defaults: depth 0.5 m, size 0.5 m).
   auto truth = sim::MakeScene("builtin:T", sim::SceneOptions{});
