@@ -56,4 +56,17 @@ inline void WriteTestPtu(const std::string& path, std::uint32_t code,
   if (!s.ok()) ADD_FAILURE() << s.ToString();
 }
 
+// All records of the PTU file at `path` (a test failure, and none, when it cannot be read).
+inline std::vector<std::uint32_t> ReadPtuRecords(const std::string& path) {
+  auto reader = PtuReader::Open(path);
+  if (!reader.ok()) {
+    ADD_FAILURE() << reader.status().ToString();
+    return {};
+  }
+  std::vector<std::uint32_t> all((*reader)->info().num_records);
+  const auto n = (*reader)->Read(all);
+  if (!n.ok() || *n != all.size()) ADD_FAILURE() << path << ": short read";
+  return all;
+}
+
 }  // namespace umbra::acquisition::testing

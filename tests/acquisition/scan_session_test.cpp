@@ -10,11 +10,11 @@
 #include <fstream>
 
 #include "acquisition/point_journal.h"
-#include "acquisition/ptu_file.h"
 #include "core/capture_io.h"
 #include "core/tttr/record_codec.h"
 #include "core/units.h"
 #include "drivers/registry.h"
+#include "tests/acquisition/ptu_test_util.h"
 #include "tests/support/test_support.h"
 
 namespace umbra::acquisition {
@@ -131,7 +131,7 @@ struct SimDevices {
   }
 };
 
-ScanSessionOptions Options(const testing::TempDir& dir, const std::string& name) {
+ScanSessionOptions Options(const umbra::testing::TempDir& dir, const std::string& name) {
   ScanSessionOptions o;
   o.out_path = dir.file(name + ".h5");
   o.time_includes_wall_legs = false;
@@ -144,15 +144,6 @@ Result<ScanSessionSummary> RunOnce(const ScanPlan& plan, const ScanSessionOption
 }
 
 // The records of a PTU file, and how many of them are markers (one per scan point).
-std::vector<std::uint32_t> PtuRecords(const std::string& path) {
-  auto reader = PtuReader::Open(path);
-  EXPECT_TRUE(reader.ok()) << reader.status().message();
-  if (!reader.ok()) return {};
-  std::vector<std::uint32_t> all((*reader)->info().num_records);
-  auto n = (*reader)->Read(all);
-  EXPECT_TRUE(n.ok() && *n == all.size());
-  return all;
-}
 
 size_t Markers(const std::vector<std::uint32_t>& records) {
   const tttr::RecordLayout layout = tttr::FindRecordFormat(tttr::kGenericT3)->layout;
@@ -162,7 +153,7 @@ size_t Markers(const std::vector<std::uint32_t>& records) {
 }
 
 TEST(ScanSession, CompleteScanWritesTheCaptureAndRemovesTheJournal) {
-  testing::TempDir dir;
+  umbra::testing::TempDir dir;
   const ScanPlan plan = SmallPlan();
   const ScanSessionOptions options = Options(dir, "full");
   auto summary = RunOnce(plan, options);
@@ -187,7 +178,7 @@ TEST(ScanSession, CompleteScanWritesTheCaptureAndRemovesTheJournal) {
 }
 
 TEST(ScanSession, InterruptedTwiceAndResumedEqualsUninterruptedBitForBit) {
-  testing::TempDir dir;
+  umbra::testing::TempDir dir;
   const ScanPlan plan = SmallPlan();
   const ScanSessionOptions full = Options(dir, "full");
   ASSERT_TRUE(RunOnce(plan, full).ok());
@@ -218,31 +209,31 @@ TEST(ScanSession, InterruptedTwiceAndResumedEqualsUninterruptedBitForBit) {
 // The raw PTU is durable per point like the journal, and a resumed scan continues the same file: after
 // two interruptions it holds exactly the records of the uninterrupted scan.
 TEST(ScanSession, RawPtuOfAnInterruptedScanEqualsTheUninterruptedOne) {
-  testing::TempDir dir;
+  umbra::testing::TempDir dir;
   const ScanPlan plan = SmallPlan();
   ScanSessionOptions full = Options(dir, "full");
   full.ptu_path = dir.file("full.ptu");
   ASSERT_TRUE(RunOnce(plan, full).ok());
-  const std::vector<std::uint32_t> expected = PtuRecords(full.ptu_path);
+  const std::vector<std::uint32_t> expected = acquisition::testing::ReadPtuRecords(full.ptu_path);
   EXPECT_EQ(Markers(expected), 16u);
 
   ScanSessionOptions part = Options(dir, "parts");
   part.ptu_path = dir.file("parts.ptu");
   part.max_new_points = 5;
   ASSERT_TRUE(RunOnce(plan, part).ok());
-  EXPECT_EQ(Markers(PtuRecords(part.ptu_path)), 5u);
+  EXPECT_EQ(Markers(acquisition::testing::ReadPtuRecords(part.ptu_path)), 5u);
   part.resume = true;
   ASSERT_TRUE(RunOnce(plan, part).ok());
   part.max_new_points = 0;
   auto last = RunOnce(plan, part);
   ASSERT_TRUE(last.ok()) << last.status().message();
   EXPECT_TRUE(last->complete);
-  EXPECT_EQ(PtuRecords(part.ptu_path), expected);
+  EXPECT_EQ(acquisition::testing::ReadPtuRecords(part.ptu_path), expected);
   EXPECT_FALSE(fs::exists(dir.file("parts.ptu.part2")));
 }
 
 TEST(ScanSession, KilledMidPointLosesOnlyThatPoint) {
-  testing::TempDir dir;
+  umbra::testing::TempDir dir;
   const ScanPlan plan = SmallPlan();
   ScanSessionOptions part = Options(dir, "killed");
   part.ptu_path = dir.file("killed.ptu");
@@ -265,7 +256,8 @@ TEST(ScanSession, KilledMidPointLosesOnlyThatPoint) {
   full.ptu_path = dir.file("full.ptu");
   ASSERT_TRUE(RunOnce(plan, full).ok());
   EXPECT_EQ(ReadCapture(full.out_path)->raw_counts, ReadCapture(part.out_path)->raw_counts);
-  EXPECT_EQ(PtuRecords(full.ptu_path), PtuRecords(part.ptu_path));
+  EXPECT_EQ(acquisition::testing::ReadPtuRecords(full.ptu_path),
+            acquisition::testing::ReadPtuRecords(part.ptu_path));
 }
 
 // Runs the plan with a fault; returns the summary or error and how many points the journal kept.
@@ -275,7 +267,7 @@ struct FaultRun {
   size_t ptu_points = 0;  // points (markers) in the raw PTU
 };
 
-FaultRun RunWithTaggerFault(const testing::TempDir& dir, TaggerFault fault, int at_read, int times,
+FaultRun RunWithTaggerFault(const umbra::testing::TempDir& dir, TaggerFault fault, int at_read, int times,
                             int max_retries) {
   SimDevices d;
   FaultyTagger tagger(*d.tagger, fault, at_read, times);
@@ -287,12 +279,12 @@ FaultRun RunWithTaggerFault(const testing::TempDir& dir, TaggerFault fault, int 
   run.result = RunScanSession(*d.scanner, tagger, SmallPlan(), o, *d.context.GetClock());
   nlohmann::json header;
   if (auto pts = PointJournal::ReadPoints(o.journal(), &header); pts.ok()) run.journal_points = pts->size();
-  run.ptu_points = Markers(PtuRecords(o.ptu_path));
+  run.ptu_points = Markers(acquisition::testing::ReadPtuRecords(o.ptu_path));
   return run;
 }
 
 TEST(ScanSessionFaults, FifoOverflowIsRetriedAndTheScanCompletes) {
-  testing::TempDir dir;
+  umbra::testing::TempDir dir;
   FaultRun run = RunWithTaggerFault(dir, TaggerFault::kFifoOverflow, 20, 1, 2);
   ASSERT_TRUE(run.result.ok()) << run.result.status().message();
   EXPECT_TRUE(run.result->complete);
@@ -302,7 +294,7 @@ TEST(ScanSessionFaults, FifoOverflowIsRetriedAndTheScanCompletes) {
 }
 
 TEST(ScanSessionFaults, RepeatedFifoOverflowStopsWithEveryFinishedPointKept) {
-  testing::TempDir dir;
+  umbra::testing::TempDir dir;
   FaultRun run = RunWithTaggerFault(dir, TaggerFault::kFifoOverflow, 20, 100, 2);
   ASSERT_FALSE(run.result.ok());
   const std::string msg = run.result.status().message();
@@ -315,7 +307,7 @@ TEST(ScanSessionFaults, RepeatedFifoOverflowStopsWithEveryFinishedPointKept) {
 }
 
 TEST(ScanSessionFaults, UsbDisconnectStopsAtOnceAndResumeFinishes) {
-  testing::TempDir dir;
+  umbra::testing::TempDir dir;
   FaultRun run = RunWithTaggerFault(dir, TaggerFault::kDisconnect, 30, 1, 5);
   ASSERT_FALSE(run.result.ok());
   EXPECT_EQ(run.result.status().code(), StatusCode::kNotFound);
@@ -331,11 +323,11 @@ TEST(ScanSessionFaults, UsbDisconnectStopsAtOnceAndResumeFinishes) {
   ASSERT_TRUE(resumed.ok()) << resumed.status().message();
   EXPECT_EQ(resumed->steps_resumed, static_cast<int>(kept));
   EXPECT_TRUE(resumed->complete);
-  EXPECT_EQ(Markers(PtuRecords(o.ptu_path)), 16u);
+  EXPECT_EQ(Markers(acquisition::testing::ReadPtuRecords(o.ptu_path)), 16u);
 }
 
 TEST(ScanSessionFaults, LaserSyncLostIsNamed) {
-  testing::TempDir dir;
+  umbra::testing::TempDir dir;
   FaultRun run = RunWithTaggerFault(dir, TaggerFault::kSyncLost, 25, 100, 1);
   ASSERT_FALSE(run.result.ok());
   EXPECT_NE(run.result.status().message().find("laser sync lost"), std::string::npos)
@@ -347,7 +339,7 @@ TEST(ScanSessionFaults, LaserSyncLostIsNamed) {
 TEST(ScanSessionFaults, GalvoErrorReplyAndTimeoutAreRetriedOrStop) {
   for (const Status& fault : {DeviceError("sim galvo: error reply 'ERR 3 coil overload'"),
                               TimeoutError("sim galvo: no reply within 200 ms")}) {
-    testing::TempDir dir;
+    umbra::testing::TempDir dir;
     SimDevices d;
     FaultyScanner once(*d.scanner, fault, 3, 1);
     ScanSessionOptions o = Options(dir, "galvo");
@@ -355,7 +347,7 @@ TEST(ScanSessionFaults, GalvoErrorReplyAndTimeoutAreRetriedOrStop) {
     ASSERT_TRUE(ok.ok()) << ok.status().message();
     EXPECT_EQ(ok->retries, 1);
 
-    testing::TempDir dir2;
+    umbra::testing::TempDir dir2;
     SimDevices d2;
     FaultyScanner always(*d2.scanner, fault, 3, 1000);
     ScanSessionOptions o2 = Options(dir2, "galvo");
@@ -370,18 +362,18 @@ TEST(ScanSessionFaults, GalvoErrorReplyAndTimeoutAreRetriedOrStop) {
 }
 
 TEST(ScanSession, RefusesToOverwriteOrToResumeNothing) {
-  testing::TempDir dir;
+  umbra::testing::TempDir dir;
   ScanSessionOptions o = Options(dir, "x");
   o.resume = true;
   auto r = RunOnce(SmallPlan(), o);
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.status().message().find("no scan journal"), std::string::npos);
-  testing::WriteTextFile(o.out_path, "existing");
+  umbra::testing::WriteTextFile(o.out_path, "existing");
   o.resume = false;
   r = RunOnce(SmallPlan(), o);
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.status().message().find("already exists"), std::string::npos);
-  EXPECT_EQ(testing::ReadTextFile(o.out_path), "existing");
+  EXPECT_EQ(umbra::testing::ReadTextFile(o.out_path), "existing");
 }
 
 // Non-confocal: a 2x2 laser grid, each laser point with a 4x4 sensor grid, over a plate 0.5 m from the wall.
@@ -426,7 +418,7 @@ Result<ScanSessionSummary> RunNonConfocal(ScanSessionOptions options) {
 }
 
 TEST(ScanSessionNonConfocal, TimeOfFlightFollowsTheLaserAndTheSensorPoint) {
-  testing::TempDir dir;
+  umbra::testing::TempDir dir;
   const ScanSessionOptions options = Options(dir, "nc");
   auto summary = RunNonConfocal(options);
   ASSERT_TRUE(summary.ok()) << summary.status().message();
@@ -461,7 +453,7 @@ TEST(ScanSessionNonConfocal, TimeOfFlightFollowsTheLaserAndTheSensorPoint) {
 }
 
 TEST(ScanSessionNonConfocal, InterruptedAndResumedEqualsUninterrupted) {
-  testing::TempDir dir;
+  umbra::testing::TempDir dir;
   const ScanSessionOptions full = Options(dir, "full");
   ASSERT_TRUE(RunNonConfocal(full).ok());
   ScanSessionOptions part = Options(dir, "parts");
@@ -485,35 +477,32 @@ TEST(ScanSessionNonConfocal, InterruptedAndResumedEqualsUninterrupted) {
 // finished point when it persists.
 TEST(ScanSessionNonConfocal, DetectionGalvoFaultIsRetriedOrStopsKeepingFinishedPoints) {
   const Status fault = TimeoutError("sim detection galvo: no reply within 200 ms");
-  {
-    testing::TempDir dir;
+  // The detection galvo fails from its 10th move on, `times` times; returns the result and the journal's
+  // points.
+  auto run = [&](int times, const umbra::testing::TempDir& dir) {
     NonConfocalDevices d;
-    FaultyScanner once(*d.detect, fault, 10, 1);
+    FaultyScanner detect(*d.detect, fault, 10, times);
     ScanSessionOptions o = Options(dir, "nc");
-    o.detection_scanner = &once;
-    auto ok = RunScanSession(*d.laser, *d.tagger, NonConfocalPlan(), o, *d.context.GetClock());
-    ASSERT_TRUE(ok.ok()) << ok.status().message();
-    EXPECT_TRUE(ok->complete);
-    EXPECT_EQ(ok->retries, 1);
-  }
-  testing::TempDir dir;
-  NonConfocalDevices d;
-  FaultyScanner always(*d.detect, fault, 10, 1000);
-  ScanSessionOptions o = Options(dir, "nc");
-  o.detection_scanner = &always;
-  auto stopped = RunScanSession(*d.laser, *d.tagger, NonConfocalPlan(), o, *d.context.GetClock());
-  ASSERT_FALSE(stopped.ok());
-  EXPECT_NE(stopped.status().message().find(fault.message()), std::string::npos)
-      << stopped.status().message();
-  nlohmann::json header;
-  auto pts = PointJournal::ReadPoints(o.journal(), &header);
-  ASSERT_TRUE(pts.ok());
-  EXPECT_EQ(pts->size(), 9u);  // the points before the failing move
-  EXPECT_FALSE(fs::exists(o.out_path));
+    o.detection_scanner = &detect;
+    auto result = RunScanSession(*d.laser, *d.tagger, NonConfocalPlan(), o, *d.context.GetClock());
+    nlohmann::json header;
+    auto points = PointJournal::ReadPoints(o.journal(), &header);
+    return std::make_pair(std::move(result), points.ok() ? points->size() : 0);
+  };
+  umbra::testing::TempDir once_dir, always_dir;
+  const auto [once, once_points] = run(1, once_dir);
+  ASSERT_TRUE(once.ok()) << once.status().message();
+  EXPECT_TRUE(once->complete);
+  EXPECT_EQ(once->retries, 1);
+  const auto [always, kept] = run(1000, always_dir);
+  ASSERT_FALSE(always.ok());
+  EXPECT_NE(always.status().message().find(fault.message()), std::string::npos) << always.status().message();
+  EXPECT_EQ(kept, 9u);  // the points before the failing move
+  EXPECT_FALSE(fs::exists(always_dir.file("nc.h5")));
 }
 
 TEST(ScanSessionNonConfocal, WithoutADetectionScannerFailsClearly) {
-  testing::TempDir dir;
+  umbra::testing::TempDir dir;
   const ScanSessionOptions o = Options(dir, "nc");
   NonConfocalDevices d;
   auto r = RunScanSession(*d.laser, *d.tagger, NonConfocalPlan(), o, *d.context.GetClock());

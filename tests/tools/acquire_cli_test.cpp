@@ -10,11 +10,11 @@
 #include <filesystem>
 #include <thread>
 
-#include "acquisition/ptu_file.h"
 #include "core/capture_io.h"
 #include "core/json_io.h"
 #include "core/mesh_io.h"
 #include "sim/scenes.h"
+#include "tests/acquisition/ptu_test_util.h"
 #include "tests/support/test_support.h"
 
 namespace umbra {
@@ -29,16 +29,6 @@ std::vector<std::string> AcquireArgs(const testing::TempDir& dir, const std::str
   return {"acquire",  "--quiet",     "--scanner", kScanner,
           "--tagger", kTagger,       "--plan",    dir.file("plan.json"),
           "--out",    dir.file(out), "--ptu",     dir.file(out + ".ptu")};
-}
-
-std::vector<std::uint32_t> PtuRecords(const std::string& path) {
-  auto reader = acquisition::PtuReader::Open(path);
-  EXPECT_TRUE(reader.ok()) << reader.status().message();
-  if (!reader.ok()) return {};
-  std::vector<std::uint32_t> all((*reader)->info().num_records);
-  auto n = (*reader)->Read(all);
-  EXPECT_TRUE(n.ok() && *n == all.size());
-  return all;
 }
 
 // Starts `umbra acquire`, waits until its journal holds more than `points` points, then kills it with
@@ -101,7 +91,8 @@ TEST(AcquireCli, KilledTwiceAndResumedEqualsUninterruptedAndRecoversTheLetter) {
   ASSERT_TRUE(a.ok() && b.ok());
   EXPECT_EQ(a->raw_counts, b->raw_counts);
   EXPECT_GT(b->provenance["acquisition"]["points_resumed"].get<int>(), 250);
-  EXPECT_EQ(PtuRecords(dir.file("full.h5.ptu")), PtuRecords(dir.file("resumed.h5.ptu")));
+  EXPECT_EQ(acquisition::testing::ReadPtuRecords(dir.file("full.h5.ptu")),
+            acquisition::testing::ReadPtuRecords(dir.file("resumed.h5.ptu")));
 
   // The truth mesh of the simulated tagger's scene (its defaults: depth 0.5 m, size 0.5 m).
   auto truth = sim::MakeScene("builtin:T", sim::SceneOptions{});
