@@ -205,6 +205,17 @@ void ComputeVisibility(const Mesh& mesh, const Prepared& prep, const ScanGeometr
   if (!impl->shared_visibility) table(g.sensor_points, &impl->sensor_visibility);
 }
 
+// The figures of one render (or gradient) that started at `t0`.
+void FillSummary(std::chrono::steady_clock::time_point t0, const Mesh& mesh, int elements, int measurements,
+                 int threads, RenderSummary* summary) {
+  summary->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  summary->contributions = static_cast<double>(elements) * measurements;
+  summary->triangles = mesh.num_faces();
+  summary->elements = elements;
+  summary->measurements = measurements;
+  summary->threads = threads;
+}
+
 }  // namespace
 
 Status TransientRenderer::Render(const Mesh& mesh, Capture* capture, RenderSummary* summary) {
@@ -272,12 +283,7 @@ Status TransientRenderer::Render(const Mesh& mesh, Capture* capture, RenderSumma
   }
 
   if (summary) {
-    summary->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    summary->contributions = static_cast<double>(ne) * nm;
-    summary->triangles = mesh.num_faces();
-    summary->elements = ne;
-    summary->measurements = nm;
-    summary->threads = threads;
+    FillSummary(t0, mesh, ne, nm, threads, summary);
     summary->total_energy = total_energy;
   }
   return Status::Ok();
@@ -441,14 +447,7 @@ Status TransientRenderer::RenderWithGradient(const Mesh& mesh, const Capture& ca
       dL_dalbedo->assign(1, s);
     }
   }
-  if (summary) {
-    summary->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    summary->contributions = static_cast<double>(ne) * nm;
-    summary->triangles = mesh.num_faces();
-    summary->elements = ne;
-    summary->measurements = nm;
-    summary->threads = threads;
-  }
+  if (summary) FillSummary(t0, mesh, ne, nm, threads, summary);
   return Status::Ok();
 }
 
