@@ -66,7 +66,8 @@ Capture FullCapture(ScanLayout layout) {
   return c;
 }
 
-void ExpectSameCapture(const Capture& a, const Capture& b) {
+// The geometry (bit-exact) and the number of bins.
+void ExpectSameGeometry(const Capture& a, const Capture& b) {
   EXPECT_EQ(a.geometry.layout, b.geometry.layout);
   EXPECT_EQ(a.geometry.laser_grid, b.geometry.laser_grid);
   EXPECT_EQ(a.geometry.sensor_grid, b.geometry.sensor_grid);
@@ -77,6 +78,10 @@ void ExpectSameCapture(const Capture& a, const Capture& b) {
   EXPECT_EQ(a.geometry.laser_origin, b.geometry.laser_origin);
   EXPECT_EQ(a.geometry.sensor_origin, b.geometry.sensor_origin);
   EXPECT_EQ(a.time.bins, b.time.bins);
+}
+
+void ExpectSameCapture(const Capture& a, const Capture& b) {
+  ExpectSameGeometry(a, b);
   EXPECT_EQ(a.time.bin_width_s, b.time.bin_width_s);  // bit-exact, not near
   EXPECT_EQ(a.time.start_s, b.time.start_s);
   EXPECT_EQ(a.time.includes_wall_legs, b.time.includes_wall_legs);
@@ -337,16 +342,7 @@ const std::vector<std::string> kTalKeys = {"H",
                                            "scene_info"};
 
 void ExpectSameTalPart(const Capture& a, const Capture& b) {
-  EXPECT_EQ(a.geometry.layout, b.geometry.layout);
-  EXPECT_EQ(a.geometry.laser_grid, b.geometry.laser_grid);
-  EXPECT_EQ(a.geometry.sensor_grid, b.geometry.sensor_grid);
-  EXPECT_EQ(a.geometry.laser_points, b.geometry.laser_points);
-  EXPECT_EQ(a.geometry.sensor_points, b.geometry.sensor_points);
-  EXPECT_EQ(a.geometry.laser_normals, b.geometry.laser_normals);
-  EXPECT_EQ(a.geometry.sensor_normals, b.geometry.sensor_normals);
-  EXPECT_EQ(a.geometry.laser_origin, b.geometry.laser_origin);
-  EXPECT_EQ(a.geometry.sensor_origin, b.geometry.sensor_origin);
-  EXPECT_EQ(a.time.bins, b.time.bins);
+  ExpectSameGeometry(a, b);
   // Through tal's metres of optical path: equal up to the rounding of * c / c.
   EXPECT_NEAR(a.time.bin_width_s, b.time.bin_width_s, 1e-12 * a.time.bin_width_s);
   EXPECT_NEAR(a.time.start_s, b.time.start_s, 1e-12 * std::abs(a.time.start_s));

@@ -7,15 +7,12 @@
 
 #include "core/tttr/event_codec.h"
 #include "drivers/fpga_tagger_protocol.h"
+#include "tests/support/test_support.h"
 
 namespace umbra::drivers {
 namespace {
 
-std::string Bytes(std::initializer_list<int> b) {
-  std::string s;
-  for (int x : b) s.push_back(char(x));
-  return s;
-}
+using umbra::testing::Bytes;
 
 TEST(UttProtocol, CommandAndReplyBytes) {
   const utt::Command c{utt::Opcode::kSetChannelOffset, 7, 2, uint32_t(-150)};

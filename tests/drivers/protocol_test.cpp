@@ -4,15 +4,12 @@
 #include "drivers/dac_protocol.h"
 #include "drivers/line_framer.h"
 #include "drivers/optotune_protocol.h"
+#include "tests/support/test_support.h"
 
 namespace umbra::drivers {
 namespace {
 
-std::string Bytes(std::initializer_list<int> b) {
-  std::string s;
-  for (int x : b) s.push_back(char(x));
-  return s;
-}
+using umbra::testing::Bytes;
 
 TEST(LineFramer, SplitsLinesAcrossFeedsAndBoundsGarbage) {
   LineFramer f(8);

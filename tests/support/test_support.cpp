@@ -83,4 +83,10 @@ void WriteTextFile(const std::string& path, const std::string& text) {
 
 std::string ReadTextFile(const std::string& path) { return Slurp(path); }
 
+std::string Bytes(std::initializer_list<int> bytes) {
+  std::string s;
+  for (int b : bytes) s.push_back(static_cast<char>(b));
+  return s;
+}
+
 }  // namespace umbra::testing

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <initializer_list>
 #include <string>
 #include <vector>
 
@@ -48,5 +49,8 @@ std::vector<std::string> ListDir(const std::string& dir);
 
 void WriteTextFile(const std::string& path, const std::string& text);
 std::string ReadTextFile(const std::string& path);
+
+// A byte string from byte values, for protocol fixtures: Bytes({0x55, 0x54, 0x0d}).
+std::string Bytes(std::initializer_list<int> bytes);
 
 }  // namespace umbra::testing
