@@ -17,6 +17,7 @@ umbra_add_library(core
     file_head.cpp
     galvo_io.cpp
     hdf5_file.cpp
+    image.cpp
     json_io.cpp
     lct_io.cpp
     mat_file.cpp

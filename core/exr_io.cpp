@@ -15,12 +15,7 @@
 namespace umbra {
 
 Status WriteExr(const std::string& path, const Image& image) {
-  if (image.width <= 0 || image.height <= 0)
-    return InvalidArgumentError(
-        fmt::format("{}: image size {}x{} must be positive", path, image.width, image.height));
-  if (image.pixels.size() != static_cast<size_t>(image.width) * image.height)
-    return InvalidArgumentError(
-        fmt::format("{}: {} pixels for a {}x{} image", path, image.pixels.size(), image.width, image.height));
+  UMBRA_RETURN_IF_ERROR(image.Validate(path));
   return WriteFileAtomically(path, [&](const std::string& tmp) -> Status {
     try {
       Imf::Header header(image.width, image.height);

@@ -1,7 +1,10 @@
 // Image: a single-channel float raster (depth maps, projections, streak images) written as EXR or PNG.
 #pragma once
 
+#include <string>
 #include <vector>
+
+#include "core/status.h"
 
 namespace umbra {
 
@@ -14,6 +17,8 @@ struct Image {
   static Image Zeros(int w, int h) {
     return Image{w, h, std::vector<float>(static_cast<size_t>(w) * h, 0.0f)};
   }
+  // A positive size that matches the pixels; errors name `path`, the file it is about to be written to.
+  Status Validate(const std::string& path) const;
 };
 
 }  // namespace umbra

@@ -136,12 +136,7 @@ Status WritePngRgb(const std::string& path, int width, int height, const std::ve
 
 Status WritePng(const std::string& path, const Image& image, Colormap map, double vmin, double vmax,
                 bool colour_bar) {
-  if (image.width <= 0 || image.height <= 0)
-    return InvalidArgumentError(
-        fmt::format("{}: image size {}x{} must be positive", path, image.width, image.height));
-  if (image.pixels.size() != static_cast<size_t>(image.width) * image.height)
-    return InvalidArgumentError(
-        fmt::format("{}: {} pixels for a {}x{} image", path, image.pixels.size(), image.width, image.height));
+  UMBRA_RETURN_IF_ERROR(image.Validate(path));
   if (!std::isfinite(vmin) || !std::isfinite(vmax))
     return InvalidArgumentError(fmt::format("{}: colour range [{}, {}] is not finite", path, vmin, vmax));
   // A flat range maps everything to the bottom of the map rather than dividing by zero.
