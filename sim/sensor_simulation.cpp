@@ -251,11 +251,13 @@ constexpr std::uint64_t kNoMorePhotons = ~std::uint64_t{0};
 // Poisson counts per pulse and skip empty pulses without a draw each. `gap_scale` = mean gap * 2^24.
 inline void AdvanceToNextPhoton(Rng& rng, double gap_scale, std::uint64_t& position) {
   const double gap = rng.StandardExponential() * gap_scale;
-  if (gap >= 0x1.0p62 || position >= kNoMorePhotons - static_cast<std::uint64_t>(gap)) [[unlikely]] {
+  if (gap >= 0x1.0p62) [[unlikely]] {
     position = kNoMorePhotons;
     return;
   }
-  position += static_cast<std::uint64_t>(gap);
+  // Through int64: one instruction (a double -> uint64 conversion is a branchy sequence on x86-64).
+  const auto step = static_cast<std::uint64_t>(static_cast<std::int64_t>(gap));
+  position = position >= kNoMorePhotons - step ? kNoMorePhotons : position + step;
 }
 
 inline std::int64_t PulseOf(std::uint64_t position) {

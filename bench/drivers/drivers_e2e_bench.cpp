@@ -4,7 +4,8 @@
 // galvo marker, FIFO reads of 1e5 pulses, a histogrammer of max_points=1 on the dwell schedule, Stop).
 // Each point's transient is rendered once in a first pass (its cost is printed separately: a real scan
 // pays it once per point, never per photon). The same records are fed again to fresh histogrammers as
-// the decode + histogram-only baseline.
+// the decode + histogram-only baseline. The scan runs five times (new photons each time: the tagger's
+// seeds count the visits of each point) and the fastest run is printed.
 //   drivers_e2e_bench [signal photons/pulse ...]   (default: 0.05 0.2 0.5; dead time 22 ns, 10 MHz laser)
 #include <time.h>
 #include <unistd.h>
@@ -54,6 +55,7 @@ Result<acquisition::T3Histogrammer> MakeHistogrammer(TimeTagger& tagger, double 
 }
 
 int Run(double signal, const std::string& sensor_path) {
+  constexpr int kRepeats = 5;
   const int points = 16;
   const double dwell_s = 0.1;  // 1e6 pulses per point at 10 MHz
   const double read_s = 0.01;  // one FIFO read per 1e5 pulses
@@ -81,55 +83,68 @@ int Run(double signal, const std::string& sensor_path) {
   }
   const double render_s = Since(t0);
 
-  // Pass 2: the measured scan.
-  std::vector<std::vector<uint32_t>> kept(points);
-  double generate_s = 0, feed_s = 0, bench_copy_s = 0;
-  std::uint64_t photons = 0, counted = 0;
-  t0 = Steady::now();
-  for (int i = 0; i < points; ++i) {
-    if (Status s = (*galvo)->MoveToWallPoint(wall(i)); !s.ok()) return Fail(s);
-    auto hist = MakeHistogrammer(tg, dwell_s);
-    if (!hist.ok()) return Fail(hist.status());
-    if (Status s = tg.Start(); !s.ok()) return Fail(s);
-    if (Status s = (*galvo)->EmitMarker(1); !s.ok()) return Fail(s);
-    while (hist->finished_points() < 1) {
-      ctx->clock->SleepFor(read_s);
-      records.clear();
-      const auto a = Steady::now();
-      if (Status s = tg.ReadRecords(&records); !s.ok()) return Fail(s);
-      const auto b = Steady::now();
-      if (Status s = hist->Feed(records); !s.ok()) return Fail(s);
-      generate_s += b - a;
-      feed_s += Since(b);
-      const double c = Steady::now();
-      kept[i].insert(kept[i].end(), records.begin(), records.end());
-      bench_copy_s += Since(c);  // the bench's own copy for the baseline, not part of the path
+  // Pass 2: the measured scan, repeated; the fastest repetition is reported (the first runs also bring
+  // the core up to speed: a short run on an otherwise idle virtual machine is measured slow).
+  struct Timing {
+    double e2e_s = 1e300, generate_s = 0, feed_s = 0, baseline_s = 0;
+    std::uint64_t photons = 0, counted = 0;
+  };
+  Timing best;
+  for (int repeat = 0; repeat < kRepeats; ++repeat) {
+    Timing t;
+    std::vector<std::vector<uint32_t>> kept(points);
+    double bench_copy_s = 0;
+    t0 = Steady::now();
+    for (int i = 0; i < points; ++i) {
+      if (Status s = (*galvo)->MoveToWallPoint(wall(i)); !s.ok()) return Fail(s);
+      auto hist = MakeHistogrammer(tg, dwell_s);
+      if (!hist.ok()) return Fail(hist.status());
+      if (Status s = tg.Start(); !s.ok()) return Fail(s);
+      if (Status s = (*galvo)->EmitMarker(1); !s.ok()) return Fail(s);
+      while (hist->finished_points() < 1) {
+        ctx->clock->SleepFor(read_s);
+        records.clear();
+        const auto a = Steady::now();
+        if (Status s = tg.ReadRecords(&records); !s.ok()) return Fail(s);
+        const auto b = Steady::now();
+        if (Status s = hist->Feed(records); !s.ok()) return Fail(s);
+        t.generate_s += b - a;
+        t.feed_s += Since(b);
+        const double c = Steady::now();
+        kept[i].insert(kept[i].end(), records.begin(), records.end());
+        bench_copy_s += Since(c);  // the bench's own copy for the baseline, not part of the path
+      }
+      (void)tg.Stop();
+      t.photons += hist->summary().photons;
+      t.counted += hist->summary().counted;
     }
-    (void)tg.Stop();
-    photons += hist->summary().photons;
-    counted += hist->summary().counted;
-  }
-  const double e2e_s = Since(t0) - bench_copy_s;
+    t.e2e_s = Since(t0) - bench_copy_s;
 
-  // Baseline: decode + histogram only, the same records.
-  t0 = Steady::now();
-  std::uint64_t baseline_photons = 0;
-  for (int i = 0; i < points; ++i) {
-    auto hist = MakeHistogrammer(tg, dwell_s);
-    if (!hist.ok()) return Fail(hist.status());
-    if (Status s = hist->Feed(kept[i]); !s.ok()) return Fail(s);
-    hist->Finish();
-    baseline_photons += hist->summary().photons;
+    // Baseline: decode + histogram only, the same records.
+    t0 = Steady::now();
+    std::uint64_t baseline_photons = 0;
+    for (int i = 0; i < points; ++i) {
+      auto hist = MakeHistogrammer(tg, dwell_s);
+      if (!hist.ok()) return Fail(hist.status());
+      if (Status s = hist->Feed(kept[i]); !s.ok()) return Fail(s);
+      hist->Finish();
+      baseline_photons += hist->summary().photons;
+    }
+    t.baseline_s = Since(t0);
+    if (baseline_photons != t.photons) {
+      std::fprintf(stderr, "drivers_e2e_bench: baseline saw %llu photons, the scan %llu\n",
+                   (unsigned long long)baseline_photons, (unsigned long long)t.photons);
+      return 1;
+    }
+    if (t.photons / t.e2e_s > best.photons / best.e2e_s) best = t;
   }
-  const double baseline_s = Since(t0);
-  if (baseline_photons != photons) {
-    std::fprintf(stderr, "drivers_e2e_bench: baseline saw %llu photons, the scan %llu\n",
-                 (unsigned long long)baseline_photons, (unsigned long long)photons);
-    return 1;
-  }
+  const double e2e_s = best.e2e_s, generate_s = best.generate_s, feed_s = best.feed_s,
+               baseline_s = best.baseline_s;
+  const std::uint64_t photons = best.photons, counted = best.counted;
   std::printf(
-      "signal %.3g photons/pulse (dead time on), %d points x %.0f pulses, one core (thread CPU time)\n",
-      signal, points, dwell_s * 1e7);
+      "signal %.3g photons/pulse (dead time on), %d points x %.0f pulses, one core (thread CPU time), "
+      "fastest of %d scans\n",
+      signal, points, dwell_s * 1e7, kRepeats);
   std::printf("  photons %llu (%.3g per pulse detected), %llu in the histogram window\n",
               (unsigned long long)photons, photons / (points * dwell_s * 1e7), (unsigned long long)counted);
   std::printf("  render (once per point, excluded):    %.3f s = %.3g s/point\n", render_s, render_s / points);
