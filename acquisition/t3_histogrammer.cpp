@@ -42,15 +42,19 @@ Result<T3Histogrammer> T3Histogrammer::Create(const tttr::RecordFormat& format, 
   if (h.bins_ > 65535) h.bins_ = 65535;
   h.slots_ = options.channels.empty() ? 1 : static_cast<int>(options.channels.size());
   h.stride_ = static_cast<size_t>(h.slots_) * static_cast<size_t>(h.bins_ + 1);
+  // Histogram storage grows in blocks of about 1 MiB, or of max_points (a scan session's one point: a
+  // fresh 1 MiB block per point would cost page faults that a scan of short dwells notices).
   h.points_per_block_ = std::max<std::int64_t>(1, static_cast<std::int64_t>((1u << 20) / (h.stride_ * 4)));
+  if (options.points.max_points > 0)
+    h.points_per_block_ = std::min(h.points_per_block_, options.points.max_points);
 
   h.bin_of_dtime_.resize(max_dtime + 1);
   for (std::uint32_t d = 0; d <= max_dtime; ++d) {
     // A small tolerance keeps exact multiples of the resolution from falling a bin short by rounding.
+    // (Truncation is the floor here: x >= 0.)
     const double x = (d * resolution_s - options.window_start_s) / h.bin_width_s_ + 1e-9;
-    const double b = std::floor(x);
     h.bin_of_dtime_[d] =
-        (b >= 0 && b < h.bins_) ? static_cast<std::uint16_t>(b) : static_cast<std::uint16_t>(h.bins_);
+        (x >= 0 && x < h.bins_) ? static_cast<std::uint16_t>(x) : static_cast<std::uint16_t>(h.bins_);
   }
   h.slot_of_channel_.fill(options.channels.empty() ? 0 : -1);
   for (size_t s = 0; s < options.channels.size(); ++s) {
