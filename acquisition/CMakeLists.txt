@@ -15,5 +15,5 @@ umbra_add_library(acquisition
 )
 
 # The acquisition session (scan plan on devices, journal, resume, faults) sits on the drivers.
-target_sources(umbra_acquisition PRIVATE point_journal.cpp scan_session.cpp)
+target_sources(umbra_acquisition PRIVATE point_histogrammer.cpp point_journal.cpp scan_session.cpp)
 target_link_libraries(umbra_acquisition PUBLIC umbra_drivers PRIVATE ZLIB::ZLIB)

@@ -5,9 +5,9 @@
 #include <filesystem>
 #include <memory>
 
+#include "acquisition/point_histogrammer.h"
 #include "acquisition/point_journal.h"
 #include "acquisition/ptu_file.h"
-#include "acquisition/t3_histogrammer.h"
 #include "core/capture_io.h"
 #include "core/tttr/record_format.h"
 #include "core/units.h"
@@ -75,9 +75,6 @@ Status Session::Prepare() {
   if (!format)
     return DeviceError(fmt::format("{}: delivers record type {} which this build cannot decode",
                                    tagger_.Describe(), tttr::RecordTypeHex(tagger_.record_type())));
-  if (!format->is_t3())
-    return InvalidArgumentError(tagger_.Describe() +
-                                ": acquisition histograms need T3 mode, the tagger is in T2");
   format_ = *format;
 
   const std::string journal_path = options_.journal();
@@ -122,7 +119,11 @@ Status Session::OpenRawOutput() {
         fmt::format("{}: the raw records of the scan's first {} points are missing (restore "
                     "the file, or resume with another --ptu)",
                     path, journal_->points().size()));
-  const double sync_rate = tagger_.global_resolution_s() > 0 ? 1.0 / tagger_.global_resolution_s() : 0.0;
+  // T3: the sync period is the global resolution; T2 records the sync as events, its rate is measured.
+  double sync_rate =
+      format_.is_t3() && tagger_.global_resolution_s() > 0 ? 1.0 / tagger_.global_resolution_s() : 0.0;
+  if (!format_.is_t3())
+    if (auto rates = tagger_.GetCountRates(); rates.ok()) sync_rate = rates->sync_hz;
   UMBRA_ASSIGN_OR_RETURN(
       raw_, PtuWriter::CreateCheckpointed(path, MakePtuHeader(format_, tagger_.global_resolution_s(),
                                                               tagger_.resolution_s(), sync_rate)));
@@ -146,22 +147,9 @@ Status Session::MoveTo(std::int32_t measurement) {
 Result<PointResult> Session::MeasurePoint(std::int32_t measurement) {
   UMBRA_RETURN_IF_ERROR(MoveTo(measurement));
 
-  T3HistogramOptions h;
-  h.bins = plan_.bins;
-  h.bin_width_s = PicosecondsToSeconds(plan_.bin_width_ps);
-  h.window_start_s = PicosecondsToSeconds(plan_.window_start_ps);
-  if (plan_.channel >= 0) h.channels = {plan_.channel};
-  if (plan_.dwell_s) {
-    h.points.delimiter = PointDelimiter::kSchedule;
-    h.points.dwell_s = *plan_.dwell_s;
-  } else {
-    h.points.delimiter = PointDelimiter::kPhotonCount;
-    h.points.photons_per_point = *plan_.photons_per_point;
-  }
-  h.points.max_points = 1;
   UMBRA_ASSIGN_OR_RETURN(
-      T3Histogrammer histogrammer,
-      T3Histogrammer::Create(format_, tagger_.global_resolution_s(), tagger_.resolution_s(), h));
+      PointHistogrammer histogrammer,
+      PointHistogrammer::Create(format_, tagger_.global_resolution_s(), tagger_.resolution_s(), plan_));
 
   point_records_.clear();
   const double start = clock_.NowSeconds();
@@ -174,7 +162,7 @@ Result<PointResult> Session::MeasurePoint(std::int32_t measurement) {
   std::vector<std::uint32_t> records;
   double last_activity = start;
   Status status;
-  while (histogrammer.finished_points() < 1) {
+  while (!histogrammer.finished()) {
     records.clear();
     status = tagger_.ReadRecords(&records);
     if (!status.ok()) break;
@@ -208,9 +196,8 @@ Result<PointResult> Session::MeasurePoint(std::int32_t measurement) {
   UMBRA_RETURN_IF_ERROR(status);
   UMBRA_RETURN_IF_ERROR(stop);
   PointResult result;
-  const auto hist = histogrammer.histogram(0, 0);
-  result.counts.assign(hist.begin(), hist.end());
-  result.photons = histogrammer.summary().counted;
+  result.counts = histogrammer.counts();
+  result.photons = histogrammer.counted();
   result.seconds = clock_.NowSeconds() - start;
   return result;
 }

@@ -62,6 +62,8 @@ class T2Histogrammer {
   std::span<const std::uint32_t> histogram(int channel) const { return histogram(0, channel); }
   // Points opened so far (kNone: 1; kMarker: one per delimiting marker).
   std::int64_t points() const { return points_; }
+  // Points opened and closed again (by the next point's start, or at max_points).
+  std::int64_t finished_points() const { return open_ ? points_ - 1 : points_; }
   const std::vector<int>& channels() const { return channels_; }
   const T2HistogramSummary& summary() const { return summary_; }
   std::uint64_t failed_record() const { return failed_record_; }

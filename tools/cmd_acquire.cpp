@@ -40,6 +40,10 @@ class AcquireCommand : public Command {
            "dtime 0 is the laser sync (sync: wall legs in the time axis) or the wall (wall); default: wall "
            "for the simulated tagger, sync otherwise")
         ->check(CLI::IsMember({"sync", "wall"}));
+    sub.add_option("--mode", mode_,
+                   "tagger mode: t3 (dtime histograms) or t2 (timetags; photon time since the latest sync)")
+        ->check(CLI::IsMember({"t2", "t3"}))
+        ->capture_default_str();
   }
 
   Status Run(const CommonFlags& flags) override {
@@ -54,8 +58,11 @@ class AcquireCommand : public Command {
       options_.detection_scanner = detect.get();
     }
     UMBRA_ASSIGN_OR_RETURN(auto tagger, drivers::OpenTagger(tagger_, context));
-    UMBRA_RETURN_IF_ERROR(tagger->Configure(drivers::TaggerConfig{}));
-    options_.provenance["command"] = {{"scanner", scanner_}, {"tagger", tagger_}, {"plan_file", plan_path_}};
+    drivers::TaggerConfig config;
+    config.mode = mode_ == "t2" ? drivers::TaggerMode::kT2 : drivers::TaggerMode::kT3;
+    UMBRA_RETURN_IF_ERROR(tagger->Configure(config));
+    options_.provenance["command"] = {
+        {"scanner", scanner_}, {"tagger", tagger_}, {"plan_file", plan_path_}, {"mode", mode_}};
     if (detect) options_.provenance["command"]["detect_scanner"] = detect_scanner_;
     options_.cancel = &g_interrupted;
     std::signal(SIGINT, OnInterrupt);
@@ -87,7 +94,7 @@ class AcquireCommand : public Command {
   }
 
  private:
-  std::string scanner_, detect_scanner_, tagger_, plan_path_, time_origin_;
+  std::string scanner_, detect_scanner_, tagger_, plan_path_, time_origin_, mode_ = "t3";
   acquisition::ScanSessionOptions options_;
 };
 

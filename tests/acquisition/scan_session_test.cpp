@@ -361,6 +361,44 @@ TEST(ScanSessionFaults, GalvoErrorReplyAndTimeoutAreRetriedOrStop) {
   }
 }
 
+// A T2 tagger (timetags, the sync as records) gives the same capture as T3 dtimes: each photon's time since
+// the latest sync, histogrammed per point; the simulated photons are the same in both modes.
+TEST(ScanSession, T2ModeGivesTheT3Capture) {
+  umbra::testing::TempDir dir;
+  const ScanPlan plan = SmallPlan();
+  const ScanSessionOptions t3 = Options(dir, "t3");
+  ASSERT_TRUE(RunOnce(plan, t3).ok());
+  SimDevices d;
+  drivers::TaggerConfig config;
+  config.mode = drivers::TaggerMode::kT2;
+  ASSERT_TRUE(d.tagger->Configure(config).ok());
+  ScanSessionOptions t2 = Options(dir, "t2");
+  t2.ptu_path = dir.file("t2.ptu");
+  auto summary = RunScanSession(*d.scanner, *d.tagger, plan, t2, *d.context.GetClock());
+  ASSERT_TRUE(summary.ok()) << summary.status().message();
+  EXPECT_TRUE(summary->complete);
+  auto a = ReadCapture(t3.out_path);
+  auto b = ReadCapture(t2.out_path);
+  ASSERT_TRUE(a.ok() && b.ok());
+  ASSERT_EQ(a->raw_counts.size(), b->raw_counts.size());
+  // Photons on a bin edge may round to either side (dtime vs timetag difference), so: the same totals
+  // per point within a few photons, and bin by bin within a few counts.
+  std::uint64_t total = 0;
+  size_t differing = 0;
+  for (size_t i = 0; i < a->raw_counts.size(); ++i) {
+    total += a->raw_counts[i];
+    differing += a->raw_counts[i] != b->raw_counts[i];
+    EXPECT_LE(std::abs(static_cast<int>(a->raw_counts[i]) - static_cast<int>(b->raw_counts[i])), 3) << i;
+  }
+  EXPECT_GT(total, 1000u);
+  EXPECT_LT(differing, a->raw_counts.size() / 20);
+  // The raw file is a T2 PTU with the sync rate in its header.
+  auto ptu = PtuReader::Open(t2.ptu_path);
+  ASSERT_TRUE(ptu.ok()) << ptu.status().message();
+  EXPECT_FALSE((*ptu)->info().is_t3());
+  EXPECT_NEAR((*ptu)->info().sync_rate_hz, 1e7, 1.0);
+}
+
 TEST(ScanSession, RefusesToOverwriteOrToResumeNothing) {
   umbra::testing::TempDir dir;
   ScanSessionOptions o = Options(dir, "x");

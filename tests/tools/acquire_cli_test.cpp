@@ -126,6 +126,26 @@ TEST(AcquireCli, BadPlanAndBadDeviceFailWithOneLineAndNoOutput) {
   EXPECT_EQ(testing::ListDir(dir.path()), std::vector<std::string>{"plan.json"});
 }
 
+// --mode t2: the tagger streams timetags (and the sync as records); the capture is histogrammed from them.
+TEST(AcquireCli, T2ModeScansAndRecordsTheMode) {
+  testing::TempDir dir;
+  testing::WriteTextFile(dir.file("plan.json"), R"({"mode": "confocal", "grid": [4, 4], "wall_size_m": 0.5,
+      "dwell_s": 0.002, "bins": 128, "bin_width_ps": 32})");
+  auto args = AcquireArgs(dir, "t2.h5");
+  args.insert(args.end(), {"--mode", "t2"});
+  const auto r = testing::RunUmbra(args);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  auto capture = ReadCapture(dir.file("t2.h5"));
+  ASSERT_TRUE(capture.ok()) << capture.status().message();
+  EXPECT_EQ(capture->provenance["command"]["mode"], "t2");
+  EXPECT_EQ(capture->provenance["acquisition"]["record_type"], "0x00010207");
+  std::uint64_t total = 0;
+  for (auto c : capture->raw_counts) total += c;
+  EXPECT_GT(total, 100u);
+  args.back() = "t4";
+  EXPECT_EQ(testing::RunUmbra(args).exit_code, 2);
+}
+
 // Non-confocal: a detection galvo points the SPAD; without one the plan is refused before anything is
 // written.
 TEST(AcquireCli, NonConfocalNeedsAndUsesADetectScanner) {
