@@ -44,6 +44,11 @@ class AcquireCommand : public Command {
                    "tagger mode: t3 (dtime histograms) or t2 (timetags; photon time since the latest sync)")
         ->check(CLI::IsMember({"t2", "t3"}))
         ->capture_default_str();
+    sub.add_option("--sync-divider", config_.sync_divider,
+                   "record every Nth laser sync (1, 2, 4, ...; fast lasers need it on some taggers)")
+        ->capture_default_str();
+    sub.add_option("--binning", config_.binning, "T3: dtime unit = base resolution x 2^binning")
+        ->capture_default_str();
   }
 
   Status Run(const CommonFlags& flags) override {
@@ -58,11 +63,14 @@ class AcquireCommand : public Command {
       options_.detection_scanner = detect.get();
     }
     UMBRA_ASSIGN_OR_RETURN(auto tagger, drivers::OpenTagger(tagger_, context));
-    drivers::TaggerConfig config;
-    config.mode = mode_ == "t2" ? drivers::TaggerMode::kT2 : drivers::TaggerMode::kT3;
-    UMBRA_RETURN_IF_ERROR(tagger->Configure(config));
-    options_.provenance["command"] = {
-        {"scanner", scanner_}, {"tagger", tagger_}, {"plan_file", plan_path_}, {"mode", mode_}};
+    config_.mode = mode_ == "t2" ? drivers::TaggerMode::kT2 : drivers::TaggerMode::kT3;
+    UMBRA_RETURN_IF_ERROR(tagger->Configure(config_));
+    options_.provenance["command"] = {{"scanner", scanner_},
+                                      {"tagger", tagger_},
+                                      {"plan_file", plan_path_},
+                                      {"mode", mode_},
+                                      {"sync_divider", config_.sync_divider},
+                                      {"binning", config_.binning}};
     if (detect) options_.provenance["command"]["detect_scanner"] = detect_scanner_;
     options_.cancel = &g_interrupted;
     std::signal(SIGINT, OnInterrupt);
@@ -95,6 +103,7 @@ class AcquireCommand : public Command {
 
  private:
   std::string scanner_, detect_scanner_, tagger_, plan_path_, time_origin_, mode_ = "t3";
+  drivers::TaggerConfig config_;
   acquisition::ScanSessionOptions options_;
 };
 

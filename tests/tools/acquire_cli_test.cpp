@@ -127,7 +127,8 @@ TEST(AcquireCli, BadPlanAndBadDeviceFailWithOneLineAndNoOutput) {
 }
 
 // --mode t2: the tagger streams timetags (and the sync as records); the capture is histogrammed from them.
-TEST(AcquireCli, T2ModeScansAndRecordsTheMode) {
+// --binning and --sync-divider reach the tagger.
+TEST(AcquireCli, TaggerModeBinningAndSyncDivider) {
   testing::TempDir dir;
   testing::WriteTextFile(dir.file("plan.json"), R"({"mode": "confocal", "grid": [4, 4], "wall_size_m": 0.5,
       "dwell_s": 0.002, "bins": 128, "bin_width_ps": 32})");
@@ -144,6 +145,28 @@ TEST(AcquireCli, T2ModeScansAndRecordsTheMode) {
   EXPECT_GT(total, 100u);
   args.back() = "t4";
   EXPECT_EQ(testing::RunUmbra(args).exit_code, 2);
+
+  // T3 with 2^1 binning (8 ps dtimes under the 32 ps bins) and a sync divider of 2: the divided sync starts
+  // a 200 ns period, so photons of every second pulse arrive 100 ns late, outside the 4 ns window: about
+  // half the counts of the undivided scan.
+  auto t3 = AcquireArgs(dir, "t3.h5");
+  const auto full = testing::RunUmbra(t3);
+  ASSERT_EQ(full.exit_code, 0) << full.err;
+  auto divided_args = AcquireArgs(dir, "div.h5");
+  divided_args.insert(divided_args.end(), {"--binning", "1", "--sync-divider", "2"});
+  const auto divided = testing::RunUmbra(divided_args);
+  ASSERT_EQ(divided.exit_code, 0) << divided.err;
+  auto a = ReadCapture(dir.file("t3.h5")), b = ReadCapture(dir.file("div.h5"));
+  ASSERT_TRUE(a.ok() && b.ok());
+  EXPECT_EQ(b->provenance["command"]["sync_divider"], 2);
+  std::uint64_t ta = 0, tb = 0;
+  for (auto c : a->raw_counts) ta += c;
+  for (auto c : b->raw_counts) tb += c;
+  EXPECT_NEAR(static_cast<double>(tb) / static_cast<double>(ta), 0.5, 0.1) << ta << " " << tb;
+  divided_args.back() = "3";
+  const auto bad = testing::RunUmbra(divided_args);
+  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_NE(bad.err.find("power of two"), std::string::npos) << bad.err;
 }
 
 // Non-confocal: a detection galvo points the SPAD; without one the plan is refused before anything is
