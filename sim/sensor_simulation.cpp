@@ -106,6 +106,46 @@ std::vector<double> CoatesDetectionProbability(std::span<const double> lambda, i
   return prob;
 }
 
+std::vector<double> StationaryDetectionProbability(std::span<const double> photons_per_pulse,
+                                                   int window_start, int period_bins, int dead_bins,
+                                                   double outside_per_bin) {
+  // On the periodic axis of one laser period (bins 0..period_bins-1, the window at window_start): a
+  // non-paralysable detector is dead at bin b iff it detected within the dead_bins bins before b, and those
+  // detections exclude each other, so with q the stationary detection probability per bin and pulse
+  //   q_b = (1 - exp(-lambda_b)) (1 - sum_{j = b - dead_bins}^{b - 1} q_j)   (indices mod period_bins).
+  // Within one pulse and a detector alive at its start this is Coates (1968); here detections of earlier
+  // pulses (dead time reaching over the period boundary, background and dark counts outside the window)
+  // count too. Solved by sweeping around the period until it repeats (each sweep uses the last one).
+  const int n = static_cast<int>(photons_per_pulse.size());
+  const int p = std::max(period_bins, n + std::max(window_start, 0));
+  std::vector<double> arrive(p, -std::expm1(-outside_per_bin));
+  for (int b = 0; b < n; ++b) arrive[window_start + b] = -std::expm1(-photons_per_pulse[b]);
+  std::vector<double> q(p, 0.0);
+  if (dead_bins <= 0) {
+    q = arrive;
+  } else {
+    // The window sum covers dead_bins bins: whole periods (each sums to the period total) plus a rest.
+    const int whole = dead_bins / p, rest = dead_bins % p;
+    for (int sweep = 0; sweep < 200; ++sweep) {
+      double total = 0.0;
+      for (double v : q) total += v;
+      double partial = 0.0;  // q over the `rest` bins before b (cyclic), from the current values
+      for (int j = p - rest; j < p; ++j) partial += q[j];
+      double change = 0.0;
+      for (int b = 0; b < p; ++b) {
+        const double dead = std::min(1.0, whole * total + partial);
+        const double next = arrive[b] * (1.0 - dead);
+        change = std::max(change, std::abs(next - q[b]));
+        total += next - q[b];
+        q[b] = next;
+        partial += q[b] - q[(b - rest + p) % p];  // the window moves on by one bin
+      }
+      if (change < 1e-13) break;
+    }
+  }
+  return std::vector<double>(q.begin() + window_start, q.begin() + window_start + n);
+}
+
 void ExpectedCounts(const SensorModel& model, const TimeAxis& time, int measurement,
                     std::span<const float> intensity, bool convolve_irf, std::span<double> out,
                     SensorSimulationSummary* summary) {
@@ -130,7 +170,11 @@ void ExpectedCounts(const SensorModel& model, const TimeAxis& time, int measurem
     const int dead_bins = static_cast<int>(std::ceil(model.dead_time_ns * 1e3 / bw_ps));
     std::vector<double> per_pulse(n);
     for (int b = 0; b < n; ++b) per_pulse[b] = x[b] / pulses;
-    const std::vector<double> prob = CoatesDetectionProbability(per_pulse, dead_bins);
+    // Outside the window the detector sees the background and dark counts only.
+    const double period_ps = 1e12 / model.laser_repetition_rate_hz;
+    const std::vector<double> prob = StationaryDetectionProbability(
+        per_pulse, static_cast<int>(std::llround(SecondsToPicoseconds(time.start_s) / bw_ps)),
+        static_cast<int>(std::llround(period_ps / bw_ps)), dead_bins, background / pulses);
     for (int b = 0; b < n; ++b) det[b] = prob[b] * pulses;
   }
   double det_sum = 0.0;

@@ -1,8 +1,9 @@
 // Sensor model applied to expected histograms (DESIGN.md section 2):
 //   lambda_b = gain_m * (I conv IRF)(t - time_offset_m) + background + dark counts,
 //   plus afterpulses (each detection triggers one with probability p after an exponential delay tau,
-//   cascading, wrapping into later laser periods), then dead time / pile-up (Coates 1968: a detection in bin
-//   b needs no earlier detection within the dead time in the same pulse), then Poisson.
+//   cascading, wrapping into later laser periods), then dead time / pile-up (Coates 1968, extended to a
+//   steady pulse train: a detection in bin b needs no earlier detection within the dead time, in this pulse
+//   or an earlier one), then Poisson.
 // Counts are per scan point over SensorModel::exposure_s, i.e. over N = laser_repetition_rate_hz *
 // exposure_s pulses; pile-up is computed per pulse from lambda_b / N.
 //
@@ -64,6 +65,14 @@ void ConvolveIrf(const Irf& irf, const TimeAxis& time, std::span<double> histogr
 // Coates (1968) pile-up: detection probabilities per pulse from the expected photons per pulse and bin, for
 // a dead time of `dead_bins` bins (>= bins: at most one detection per pulse).
 std::vector<double> CoatesDetectionProbability(std::span<const double> photons_per_pulse, int dead_bins);
+
+// Detection probabilities per pulse in the window's bins for a steady pulse train: like Coates, but the
+// detector may still be dead from earlier pulses (a dead time reaching into the next period, background and
+// dark counts outside the window, `outside_per_bin` photons per pulse and bin there). The window starts at
+// bin `window_start` of a period of `period_bins` bins. Used by ExpectedCounts.
+std::vector<double> StationaryDetectionProbability(std::span<const double> photons_per_pulse,
+                                                   int window_start, int period_bins, int dead_bins,
+                                                   double outside_per_bin);
 
 // One detection event of the simulated time tagger.
 struct PhotonEvent {

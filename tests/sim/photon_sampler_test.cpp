@@ -57,6 +57,49 @@ TEST(PhotonSampler, DeadTimePileUpMatchesCoates) {
   EXPECT_GT(s->stats().lost_to_dead_time, 0);
 }
 
+// A dead time longer than the laser period (30 ns at 40 MHz): a detection late in one pulse blocks the
+// start of the next. The expected counts of SimulateSensor (StationaryDetectionProbability) match the
+// photon-by-photon sampler, which models the detector in absolute time; in-pulse Coates does not.
+TEST(PhotonSampler, ExpectedCountsMatchTheSamplerWhenDeadTimeSpansPulses) {
+  SensorModel m = SensorModel::Ideal();
+  m.laser_repetition_rate_hz = 40e6;  // 25 ns period
+  m.dead_time_ns = 30;
+  m.exposure_s = 0.05;                                                                        // 2e6 pulses
+  const TimeAxis axis{400, PicosecondsToSeconds(50.0), PicosecondsToSeconds(2000.0), false};  // 2-22 ns
+  std::vector<double> per_pulse(400, 2e-4);                                                   // background
+  for (int b = 0; b < 400; ++b) per_pulse[b] += 0.25 * std::exp(-0.5 * std::pow((b - 150) / 10.0, 2)) / 25.0;
+  const double pulses = m.laser_repetition_rate_hz * m.exposure_s;
+
+  std::vector<float> intensity(400);
+  for (int b = 0; b < 400; ++b) intensity[b] = static_cast<float>(per_pulse[b] * pulses);
+  std::vector<double> expected(400);
+  ExpectedCounts(m, axis, 0, intensity, /*convolve_irf=*/false, expected);
+
+  PhotonSamplerOptions o;
+  o.apply_irf = false;
+  o.seed = 5;
+  auto s = PhotonSampler::Create(per_pulse, axis, m, 0, o);
+  ASSERT_TRUE(s.ok()) << s.status().message();
+  std::vector<PhotonEvent> ev;
+  s->Next(static_cast<std::int64_t>(pulses), &ev);
+  std::vector<double> h(400, 0.0);
+  for (const PhotonEvent& e : ev) {
+    const int b = static_cast<int>(std::floor((e.time_ps - 2000.0) / 50.0));
+    if (b >= 0 && b < 400) h[b] += 1;
+  }
+  const auto coates = CoatesDetectionProbability(per_pulse, 600);
+  double sampled = 0, stationary = 0, in_pulse = 0;
+  for (int b = 0; b < 400; ++b) {
+    sampled += h[b];
+    stationary += expected[b];
+    in_pulse += coates[b] * pulses;
+  }
+  EXPECT_NEAR(stationary / sampled, 1.0, 0.01) << sampled << " " << stationary;
+  EXPECT_GT(in_pulse / sampled, 1.05) << "the spill into the next pulse must matter in this set-up";
+  // Bin by bin around the peak, within the sampling noise.
+  for (int b = 120; b < 180; ++b) EXPECT_NEAR(h[b], expected[b], 5 * std::sqrt(expected[b]) + 5) << b;
+}
+
 TEST(PhotonSampler, DeadTimeCarriesAcrossPulses) {
   SensorModel m = SensorModel::Ideal();
   m.laser_repetition_rate_hz = 1e9;  // 1 ns period, a 3.2 ns window would not fit: use 8 bins
