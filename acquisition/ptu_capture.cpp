@@ -4,17 +4,15 @@
 #include <vector>
 
 #include "acquisition/ptu_file.h"
-#include "acquisition/t2_histogrammer.h"
-#include "acquisition/t3_histogrammer.h"
+#include "acquisition/stream_histogrammer.h"
 
 namespace umbra::acquisition {
 namespace {
 
 constexpr int kDefaultT2Bins = 4096;
 
-// Feeds every record of `reader` to `feed`, turning its errors into "FILE: byte OFFSET: ..." messages.
-template <typename Histogrammer>
-Status FeedAll(PtuReader& reader, Histogrammer& h, size_t chunk) {
+// Feeds every record of `reader` to `h`, turning its errors into "FILE: byte OFFSET: ..." messages.
+Status FeedAll(PtuReader& reader, StreamHistogrammer& h, size_t chunk) {
   std::vector<std::uint32_t> buffer(chunk);
   for (;;) {
     UMBRA_ASSIGN_OR_RETURN(const size_t n, reader.Read(buffer));
@@ -71,67 +69,46 @@ Result<Capture> HistogramPtu(const std::string& path, const PtuCaptureOptions& o
                                {"record_format", info.format.name},
                                {"records", info.num_records}};
 
-  if (info.is_t3()) {
-    T3HistogramOptions h;
-    h.bins = plan ? plan->bins : options.bins;
-    h.bin_width_s = (plan ? plan->bin_width_ps : options.bin_width_ps) * 1e-12;
-    h.window_start_s = window_start_s;
-    if (channel >= 0) h.channels = {channel};
-    if (plan) h.points = PlanPoints(*plan, order.size());
-    UMBRA_ASSIGN_OR_RETURN(T3Histogrammer hist, T3Histogrammer::Create(info.format, info.global_resolution_s,
-                                                                       info.resolution_s, h));
-    UMBRA_RETURN_IF_ERROR(FeedAll(*reader, hist, options.chunk_records));
-    hist.Finish();
-    capture = Capture::Zeros(geometry, TimeAxis{hist.bins(), hist.bin_width_s(), window_start_s, true});
-    capture.raw_counts.assign(capture.histograms.size(), 0);
-    const std::int64_t points =
-        std::min<std::int64_t>(hist.finished_points(), static_cast<std::int64_t>(order.size()));
-    for (std::int64_t p = 0; p < points; ++p) {
-      const auto counts = hist.histogram(p, 0);
-      std::uint32_t* out =
-          capture.raw_counts.data() + static_cast<size_t>(order[static_cast<size_t>(p)]) * hist.bins();
-      for (int b = 0; b < hist.bins(); ++b) out[b] += counts[static_cast<size_t>(b)];
-    }
-    const HistogramSummary& s = hist.summary();
-    provenance["points_recorded"] = hist.finished_points();
+  StreamHistogramOptions h;
+  h.bins = plan ? plan->bins : options.bins;
+  if (!info.is_t3() && h.bins <= 0) h.bins = kDefaultT2Bins;
+  h.bin_width_s = (plan ? plan->bin_width_ps : options.bin_width_ps) * 1e-12;
+  h.window_start_s = window_start_s;
+  h.channel = channel;
+  if (plan) h.points = PlanPoints(*plan, order.size());
+  UMBRA_ASSIGN_OR_RETURN(
+      StreamHistogrammer hist,
+      StreamHistogrammer::Create(info.format, info.global_resolution_s, info.resolution_s, h));
+  UMBRA_RETURN_IF_ERROR(FeedAll(*reader, hist, options.chunk_records));
+  hist.Finish();
+  capture = Capture::Zeros(geometry, TimeAxis{hist.bins(), hist.bin_width_s(), window_start_s, true});
+  capture.raw_counts.assign(capture.histograms.size(), 0);
+  const std::int64_t points =
+      std::min<std::int64_t>(hist.recorded_points(), static_cast<std::int64_t>(order.size()));
+  for (std::int64_t p = 0; p < points; ++p) {
+    hist.AddCounts(p, std::span<std::uint32_t>(capture.raw_counts)
+                          .subspan(static_cast<size_t>(order[static_cast<size_t>(p)]) * hist.bins(),
+                                   static_cast<size_t>(hist.bins())));
+  }
+  if (const T3Histogrammer* t3 = hist.t3()) {
+    const HistogramSummary& s = t3->summary();
+    provenance["points_recorded"] = hist.recorded_points();
     provenance["points_expected"] = order.size();
     provenance["photons"] = s.photons;
     provenance["photons_counted"] = s.counted;
     provenance["photons_out_of_window"] = s.out_of_window;
     provenance["photons_unassigned"] = s.unassigned;
   } else {
-    T2HistogramOptions h;
-    h.mode = T2HistogramMode::kSinceStart;
-    h.start_channel = 0;
-    if (channel >= 0) h.stop_channels = {channel};
-    h.bins = plan ? plan->bins : (options.bins > 0 ? options.bins : kDefaultT2Bins);
-    h.bin_width_s = (plan ? plan->bin_width_ps : options.bin_width_ps) * 1e-12;
-    h.window_start_s = window_start_s;
-    if (plan) h.points = PlanPoints(*plan, order.size());
-    UMBRA_ASSIGN_OR_RETURN(T2Histogrammer hist,
-                           T2Histogrammer::Create(info.format, info.global_resolution_s, h));
-    UMBRA_RETURN_IF_ERROR(FeedAll(*reader, hist, options.chunk_records));
-    capture = Capture::Zeros(geometry, TimeAxis{hist.bins(), hist.bin_width_s(), window_start_s, true});
-    capture.raw_counts.assign(capture.histograms.size(), 0);
-    const std::int64_t points =
-        std::min<std::int64_t>(hist.points(), static_cast<std::int64_t>(order.size()));
-    for (std::int64_t p = 0; p < points; ++p) {
-      std::uint32_t* out =
-          capture.raw_counts.data() + static_cast<size_t>(order[static_cast<size_t>(p)]) * hist.bins();
-      for (int c : hist.channels()) {
-        const auto counts = hist.histogram(p, c);
-        for (int b = 0; b < hist.bins(); ++b) out[b] += counts[static_cast<size_t>(b)];
-      }
-    }
+    const T2HistogramSummary& s = hist.t2()->summary();
     if (plan) {
-      provenance["points_recorded"] = hist.points();
+      provenance["points_recorded"] = hist.recorded_points();
       provenance["points_expected"] = order.size();
-      provenance["photons_unassigned"] = hist.summary().unassigned;
+      provenance["photons_unassigned"] = s.unassigned;
     }
-    provenance["photons_out_of_window"] = hist.summary().out_of_window;
+    provenance["photons_out_of_window"] = s.out_of_window;
     provenance["t2_start_channel"] = 0;
-    provenance["t2_mode"] = T2HistogramModeName(h.mode);
-    provenance["photons_counted"] = hist.summary().counted;
+    provenance["t2_mode"] = T2HistogramModeName(T2HistogramMode::kSinceStart);
+    provenance["photons_counted"] = s.counted;
   }
   if (plan) {
     capture.acquisition_order = std::move(order);

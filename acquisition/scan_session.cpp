@@ -5,9 +5,9 @@
 #include <filesystem>
 #include <memory>
 
-#include "acquisition/point_histogrammer.h"
 #include "acquisition/point_journal.h"
 #include "acquisition/ptu_file.h"
+#include "acquisition/stream_histogrammer.h"
 #include "core/capture_io.h"
 #include "core/tttr/record_format.h"
 #include "core/units.h"
@@ -147,9 +147,23 @@ Status Session::MoveTo(std::int32_t measurement) {
 Result<PointResult> Session::MeasurePoint(std::int32_t measurement) {
   UMBRA_RETURN_IF_ERROR(MoveTo(measurement));
 
+  // One point: it ends after the dwell time (in stream time) or the photon target.
+  StreamHistogramOptions h;
+  h.bins = plan_.bins;
+  h.bin_width_s = PicosecondsToSeconds(plan_.bin_width_ps);
+  h.window_start_s = PicosecondsToSeconds(plan_.window_start_ps);
+  h.channel = plan_.channel;
+  if (plan_.dwell_s) {
+    h.points.delimiter = PointDelimiter::kSchedule;
+    h.points.dwell_s = *plan_.dwell_s;
+  } else {
+    h.points.delimiter = PointDelimiter::kPhotonCount;
+    h.points.photons_per_point = *plan_.photons_per_point;
+  }
+  h.points.max_points = 1;
   UMBRA_ASSIGN_OR_RETURN(
-      PointHistogrammer histogrammer,
-      PointHistogrammer::Create(format_, tagger_.global_resolution_s(), tagger_.resolution_s(), plan_));
+      StreamHistogrammer histogrammer,
+      StreamHistogrammer::Create(format_, tagger_.global_resolution_s(), tagger_.resolution_s(), h));
 
   point_records_.clear();
   const double start = clock_.NowSeconds();
@@ -162,7 +176,7 @@ Result<PointResult> Session::MeasurePoint(std::int32_t measurement) {
   std::vector<std::uint32_t> records;
   double last_activity = start;
   Status status;
-  while (!histogrammer.finished()) {
+  while (histogrammer.finished_points() < 1) {
     records.clear();
     status = tagger_.ReadRecords(&records);
     if (!status.ok()) break;
@@ -196,7 +210,8 @@ Result<PointResult> Session::MeasurePoint(std::int32_t measurement) {
   UMBRA_RETURN_IF_ERROR(status);
   UMBRA_RETURN_IF_ERROR(stop);
   PointResult result;
-  result.counts = histogrammer.counts();
+  result.counts.assign(static_cast<size_t>(histogrammer.bins()), 0);
+  histogrammer.AddCounts(0, result.counts);
   result.photons = histogrammer.counted();
   result.seconds = clock_.NowSeconds() - start;
   return result;
