@@ -165,25 +165,24 @@ void ExpectedCounts(const SensorModel& model, const TimeAxis& time, int measurem
   double lambda_sum = signal_sum + background * n;
   // Dead time and pile-up per pulse.
   const double pulses = model.laser_repetition_rate_hz * model.exposure_s;
+  // The window's place in the laser period, in bins: pile-up and afterpulses fold over the period.
+  const double period_ps = 1e12 / model.laser_repetition_rate_hz;
+  const int period_bins = std::max(n, static_cast<int>(std::llround(period_ps / bw_ps)));
+  const int window_start = static_cast<int>(std::llround(SecondsToPicoseconds(time.start_s) / bw_ps));
   std::vector<double> det = x;
   if (model.dead_time_ns > 0.0 && pulses > 0.0) {
     const int dead_bins = static_cast<int>(std::ceil(model.dead_time_ns * 1e3 / bw_ps));
     std::vector<double> per_pulse(n);
     for (int b = 0; b < n; ++b) per_pulse[b] = x[b] / pulses;
     // Outside the window the detector sees the background and dark counts only.
-    const double period_ps = 1e12 / model.laser_repetition_rate_hz;
-    const std::vector<double> prob = StationaryDetectionProbability(
-        per_pulse, static_cast<int>(std::llround(SecondsToPicoseconds(time.start_s) / bw_ps)),
-        static_cast<int>(std::llround(period_ps / bw_ps)), dead_bins, background / pulses);
+    const std::vector<double> prob =
+        StationaryDetectionProbability(per_pulse, window_start, period_bins, dead_bins, background / pulses);
     for (int b = 0; b < n; ++b) det[b] = prob[b] * pulses;
   }
   double det_sum = 0.0;
   for (double v : det) det_sum += v;
   double after_sum = 0.0;
   if (model.afterpulsing_probability > 0.0) {
-    const double period_ps = 1e12 / model.laser_repetition_rate_hz;
-    const int period_bins = std::max(n, static_cast<int>(std::llround(period_ps / bw_ps)));
-    const int window_start = static_cast<int>(std::llround(SecondsToPicoseconds(time.start_s) / bw_ps));
     const std::vector<double> after = Afterpulses(
         det, model.afterpulsing_probability, model.afterpulsing_tau_ns * 1e3 / bw_ps,
         static_cast<int>(std::llround(model.dead_time_ns * 1e3 / bw_ps)), period_bins, window_start);
