@@ -110,38 +110,38 @@ std::vector<double> StationaryDetectionProbability(std::span<const double> photo
                                                    int window_start, int period_bins, int dead_bins,
                                                    double outside_per_bin) {
   // On the periodic axis of one laser period (bins 0..period_bins-1, the window at window_start): a
-  // non-paralysable detector is dead at bin b iff it detected within the dead_bins bins before b, and those
+  // non-paralysable detector is dead at bin b iff it detected within the dead time before b, and those
   // detections exclude each other, so with q the stationary detection probability per bin and pulse
-  //   q_b = (1 - exp(-lambda_b)) (1 - sum_{j = b - dead_bins}^{b - 1} q_j)   (indices mod period_bins).
-  // Within one pulse and a detector alive at its start this is Coates (1968); here detections of earlier
-  // pulses (dead time reaching over the period boundary, background and dark counts outside the window)
-  // count too. Solved by sweeping around the period until it repeats (each sweep uses the last one).
+  //   q_b = (1 - exp(-lambda_b)) (1 - sum_{j = b - dead_bins + 1}^{b - 1} q_j)   (indices mod period_bins;
+  // dead_bins counts b itself, whose first photon is the one detected, as in CoatesDetectionProbability).
+  // With a detector alive at the pulse's start and a dead time covering the rest of the window (at most one
+  // detection per pulse) this is Coates (1968); a shorter dead time allows several detections per pulse,
+  // where Coates' exp(-sum lambda) is the paralysable detector's and this the non-paralysable one's (the
+  // photon sampler's). Detections of earlier pulses (dead time reaching over the period boundary, background
+  // and dark counts outside the window) count too. Solved by sweeping around the period until it repeats.
   const int n = static_cast<int>(photons_per_pulse.size());
   const int p = std::max(period_bins, n + std::max(window_start, 0));
   std::vector<double> arrive(p, -std::expm1(-outside_per_bin));
   for (int b = 0; b < n; ++b) arrive[window_start + b] = -std::expm1(-photons_per_pulse[b]);
   std::vector<double> q(p, 0.0);
-  if (dead_bins <= 0) {
-    q = arrive;
-  } else {
-    // The window sum covers dead_bins bins: whole periods (each sums to the period total) plus a rest.
-    const int whole = dead_bins / p, rest = dead_bins % p;
-    for (int sweep = 0; sweep < 200; ++sweep) {
-      double total = 0.0;
-      for (double v : q) total += v;
-      double partial = 0.0;  // q over the `rest` bins before b (cyclic), from the current values
-      for (int j = p - rest; j < p; ++j) partial += q[j];
-      double change = 0.0;
-      for (int b = 0; b < p; ++b) {
-        const double dead = std::min(1.0, whole * total + partial);
-        const double next = arrive[b] * (1.0 - dead);
-        change = std::max(change, std::abs(next - q[b]));
-        total += next - q[b];
-        q[b] = next;
-        partial += q[b] - q[(b - rest + p) % p];  // the window moves on by one bin
-      }
-      if (change < 1e-13) break;
+  // The bins before b that a detection keeps dead: whole periods (each sums to the period total) + a rest.
+  const int before = std::max(dead_bins - 1, 0);
+  const int whole = before / p, rest = before % p;
+  for (int sweep = 0; sweep < 200; ++sweep) {
+    double total = 0.0;
+    for (double v : q) total += v;
+    double partial = 0.0;  // q over the `rest` bins before b (cyclic), from the current values
+    for (int j = p - rest; j < p; ++j) partial += q[j];
+    double change = 0.0;
+    for (int b = 0; b < p; ++b) {
+      const double dead = std::min(1.0, whole * total + partial);
+      const double next = arrive[b] * (1.0 - dead);
+      change = std::max(change, std::abs(next - q[b]));
+      total += next - q[b];
+      q[b] = next;
+      partial += q[b] - q[(b - rest + p) % p];  // the window moves on by one bin
     }
+    if (change < 1e-13) break;
   }
   return std::vector<double>(q.begin() + window_start, q.begin() + window_start + n);
 }

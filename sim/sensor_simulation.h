@@ -66,8 +66,9 @@ void ConvolveIrf(const Irf& irf, const TimeAxis& time, std::span<double> histogr
 // a dead time of `dead_bins` bins (>= bins: at most one detection per pulse).
 std::vector<double> CoatesDetectionProbability(std::span<const double> photons_per_pulse, int dead_bins);
 
-// Detection probabilities per pulse in the window's bins for a steady pulse train: like Coates, but the
-// detector may still be dead from earlier pulses (a dead time reaching into the next period, background and
+// Detection probabilities per pulse in the window's bins for a steady pulse train of a non-paralysable
+// detector: Coates where at most one detection fits in a pulse, but the detector may still be dead from
+// earlier pulses (a dead time reaching into the next period, background and
 // dark counts outside the window, `outside_per_bin` photons per pulse and bin there). The window starts at
 // bin `window_start` of a period of `period_bins` bins. Used by ExpectedCounts.
 std::vector<double> StationaryDetectionProbability(std::span<const double> photons_per_pulse,

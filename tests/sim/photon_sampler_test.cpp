@@ -100,6 +100,38 @@ TEST(PhotonSampler, ExpectedCountsMatchTheSamplerWhenDeadTimeSpansPulses) {
   for (int b = 120; b < 180; ++b) EXPECT_NEAR(h[b], expected[b], 5 * std::sqrt(expected[b]) + 5) << b;
 }
 
+// A dead time much shorter than the window (2 ns in a 20 ns window): several detections per pulse. The
+// detector is non-paralysable (photons while it is dead do not extend the dead time), as the sampler models
+// it; the expected counts follow it, where Coates' exp(-sum lambda) (the paralysable detector) says fewer.
+TEST(PhotonSampler, ExpectedCountsMatchTheSamplerForAShortDeadTime) {
+  SensorModel m = SensorModel::Ideal();
+  m.dead_time_ns = 2;
+  m.exposure_s = 0.02;  // 2e5 pulses at 10 MHz
+  const TimeAxis axis{400, PicosecondsToSeconds(50.0), 0.0, false};  // 0-20 ns
+  const std::vector<double> per_pulse(400, 0.01);                    // 4 photons per pulse
+  const double pulses = m.laser_repetition_rate_hz * m.exposure_s;
+  std::vector<float> intensity(400, static_cast<float>(0.01 * pulses));
+  std::vector<double> expected(400);
+  ExpectedCounts(m, axis, 0, intensity, /*convolve_irf=*/false, expected);
+
+  PhotonSamplerOptions o;
+  o.apply_irf = false;
+  o.seed = 9;
+  auto s = PhotonSampler::Create(per_pulse, axis, m, 0, o);
+  ASSERT_TRUE(s.ok()) << s.status().message();
+  std::vector<PhotonEvent> ev;
+  s->Next(static_cast<std::int64_t>(pulses), &ev);
+  const auto coates = CoatesDetectionProbability(per_pulse, 40);
+  double stationary = 0, paralysable = 0;
+  for (int b = 0; b < 400; ++b) {
+    stationary += expected[b];
+    paralysable += coates[b] * pulses;
+  }
+  const double sampled = static_cast<double>(ev.size());
+  EXPECT_NEAR(stationary / sampled, 1.0, 0.01) << sampled << " " << stationary;
+  EXPECT_LT(paralysable / sampled, 0.98) << paralysable << " " << sampled;
+}
+
 TEST(PhotonSampler, DeadTimeCarriesAcrossPulses) {
   SensorModel m = SensorModel::Ideal();
   m.laser_repetition_rate_hz = 1e9;  // 1 ns period, a 3.2 ns window would not fit: use 8 bins

@@ -65,6 +65,25 @@ TEST(SensorSimulation, GainOffsetBackgroundAndDarkCountsInTheExpectation) {
   EXPECT_NEAR(out[13] - base, 0.5 * 200.0, 1e-9);
 }
 
+// With nothing before the window and a dead time that covers the rest of it (at most one detection per
+// pulse) but ends before the next pulse's window, the steady-state pile-up is Coates', dead-time convention
+// included (dead_bins counts the own bin). With a shorter dead time Coates' exp(-sum lambda) is the
+// paralysable detector's; the non-paralysable one (the photon sampler's) is alive more often.
+TEST(SensorSimulation, StationaryPileUpIsCoatesWithinOnePulse) {
+  const std::vector<double> lambda(32, 0.04);
+  for (int dead_bins : {1, 5, 20, 40, 1000}) {
+    const std::vector<double> coates = CoatesDetectionProbability(lambda, dead_bins);
+    const std::vector<double> steady = StationaryDetectionProbability(lambda, 10, 2000, dead_bins, 0.0);
+    ASSERT_EQ(steady.size(), coates.size());
+    for (size_t b = 0; b < coates.size(); ++b) {
+      if (dead_bins == 1 || dead_bins >= 32)
+        EXPECT_NEAR(steady[b], coates[b], 1e-12) << dead_bins << " " << b;
+      else
+        EXPECT_GE(steady[b], coates[b] - 1e-15) << dead_bins << " " << b;
+    }
+  }
+}
+
 TEST(SensorSimulation, PileUpFollowsCoates) {
   // A dead time longer than the window: at most one detection per pulse, exp(-sum_{j<b} l_j)(1 - exp(-l_b)).
   const int n = 32;
