@@ -77,8 +77,9 @@ TaggedHeader MakePtuHeader(const tttr::RecordFormat& format, double global_resol
 // - Create: written beside `path` and renamed over it on Close(); destroyed without Close(), nothing is left
 //   behind (`umbra convert`, tests).
 // - CreateCheckpointed / ResumeCheckpointed: a scan's raw output, written at `path` from the start; every
-//   Append leaves a complete file (records fsync'ed, then the record count patched and fsync'ed), so a
-//   killed scan keeps every appended point's records and --resume continues the same file.
+//   Append leaves a complete file (records written, the record count patched, one fsync), so a killed
+//   scan keeps every appended point's records and --resume continues the same file (a kill between the
+//   write and the patch leaves records after the count, which ResumeCheckpointed cuts off).
 class PtuWriter {
  public:
   static Result<std::unique_ptr<PtuWriter>> Create(const std::string& path, TaggedHeader header);

@@ -120,10 +120,12 @@ Status Session::OpenRawOutput() {
                     "the file, or resume with another --ptu)",
                     path, journal_->points().size()));
   // T3: the sync period is the global resolution; T2 records the sync as events, its rate is measured.
-  double sync_rate =
-      format_.is_t3() && tagger_.global_resolution_s() > 0 ? 1.0 / tagger_.global_resolution_s() : 0.0;
-  if (!format_.is_t3())
-    if (auto rates = tagger_.GetCountRates(); rates.ok()) sync_rate = rates->sync_hz;
+  double sync_rate = 0.0;
+  if (format_.is_t3()) {
+    if (tagger_.global_resolution_s() > 0) sync_rate = 1.0 / tagger_.global_resolution_s();
+  } else if (auto rates = tagger_.GetCountRates(); rates.ok()) {
+    sync_rate = rates->sync_hz;
+  }
   UMBRA_ASSIGN_OR_RETURN(
       raw_, PtuWriter::CreateCheckpointed(path, MakePtuHeader(format_, tagger_.global_resolution_s(),
                                                               tagger_.resolution_s(), sync_rate)));
