@@ -106,7 +106,7 @@ TEST(PhotonSampler, ExpectedCountsMatchTheSamplerWhenDeadTimeSpansPulses) {
 TEST(PhotonSampler, ExpectedCountsMatchTheSamplerForAShortDeadTime) {
   SensorModel m = SensorModel::Ideal();
   m.dead_time_ns = 2;
-  m.exposure_s = 0.02;  // 2e5 pulses at 10 MHz
+  m.exposure_s = 0.02;                                               // 2e5 pulses at 10 MHz
   const TimeAxis axis{400, PicosecondsToSeconds(50.0), 0.0, false};  // 0-20 ns
   const std::vector<double> per_pulse(400, 0.01);                    // 4 photons per pulse
   const double pulses = m.laser_repetition_rate_hz * m.exposure_s;
