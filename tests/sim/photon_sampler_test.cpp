@@ -57,6 +57,45 @@ TEST(PhotonSampler, DeadTimePileUpMatchesCoates) {
   EXPECT_GT(s->stats().lost_to_dead_time, 0);
 }
 
+// For `per_pulse` photons per pulse in each bin of `axis`: the expected counts of one measurement
+// (ExpectedCounts, no IRF) and the histogram of the photon sampler's detections over the same exposure.
+struct ExpectedAndSampled {
+  std::vector<double> expected, sampled;
+  double pulses = 0;
+};
+
+ExpectedAndSampled ExpectAndSample(const SensorModel& m, const TimeAxis& axis,
+                                   const std::vector<double>& per_pulse, std::uint64_t seed) {
+  ExpectedAndSampled r;
+  r.pulses = m.laser_repetition_rate_hz * m.exposure_s;
+  std::vector<float> intensity(per_pulse.size());
+  for (size_t b = 0; b < per_pulse.size(); ++b) intensity[b] = static_cast<float>(per_pulse[b] * r.pulses);
+  r.expected.resize(per_pulse.size());
+  ExpectedCounts(m, axis, 0, intensity, /*convolve_irf=*/false, r.expected);
+  PhotonSamplerOptions o;
+  o.apply_irf = false;
+  o.seed = seed;
+  auto s = PhotonSampler::Create(per_pulse, axis, m, 0, o);
+  EXPECT_TRUE(s.ok()) << s.status().message();
+  r.sampled.assign(per_pulse.size(), 0.0);
+  if (!s.ok()) return r;
+  std::vector<PhotonEvent> ev;
+  s->Next(static_cast<std::int64_t>(r.pulses), &ev);
+  const double start_ps = SecondsToPicoseconds(axis.start_s),
+               width_ps = SecondsToPicoseconds(axis.bin_width_s);
+  for (const PhotonEvent& e : ev) {
+    const int b = static_cast<int>(std::floor((e.time_ps - start_ps) / width_ps));
+    if (b >= 0 && b < axis.bins) r.sampled[static_cast<size_t>(b)] += 1;
+  }
+  return r;
+}
+
+double Sum(const std::vector<double>& v) {
+  double s = 0;
+  for (double x : v) s += x;
+  return s;
+}
+
 // A dead time longer than the laser period (30 ns at 40 MHz): a detection late in one pulse blocks the
 // start of the next. The expected counts of SimulateSensor (StationaryDetectionProbability) match the
 // photon-by-photon sampler, which models the detector in absolute time; in-pulse Coates does not.
@@ -68,36 +107,14 @@ TEST(PhotonSampler, ExpectedCountsMatchTheSamplerWhenDeadTimeSpansPulses) {
   const TimeAxis axis{400, PicosecondsToSeconds(50.0), PicosecondsToSeconds(2000.0), false};  // 2-22 ns
   std::vector<double> per_pulse(400, 2e-4);                                                   // background
   for (int b = 0; b < 400; ++b) per_pulse[b] += 0.25 * std::exp(-0.5 * std::pow((b - 150) / 10.0, 2)) / 25.0;
-  const double pulses = m.laser_repetition_rate_hz * m.exposure_s;
-
-  std::vector<float> intensity(400);
-  for (int b = 0; b < 400; ++b) intensity[b] = static_cast<float>(per_pulse[b] * pulses);
-  std::vector<double> expected(400);
-  ExpectedCounts(m, axis, 0, intensity, /*convolve_irf=*/false, expected);
-
-  PhotonSamplerOptions o;
-  o.apply_irf = false;
-  o.seed = 5;
-  auto s = PhotonSampler::Create(per_pulse, axis, m, 0, o);
-  ASSERT_TRUE(s.ok()) << s.status().message();
-  std::vector<PhotonEvent> ev;
-  s->Next(static_cast<std::int64_t>(pulses), &ev);
-  std::vector<double> h(400, 0.0);
-  for (const PhotonEvent& e : ev) {
-    const int b = static_cast<int>(std::floor((e.time_ps - 2000.0) / 50.0));
-    if (b >= 0 && b < 400) h[b] += 1;
-  }
-  const auto coates = CoatesDetectionProbability(per_pulse, 600);
-  double sampled = 0, stationary = 0, in_pulse = 0;
-  for (int b = 0; b < 400; ++b) {
-    sampled += h[b];
-    stationary += expected[b];
-    in_pulse += coates[b] * pulses;
-  }
+  const ExpectedAndSampled r = ExpectAndSample(m, axis, per_pulse, 5);
+  const double sampled = Sum(r.sampled), stationary = Sum(r.expected);
+  const double in_pulse = Sum(CoatesDetectionProbability(per_pulse, 600)) * r.pulses;
   EXPECT_NEAR(stationary / sampled, 1.0, 0.01) << sampled << " " << stationary;
   EXPECT_GT(in_pulse / sampled, 1.05) << "the spill into the next pulse must matter in this set-up";
   // Bin by bin around the peak, within the sampling noise.
-  for (int b = 120; b < 180; ++b) EXPECT_NEAR(h[b], expected[b], 5 * std::sqrt(expected[b]) + 5) << b;
+  for (int b = 120; b < 180; ++b)
+    EXPECT_NEAR(r.sampled[b], r.expected[b], 5 * std::sqrt(r.expected[b]) + 5) << b;
 }
 
 // A dead time much shorter than the window (2 ns in a 20 ns window): several detections per pulse. The
@@ -109,25 +126,9 @@ TEST(PhotonSampler, ExpectedCountsMatchTheSamplerForAShortDeadTime) {
   m.exposure_s = 0.02;                                               // 2e5 pulses at 10 MHz
   const TimeAxis axis{400, PicosecondsToSeconds(50.0), 0.0, false};  // 0-20 ns
   const std::vector<double> per_pulse(400, 0.01);                    // 4 photons per pulse
-  const double pulses = m.laser_repetition_rate_hz * m.exposure_s;
-  std::vector<float> intensity(400, static_cast<float>(0.01 * pulses));
-  std::vector<double> expected(400);
-  ExpectedCounts(m, axis, 0, intensity, /*convolve_irf=*/false, expected);
-
-  PhotonSamplerOptions o;
-  o.apply_irf = false;
-  o.seed = 9;
-  auto s = PhotonSampler::Create(per_pulse, axis, m, 0, o);
-  ASSERT_TRUE(s.ok()) << s.status().message();
-  std::vector<PhotonEvent> ev;
-  s->Next(static_cast<std::int64_t>(pulses), &ev);
-  const auto coates = CoatesDetectionProbability(per_pulse, 40);
-  double stationary = 0, paralysable = 0;
-  for (int b = 0; b < 400; ++b) {
-    stationary += expected[b];
-    paralysable += coates[b] * pulses;
-  }
-  const double sampled = static_cast<double>(ev.size());
+  const ExpectedAndSampled r = ExpectAndSample(m, axis, per_pulse, 9);
+  const double sampled = Sum(r.sampled), stationary = Sum(r.expected);
+  const double paralysable = Sum(CoatesDetectionProbability(per_pulse, 40)) * r.pulses;
   EXPECT_NEAR(stationary / sampled, 1.0, 0.01) << sampled << " " << stationary;
   EXPECT_LT(paralysable / sampled, 0.98) << paralysable << " " << sampled;
 }
