@@ -1,26 +1,27 @@
-# drivers: device interfaces, the connection-string registry, pure protocol code and the backends
-# (DESIGN.md section 1). Depends on core and sim (the simulated devices); never on acquisition.
+# drivers: device interfaces, the connection-string registry, pure protocol code and the backends, one folder
+# per backend (DESIGN.md section 1). Depends on core and sim (the simulated devices); never on acquisition.
 umbra_add_library(drivers
   SOURCES
     capability.cpp
     clock.cpp
     connection_string.cpp
-    dac_protocol.cpp
     device_listing.cpp
-    fpga_tagger.cpp
-    fpga_tagger_protocol.cpp
     galvo_scanner.cpp
-    line_framer.cpp
-    optotune_protocol.cpp
-    picoquant_tagger.cpp
     registry.cpp
-    serial_galvo.cpp
-    serial_link.cpp
-    sim_bench.cpp
-    sim_galvo.cpp
-    sim_tagger.cpp
     time_tagger.cpp
-    usb_transport.cpp
+    sim/sim_galvo.cpp
+    sim/sim_optical_bench.cpp
+    sim/sim_tagger.cpp
+    serial/dac_protocol.cpp
+    serial/line_framer.cpp
+    serial/optotune_protocol.cpp
+    serial/read_until_deadline.cpp
+    serial/serial_galvo.cpp
+    serial/serial_link.cpp
+    usb/fpga_tagger.cpp
+    usb/fpga_tagger_protocol.cpp
+    usb/usb_transport.cpp
+    picoquant/picoquant_tagger.cpp
   PUBLIC_DEPS umbra_core
   PRIVATE_DEPS umbra_sim PkgConfig::SERIALPORT PkgConfig::LIBUSB ${CMAKE_DL_LIBS} Threads::Threads
 )

@@ -8,6 +8,16 @@
 
 namespace umbra::drivers {
 
+Capability IntSetting(const char* key, const char* unit, double min, double max, const char* default_value,
+                      const char* description) {
+  return {key, SettingType::kInt, unit, min, max, default_value, {}, description};
+}
+
+Capability RealSetting(const char* key, const char* unit, double min, double max, const char* default_value,
+                       const char* description) {
+  return {key, SettingType::kDouble, unit, min, max, default_value, {}, description};
+}
+
 const char* SettingTypeName(SettingType type) {
   switch (type) {
     case SettingType::kBool:

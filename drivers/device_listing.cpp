@@ -2,7 +2,7 @@
 
 #include <fmt/format.h>
 
-#include "drivers/picoquant_tagger.h"
+#include "drivers/picoquant/picoquant_tagger.h"
 
 namespace umbra::drivers {
 

@@ -8,8 +8,8 @@
 #include <vector>
 
 #include "drivers/registry.h"
-#include "drivers/serial_link.h"
-#include "drivers/usb_transport.h"
+#include "drivers/serial/serial_link.h"
+#include "drivers/usb/usb_transport.h"
 
 namespace umbra::drivers {
 

@@ -13,6 +13,7 @@ umbra_add_test(drivers_test
     picoquant_session_test.cpp
     picoquant_tagger_test.cpp
     protocol_test.cpp
+    read_until_deadline_test.cpp
     registry_test.cpp
     pty_device.cpp
     serial_galvo_session_test.cpp

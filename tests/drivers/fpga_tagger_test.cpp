@@ -1,12 +1,12 @@
 // The FPGA tagger driver through the UsbTransport seam with a fake UTT/1 device, and the protocol on bytes.
-#include "drivers/fpga_tagger.h"
+#include "drivers/usb/fpga_tagger.h"
 
 #include <gtest/gtest.h>
 
 #include <deque>
 
 #include "core/tttr/event_codec.h"
-#include "drivers/fpga_tagger_protocol.h"
+#include "drivers/usb/fpga_tagger_protocol.h"
 #include "tests/support/test_support.h"
 
 namespace umbra::drivers {

@@ -3,7 +3,7 @@
 // serves a deterministic TTTR stream in each family's record layout. PQStub_* lets the test inspect it.
 // With UMBRA_PQSTUB_SIM set at OpenDevice (the settings of a `sim:` tagger, e.g.
 // "scene=builtin:plate,seed=1,signal_per_pulse=0.1"), MultiHarp / HydraHarp serve the simulated tagger's
-// stream instead (drivers/sim_tagger.h, generic layout, resolution = the family's base resolution), with
+// stream instead (drivers/sim/sim_tagger.h, generic layout, resolution = the family's base resolution), with
 // its beam held at `wall_x`, `wall_y` (UMBRA_PQSTUB_WALL="x,y", default the wall centre) and 1 ms of
 // stream per FIFO read: the vendor-library path then carries a real scene's photons.
 #include <algorithm>

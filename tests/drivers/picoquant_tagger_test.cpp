@@ -1,5 +1,5 @@
 // The dlopen PicoQuant driver against the stub vendor library built by these tests (picoquant_stub.cpp).
-#include "drivers/picoquant_tagger.h"
+#include "drivers/picoquant/picoquant_tagger.h"
 
 #include <dlfcn.h>
 #include <gtest/gtest.h>

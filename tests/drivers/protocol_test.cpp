@@ -1,9 +1,9 @@
 // Pure protocol code on byte fixtures (the fixtures were computed independently of this code).
 #include <gtest/gtest.h>
 
-#include "drivers/dac_protocol.h"
-#include "drivers/line_framer.h"
-#include "drivers/optotune_protocol.h"
+#include "drivers/serial/dac_protocol.h"
+#include "drivers/serial/line_framer.h"
+#include "drivers/serial/optotune_protocol.h"
 #include "tests/support/test_support.h"
 
 namespace umbra::drivers {

@@ -9,10 +9,10 @@
 
 #include "acquisition/point_journal.h"
 #include "acquisition/scan_session.h"
-#include "drivers/dac_protocol.h"
-#include "drivers/line_framer.h"
 #include "drivers/registry.h"
-#include "drivers/serial_galvo.h"
+#include "drivers/serial/dac_protocol.h"
+#include "drivers/serial/line_framer.h"
+#include "drivers/serial/serial_galvo.h"
 #include "tests/drivers/pty_device.h"
 #include "tests/support/test_support.h"
 

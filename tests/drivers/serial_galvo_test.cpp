@@ -1,5 +1,5 @@
 // The serial galvo drivers through libserialport against simulated controllers on a pseudo-terminal.
-#include "drivers/serial_galvo.h"
+#include "drivers/serial/serial_galvo.h"
 
 #include <gtest/gtest.h>
 
@@ -7,9 +7,9 @@
 #include <cmath>
 #include <mutex>
 
-#include "drivers/dac_protocol.h"
-#include "drivers/line_framer.h"
-#include "drivers/optotune_protocol.h"
+#include "drivers/serial/dac_protocol.h"
+#include "drivers/serial/line_framer.h"
+#include "drivers/serial/optotune_protocol.h"
 #include "tests/drivers/pty_device.h"
 
 namespace umbra::drivers {

@@ -1,4 +1,4 @@
-#include "drivers/sim_galvo.h"
+#include "drivers/sim/sim_galvo.h"
 
 #include <gtest/gtest.h>
 
@@ -9,7 +9,7 @@ namespace {
 
 TEST(SimGalvo, SettlesOnTheInjectedClockWithACriticallyDampedStep) {
   auto clock = std::make_shared<ManualClock>(100.0);
-  auto bench = std::make_shared<SimBench>(clock);
+  auto bench = std::make_shared<SimOpticalBench>(clock);
   SimGalvo galvo({.settle_ms = 2.0, .limit_deg = 20.0}, bench);
   ASSERT_TRUE(galvo.MoveToAngles({10.0, -4.0}).ok());
   EXPECT_FALSE(bench->beam().on);  // blanked while moving
@@ -40,7 +40,7 @@ TEST(SimGalvo, SettlesOnTheInjectedClockWithACriticallyDampedStep) {
 // Non-confocal: a detection galvo steers the sensor point; the beam is on only when both mirrors settled.
 TEST(SimGalvo, DetectionRoleSteersTheSensorPoint) {
   auto clock = std::make_shared<ManualClock>(0.0);
-  auto bench = std::make_shared<SimBench>(clock);
+  auto bench = std::make_shared<SimOpticalBench>(clock);
   SimGalvo laser({.settle_ms = 1.0, .limit_deg = 20.0}, bench);
   SimGalvo detect({.settle_ms = 2.0, .limit_deg = 20.0, .role = SimGalvoRole::kDetect}, bench);
   const Eigen::Vector3d l(0.1, 0.0, 0.0), s(-0.2, 0.15, 0.0);
@@ -64,7 +64,7 @@ TEST(SimGalvo, DetectionRoleSteersTheSensorPoint) {
 
 TEST(SimGalvo, MovesToWallPointsAndPostsMarkers) {
   auto clock = std::make_shared<ManualClock>();
-  auto bench = std::make_shared<SimBench>(clock);
+  auto bench = std::make_shared<SimOpticalBench>(clock);
   SimGalvo galvo({.settle_ms = 0.5, .limit_deg = 30.0}, bench);
   bench->SetFixedSensorPoint({0.1, 0.2, 0.0});
   ASSERT_TRUE(galvo.MoveToWallPoint({0.3, -0.2, 0.0}).ok());
@@ -83,7 +83,7 @@ TEST(SimGalvo, MovesToWallPointsAndPostsMarkers) {
 }
 
 TEST(SimGalvo, RejectsTargetsOutsideItsLimits) {
-  auto bench = std::make_shared<SimBench>(std::make_shared<ManualClock>());
+  auto bench = std::make_shared<SimOpticalBench>(std::make_shared<ManualClock>());
   SimGalvo galvo({.settle_ms = 1.0, .limit_deg = 5.0}, bench);
   Status s = galvo.MoveToAngles({5.5, 0.0});
   EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);

@@ -1,5 +1,5 @@
 // The simulated tagger with the simulated galvo on a shared bench and a manual clock.
-#include "drivers/sim_tagger.h"
+#include "drivers/sim/sim_tagger.h"
 
 #include <gtest/gtest.h>
 
@@ -9,7 +9,7 @@
 #include "core/tttr/event_codec.h"
 #include "core/units.h"
 #include "drivers/registry.h"
-#include "drivers/sim_galvo.h"
+#include "drivers/sim/sim_galvo.h"
 #include "tests/support/test_support.h"
 
 namespace umbra::drivers {

@@ -1,4 +1,4 @@
-#include "drivers/fpga_tagger_protocol.h"
+#include "drivers/usb/fpga_tagger_protocol.h"
 
 #include <fmt/format.h>
 

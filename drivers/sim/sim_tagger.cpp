@@ -1,4 +1,4 @@
-#include "drivers/sim_tagger.h"
+#include "drivers/sim/sim_tagger.h"
 
 #include <fmt/format.h>
 
@@ -6,6 +6,7 @@
 #include <array>
 #include <bit>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <limits>
 #include <map>
@@ -58,7 +59,7 @@ struct Pending {
 
 class SimTagger : public TimeTagger {
  public:
-  SimTagger(const SimTaggerOptions& o, std::shared_ptr<SimBench> bench, Mesh mesh, SensorModel model)
+  SimTagger(const SimTaggerOptions& o, std::shared_ptr<SimOpticalBench> bench, Mesh mesh, SensorModel model)
       : o_(o), bench_(std::move(bench)), mesh_(std::move(mesh)), model_(std::move(model)) {
     period_ps_ = 1e12 / model_.laser_repetition_rate_hz;
     Eigen::Vector3d lo, hi;
@@ -384,7 +385,7 @@ class SimTagger : public TimeTagger {
   }
 
   SimTaggerOptions o_;
-  std::shared_ptr<SimBench> bench_;
+  std::shared_ptr<SimOpticalBench> bench_;
   Mesh mesh_;
   SensorModel model_;
   Eigen::Vector3d box_lo_, box_hi_;
@@ -427,7 +428,7 @@ Status SimTaggerOptions::Validate() const {
 }
 
 Result<std::unique_ptr<TimeTagger>> OpenSimTagger(const SimTaggerOptions& o,
-                                                  std::shared_ptr<SimBench> bench) {
+                                                  std::shared_ptr<SimOpticalBench> bench) {
   UMBRA_RETURN_IF_ERROR(o.Validate());
   sim::SceneOptions scene_options;
   scene_options.depth_m = o.scene_depth_m;
@@ -442,6 +443,75 @@ Result<std::unique_ptr<TimeTagger>> OpenSimTagger(const SimTaggerOptions& o,
   UMBRA_RETURN_IF_ERROR(tagger->Init());
   UMBRA_RETURN_IF_ERROR(tagger->Configure(TaggerConfig()));
   return std::unique_ptr<TimeTagger>(std::move(tagger));
+}
+
+Result<std::shared_ptr<Clock>> SimClockForSpeed(const std::string& connection, const std::string& speed) {
+  if (speed == "max") return std::shared_ptr<Clock>(std::make_shared<ManualClock>());
+  char* end = nullptr;
+  const double factor = std::strtod(speed.c_str(), &end);
+  if (speed.empty() || *end != '\0' || !(factor > 0) || !std::isfinite(factor))
+    return InvalidArgumentError(fmt::format(
+        "{}: setting 'speed': expected max or a positive real-time factor, got '{}'", connection, speed));
+  if (factor == 1.0) return MakeSystemClock();
+  return std::shared_ptr<Clock>(std::make_shared<ScaledClock>(factor));
+}
+
+Backend SimTaggerBackend() {
+  Backend b;
+  b.kind = DeviceKind::kTagger;
+  b.scheme = "sim";
+  b.summary =
+      "simulated time tagger: generic T3/T2 records rendered from a hidden scene and the sensor model";
+  b.example = "sim:scene=builtin:T,seed=1,speed=max";
+  b.capabilities = {
+      {"scene",
+       SettingType::kString,
+       "",
+       0,
+       -1,
+       "builtin:T",
+       {},
+       "PATH.ply / PATH.obj in wall coordinates, or builtin:NAME"},
+      RealSetting("depth_m", "m", 0.01, 100, "0.5", "built-in scenes: distance from the wall"),
+      RealSetting("size_m", "m", 0.01, 100, "0.5", "built-in scenes: extent"),
+      IntSetting("seed", "", 0, 4294967295.0, "0", "random seed: the same seed gives the same records"),
+      {"speed",
+       SettingType::kString,
+       "",
+       0,
+       -1,
+       "max",
+       {},
+       "max (manual clock, as fast as possible) or a real-time factor"},
+      {"sensor",
+       SettingType::kString,
+       "",
+       0,
+       -1,
+       "",
+       {},
+       "sensor model JSON (default: the SensorModel defaults)"},
+      RealSetting("signal_per_pulse", "photons", 0, 1, "0.02",
+                  "expected signal photons per pulse at the wall centre"),
+      RealSetting("resolution_ps", "ps", 0.1, 1000, "4",
+                  "base resolution (T2 tag unit, T3 bin at binning 0)"),
+  };
+  b.open_tagger = [](const ConnectionString& c, const Settings& s,
+                     DeviceContext& ctx) -> Result<std::unique_ptr<TimeTagger>> {
+    UMBRA_ASSIGN_OR_RETURN(std::shared_ptr<Clock> clock, SimClockForSpeed(c.text, s.text("speed")));
+    if (!ctx.clock && !ctx.bench) ctx.clock = std::move(clock);
+    SimTaggerOptions o;
+    o.scene = s.text("scene");
+    o.scene_depth_m = s.number("depth_m");
+    o.scene_size_m = s.number("size_m");
+    o.seed = std::uint64_t(std::stoull(s.text("seed")));
+    o.sensor_path = s.text("sensor");
+    o.signal_per_pulse = s.number("signal_per_pulse");
+    o.resolution_ps = s.number("resolution_ps");
+    ctx.Bench();
+    return OpenSimTagger(o, ctx.bench);
+  };
+  return b;
 }
 
 }  // namespace umbra::drivers

@@ -1,4 +1,4 @@
-#include "drivers/dac_protocol.h"
+#include "drivers/serial/dac_protocol.h"
 
 #include <fmt/format.h>
 

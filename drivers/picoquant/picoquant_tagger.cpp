@@ -1,4 +1,4 @@
-#include "drivers/picoquant_tagger.h"
+#include "drivers/picoquant/picoquant_tagger.h"
 
 #include <dlfcn.h>
 #include <fmt/format.h>
@@ -340,6 +340,33 @@ Result<std::unique_ptr<TimeTagger>> OpenPicoQuantTagger(const PicoQuantOptions& 
   UMBRA_RETURN_IF_ERROR(tagger->Bind());
   UMBRA_RETURN_IF_ERROR(tagger->OpenAndInitialize(TaggerMode::kT3));
   return std::unique_ptr<TimeTagger>(std::move(tagger));
+}
+
+Backend PicoQuantTaggerBackend() {
+  Backend b;
+  b.kind = DeviceKind::kTagger;
+  b.scheme = "picoquant";
+  b.summary = "PicoQuant MultiHarp / HydraHarp / PicoHarp through mhlib / hhlib / phlib (loaded at run time)";
+  b.example = "picoquant:mhlib?device=0";
+  b.capabilities = {IntSetting("device", "", 0, 7, "0", "device index of the vendor library"),
+                    {"lib",
+                     SettingType::kString,
+                     "",
+                     0,
+                     -1,
+                     "",
+                     {},
+                     "path of the vendor library (default: installer locations)"}};
+  b.open_tagger = [](const ConnectionString& c, const Settings& s,
+                     DeviceContext&) -> Result<std::unique_ptr<TimeTagger>> {
+    UMBRA_ASSIGN_OR_RETURN(PicoQuantFamily family, PicoQuantFamilyFromName(c.target));
+    PicoQuantOptions o;
+    o.family = family;
+    o.device_index = s.integer("device");
+    o.library_path = s.text("lib");
+    return OpenPicoQuantTagger(o);
+  };
+  return b;
 }
 
 }  // namespace umbra::drivers

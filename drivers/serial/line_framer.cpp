@@ -1,4 +1,4 @@
-#include "drivers/line_framer.h"
+#include "drivers/serial/line_framer.h"
 
 namespace umbra::drivers {
 

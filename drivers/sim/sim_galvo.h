@@ -6,8 +6,9 @@
 
 #include <memory>
 
+#include "drivers/backend.h"
 #include "drivers/galvo_scanner.h"
-#include "drivers/sim_bench.h"
+#include "drivers/sim/sim_optical_bench.h"
 
 namespace umbra::drivers {
 
@@ -22,7 +23,7 @@ struct SimGalvoOptions {
 
 class SimGalvo : public GalvoScanner {
  public:
-  SimGalvo(const SimGalvoOptions& options, std::shared_ptr<SimBench> bench);
+  SimGalvo(const SimGalvoOptions& options, std::shared_ptr<SimOpticalBench> bench);
 
   std::string Describe() const override;
   GalvoLimits limits() const override;
@@ -38,10 +39,13 @@ class SimGalvo : public GalvoScanner {
 
  private:
   SimGalvoOptions options_;
-  std::shared_ptr<SimBench> bench_;
+  std::shared_ptr<SimOpticalBench> bench_;
   MirrorAngles start_, target_;
   double move_time_s_ = 0.0;
   bool settled_ = true;
 };
+
+// The registry entry of `sim` galvos (drivers/registry.cpp).
+Backend SimGalvoBackend();
 
 }  // namespace umbra::drivers

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "drivers/backend.h"
 #include "drivers/time_tagger.h"
 
 namespace umbra::drivers {
@@ -33,5 +34,8 @@ struct PicoQuantOptions {
 // Opens and initialises the device (T3 until Configure says otherwise). NotFound when the library or the
 // device is missing, DeviceError with the library's error string otherwise.
 Result<std::unique_ptr<TimeTagger>> OpenPicoQuantTagger(const PicoQuantOptions& options);
+
+// The registry entry of `picoquant:` taggers (drivers/registry.cpp).
+Backend PicoQuantTaggerBackend();
 
 }  // namespace umbra::drivers

@@ -1,4 +1,4 @@
-#include "drivers/optotune_protocol.h"
+#include "drivers/serial/optotune_protocol.h"
 
 #include <fmt/format.h>
 

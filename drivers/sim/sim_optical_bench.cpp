@@ -1,22 +1,22 @@
-#include "drivers/sim_bench.h"
+#include "drivers/sim/sim_optical_bench.h"
 
 #include <algorithm>
 
 namespace umbra::drivers {
 
-void SimBench::SetFixedSensorPoint(const Eigen::Vector3d& point) {
+void SimOpticalBench::SetFixedSensorPoint(const Eigen::Vector3d& point) {
   std::lock_guard<std::mutex> lock(mutex_);
   fixed_sensor_ = true;
   sensor_point_ = point;
   beam_.sensor_point = point;
 }
 
-void SimBench::ClearFixedSensorPoint() {
+void SimOpticalBench::ClearFixedSensorPoint() {
   std::lock_guard<std::mutex> lock(mutex_);
   fixed_sensor_ = false;
 }
 
-void SimBench::BeamMoving(double time_s) {
+void SimOpticalBench::BeamMoving(double time_s) {
   std::lock_guard<std::mutex> lock(mutex_);
   laser_settled_ = false;
   beam_.on = false;
@@ -24,7 +24,7 @@ void SimBench::BeamMoving(double time_s) {
   history_.push_back(beam_);
 }
 
-void SimBench::BeamSettled(const Eigen::Vector3d& laser_point, double time_s) {
+void SimOpticalBench::BeamSettled(const Eigen::Vector3d& laser_point, double time_s) {
   std::lock_guard<std::mutex> lock(mutex_);
   laser_settled_ = true;
   beam_.on = sensor_settled_;
@@ -34,7 +34,7 @@ void SimBench::BeamSettled(const Eigen::Vector3d& laser_point, double time_s) {
   history_.push_back(beam_);
 }
 
-void SimBench::SensorMoving(double time_s) {
+void SimOpticalBench::SensorMoving(double time_s) {
   std::lock_guard<std::mutex> lock(mutex_);
   sensor_settled_ = false;
   beam_.on = false;
@@ -42,7 +42,7 @@ void SimBench::SensorMoving(double time_s) {
   history_.push_back(beam_);
 }
 
-void SimBench::SensorSettled(const Eigen::Vector3d& sensor_point, double time_s) {
+void SimOpticalBench::SensorSettled(const Eigen::Vector3d& sensor_point, double time_s) {
   std::lock_guard<std::mutex> lock(mutex_);
   sensor_settled_ = true;
   fixed_sensor_ = true;
@@ -53,23 +53,23 @@ void SimBench::SensorSettled(const Eigen::Vector3d& sensor_point, double time_s)
   history_.push_back(beam_);
 }
 
-void SimBench::PostMarker(int channel, double time_s) {
+void SimOpticalBench::PostMarker(int channel, double time_s) {
   std::lock_guard<std::mutex> lock(mutex_);
   markers_.push_back({channel, time_s});
 }
 
-BeamState SimBench::beam() const {
+BeamState SimOpticalBench::beam() const {
   std::lock_guard<std::mutex> lock(mutex_);
   return beam_;
 }
 
-std::vector<BeamState> SimBench::BeamHistory(size_t first) const {
+std::vector<BeamState> SimOpticalBench::BeamHistory(size_t first) const {
   std::lock_guard<std::mutex> lock(mutex_);
   if (first >= history_.size()) return {};
   return std::vector<BeamState>(history_.begin() + long(first), history_.end());
 }
 
-std::vector<MarkerEvent> SimBench::TakeMarkers() {
+std::vector<MarkerEvent> SimOpticalBench::TakeMarkers() {
   std::lock_guard<std::mutex> lock(mutex_);
   std::vector<MarkerEvent> out;
   out.swap(markers_);

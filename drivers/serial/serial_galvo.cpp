@@ -1,27 +1,19 @@
-#include "drivers/serial_galvo.h"
+#include "drivers/serial/serial_galvo.h"
 
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 
-#include "drivers/dac_protocol.h"
-#include "drivers/line_framer.h"
-#include "drivers/optotune_protocol.h"
-#include "drivers/serial_link.h"
+#include "drivers/serial/dac_protocol.h"
+#include "drivers/serial/line_framer.h"
+#include "drivers/serial/optotune_protocol.h"
+#include "drivers/serial/read_until_deadline.h"
+#include "drivers/serial/serial_link.h"
 
 namespace umbra::drivers {
 
 namespace {
-
-using SteadyClock = std::chrono::steady_clock;
-
-int RemainingMs(SteadyClock::time_point deadline) {
-  const auto left =
-      std::chrono::duration_cast<std::chrono::milliseconds>(deadline - SteadyClock::now()).count();
-  return int(std::max<long long>(left, 0));
-}
 
 std::string Printable(std::string_view bytes) {
   std::string out;
@@ -52,6 +44,30 @@ Status PollSettled(const SerialGalvoOptions& o, Clock& clock, const std::string&
       return TimeoutError(fmt::format("{}: mirror did not settle within {} ms", device, o.settle_timeout_ms));
     clock.SleepFor(o.settle_poll_ms * 1e-3);
   }
+}
+
+// One text line from `link` within o.timeout_ms of `clock` time; `device` and `shown` (the request) name
+// the failure: a line over 128 bytes (garbage), a partial line (incomplete) or nothing (no reply).
+Result<std::string> ReadLineReply(SerialLink& link, Clock& clock, const SerialGalvoOptions& o,
+                                  const std::string& device, const std::string& shown) {
+  LineFramer framer(128);
+  return ReadUntilDeadline(
+      clock, o.timeout_ms,
+      {[&](int timeout_ms) { return link.ReadSome(timeout_ms); },
+       [&](std::string_view bytes) { framer.Feed(bytes); },
+       [&]() -> Result<std::optional<std::string>> {
+         std::optional<std::string> line = framer.Next();
+         if (line && framer.overflow())
+           return DeviceError(
+               fmt::format("{}: garbage reply to '{}': '{}'", device, shown, Printable(*line)));
+         return line;
+       },
+       [&]() -> Status {
+         if (framer.pending() > 0)
+           return DeviceError(
+               fmt::format("{}: incomplete reply to '{}' within {} ms", device, shown, o.timeout_ms));
+         return TimeoutError(fmt::format("{}: no reply to '{}' within {} ms", device, shown, o.timeout_ms));
+       }});
 }
 
 dac::Command DacCommand(dac::Op op) {
@@ -117,31 +133,15 @@ class DacGalvo : public GalvoScanner {
     const std::string shown = request.substr(0, request.size() - 1);
     UMBRA_RETURN_IF_ERROR(link_->DiscardInput().WithContext(name_));
     UMBRA_RETURN_IF_ERROR(link_->Write(request, o_.timeout_ms).WithContext(name_));
-    const auto deadline = SteadyClock::now() + std::chrono::milliseconds(o_.timeout_ms);
-    LineFramer framer(128);
-    while (true) {
-      if (auto line = framer.Next()) {
-        if (framer.overflow())
-          return DeviceError(fmt::format("{}: garbage reply to '{}': '{}'", name_, shown, Printable(*line)));
-        Result<dac::Reply> reply = dac::ParseReply(*line, c.op, o_.checksum);
-        if (!reply.ok())
-          return DeviceError(fmt::format("{}: garbage reply to '{}': {}", name_, shown,
-                                         Printable(reply.status().message())));
-        if (reply->kind == dac::Reply::Kind::kError)
-          return DeviceError(fmt::format("{}: '{}' failed: error {} {}", name_, shown, reply->error_code,
-                                         reply->error_message));
-        return reply;
-      }
-      const int left = RemainingMs(deadline);
-      if (left == 0) {
-        if (framer.pending() > 0)
-          return DeviceError(
-              fmt::format("{}: incomplete reply to '{}' within {} ms", name_, shown, o_.timeout_ms));
-        return TimeoutError(fmt::format("{}: no reply to '{}' within {} ms", name_, shown, o_.timeout_ms));
-      }
-      UMBRA_ASSIGN_OR_RETURN(std::string bytes, link_->ReadSome(left));
-      framer.Feed(bytes);
-    }
+    UMBRA_ASSIGN_OR_RETURN(std::string line, ReadLineReply(*link_, *clock_, o_, name_, shown));
+    Result<dac::Reply> reply = dac::ParseReply(line, c.op, o_.checksum);
+    if (!reply.ok())
+      return DeviceError(
+          fmt::format("{}: garbage reply to '{}': {}", name_, shown, Printable(reply.status().message())));
+    if (reply->kind == dac::Reply::Kind::kError)
+      return DeviceError(
+          fmt::format("{}: '{}' failed: error {} {}", name_, shown, reply->error_code, reply->error_message));
+    return reply;
   }
 
   SerialGalvoOptions o_;
@@ -169,7 +169,7 @@ class OptotuneGalvo : public GalvoScanner {
     if (mode_ == OptotuneMode::kSimple) {
       UMBRA_RETURN_IF_ERROR(link_->DiscardInput().WithContext(name_));
       UMBRA_RETURN_IF_ERROR(link_->Write(optotune::kHandshake, o_.timeout_ms).WithContext(name_));
-      UMBRA_ASSIGN_OR_RETURN(std::string line, ReadLine("Start"));
+      UMBRA_ASSIGN_OR_RETURN(std::string line, ReadLineReply(*link_, *clock_, o_, name_, "Start"));
       if (line != "OK")
         return DeviceError(
             fmt::format("{}: handshake 'Start' answered '{}' instead of 'OK'", name_, Printable(line)));
@@ -229,42 +229,25 @@ class OptotuneGalvo : public GalvoScanner {
   }
 
  private:
-  Result<std::string> ReadLine(const std::string& shown) {
-    const auto deadline = SteadyClock::now() + std::chrono::milliseconds(o_.timeout_ms);
-    LineFramer framer(128);
-    while (true) {
-      if (auto line = framer.Next()) {
-        if (framer.overflow())
-          return DeviceError(fmt::format("{}: garbage reply to '{}': '{}'", name_, shown, Printable(*line)));
-        return *line;
-      }
-      const int left = RemainingMs(deadline);
-      if (left == 0)
-        return TimeoutError(fmt::format("{}: no reply to '{}' within {} ms", name_, shown, o_.timeout_ms));
-      UMBRA_ASSIGN_OR_RETURN(std::string bytes, link_->ReadSome(left));
-      framer.Feed(bytes);
-    }
-  }
-
   Result<std::string> ReadFrame(const std::string& shown) {
-    const auto deadline = SteadyClock::now() + std::chrono::milliseconds(o_.timeout_ms);
     optotune::FrameDecoder decoder;
-    while (true) {
-      Result<std::optional<std::string>> frame = decoder.Next();
-      if (!frame.ok())
-        return DeviceError(
-            fmt::format("{}: garbage reply to {}: {}", name_, shown, frame.status().message()));
-      if (frame->has_value()) return **frame;
-      const int left = RemainingMs(deadline);
-      if (left == 0) {
-        if (decoder.skipped_bytes() > 0)
-          return DeviceError(fmt::format("{}: garbage reply to {}: {} bytes outside any frame", name_, shown,
-                                         decoder.skipped_bytes()));
-        return TimeoutError(fmt::format("{}: no reply to {} within {} ms", name_, shown, o_.timeout_ms));
-      }
-      UMBRA_ASSIGN_OR_RETURN(std::string bytes, link_->ReadSome(left));
-      decoder.Feed(bytes);
-    }
+    return ReadUntilDeadline(
+        *clock_, o_.timeout_ms,
+        {[&](int timeout_ms) { return link_->ReadSome(timeout_ms); },
+         [&](std::string_view bytes) { decoder.Feed(bytes); },
+         [&]() -> Result<std::optional<std::string>> {
+           Result<std::optional<std::string>> frame = decoder.Next();
+           if (!frame.ok())
+             return DeviceError(
+                 fmt::format("{}: garbage reply to {}: {}", name_, shown, frame.status().message()));
+           return frame;
+         },
+         [&]() -> Status {
+           if (decoder.skipped_bytes() > 0)
+             return DeviceError(fmt::format("{}: garbage reply to {}: {} bytes outside any frame", name_,
+                                            shown, decoder.skipped_bytes()));
+           return TimeoutError(fmt::format("{}: no reply to {} within {} ms", name_, shown, o_.timeout_ms));
+         }});
   }
 
   Result<optotune::Response> Request(const optotune::Request& request) {
@@ -274,7 +257,8 @@ class OptotuneGalvo : public GalvoScanner {
     if (mode_ == OptotuneMode::kSimple) {
       UMBRA_RETURN_IF_ERROR(
           link_->Write(optotune::EncodeTextRequest(request), o_.timeout_ms).WithContext(name_));
-      UMBRA_ASSIGN_OR_RETURN(std::string line, ReadLine(shown));
+      UMBRA_ASSIGN_OR_RETURN(std::string line, ReadLineReply(*link_, *clock_, o_, name_,
+                                                             optotune::CommandName(request.command)));
       response = optotune::ParseTextResponse(line, request);
     } else {
       UMBRA_RETURN_IF_ERROR(
@@ -327,6 +311,78 @@ Result<std::unique_ptr<GalvoScanner>> OpenOptotuneGalvo(const SerialGalvoOptions
   auto galvo = std::make_unique<OptotuneGalvo>(options, std::move(link), mode);
   UMBRA_RETURN_IF_ERROR(galvo->Init());
   return std::unique_ptr<GalvoScanner>(std::move(galvo));
+}
+
+namespace {
+
+std::vector<Capability> SerialCapabilities(const char* protocol) {
+  return {
+      {"protocol",
+       SettingType::kChoice,
+       "",
+       0,
+       -1,
+       "",
+       {protocol},
+       "controller protocol (selects the backend)"},
+      IntSetting("baud", "Bd", 300, 4000000, "115200", "baud rate (8N1, no flow control)"),
+      IntSetting("timeout_ms", "ms", 1, 60000, "200", "reply timeout per request"),
+      IntSetting("settle_timeout_ms", "ms", 1, 60000, "1000",
+                 "give up waiting for the mirror to settle after this"),
+      RealSetting("limit_deg", "deg", 0, 90, "0",
+                  "narrow the controller's limits to +-this optical angle (0: keep)"),
+  };
+}
+
+SerialGalvoOptions SerialOptions(const ConnectionString& c, const Settings& s, DeviceContext& ctx) {
+  SerialGalvoOptions o;
+  o.path = c.target;
+  o.baud = s.integer("baud");
+  o.timeout_ms = s.integer("timeout_ms");
+  o.settle_timeout_ms = s.integer("settle_timeout_ms");
+  o.limit_deg = s.number("limit_deg");
+  o.clock = ctx.GetClock();
+  return o;
+}
+
+}  // namespace
+
+Backend DacGalvoBackend() {
+  Backend b;
+  b.kind = DeviceKind::kGalvo;
+  b.scheme = "serial";
+  b.protocol = "udac";
+  b.summary = "microcontroller DAC board speaking UDAC/1 (docs/devices.md)";
+  b.example = "serial:/dev/ttyACM0?protocol=udac&baud=115200";
+  b.capabilities = SerialCapabilities("udac");
+  b.capabilities.push_back(
+      {"checksum", SettingType::kBool, "", 0, -1, "false", {}, "send and require *HH checksums"});
+  b.open_galvo = [](const ConnectionString& c, const Settings& s, DeviceContext& ctx) {
+    SerialGalvoOptions o = SerialOptions(c, s, ctx);
+    o.checksum = s.flag("checksum");
+    return OpenDacGalvo(o);
+  };
+  return b;
+}
+
+Backend OptotuneGalvoBackend() {
+  Backend b;
+  b.kind = DeviceKind::kGalvo;
+  b.scheme = "serial";
+  b.protocol = "optotune";
+  b.summary = "Optotune MR-E-2 mirror controller, simple (text) or binary framed mode";
+  b.example = "serial:/dev/ttyACM0?protocol=optotune&mode=binary";
+  b.capabilities = SerialCapabilities("optotune");
+  b.capabilities.push_back(
+      {"mode", SettingType::kChoice, "", 0, -1, "simple", {"simple", "binary"}, "protocol mode"});
+  b.capabilities.push_back(
+      RealSetting("full_scale_deg", "deg", 0.1, 90, "25", "optical angle at normalised input 1"));
+  b.open_galvo = [](const ConnectionString& c, const Settings& s, DeviceContext& ctx) {
+    SerialGalvoOptions o = SerialOptions(c, s, ctx);
+    o.full_scale_deg = s.number("full_scale_deg");
+    return OpenOptotuneGalvo(o, s.text("mode") == "binary" ? OptotuneMode::kBinary : OptotuneMode::kSimple);
+  };
+  return b;
 }
 
 }  // namespace umbra::drivers

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "core/status.h"
+#include "drivers/backend.h"
 #include "drivers/clock.h"
 #include "drivers/galvo_scanner.h"
 
@@ -29,5 +30,10 @@ enum class OptotuneMode { kSimple, kBinary };
 
 Result<std::unique_ptr<GalvoScanner>> OpenDacGalvo(const SerialGalvoOptions& options);
 Result<std::unique_ptr<GalvoScanner>> OpenOptotuneGalvo(const SerialGalvoOptions& options, OptotuneMode mode);
+
+// The registry entries of `serial:` galvos, selected by protocol=udac / protocol=optotune
+// (drivers/registry.cpp).
+Backend DacGalvoBackend();
+Backend OptotuneGalvoBackend();
 
 }  // namespace umbra::drivers

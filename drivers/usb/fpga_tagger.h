@@ -4,8 +4,9 @@
 
 #include <memory>
 
+#include "drivers/backend.h"
 #include "drivers/time_tagger.h"
-#include "drivers/usb_transport.h"
+#include "drivers/usb/usb_transport.h"
 
 namespace umbra::drivers {
 
@@ -18,5 +19,8 @@ struct FpgaTaggerOptions {
 // Handshakes (GET_VERSION must answer 1) and reads the device description.
 Result<std::unique_ptr<TimeTagger>> OpenFpgaTagger(std::unique_ptr<UsbTransport> transport,
                                                    const FpgaTaggerOptions& options = {});
+
+// The registry entry of `usb:` taggers (drivers/registry.cpp).
+Backend FpgaTaggerBackend();
 
 }  // namespace umbra::drivers

@@ -1,5 +1,5 @@
-// SimBench: the simulated optical bench the simulated galvo and the simulated time tagger share. The galvo
-// says where the beam points and posts a marker per scan point; the tagger reads both to synthesise the
+// SimOpticalBench: the simulated optical bench the simulated galvo and the simulated time tagger share. The
+// galvo says where the beam points and posts a marker per scan point; the tagger reads both to synthesise the
 // record stream of that point. It also holds the injected clock both devices run on.
 #pragma once
 
@@ -24,9 +24,9 @@ struct BeamState {
   double since_s = 0.0;                                    // bench time at which this state began
 };
 
-class SimBench {
+class SimOpticalBench {
  public:
-  explicit SimBench(std::shared_ptr<Clock> clock) : clock_(std::move(clock)) {}
+  explicit SimOpticalBench(std::shared_ptr<Clock> clock) : clock_(std::move(clock)) {}
   Clock& clock() { return *clock_; }
   std::shared_ptr<Clock> shared_clock() const { return clock_; }
 

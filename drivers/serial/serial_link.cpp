@@ -1,4 +1,4 @@
-#include "drivers/serial_link.h"
+#include "drivers/serial/serial_link.h"
 
 #include <fmt/format.h>
 #include <libserialport.h>

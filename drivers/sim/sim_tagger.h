@@ -15,7 +15,8 @@
 #include <string>
 
 #include "core/sensor_model.h"
-#include "drivers/sim_bench.h"
+#include "drivers/backend.h"
+#include "drivers/sim/sim_optical_bench.h"
 #include "drivers/time_tagger.h"
 
 namespace umbra::drivers {
@@ -35,6 +36,13 @@ struct SimTaggerOptions {
 
 // Opens the scene and the sensor model; the tagger runs on `bench`'s clock.
 Result<std::unique_ptr<TimeTagger>> OpenSimTagger(const SimTaggerOptions& options,
-                                                  std::shared_ptr<SimBench> bench);
+                                                  std::shared_ptr<SimOpticalBench> bench);
+
+// The clock of a simulation at `speed` (the sim tagger's setting): "max" gives a manual clock (as fast as
+// possible), a factor > 0 real time scaled by it (1: the system clock). Errors name `connection`.
+Result<std::shared_ptr<Clock>> SimClockForSpeed(const std::string& connection, const std::string& speed);
+
+// The registry entry of `sim:` taggers (drivers/registry.cpp).
+Backend SimTaggerBackend();
 
 }  // namespace umbra::drivers

@@ -1,4 +1,4 @@
-#include "drivers/usb_transport.h"
+#include "drivers/usb/usb_transport.h"
 
 #include <fmt/format.h>
 #include <libusb.h>
