@@ -11,6 +11,8 @@
 #include <fstream>
 #include <iterator>
 
+#include "core/little_endian.h"
+
 namespace umbra::acquisition {
 
 namespace {
@@ -24,19 +26,6 @@ constexpr std::uint32_t kMaxHeader = 1u << 26;
 std::uint32_t Crc(const std::string& bytes) {
   return static_cast<std::uint32_t>(
       crc32(0L, reinterpret_cast<const Bytef*>(bytes.data()), static_cast<uInt>(bytes.size())));
-}
-
-template <typename T>
-void Put(std::string* out, T value) {
-  out->append(reinterpret_cast<const char*>(&value), sizeof(T));
-}
-
-template <typename T>
-bool Get(const std::string& in, size_t* pos, T* value) {
-  if (*pos + sizeof(T) > in.size()) return false;
-  std::memcpy(value, in.data() + *pos, sizeof(T));
-  *pos += sizeof(T);
-  return true;
 }
 
 Status WriteAll(int fd, const std::string& bytes, const std::string& path) {
@@ -55,17 +44,17 @@ Status WriteAll(int fd, const std::string& bytes, const std::string& path) {
 
 std::string EncodePoint(const JournalPoint& p) {
   std::string body;
-  Put(&body, p.step);
-  Put(&body, p.measurement);
-  Put(&body, p.repeat);
-  Put(&body, static_cast<std::uint32_t>(p.counts.size()));
-  Put(&body, p.photons);
-  Put(&body, p.raw_records);
-  body.append(reinterpret_cast<const char*>(p.counts.data()), p.counts.size() * sizeof(std::uint32_t));
+  AppendLittleEndian(&body, p.step);
+  AppendLittleEndian(&body, p.measurement);
+  AppendLittleEndian(&body, p.repeat);
+  AppendLittleEndian(&body, static_cast<std::uint32_t>(p.counts.size()));
+  AppendLittleEndian(&body, p.photons);
+  AppendLittleEndian(&body, p.raw_records);
+  for (std::uint32_t c : p.counts) AppendLittleEndian(&body, c);
   std::string record;
-  Put(&record, kPointMagic);
+  AppendLittleEndian(&record, kPointMagic);
   record += body;
-  Put(&record, Crc(body));
+  AppendLittleEndian(&record, Crc(body));
   return record;
 }
 
@@ -76,7 +65,7 @@ Result<size_t> ParseHeader(const std::string& bytes, const std::string& path, nl
     return FormatError(path + ": not an Umbra scan journal (bad magic)");
   pos = sizeof(kMagic);
   std::uint32_t version = 0, n = 0, crc = 0;
-  if (!Get(bytes, &pos, &version) || !Get(bytes, &pos, &n))
+  if (!ReadLittleEndian(bytes, &pos, &version) || !ReadLittleEndian(bytes, &pos, &n))
     return FormatError(path + ": journal header truncated");
   if (version != kVersion)
     return FormatError(
@@ -86,7 +75,7 @@ Result<size_t> ParseHeader(const std::string& bytes, const std::string& path, nl
   if (n > kMaxHeader || pos + n + 4 > bytes.size()) return FormatError(path + ": journal header truncated");
   const std::string text = bytes.substr(pos, n);
   pos += n;
-  Get(bytes, &pos, &crc);
+  ReadLittleEndian(bytes, &pos, &crc);
   if (crc != Crc(text)) return FormatError(path + ": journal header is corrupt (CRC mismatch)");
   *header = nlohmann::json::parse(text, nullptr, false);
   if (header->is_discarded()) return FormatError(path + ": journal header is not JSON");
@@ -101,18 +90,18 @@ std::vector<JournalPoint> ParsePoints(const std::string& bytes, size_t pos, size
     size_t p = pos;
     std::uint32_t magic = 0, bins = 0, crc = 0;
     JournalPoint pt;
-    if (!Get(bytes, &p, &magic) || magic != kPointMagic) break;
+    if (!ReadLittleEndian(bytes, &p, &magic) || magic != kPointMagic) break;
     const size_t body_start = p;
-    if (!Get(bytes, &p, &pt.step) || !Get(bytes, &p, &pt.measurement) || !Get(bytes, &p, &pt.repeat) ||
-        !Get(bytes, &p, &bins) || !Get(bytes, &p, &pt.photons) || !Get(bytes, &p, &pt.raw_records) ||
+    if (!ReadLittleEndian(bytes, &p, &pt.step) || !ReadLittleEndian(bytes, &p, &pt.measurement) ||
+        !ReadLittleEndian(bytes, &p, &pt.repeat) || !ReadLittleEndian(bytes, &p, &bins) ||
+        !ReadLittleEndian(bytes, &p, &pt.photons) || !ReadLittleEndian(bytes, &p, &pt.raw_records) ||
         bins > kMaxBins)
       break;
     if (p + bins * sizeof(std::uint32_t) + 4 > bytes.size()) break;
     pt.counts.resize(bins);
-    std::memcpy(pt.counts.data(), bytes.data() + p, bins * sizeof(std::uint32_t));
-    p += bins * sizeof(std::uint32_t);
+    for (std::uint32_t& c : pt.counts) ReadLittleEndian(bytes, &p, &c);
     const std::string body = bytes.substr(body_start, p - body_start);
-    Get(bytes, &p, &crc);
+    ReadLittleEndian(bytes, &p, &crc);
     if (crc != Crc(body)) break;
     points.push_back(std::move(pt));
     pos = p;
@@ -162,10 +151,10 @@ Result<PointJournal> PointJournal::Create(const std::string& path, const nlohman
   }
   const std::string text = header.dump();
   std::string bytes(kMagic, sizeof(kMagic));
-  Put(&bytes, kVersion);
-  Put(&bytes, static_cast<std::uint32_t>(text.size()));
+  AppendLittleEndian(&bytes, kVersion);
+  AppendLittleEndian(&bytes, static_cast<std::uint32_t>(text.size()));
   bytes += text;
-  Put(&bytes, Crc(text));
+  AppendLittleEndian(&bytes, Crc(text));
   Status s = WriteAll(fd, bytes, path);
   if (!s.ok()) {
     ::close(fd);

@@ -1,7 +1,10 @@
 #include "acquisition/ptu_header.h"
 
 #include <fmt/format.h>
+#include <bit>
 #include <cstring>
+
+#include "core/little_endian.h"
 
 namespace umbra::acquisition {
 namespace {
@@ -45,10 +48,10 @@ std::string Utf16ToUtf8(const std::uint8_t* p, size_t bytes) {
   std::string out;
   const size_t n = bytes / 2;
   for (size_t i = 0; i < n; ++i) {
-    std::uint32_t u = p[2 * i] | (std::uint32_t{p[2 * i + 1]} << 8);
+    std::uint32_t u = LoadLittleEndian<std::uint16_t>(p + 2 * i);
     if (u == 0) break;
     if (u >= 0xD800 && u < 0xDC00 && i + 1 < n) {
-      const std::uint32_t v = p[2 * i + 2] | (std::uint32_t{p[2 * i + 3]} << 8);
+      const std::uint32_t v = LoadLittleEndian<std::uint16_t>(p + 2 * i + 2);
       if (v >= 0xDC00 && v < 0xE000) {
         AppendUtf8(&out, 0x10000 + ((u - 0xD800) << 10) + (v - 0xDC00));
         ++i;
@@ -91,13 +94,6 @@ std::vector<std::uint16_t> Utf8ToUtf16(const std::string& s) {
     }
   }
   return out;
-}
-
-template <typename T>
-void Put(std::string* out, const T& v) {
-  char b[sizeof(T)];
-  std::memcpy(b, &v, sizeof(T));
-  out->append(b, sizeof(T));
 }
 
 Tag Fixed(std::string ident, std::int32_t index, TagType type, std::int64_t v) {
@@ -310,11 +306,9 @@ Result<TaggedHeader> ParseTaggedHeader(const ByteSource& source, const std::stri
     tag.offset = offset;
     tag.ident.assign(reinterpret_cast<const char*>(raw),
                      strnlen(reinterpret_cast<const char*>(raw), kIdentBytes));
-    std::uint32_t type = 0;
-    std::int64_t value = 0;
-    std::memcpy(&tag.index, raw + 32, 4);
-    std::memcpy(&type, raw + 36, 4);
-    std::memcpy(&value, raw + 40, 8);
+    tag.index = LoadLittleEndian<std::int32_t>(raw + 32);
+    const auto type = LoadLittleEndian<std::uint32_t>(raw + 36);
+    const auto value = LoadLittleEndian<std::int64_t>(raw + 40);
     if (!IsKnownTagType(type)) {
       return At(file, offset, fmt::format("tag '{}': unknown tag type 0x{:08x}", tag.ident, type));
     }
@@ -322,7 +316,7 @@ Result<TaggedHeader> ParseTaggedHeader(const ByteSource& source, const std::stri
     tag.int_value = value;
     offset += kTagBytes;
     if (tag.type == TagType::kFloat8 || tag.type == TagType::kTDateTime) {
-      std::memcpy(&tag.float_value, &value, sizeof(double));
+      tag.float_value = std::bit_cast<double>(value);
       tag.int_value = 0;
     }
     if (IsVariableLength(tag.type)) {
@@ -349,7 +343,8 @@ Result<TaggedHeader> ParseTaggedHeader(const ByteSource& source, const std::stri
                                   tag.name(), len));
           }
           tag.floats.resize(len / sizeof(double));
-          if (len > 0) std::memcpy(tag.floats.data(), payload.data(), len);
+          for (size_t i = 0; i < tag.floats.size(); ++i)
+            tag.floats[i] = LoadLittleEndian<double>(payload.data() + i * sizeof(double));
           break;
         case TagType::kAnsiString:
           if (len > 0) {
@@ -390,21 +385,18 @@ Result<std::string> SerializeTaggedHeader(const TaggedHeader& header) {
     switch (tag.type) {
       case TagType::kFloat8:
       case TagType::kTDateTime:
-        std::memcpy(&value, &tag.float_value, sizeof(double));
+        value = std::bit_cast<std::int64_t>(tag.float_value);
         break;
       case TagType::kFloat8Array:
-        if (!tag.floats.empty()) {
-          payload.assign(reinterpret_cast<const char*>(tag.floats.data()),
-                         tag.floats.size() * sizeof(double));
-        }
+        for (double f : tag.floats) AppendLittleEndian(&payload, f);
         break;
       case TagType::kAnsiString:
         payload = tag.text;
         payload.push_back('\0');
         break;
       case TagType::kWideString:
-        for (std::uint16_t u : Utf8ToUtf16(tag.text)) Put(&payload, u);
-        Put(&payload, std::uint16_t{0});
+        for (std::uint16_t u : Utf8ToUtf16(tag.text)) AppendLittleEndian(&payload, u);
+        AppendLittleEndian(&payload, std::uint16_t{0});
         break;
       case TagType::kBinaryBlob:
         payload.assign(tag.blob.begin(), tag.blob.end());
@@ -422,9 +414,9 @@ Result<std::string> SerializeTaggedHeader(const TaggedHeader& header) {
     char ident[kIdentBytes] = {};
     std::memcpy(ident, tag.ident.data(), tag.ident.size());
     out.append(ident, kIdentBytes);
-    Put(&out, tag.index);
-    Put(&out, static_cast<std::uint32_t>(tag.type));
-    Put(&out, value);
+    AppendLittleEndian(&out, tag.index);
+    AppendLittleEndian(&out, static_cast<std::uint32_t>(tag.type));
+    AppendLittleEndian(&out, value);
     out += payload;
     return Status::Ok();
   };

@@ -8,35 +8,11 @@
 #include <sstream>
 #include <vector>
 
+#include "core/little_endian.h"
+
 namespace umbra::drivers::optotune {
 
 namespace {
-
-void PutU16(std::string* s, uint16_t v) {
-  s->push_back(char(v & 0xFF));
-  s->push_back(char(v >> 8));
-}
-void PutU32(std::string* s, uint32_t v) {
-  for (int i = 0; i < 4; ++i) s->push_back(char((v >> (8 * i)) & 0xFF));
-}
-uint16_t GetU16(std::string_view s, size_t at) {
-  return uint16_t(uint8_t(s[at]) | (uint8_t(s[at + 1]) << 8));
-}
-uint32_t GetU32(std::string_view s, size_t at) {
-  uint32_t v = 0;
-  for (int i = 0; i < 4; ++i) v |= uint32_t(uint8_t(s[at + i])) << (8 * i);
-  return v;
-}
-uint32_t FloatBits(float f) {
-  uint32_t b;
-  std::memcpy(&b, &f, 4);
-  return b;
-}
-float BitsFloat(uint32_t b) {
-  float f;
-  std::memcpy(&f, &b, 4);
-  return f;
-}
 
 bool KnownCommand(uint8_t c) { return c == 0x01 || c == 0x02 || c == 0x10 || c == 0x11; }
 bool KnownRegister(uint16_t r) { return r >= 0x0100 && r <= 0x0102; }
@@ -93,7 +69,7 @@ uint16_t Crc16(std::string_view bytes) {
 
 std::string EncodeFrame(std::string_view payload) {
   std::string body(payload);
-  PutU16(&body, Crc16(payload));
+  AppendLittleEndian<uint16_t>(&body, Crc16(payload));
   std::string frame(1, char(kSof));
   for (char c : body) {
     const uint8_t b = uint8_t(c);
@@ -143,7 +119,7 @@ Result<std::optional<std::string>> FrameDecoder::Next() {
   if (body.size() > kMaxPayload + 2)
     return FormatError(fmt::format("binary frame {}: payload too long", Hex(raw)));
   const std::string payload = body.substr(0, body.size() - 2);
-  const uint16_t crc = GetU16(body, body.size() - 2);
+  const uint16_t crc = LoadLittleEndian<uint16_t>(body, body.size() - 2);
   if (crc != Crc16(payload))
     return FormatError(
         fmt::format("binary frame {}: CRC {:04x} does not match {:04x}", Hex(raw), crc, Crc16(payload)));
@@ -156,8 +132,8 @@ std::string EncodeRequest(const Request& r) {
   p.push_back(char(r.command));
   if (r.command == CommandId::kSetValue || r.command == CommandId::kGetValue) {
     p.push_back(char(r.channel));
-    PutU16(&p, uint16_t(r.reg));
-    if (r.command == CommandId::kSetValue) PutU32(&p, FloatBits(r.value));
+    AppendLittleEndian<uint16_t>(&p, uint16_t(r.reg));
+    if (r.command == CommandId::kSetValue) AppendLittleEndian<float>(&p, r.value);
   }
   return p;
 }
@@ -171,12 +147,12 @@ Result<Request> DecodeRequest(std::string_view p) {
   if (p.size() != need) return FormatError(fmt::format("request {}: expected {} bytes", Hex(p), need));
   if (need >= 4) {
     r.channel = uint8_t(p[1]);
-    const uint16_t reg = GetU16(p, 2);
+    const uint16_t reg = LoadLittleEndian<uint16_t>(p, 2);
     if (!KnownRegister(reg))
       return FormatError(fmt::format("request {}: unknown register 0x{:04x}", Hex(p), reg));
     r.reg = Register(reg);
   }
-  if (need == 8) r.value = BitsFloat(GetU32(p, 4));
+  if (need == 8) r.value = LoadLittleEndian<float>(p, 4);
   return r;
 }
 
@@ -187,8 +163,8 @@ std::string EncodeResponse(const Response& r) {
   p.push_back(char(r.error));
   if (r.error != 0) return p;
   if (r.command == CommandId::kFirmwareId) p += r.firmware_id.substr(0, kMaxPayload - 2);
-  if (r.command == CommandId::kStatus) PutU32(&p, r.status);
-  if (r.command == CommandId::kGetValue) PutU32(&p, FloatBits(r.value));
+  if (r.command == CommandId::kStatus) AppendLittleEndian<uint32_t>(&p, r.status);
+  if (r.command == CommandId::kGetValue) AppendLittleEndian<float>(&p, r.value);
   return p;
 }
 
@@ -208,11 +184,11 @@ Result<Response> DecodeResponse(std::string_view p, const Request& request) {
       break;
     case CommandId::kStatus:
       if (data.size() != 4) return FormatError(fmt::format("response {}: status needs 4 bytes", Hex(p)));
-      r.status = GetU32(data, 0);
+      r.status = LoadLittleEndian<uint32_t>(data, 0);
       break;
     case CommandId::kGetValue:
       if (data.size() != 4) return FormatError(fmt::format("response {}: value needs 4 bytes", Hex(p)));
-      r.value = BitsFloat(GetU32(data, 0));
+      r.value = LoadLittleEndian<float>(data, 0);
       if (!std::isfinite(r.value))
         return FormatError(fmt::format("response {}: value is not finite", Hex(p)));
       break;
