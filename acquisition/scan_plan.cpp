@@ -5,6 +5,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "core/json_fields.h"
+
 namespace umbra::acquisition {
 namespace {
 
@@ -17,11 +19,6 @@ Result<GridSize> ParseGrid(const nlohmann::json& j, const std::string& file, con
     return FieldError(file, key, fmt::format("[{}, {}] must be positive (at most 65536)", g.nx, g.ny));
   }
   return g;
-}
-
-Result<double> ParseNumber(const nlohmann::json& j, const std::string& file, const char* key) {
-  if (!j.is_number()) return FieldError(file, key, "must be a number");
-  return j.get<double>();
 }
 
 Result<std::pair<int, int>> ParseRange(const nlohmann::json& j, const std::string& file,
@@ -164,7 +161,7 @@ Result<ScanPlan> ParseScanPlan(const nlohmann::json& j, const std::string& file)
     return FieldError(file, "mode", "must be \"confocal\" or \"nonconfocal\"");
   }
   UMBRA_ASSIGN_OR_RETURN(p.grid, ParseGrid(j["grid"], file, "grid"));
-  UMBRA_ASSIGN_OR_RETURN(p.wall_size_m, ParseNumber(j["wall_size_m"], file, "wall_size_m"));
+  UMBRA_RETURN_IF_ERROR(ReadNumber(j, "wall_size_m", file, "", &p.wall_size_m));
   if (j.contains("order")) {
     const std::string order = j["order"].is_string() ? j["order"].get<std::string>() : "";
     if (order == "serpentine") {
@@ -176,23 +173,21 @@ Result<ScanPlan> ParseScanPlan(const nlohmann::json& j, const std::string& file)
     }
   }
   if (j.contains("dwell_s")) {
-    UMBRA_ASSIGN_OR_RETURN(p.dwell_s, ParseNumber(j["dwell_s"], file, "dwell_s"));
+    double dwell_s = 0.0;
+    UMBRA_RETURN_IF_ERROR(ReadNumber(j, "dwell_s", file, "", &dwell_s));
+    p.dwell_s = dwell_s;
   }
   if (j.contains("photons_per_point")) {
-    if (!j["photons_per_point"].is_number_unsigned())
-      return FieldError(file, "photons_per_point", "must be a positive integer");
-    p.photons_per_point = j["photons_per_point"].get<std::uint64_t>();
+    std::uint64_t photons = 0;
+    UMBRA_RETURN_IF_ERROR(ReadUnsigned(j, "photons_per_point", file, "", &photons));
+    p.photons_per_point = photons;
   }
-  if (!j["bins"].is_number_integer()) return FieldError(file, "bins", "must be an integer");
-  p.bins = j["bins"].get<int>();
-  UMBRA_ASSIGN_OR_RETURN(p.bin_width_ps, ParseNumber(j["bin_width_ps"], file, "bin_width_ps"));
+  UMBRA_RETURN_IF_ERROR(ReadInteger(j, "bins", file, "", &p.bins));
+  UMBRA_RETURN_IF_ERROR(ReadNumber(j, "bin_width_ps", file, "", &p.bin_width_ps));
   if (j.contains("laser_grid")) {
     UMBRA_ASSIGN_OR_RETURN(p.laser_grid, ParseGrid(j["laser_grid"], file, "laser_grid"));
   }
-  if (j.contains("repeats")) {
-    if (!j["repeats"].is_number_integer()) return FieldError(file, "repeats", "must be an integer");
-    p.repeats = j["repeats"].get<int>();
-  }
+  UMBRA_RETURN_IF_ERROR(ReadInteger(j, "repeats", file, "", &p.repeats));
   if (j.contains("region_of_interest")) {
     const nlohmann::json& r = j["region_of_interest"];
     if (!r.is_object() || !r.contains("x") || !r.contains("y")) {
@@ -221,13 +216,8 @@ Result<ScanPlan> ParseScanPlan(const nlohmann::json& j, const std::string& file)
     }
     p.marker_mask = static_cast<std::uint16_t>(j["marker_mask"].get<int>());
   }
-  if (j.contains("channel")) {
-    if (!j["channel"].is_number_integer()) return FieldError(file, "channel", "must be an integer");
-    p.channel = j["channel"].get<int>();
-  }
-  if (j.contains("window_start_ps")) {
-    UMBRA_ASSIGN_OR_RETURN(p.window_start_ps, ParseNumber(j["window_start_ps"], file, "window_start_ps"));
-  }
+  UMBRA_RETURN_IF_ERROR(ReadInteger(j, "channel", file, "", &p.channel));
+  UMBRA_RETURN_IF_ERROR(ReadNumber(j, "window_start_ps", file, "", &p.window_start_ps));
   UMBRA_RETURN_IF_ERROR(p.Validate(file));
   return p;
 }

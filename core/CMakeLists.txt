@@ -18,6 +18,7 @@ umbra_add_library(core
     galvo_io.cpp
     hdf5_file.cpp
     image.cpp
+    json_fields.cpp
     json_io.cpp
     lct_io.cpp
     mat_file.cpp

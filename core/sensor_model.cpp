@@ -6,6 +6,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "core/json_fields.h"
 #include "core/units.h"
 
 namespace umbra {
@@ -202,33 +203,6 @@ nlohmann::json SensorModelToJson(const SensorModel& m) {
   return j;
 }
 
-namespace {
-
-Status ReadNumber(const nlohmann::json& obj, const char* key, const std::string& source,
-                  const std::string& path, double* out) {
-  if (!obj.contains(key)) return Status::Ok();
-  const nlohmann::json& v = obj.at(key);
-  if (!v.is_number())
-    return FieldError(source, path + key, "expected a number, got " + std::string(v.type_name()));
-  *out = v.get<double>();
-  return Status::Ok();
-}
-
-Status ReadNumberArray(const nlohmann::json& obj, const char* key, const std::string& source,
-                       std::vector<double>* out) {
-  if (!obj.contains(key)) return Status::Ok();
-  const nlohmann::json& v = obj.at(key);
-  if (!v.is_array()) return FieldError(source, key, "expected an array of numbers");
-  out->clear();
-  for (const auto& e : v) {
-    if (!e.is_number()) return FieldError(source, key, "expected an array of numbers");
-    out->push_back(e.get<double>());
-  }
-  return Status::Ok();
-}
-
-}  // namespace
-
 Result<SensorModel> SensorModelFromJson(const nlohmann::json& j, const std::string& source) {
   if (!j.is_object()) return FormatError(source + ": sensor model must be a JSON object");
   SensorModel m;
@@ -236,8 +210,8 @@ Result<SensorModel> SensorModelFromJson(const nlohmann::json& j, const std::stri
     const nlohmann::json& irf = j.at("irf");
     if (!irf.is_object()) return FieldError(source, "irf", "expected an object");
     if (irf.contains("model")) {
-      if (!irf.at("model").is_string()) return FieldError(source, "irf.model", "expected a string");
-      const std::string name = irf.at("model").get<std::string>();
+      std::string name;
+      UMBRA_RETURN_IF_ERROR(ReadString(irf, "model", source, "irf.", &name));
       if (name == "gaussian")
         m.irf.model = IrfModel::kGaussian;
       else if (name == "emg")
@@ -256,7 +230,7 @@ Result<SensorModel> SensorModelFromJson(const nlohmann::json& j, const std::stri
       UMBRA_RETURN_IF_ERROR(ReadNumber(irf, "fwhm_ps", source, "irf.", &fwhm));
       m.irf.sigma_ps = fwhm / (2.0 * std::sqrt(2.0 * std::log(2.0)));
     }
-    UMBRA_RETURN_IF_ERROR(ReadNumberArray(irf, "table", source, &m.irf.table));
+    UMBRA_RETURN_IF_ERROR(ReadNumberArray(irf, "table", source, "irf.", &m.irf.table));
     UMBRA_RETURN_IF_ERROR(ReadNumber(irf, "table_start_ps", source, "irf.", &m.irf.table_start_ps));
     UMBRA_RETURN_IF_ERROR(ReadNumber(irf, "table_step_ps", source, "irf.", &m.irf.table_step_ps));
   }
@@ -264,8 +238,8 @@ Result<SensorModel> SensorModelFromJson(const nlohmann::json& j, const std::stri
     if (!p.member) continue;
     UMBRA_RETURN_IF_ERROR(ReadNumber(j, p.name, source, "", &(m.*p.member)));
   }
-  UMBRA_RETURN_IF_ERROR(ReadNumberArray(j, "gain", source, &m.gain));
-  UMBRA_RETURN_IF_ERROR(ReadNumberArray(j, "time_offset_ps", source, &m.time_offset_ps));
+  UMBRA_RETURN_IF_ERROR(ReadNumberArray(j, "gain", source, "", &m.gain));
+  UMBRA_RETURN_IF_ERROR(ReadNumberArray(j, "time_offset_ps", source, "", &m.time_offset_ps));
   Status valid = m.Validate();
   if (!valid.ok()) return FormatError(source + ": " + valid.message());
   return m;

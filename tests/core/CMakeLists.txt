@@ -5,6 +5,7 @@ umbra_add_test(core_test
     capture_io_test.cpp
     cli_test.cpp
     formats_test.cpp
+    json_fields_test.cpp
     little_endian_test.cpp
   DEPS umbra_core HDF5::HDF5 PkgConfig::MATIO OpenEXR::OpenEXR PNG::PNG
 )
