@@ -13,6 +13,7 @@
 #include <filesystem>
 
 #include "acquisition/file_byte_source.h"
+#include "core/version.h"
 
 namespace umbra::acquisition {
 namespace {
@@ -165,7 +166,7 @@ TaggedHeader MakePtuHeader(const tttr::RecordFormat& format, double global_resol
       Tag::AnsiString("File_Comment", "written by Umbra"),
       Tag::DateTime("File_CreatingTime", UnixSecondsToTDateTime(now_s)),
       Tag::AnsiString("CreatorSW_Name", "Umbra"),
-      Tag::AnsiString("CreatorSW_Version", "0.1.0"),
+      Tag::AnsiString("CreatorSW_Version", UmbraVersion()),
       Tag::Int(kTagMeasurementMode, format.is_t3() ? 3 : 2),
       Tag::Int("Measurement_SubMode", 0),
       Tag::Float(kTagResolution, resolution_s),

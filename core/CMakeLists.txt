@@ -30,11 +30,15 @@ umbra_add_library(core
     sensor_model.cpp
     status.cpp
     tal_io.cpp
+    thread_count.cpp
     time_axis.cpp
+    version.cpp
     volume.cpp
     volume_io.cpp
     zaragoza_io.cpp
     ${UMBRA_CORE_TTTR_SOURCES}
   PUBLIC_DEPS Eigen3::Eigen nlohmann_json::nlohmann_json fmt::fmt
-  PRIVATE_DEPS HDF5::HDF5 PkgConfig::MATIO OpenEXR::OpenEXR PNG::PNG
+  PRIVATE_DEPS HDF5::HDF5 PkgConfig::MATIO OpenEXR::OpenEXR PNG::PNG OpenMP::OpenMP_CXX
 )
+# The version string exists once: project(VERSION) in the top CMakeLists.txt.
+set_source_files_properties(version.cpp PROPERTIES COMPILE_DEFINITIONS UMBRA_VERSION="${PROJECT_VERSION}")

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <vector>
 
+#include "core/thread_count.h"
 #include "recon/ellipsoid_sum.h"
 #include "recon/timer.h"
 
@@ -80,7 +81,7 @@ Result<Volume> BackprojectionMethod::Reconstruct(const Capture& capture, const R
                                                  ReconSummary* summary) {
   StageTimer timer;
   UMBRA_ASSIGN_OR_RETURN(PreparedCapture prep, Prepare(capture, options));
-  const int threads = ResolveThreads(options.threads);
+  const int threads = ResolveThreadCount(options.threads);
   const Bounds bounds = options.volume ? *options.volume : DefaultBounds(prep);
   const int n = options.voxels > 0 ? options.voxels : 64;
   Result<ConfocalCube> cube = InvalidArgumentError("not confocal");

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "core/thread_count.h"
 #include "recon/fft.h"
 #include "recon/lct.h"
 #include "recon/preprocess.h"
@@ -24,7 +25,7 @@ Result<Volume> FkMethod::Reconstruct(const Capture& capture, const ReconOptions&
   StageTimer timer;
   UMBRA_ASSIGN_OR_RETURN(PreparedCapture prep, Prepare(capture, options));
   UMBRA_ASSIGN_OR_RETURN(ConfocalCube cube, ToConfocalCube(prep, /*bins_pow2=*/false));
-  const int threads = ResolveThreads(options.threads);
+  const int threads = ResolveThreadCount(options.threads);
   const double t_prep = timer.Lap();
 
   const int nx = cube.nx, ny = cube.ny, m = cube.bins;

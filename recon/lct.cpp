@@ -3,6 +3,7 @@
 #include <cmath>
 #include <map>
 
+#include "core/thread_count.h"
 #include "recon/timer.h"
 
 namespace umbra::recon {
@@ -99,7 +100,7 @@ Result<Volume> LctMethod::Reconstruct(const Capture& capture, const ReconOptions
   StageTimer timer;
   UMBRA_ASSIGN_OR_RETURN(PreparedCapture prep, Prepare(capture, options));
   UMBRA_ASSIGN_OR_RETURN(ConfocalCube cube, ToConfocalCube(prep, /*bins_pow2=*/true));
-  const int threads = ResolveThreads(options.threads);
+  const int threads = ResolveThreadCount(options.threads);
   if (summary) summary->AddTiming("preprocess", timer.Lap());
   UMBRA_ASSIGN_OR_RETURN(Volume vol, ReconstructCube(cube, options, threads, summary));
   if (summary) {

@@ -71,9 +71,3 @@ Result<std::unique_ptr<ReconstructionMethod>> MakeMethod(const std::string& name
 }
 
 }  // namespace umbra::recon
-
-#include <omp.h>
-
-namespace umbra::recon {
-int ResolveThreads(int requested) { return requested > 0 ? requested : omp_get_max_threads(); }
-}  // namespace umbra::recon

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <memory>
 
+#include "core/thread_count.h"
 #include "core/units.h"
 #include "recon/ellipsoid_sum.h"
 #include "recon/fft.h"
@@ -179,7 +180,7 @@ Result<Volume> PhasorMethod::Reconstruct(const Capture& capture, const ReconOpti
                                          ReconSummary* summary) {
   StageTimer timer;
   UMBRA_ASSIGN_OR_RETURN(PreparedCapture prep, Prepare(capture, options));
-  const int threads = ResolveThreads(options.threads);
+  const int threads = ResolveThreadCount(options.threads);
   const Bounds bounds = options.volume ? *options.volume : DefaultBounds(prep);
   const int nz = options.voxels > 0 ? options.voxels : 64;
   nlohmann::json used = prep.used;

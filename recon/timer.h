@@ -23,7 +23,4 @@ class StageTimer {
   std::chrono::steady_clock::time_point start_, last_;
 };
 
-// Threads to use: `requested`, or all OpenMP offers when 0.
-int ResolveThreads(int requested);
-
 }  // namespace umbra::recon

@@ -1,13 +1,13 @@
 #include "sim/path_tracer.h"
 
 #include <fmt/format.h>
-#include <omp.h>
 
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 
+#include "core/thread_count.h"
 #include "core/units.h"
 #include "sim/embree_scene.h"
 #include "sim/render_kernel.h"
@@ -77,7 +77,7 @@ Status PathTraceTransients(const Mesh& mesh, const PathTracerOptions& options, C
   const ScanGeometry& g = capture->geometry;
   const TimeAxis& time = capture->time;
   const int bins = time.bins, nm = capture->num_measurements();
-  const int threads = options.threads > 0 ? options.threads : omp_get_max_threads();
+  const int threads = ResolveThreadCount(options.threads);
 
   // Face areas for sampling the first scene vertex by area.
   std::vector<double> cdf(mesh.num_faces());

@@ -4,15 +4,6 @@
 
 namespace umbra::sim {
 
-namespace {
-std::uint64_t SplitMix64(std::uint64_t& x) {
-  std::uint64_t z = (x += 0x9E3779B97F4A7C15ull);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  return z ^ (z >> 31);
-}
-}  // namespace
-
 ExponentialZiggurat::ExponentialZiggurat() {
   const double m2 = 4294967296.0, v = 3.949659822581572e-3;
   double de = kR, te = kR;

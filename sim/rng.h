@@ -6,6 +6,15 @@
 
 namespace umbra::sim {
 
+// SplitMix64 (Steele, Lea & Flood 2014, "Fast splittable pseudorandom number generators", OOPSLA): advances
+// `state` by the golden-ratio increment and returns it mixed. Seeds Rng and decorrelates stream seeds.
+inline std::uint64_t SplitMix64(std::uint64_t& state) {
+  std::uint64_t z = (state += 0x9E3779B97F4A7C15ull);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
 // Ziggurat tables of the standard exponential distribution, 256 layers (Marsaglia & Tsang 2000, "The
 // ziggurat method for generating random variables", J. Stat. Softw. 5(8)).
 struct ExponentialZiggurat {

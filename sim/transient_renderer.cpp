@@ -2,13 +2,13 @@
 
 #include <ceres/jet.h>
 #include <fmt/format.h>
-#include <omp.h>
 
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 
+#include "core/thread_count.h"
 #include "core/units.h"
 #include "sim/embree_scene.h"
 #include "sim/irf_kernel.h"
@@ -29,8 +29,6 @@ Status RenderOptions::Validate() const {
 }
 
 namespace {
-
-int ThreadCount(int requested) { return requested > 0 ? requested : omp_get_max_threads(); }
 
 // One element: a sub-triangle of face `face` whose vertices are barycentric combinations of the face's.
 struct Element {
@@ -222,7 +220,7 @@ Status TransientRenderer::Render(const Mesh& mesh, Capture* capture, RenderSumma
   const auto t0 = std::chrono::steady_clock::now();
   Prepared prep;
   UMBRA_RETURN_IF_ERROR(Prepare(mesh, options_, *capture, &prep));
-  const int threads = ThreadCount(options_.threads);
+  const int threads = ResolveThreadCount(options_.threads);
   const int nm = capture->num_measurements();
   const int bins = capture->time.bins;
   const int ne = static_cast<int>(prep.elements.size());
@@ -296,7 +294,7 @@ Status TransientRenderer::RenderWithGradient(const Mesh& mesh, const Capture& ca
   const auto t0 = std::chrono::steady_clock::now();
   Prepared prep;
   UMBRA_RETURN_IF_ERROR(Prepare(mesh, options_, capture, &prep));
-  const int threads = ThreadCount(options_.threads);
+  const int threads = ResolveThreadCount(options_.threads);
   const int nm = capture.num_measurements();
   const int bins = capture.time.bins;
   const int ne = static_cast<int>(prep.elements.size());

@@ -14,6 +14,7 @@
 #include "core/mesh_io.h"
 #include "core/png_io.h"
 #include "core/units.h"
+#include "core/version.h"
 #include "sim/path_tracer.h"
 #include "sim/scenes.h"
 #include "sim/sensor_simulation.h"
@@ -222,7 +223,7 @@ class SimulateCommand : public Command {
          << "brdf: " << BrdfModelName(mesh.material.brdf) << "\ntriangles: " << mesh.num_faces() << "\n";
     capture.scene_info = yaml.str();
     capture.provenance = {
-        {"software", "umbra 0.1.0"},
+        {"software", std::string("umbra ") + UmbraVersion()},
         {"command", "simulate"},
         {"scene", scene_},
         {"scene_options",

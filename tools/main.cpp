@@ -4,6 +4,7 @@
 #include <functional>
 #include <vector>
 
+#include "core/version.h"
 #include "tools/command.h"
 
 namespace {
@@ -34,7 +35,7 @@ const std::vector<CommandEntry>& Commands() {
 int main(int argc, char** argv) {
   CLI::App app{"umbra: non-line-of-sight imaging (devices, acquisition, calibration, reconstruction)"};
   app.require_subcommand(1, 1);
-  app.set_version_flag("--version", "umbra 0.1.0");
+  app.set_version_flag("--version", std::string("umbra ") + umbra::UmbraVersion());
   umbra::tools::CommonFlags flags;
 
   struct Active {

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "core/capture_io.h"
+#include "core/thread_count.h"
 #include "recon/method.h"
 #include "sim/scenes.h"
 #include "sim/transient_renderer.h"
@@ -91,7 +92,7 @@ int main(int argc, char** argv) {
     capture = std::move(*c);
     source = "simulated builtin:T at 0.8 m (shared data absent)";
   }
-  const int used_threads = threads > 0 ? threads : omp_get_max_threads();
+  const int used_threads = ResolveThreadCount(threads);
   std::printf("capture: %s\n", source.c_str());
   std::printf("size: %d x %d x %d, threads: %d, hardware threads: %d\n", capture.geometry.laser_grid.nx,
               capture.geometry.laser_grid.ny, capture.time.bins, used_threads, omp_get_num_procs());

@@ -16,6 +16,7 @@
 #include "core/tttr/event_codec.h"
 #include "core/tttr/record_codec.h"
 #include "core/units.h"
+#include "sim/rng.h"
 #include "sim/scenes.h"
 #include "sim/sensor_simulation.h"
 #include "sim/transient_renderer.h"
@@ -24,13 +25,8 @@ namespace umbra::drivers {
 
 namespace {
 
-// SplitMix64 (Steele et al. 2014): decorrelates the seeds of the per-state photon streams.
-std::uint64_t Mix(std::uint64_t x) {
-  x += 0x9E3779B97F4A7C15ull;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
-  return x ^ (x >> 31);
-}
+// SplitMix64's output for state `x` (sim/rng.h): decorrelates the seeds of the per-state photon streams.
+std::uint64_t Mix(std::uint64_t x) { return sim::SplitMix64(x); }
 
 std::uint64_t Bits(double v) {
   std::uint64_t b;

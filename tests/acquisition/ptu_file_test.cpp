@@ -10,6 +10,7 @@
 #include "acquisition/ptu_stats.h"
 #include "acquisition/t3_histogrammer.h"
 #include "core/tttr/event_codec.h"
+#include "core/version.h"
 #include "tests/acquisition/ptu_test_util.h"
 #include "tests/support/test_support.h"
 
@@ -276,6 +277,7 @@ TEST(PtuWriter, HeaderHasWhatTheDemoReadersNeed) {
   ASSERT_EQ(b.substr(8, 6), "1.0.00");
   size_t off = 16;
   std::map<std::string, std::int64_t> ints;
+  std::map<std::string, std::string> texts;
   std::string last;
   while (off + 48 <= b.size()) {
     const std::string ident(b.c_str() + off);
@@ -285,6 +287,7 @@ TEST(PtuWriter, HeaderHasWhatTheDemoReadersNeed) {
     std::memcpy(&value, b.data() + off + 40, 8);
     off += 48;
     if (type == 0x10000008) ints[ident] = value;
+    if (type == 0x4001FFFF) texts[ident] = std::string(b.c_str() + off);
     if (type == 0x2001FFFF || type == 0x4001FFFF || type == 0x4002FFFF || type == 0xFFFFFFFF) off += value;
     last = ident;
     if (ident == "Header_End") break;
@@ -292,6 +295,8 @@ TEST(PtuWriter, HeaderHasWhatTheDemoReadersNeed) {
   EXPECT_EQ(last, "Header_End");
   EXPECT_EQ(ints["TTResultFormat_TTTRRecType"], 0x01010304);
   EXPECT_EQ(ints["TTResult_NumberOfRecords"], static_cast<std::int64_t>(records.size()));
+  EXPECT_EQ(texts["CreatorSW_Name"], "Umbra");
+  EXPECT_EQ(texts["CreatorSW_Version"], UmbraVersion());
   EXPECT_EQ(b.size() - off, 4 * records.size());
 }
 

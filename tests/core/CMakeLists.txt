@@ -7,5 +7,6 @@ umbra_add_test(core_test
     formats_test.cpp
     json_fields_test.cpp
     little_endian_test.cpp
+    thread_count_test.cpp
   DEPS umbra_core HDF5::HDF5 PkgConfig::MATIO OpenEXR::OpenEXR PNG::PNG
 )

@@ -3,10 +3,12 @@
 
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <regex>
 
 #include "core/capture_io.h"
 #include "core/hdf5_file.h"
 #include "core/mesh_io.h"
+#include "core/version.h"
 #include "core/volume_io.h"
 #include "tests/support/test_support.h"
 
@@ -24,6 +26,13 @@ void ExpectCleanFailure(const testing::CommandResult& r, const std::string& file
   ASSERT_FALSE(r.err.empty());
   EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << r.err;
   EXPECT_EQ(r.err.find("HDF5-DIAG"), std::string::npos);
+}
+
+TEST(Cli, VersionIsTheProjectVersionFromCMake) {
+  EXPECT_TRUE(std::regex_match(UmbraVersion(), std::regex(R"(\d+\.\d+\.\d+)"))) << UmbraVersion();
+  auto r = RunUmbra({"--version"});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.out, std::string("umbra ") + UmbraVersion() + "\n");
 }
 
 TEST(CliInfo, LctFileAsJson) {
