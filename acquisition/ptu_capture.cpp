@@ -120,4 +120,12 @@ Result<Capture> HistogramPtu(const std::string& path, const PtuCaptureOptions& o
   return capture;
 }
 
+Result<Capture> PtuToCapture(const std::string& path, const std::string& plan_path) {
+  PtuCaptureOptions options;
+  if (!plan_path.empty()) {
+    UMBRA_ASSIGN_OR_RETURN(options.plan, ReadScanPlan(plan_path));
+  }
+  return HistogramPtu(path, options);
+}
+
 }  // namespace umbra::acquisition

@@ -28,4 +28,7 @@ struct PtuCaptureOptions {
 
 Result<Capture> HistogramPtu(const std::string& path, const PtuCaptureOptions& options);
 
+// `umbra convert FILE.ptu`: the default options, with the scan plan read from `plan_path` when it is not "".
+Result<Capture> PtuToCapture(const std::string& path, const std::string& plan_path);
+
 }  // namespace umbra::acquisition

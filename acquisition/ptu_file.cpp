@@ -13,6 +13,7 @@
 #include <filesystem>
 
 #include "acquisition/file_byte_source.h"
+#include "core/file_head.h"
 #include "core/version.h"
 
 namespace umbra::acquisition {
@@ -313,5 +314,7 @@ Status WritePtuFile(const std::string& path, const TaggedHeader& header,
   UMBRA_RETURN_IF_ERROR(writer->Append(records));
   return writer->Close();
 }
+
+bool IsPtuFile(const std::string& path) { return ReadFileHead(path, 8) == std::string("PQTTTR\0\0", 8); }
 
 }  // namespace umbra::acquisition

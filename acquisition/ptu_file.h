@@ -111,4 +111,7 @@ class PtuWriter {
 Status WritePtuFile(const std::string& path, const TaggedHeader& header,
                     std::span<const std::uint32_t> records);
 
+// True when the file starts with PicoQuant's "PQTTTR" magic (a T2/T3 photon stream; `umbra info`/`convert`).
+bool IsPtuFile(const std::string& path);
+
 }  // namespace umbra::acquisition

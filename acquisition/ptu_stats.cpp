@@ -84,4 +84,10 @@ nlohmann::json PtuSummaryJson(const PtuInfo& info, const PtuStats& stats) {
   return j;
 }
 
+Result<nlohmann::json> DescribePtu(const std::string& path) {
+  UMBRA_ASSIGN_OR_RETURN(auto reader, PtuReader::Open(path));
+  UMBRA_ASSIGN_OR_RETURN(const PtuStats stats, ScanPtu(*reader));
+  return PtuSummaryJson(reader->info(), stats);
+}
+
 }  // namespace umbra::acquisition

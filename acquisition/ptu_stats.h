@@ -39,4 +39,7 @@ Result<PtuStats> ScanPtu(PtuReader& reader, size_t chunk_records = 1 << 16);
 // The summary of DESIGN.md section 6 (`umbra info --json FILE.ptu`), plus the record format's name.
 nlohmann::json PtuSummaryJson(const PtuInfo& info, const PtuStats& stats);
 
+// Opens, scans and summarises a PTU file: the keys of DESIGN.md section 6 (`umbra info --json FILE.ptu`).
+Result<nlohmann::json> DescribePtu(const std::string& path);
+
 }  // namespace umbra::acquisition

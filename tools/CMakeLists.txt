@@ -9,7 +9,6 @@ add_executable(umbra
   cmd_evaluate.cpp
   cmd_devices.cpp
   cmd_acquire.cpp
-  ptu_commands.cpp
 )
 target_include_directories(umbra PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_options(umbra PRIVATE -Wall -Wextra -Wno-unused-parameter)

@@ -2,6 +2,8 @@
 // native HDF5 (DESIGN.md sections 3 and 4), or with --tal-only into a file tal's reader accepts.
 #include <filesystem>
 
+#include "acquisition/ptu_capture.h"
+#include "acquisition/ptu_file.h"
 #include "core/capture_io.h"
 #include "core/capture_summary.h"
 #include "tools/command.h"
@@ -37,12 +39,12 @@ class ConvertCommand : public Command {
       return NotFoundError(output_ + ": folder '" + out_dir.string() + "' does not exist");
     Capture capture;
     std::string format;
-    if (IsPtuFile(input_)) {
+    if (acquisition::IsPtuFile(input_)) {
       if (read_options_.bin_width_ps > 0 || !read_options_.length_unit.empty())
         return InvalidArgumentError(input_ +
                                     ": --bin-width-ps and --length-unit do not apply to PTU files (the "
                                     "scan plan sets the bins)");
-      UMBRA_ASSIGN_OR_RETURN(capture, PtuToCapture(input_, plan_));
+      UMBRA_ASSIGN_OR_RETURN(capture, acquisition::PtuToCapture(input_, plan_));
       format = "ptu";
     } else {
       if (!plan_.empty()) return InvalidArgumentError(input_ + ": --plan applies to PTU photon streams only");

@@ -5,6 +5,8 @@
 #include <cstring>
 #include <filesystem>
 
+#include "acquisition/ptu_file.h"
+#include "acquisition/ptu_stats.h"
 #include "core/capture_io.h"
 #include "core/capture_summary.h"
 #include "core/exr_io.h"
@@ -70,8 +72,8 @@ Result<nlohmann::json> Describe(const std::string& path) {
   if (!fs::exists(path, ec)) return NotFoundError(path + ": file not found");
   if (!fs::is_directory(path, ec)) {
     if (fs::file_size(path, ec) == 0) return FormatError(path + ": file is empty");
-    if (IsPtuFile(path)) {
-      UMBRA_ASSIGN_OR_RETURN(nlohmann::json j, DescribePtu(path));
+    if (acquisition::IsPtuFile(path)) {
+      UMBRA_ASSIGN_OR_RETURN(nlohmann::json j, acquisition::DescribePtu(path));
       j["format"] = "ptu";
       return j;
     }

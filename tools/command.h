@@ -7,7 +7,6 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "core/capture.h"
 #include "core/status.h"
 
 namespace umbra::tools {
@@ -34,14 +33,6 @@ std::unique_ptr<Command> MakeReconstructCommand();  // cmd_reconstruct.cpp
 std::unique_ptr<Command> MakeEvaluateCommand();     // cmd_evaluate.cpp
 std::unique_ptr<Command> MakeDevicesCommand();      // cmd_devices.cpp
 std::unique_ptr<Command> MakeAcquireCommand();      // cmd_acquire.cpp
-
-// PTU photon streams (ptu_commands.cpp), used by `info` and `convert`:
-// true when the file starts with PicoQuant's "PQTTTR" magic.
-bool IsPtuFile(const std::string& path);
-// The header summary with the keys of DESIGN.md section 6 (`umbra info --json FILE.ptu`).
-Result<nlohmann::json> DescribePtu(const std::string& path);
-// Histograms of a PTU file (per marker-delimited point when `plan_path` names a scan plan).
-Result<Capture> PtuToCapture(const std::string& path, const std::string& plan_path);
 
 // Prints `summary` as JSON (flags.json) or as "key: value" lines.
 void PrintSummary(const nlohmann::json& summary, const CommonFlags& flags);

@@ -6,6 +6,7 @@
 #include <fstream>
 #include <map>
 
+#include "acquisition/ptu_capture.h"
 #include "acquisition/ptu_file.h"
 #include "acquisition/ptu_stats.h"
 #include "acquisition/t3_histogrammer.h"
@@ -298,6 +299,36 @@ TEST(PtuWriter, HeaderHasWhatTheDemoReadersNeed) {
   EXPECT_EQ(texts["CreatorSW_Name"], "Umbra");
   EXPECT_EQ(texts["CreatorSW_Version"], UmbraVersion());
   EXPECT_EQ(b.size() - off, 4 * records.size());
+}
+
+// The helpers behind `umbra info` / `umbra convert` on PTU files, without the CLI.
+TEST(PtuHelpers, RecogniseDescribeAndHistogramAFile) {
+  TempDir dir;
+  const auto f = *tttr::FindRecordFormat(tttr::kGenericT3);
+  testing::WriteTestPtu(dir.file("a.ptu"), tttr::kGenericT3,
+                        testing::Encode(f, {testing::Photon(5, 1, 2), testing::Photon(9, 1, 3),
+                                            testing::Photon(12, 2, 3), testing::Marker(20, 1)}));
+  umbra::testing::WriteTextFile(dir.file("not.ptu"), "PQHISTO\0 a PHU, not a photon stream");
+  EXPECT_TRUE(IsPtuFile(dir.file("a.ptu")));
+  EXPECT_FALSE(IsPtuFile(dir.file("not.ptu")));
+  EXPECT_FALSE(IsPtuFile(dir.file("absent.ptu")));
+
+  auto summary = DescribePtu(dir.file("a.ptu"));
+  ASSERT_TRUE(summary.ok()) << summary.status().ToString();
+  EXPECT_EQ((*summary)["records"], 4);
+  EXPECT_EQ((*summary)["photons"], 3);
+  EXPECT_EQ((*summary)["markers"], 1);
+
+  auto capture = PtuToCapture(dir.file("a.ptu"), "");
+  ASSERT_TRUE(capture.ok()) << capture.status().ToString();
+  EXPECT_EQ(capture->num_measurements(), 1);
+  double total = 0;
+  for (float v : capture->histograms) total += v;
+  EXPECT_EQ(total, 3.0);  // both channels summed, every dtime at the native resolution
+  auto no_plan = PtuToCapture(dir.file("a.ptu"), dir.file("missing.json"));
+  EXPECT_EQ(no_plan.status().code(), StatusCode::kNotFound);
+  EXPECT_NE(no_plan.status().message().find("missing.json"), std::string::npos);
+  EXPECT_FALSE(DescribePtu(dir.file("not.ptu")).ok());
 }
 
 // Bad files: one clear error naming the file and the byte offset; nothing crashes or allocates wildly.
