@@ -1,4 +1,6 @@
-set(recon_test_sources pieces_test.cpp outputs_test.cpp marching_cubes_test.cpp)
+set(recon_test_sources
+  preprocess_test.cpp fft_test.cpp method_operators_test.cpp surface_test.cpp evaluate_test.cpp
+  outputs_test.cpp marching_cubes_test.cpp)
 set(recon_test_deps umbra_recon)
 # The end-to-end tests render their captures with the simulator (one copy of the physics).
 if(TARGET umbra_sim)
