@@ -18,6 +18,19 @@ Capability RealSetting(const char* key, const char* unit, double min, double max
   return {key, SettingType::kDouble, unit, min, max, default_value, {}, description};
 }
 
+Capability TextSetting(const char* key, const char* default_value, const char* description) {
+  return {key, SettingType::kString, "", 0, -1, default_value, {}, description};
+}
+
+Capability FlagSetting(const char* key, const char* default_value, const char* description) {
+  return {key, SettingType::kBool, "", 0, -1, default_value, {}, description};
+}
+
+Capability ChoiceSetting(const char* key, const char* default_value, std::vector<std::string> choices,
+                         const char* description) {
+  return {key, SettingType::kChoice, "", 0, -1, default_value, std::move(choices), description};
+}
+
 const char* SettingTypeName(SettingType type) {
   switch (type) {
     case SettingType::kBool:

@@ -26,12 +26,15 @@ struct Capability {
   bool has_range() const { return min <= max; }
 };
 
-// Numeric settings with a range, as backends list them: IntSetting("baud", "Bd", 300, 4000000, "115200",
-// ...).
+// Capabilities as backends list them: IntSetting("baud", "Bd", 300, 4000000, "115200", "baud rate").
 Capability IntSetting(const char* key, const char* unit, double min, double max, const char* default_value,
                       const char* description);
 Capability RealSetting(const char* key, const char* unit, double min, double max, const char* default_value,
                        const char* description);
+Capability TextSetting(const char* key, const char* default_value, const char* description);
+Capability FlagSetting(const char* key, const char* default_value, const char* description);
+Capability ChoiceSetting(const char* key, const char* default_value, std::vector<std::string> choices,
+                         const char* description);
 
 // Resolved settings: every capability of a backend with its value (defaults filled in). Values are kept as
 // validated text and read typed.

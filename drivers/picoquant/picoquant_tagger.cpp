@@ -343,30 +343,24 @@ Result<std::unique_ptr<TimeTagger>> OpenPicoQuantTagger(const PicoQuantOptions& 
 }
 
 Backend PicoQuantTaggerBackend() {
-  Backend b;
-  b.kind = DeviceKind::kTagger;
-  b.scheme = "picoquant";
-  b.summary = "PicoQuant MultiHarp / HydraHarp / PicoHarp through mhlib / hhlib / phlib (loaded at run time)";
-  b.example = "picoquant:mhlib?device=0";
-  b.capabilities = {IntSetting("device", "", 0, 7, "0", "device index of the vendor library"),
-                    {"lib",
-                     SettingType::kString,
-                     "",
-                     0,
-                     -1,
-                     "",
-                     {},
-                     "path of the vendor library (default: installer locations)"}};
-  b.open_tagger = [](const ConnectionString& c, const Settings& s,
-                     DeviceContext&) -> Result<std::unique_ptr<TimeTagger>> {
-    UMBRA_ASSIGN_OR_RETURN(PicoQuantFamily family, PicoQuantFamilyFromName(c.target));
-    PicoQuantOptions o;
-    o.family = family;
-    o.device_index = s.integer("device");
-    o.library_path = s.text("lib");
-    return OpenPicoQuantTagger(o);
+  return {
+      .kind = DeviceKind::kTagger,
+      .scheme = "picoquant",
+      .summary =
+          "PicoQuant MultiHarp / HydraHarp / PicoHarp through mhlib / hhlib / phlib (loaded at run time)",
+      .example = "picoquant:mhlib?device=0",
+      .capabilities = {IntSetting("device", "", 0, 7, "0", "device index of the vendor library"),
+                       TextSetting("lib", "", "path of the vendor library (default: installer locations)")},
+      .open_tagger = [](const ConnectionString& c, const Settings& s,
+                        DeviceContext&) -> Result<std::unique_ptr<TimeTagger>> {
+        UMBRA_ASSIGN_OR_RETURN(PicoQuantFamily family, PicoQuantFamilyFromName(c.target));
+        PicoQuantOptions o;
+        o.family = family;
+        o.device_index = s.integer("device");
+        o.library_path = s.text("lib");
+        return OpenPicoQuantTagger(o);
+      },
   };
-  return b;
 }
 
 }  // namespace umbra::drivers

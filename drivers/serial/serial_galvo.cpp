@@ -315,16 +315,10 @@ Result<std::unique_ptr<GalvoScanner>> OpenOptotuneGalvo(const SerialGalvoOptions
 
 namespace {
 
-std::vector<Capability> SerialCapabilities(const char* protocol) {
-  return {
-      {"protocol",
-       SettingType::kChoice,
-       "",
-       0,
-       -1,
-       "",
-       {protocol},
-       "controller protocol (selects the backend)"},
+// The settings every serial galvo has (`protocol` selects the backend), then the protocol's own.
+std::vector<Capability> SerialCapabilities(const char* protocol, std::vector<Capability> own) {
+  std::vector<Capability> c = {
+      ChoiceSetting("protocol", "", {protocol}, "controller protocol (selects the backend)"),
       IntSetting("baud", "Bd", 300, 4000000, "115200", "baud rate (8N1, no flow control)"),
       IntSetting("timeout_ms", "ms", 1, 60000, "200", "reply timeout per request"),
       IntSetting("settle_timeout_ms", "ms", 1, 60000, "1000",
@@ -332,6 +326,8 @@ std::vector<Capability> SerialCapabilities(const char* protocol) {
       RealSetting("limit_deg", "deg", 0, 90, "0",
                   "narrow the controller's limits to +-this optical angle (0: keep)"),
   };
+  c.insert(c.end(), own.begin(), own.end());
+  return c;
 }
 
 SerialGalvoOptions SerialOptions(const ConnectionString& c, const Settings& s, DeviceContext& ctx) {
@@ -348,41 +344,42 @@ SerialGalvoOptions SerialOptions(const ConnectionString& c, const Settings& s, D
 }  // namespace
 
 Backend DacGalvoBackend() {
-  Backend b;
-  b.kind = DeviceKind::kGalvo;
-  b.scheme = "serial";
-  b.protocol = "udac";
-  b.summary = "microcontroller DAC board speaking UDAC/1 (docs/devices.md)";
-  b.example = "serial:/dev/ttyACM0?protocol=udac&baud=115200";
-  b.capabilities = SerialCapabilities("udac");
-  b.capabilities.push_back(
-      {"checksum", SettingType::kBool, "", 0, -1, "false", {}, "send and require *HH checksums"});
-  b.open_galvo = [](const ConnectionString& c, const Settings& s, DeviceContext& ctx) {
-    SerialGalvoOptions o = SerialOptions(c, s, ctx);
-    o.checksum = s.flag("checksum");
-    return OpenDacGalvo(o);
+  return {
+      .kind = DeviceKind::kGalvo,
+      .scheme = "serial",
+      .protocol = "udac",
+      .summary = "microcontroller DAC board speaking UDAC/1 (docs/devices.md)",
+      .example = "serial:/dev/ttyACM0?protocol=udac&baud=115200",
+      .capabilities =
+          SerialCapabilities("udac", {FlagSetting("checksum", "false", "send and require *HH checksums")}),
+      .open_galvo =
+          [](const ConnectionString& c, const Settings& s, DeviceContext& ctx) {
+            SerialGalvoOptions o = SerialOptions(c, s, ctx);
+            o.checksum = s.flag("checksum");
+            return OpenDacGalvo(o);
+          },
   };
-  return b;
 }
 
 Backend OptotuneGalvoBackend() {
-  Backend b;
-  b.kind = DeviceKind::kGalvo;
-  b.scheme = "serial";
-  b.protocol = "optotune";
-  b.summary = "Optotune MR-E-2 mirror controller, simple (text) or binary framed mode";
-  b.example = "serial:/dev/ttyACM0?protocol=optotune&mode=binary";
-  b.capabilities = SerialCapabilities("optotune");
-  b.capabilities.push_back(
-      {"mode", SettingType::kChoice, "", 0, -1, "simple", {"simple", "binary"}, "protocol mode"});
-  b.capabilities.push_back(
-      RealSetting("full_scale_deg", "deg", 0.1, 90, "25", "optical angle at normalised input 1"));
-  b.open_galvo = [](const ConnectionString& c, const Settings& s, DeviceContext& ctx) {
-    SerialGalvoOptions o = SerialOptions(c, s, ctx);
-    o.full_scale_deg = s.number("full_scale_deg");
-    return OpenOptotuneGalvo(o, s.text("mode") == "binary" ? OptotuneMode::kBinary : OptotuneMode::kSimple);
+  return {
+      .kind = DeviceKind::kGalvo,
+      .scheme = "serial",
+      .protocol = "optotune",
+      .summary = "Optotune MR-E-2 mirror controller, simple (text) or binary framed mode",
+      .example = "serial:/dev/ttyACM0?protocol=optotune&mode=binary",
+      .capabilities = SerialCapabilities(
+          "optotune",
+          {ChoiceSetting("mode", "simple", {"simple", "binary"}, "protocol mode"),
+           RealSetting("full_scale_deg", "deg", 0.1, 90, "25", "optical angle at normalised input 1")}),
+      .open_galvo =
+          [](const ConnectionString& c, const Settings& s, DeviceContext& ctx) {
+            SerialGalvoOptions o = SerialOptions(c, s, ctx);
+            o.full_scale_deg = s.number("full_scale_deg");
+            return OpenOptotuneGalvo(
+                o, s.text("mode") == "binary" ? OptotuneMode::kBinary : OptotuneMode::kSimple);
+          },
   };
-  return b;
 }
 
 }  // namespace umbra::drivers

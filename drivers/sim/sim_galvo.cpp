@@ -87,32 +87,27 @@ Status SimGalvo::EmitMarker(int channel) {
 }
 
 Backend SimGalvoBackend() {
-  Backend b;
-  b.kind = DeviceKind::kGalvo;
-  b.scheme = "sim";
-  b.summary = "simulated galvo: critically damped step response, a marker per point";
-  b.example = "sim,settle_ms=1";
-  b.capabilities = {RealSetting("settle_ms", "ms", 0, 1000, "1", "time to settle within 1e-3 of a step"),
-                    RealSetting("limit_deg", "deg", 0.1, 90, "20", "+- optical limit on both axes"),
-                    {"role",
-                     SettingType::kChoice,
-                     "",
-                     0,
-                     -1,
-                     "laser",
-                     {"laser", "detect"},
-                     "what the mirror steers: the laser, or the SPAD's view (non-confocal detection)"}};
-  b.open_galvo = [](const ConnectionString&, const Settings& s,
-                    DeviceContext& ctx) -> Result<std::unique_ptr<GalvoScanner>> {
-    SimGalvoOptions o;
-    o.settle_ms = s.number("settle_ms");
-    o.limit_deg = s.number("limit_deg");
-    o.role = s.text("role") == "detect" ? SimGalvoRole::kDetect : SimGalvoRole::kLaser;
-    UMBRA_RETURN_IF_ERROR(o.Validate());
-    ctx.Bench();
-    return std::unique_ptr<GalvoScanner>(std::make_unique<SimGalvo>(o, ctx.bench));
+  return {
+      .kind = DeviceKind::kGalvo,
+      .scheme = "sim",
+      .summary = "simulated galvo: critically damped step response, a marker per point",
+      .example = "sim,settle_ms=1",
+      .capabilities = {RealSetting("settle_ms", "ms", 0, 1000, "1", "time to settle within 1e-3 of a step"),
+                       RealSetting("limit_deg", "deg", 0.1, 90, "20", "+- optical limit on both axes"),
+                       ChoiceSetting("role", "laser", {"laser", "detect"},
+                                     "what the mirror steers: the laser, or the SPAD's view (non-confocal "
+                                     "detection)")},
+      .open_galvo = [](const ConnectionString&, const Settings& s,
+                       DeviceContext& ctx) -> Result<std::unique_ptr<GalvoScanner>> {
+        SimGalvoOptions o;
+        o.settle_ms = s.number("settle_ms");
+        o.limit_deg = s.number("limit_deg");
+        o.role = s.text("role") == "detect" ? SimGalvoRole::kDetect : SimGalvoRole::kLaser;
+        UMBRA_RETURN_IF_ERROR(o.Validate());
+        ctx.Bench();
+        return std::unique_ptr<GalvoScanner>(std::make_unique<SimGalvo>(o, ctx.bench));
+      },
   };
-  return b;
 }
 
 }  // namespace umbra::drivers

@@ -453,61 +453,39 @@ Result<std::shared_ptr<Clock>> SimClockForSpeed(const std::string& connection, c
 }
 
 Backend SimTaggerBackend() {
-  Backend b;
-  b.kind = DeviceKind::kTagger;
-  b.scheme = "sim";
-  b.summary =
-      "simulated time tagger: generic T3/T2 records rendered from a hidden scene and the sensor model";
-  b.example = "sim:scene=builtin:T,seed=1,speed=max";
-  b.capabilities = {
-      {"scene",
-       SettingType::kString,
-       "",
-       0,
-       -1,
-       "builtin:T",
-       {},
-       "PATH.ply / PATH.obj in wall coordinates, or builtin:NAME"},
-      RealSetting("depth_m", "m", 0.01, 100, "0.5", "built-in scenes: distance from the wall"),
-      RealSetting("size_m", "m", 0.01, 100, "0.5", "built-in scenes: extent"),
-      IntSetting("seed", "", 0, 4294967295.0, "0", "random seed: the same seed gives the same records"),
-      {"speed",
-       SettingType::kString,
-       "",
-       0,
-       -1,
-       "max",
-       {},
-       "max (manual clock, as fast as possible) or a real-time factor"},
-      {"sensor",
-       SettingType::kString,
-       "",
-       0,
-       -1,
-       "",
-       {},
-       "sensor model JSON (default: the SensorModel defaults)"},
-      RealSetting("signal_per_pulse", "photons", 0, 1, "0.02",
-                  "expected signal photons per pulse at the wall centre"),
-      RealSetting("resolution_ps", "ps", 0.1, 1000, "4",
-                  "base resolution (T2 tag unit, T3 bin at binning 0)"),
+  return {
+      .kind = DeviceKind::kTagger,
+      .scheme = "sim",
+      .summary =
+          "simulated time tagger: generic T3/T2 records rendered from a hidden scene and the sensor model",
+      .example = "sim:scene=builtin:T,seed=1,speed=max",
+      .capabilities =
+          {TextSetting("scene", "builtin:T", "PATH.ply / PATH.obj in wall coordinates, or builtin:NAME"),
+           RealSetting("depth_m", "m", 0.01, 100, "0.5", "built-in scenes: distance from the wall"),
+           RealSetting("size_m", "m", 0.01, 100, "0.5", "built-in scenes: extent"),
+           IntSetting("seed", "", 0, 4294967295.0, "0", "random seed: the same seed gives the same records"),
+           TextSetting("speed", "max", "max (manual clock, as fast as possible) or a real-time factor"),
+           TextSetting("sensor", "", "sensor model JSON (default: the SensorModel defaults)"),
+           RealSetting("signal_per_pulse", "photons", 0, 1, "0.02",
+                       "expected signal photons per pulse at the wall centre"),
+           RealSetting("resolution_ps", "ps", 0.1, 1000, "4",
+                       "base resolution (T2 tag unit, T3 bin at binning 0)")},
+      .open_tagger = [](const ConnectionString& c, const Settings& s,
+                        DeviceContext& ctx) -> Result<std::unique_ptr<TimeTagger>> {
+        UMBRA_ASSIGN_OR_RETURN(std::shared_ptr<Clock> clock, SimClockForSpeed(c.text, s.text("speed")));
+        if (!ctx.clock && !ctx.bench) ctx.clock = std::move(clock);
+        SimTaggerOptions o;
+        o.scene = s.text("scene");
+        o.scene_depth_m = s.number("depth_m");
+        o.scene_size_m = s.number("size_m");
+        o.seed = std::uint64_t(std::stoull(s.text("seed")));
+        o.sensor_path = s.text("sensor");
+        o.signal_per_pulse = s.number("signal_per_pulse");
+        o.resolution_ps = s.number("resolution_ps");
+        ctx.Bench();
+        return OpenSimTagger(o, ctx.bench);
+      },
   };
-  b.open_tagger = [](const ConnectionString& c, const Settings& s,
-                     DeviceContext& ctx) -> Result<std::unique_ptr<TimeTagger>> {
-    UMBRA_ASSIGN_OR_RETURN(std::shared_ptr<Clock> clock, SimClockForSpeed(c.text, s.text("speed")));
-    if (!ctx.clock && !ctx.bench) ctx.clock = std::move(clock);
-    SimTaggerOptions o;
-    o.scene = s.text("scene");
-    o.scene_depth_m = s.number("depth_m");
-    o.scene_size_m = s.number("size_m");
-    o.seed = std::uint64_t(std::stoull(s.text("seed")));
-    o.sensor_path = s.text("sensor");
-    o.signal_per_pulse = s.number("signal_per_pulse");
-    o.resolution_ps = s.number("resolution_ps");
-    ctx.Bench();
-    return OpenSimTagger(o, ctx.bench);
-  };
-  return b;
 }
 
 }  // namespace umbra::drivers

@@ -138,26 +138,26 @@ Result<std::unique_ptr<TimeTagger>> OpenFpgaTagger(std::unique_ptr<UsbTransport>
 }
 
 Backend FpgaTaggerBackend() {
-  Backend b;
-  b.kind = DeviceKind::kTagger;
-  b.scheme = "usb";
-  b.summary = "USB FPGA time tagger speaking UTT/1, generic T2/T3 records on bulk endpoint 0x82";
-  b.example = "usb:0x1209:0x0001";
-  b.capabilities = {
-      IntSetting("interface", "", 0, 15, "0", "USB interface to claim"),
-      IntSetting("timeout_ms", "ms", 1, 60000, "500", "command reply timeout"),
-      IntSetting("read_timeout_ms", "ms", 1, 10000, "20", "one bulk read of the record endpoint")};
-  b.open_tagger = [](const ConnectionString& c, const Settings& s,
-                     DeviceContext&) -> Result<std::unique_ptr<TimeTagger>> {
-    UMBRA_ASSIGN_OR_RETURN(UsbAddress address, ParseUsbAddress(c.target));
-    UMBRA_ASSIGN_OR_RETURN(std::unique_ptr<UsbTransport> t,
-                           OpenLibusbTransport(address, s.integer("interface")));
-    FpgaTaggerOptions o;
-    o.command_timeout_ms = s.integer("timeout_ms");
-    o.read_timeout_ms = s.integer("read_timeout_ms");
-    return OpenFpgaTagger(std::move(t), o);
+  return {
+      .kind = DeviceKind::kTagger,
+      .scheme = "usb",
+      .summary = "USB FPGA time tagger speaking UTT/1, generic T2/T3 records on bulk endpoint 0x82",
+      .example = "usb:0x1209:0x0001",
+      .capabilities = {IntSetting("interface", "", 0, 15, "0", "USB interface to claim"),
+                       IntSetting("timeout_ms", "ms", 1, 60000, "500", "command reply timeout"),
+                       IntSetting("read_timeout_ms", "ms", 1, 10000, "20",
+                                  "one bulk read of the record endpoint")},
+      .open_tagger = [](const ConnectionString& c, const Settings& s,
+                        DeviceContext&) -> Result<std::unique_ptr<TimeTagger>> {
+        UMBRA_ASSIGN_OR_RETURN(UsbAddress address, ParseUsbAddress(c.target));
+        UMBRA_ASSIGN_OR_RETURN(std::unique_ptr<UsbTransport> t,
+                               OpenLibusbTransport(address, s.integer("interface")));
+        FpgaTaggerOptions o;
+        o.command_timeout_ms = s.integer("timeout_ms");
+        o.read_timeout_ms = s.integer("read_timeout_ms");
+        return OpenFpgaTagger(std::move(t), o);
+      },
   };
-  return b;
 }
 
 }  // namespace umbra::drivers
