@@ -11,15 +11,23 @@ Status Wrong(const nlohmann::json& value, const std::string& file, const std::st
   return FieldError(file, field, std::string("must be ") + expected + " (got " + value.type_name() + ")");
 }
 
+// A scalar field of the JSON type `is` accepts, read as T.
+template <typename T>
+Status ReadScalar(const nlohmann::json& object, const char* key, const std::string& file,
+                  const std::string& parent, bool (nlohmann::json::*is)() const noexcept,
+                  const char* expected, T* out) {
+  if (!object.contains(key)) return Status::Ok();
+  const nlohmann::json& v = object.at(key);
+  if (!(v.*is)()) return Wrong(v, file, parent + key, expected);
+  *out = v.get<T>();
+  return Status::Ok();
+}
+
 }  // namespace
 
 Status ReadNumber(const nlohmann::json& object, const char* key, const std::string& file,
                   const std::string& parent, double* out) {
-  if (!object.contains(key)) return Status::Ok();
-  const nlohmann::json& v = object.at(key);
-  if (!v.is_number()) return Wrong(v, file, parent + key, "a number");
-  *out = v.get<double>();
-  return Status::Ok();
+  return ReadScalar(object, key, file, parent, &nlohmann::json::is_number, "a number", out);
 }
 
 Status ReadNumberArray(const nlohmann::json& object, const char* key, const std::string& file,
@@ -52,20 +60,13 @@ Status ReadInteger(const nlohmann::json& object, const char* key, const std::str
 
 Status ReadUnsigned(const nlohmann::json& object, const char* key, const std::string& file,
                     const std::string& parent, std::uint64_t* out) {
-  if (!object.contains(key)) return Status::Ok();
-  const nlohmann::json& v = object.at(key);
-  if (!v.is_number_unsigned()) return Wrong(v, file, parent + key, "a non-negative integer");
-  *out = v.get<std::uint64_t>();
-  return Status::Ok();
+  return ReadScalar(object, key, file, parent, &nlohmann::json::is_number_unsigned, "a non-negative integer",
+                    out);
 }
 
 Status ReadString(const nlohmann::json& object, const char* key, const std::string& file,
                   const std::string& parent, std::string* out) {
-  if (!object.contains(key)) return Status::Ok();
-  const nlohmann::json& v = object.at(key);
-  if (!v.is_string()) return Wrong(v, file, parent + key, "a string");
-  *out = v.get<std::string>();
-  return Status::Ok();
+  return ReadScalar(object, key, file, parent, &nlohmann::json::is_string, "a string", out);
 }
 
 }  // namespace umbra
