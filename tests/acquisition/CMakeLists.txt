@@ -19,7 +19,8 @@ if(UMBRA_CLANGXX)
   add_test(NAME acquisition_ptu_fuzz
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_ptu_fuzzer.sh ${PROJECT_SOURCE_DIR}
             ${CMAKE_CURRENT_BINARY_DIR}/ptu_fuzz 10 ${UMBRA_SHARED_DATA})
-  set_tests_properties(acquisition_ptu_fuzz PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900 LABELS fuzz)
+  set_tests_properties(acquisition_ptu_fuzz PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900 LABELS fuzz
+                       ENVIRONMENT UMBRA_VERSION=${PROJECT_VERSION})
 endif()
 
 # -DUMBRA_FUZZ=ON with CMAKE_CXX_COMPILER=clang++: the same fuzzer as a CMake target (ptu_fuzzer).

@@ -3,6 +3,7 @@
 # (-fsanitize=fuzzer,address,undefined) and runs it for a bounded time on a seed corpus cut from the real
 # recordings. Usage: run_ptu_fuzzer.sh SOURCE_DIR WORK_DIR SECONDS [SHARED_DATA_DIR]
 # Exit status: 0 when the fuzzer found nothing in the time given; otherwise libFuzzer's (crash: 1).
+# UMBRA_VERSION (set by the CMake test from project(VERSION)) is compiled into core/version.cpp.
 set -eu
 src=$1
 work=$2
@@ -15,11 +16,12 @@ if [ -z "$cxx" ]; then
 fi
 launcher=$(command -v ccache || true)
 mkdir -p "$work/obj" "$work/corpus"
-sources="core/status.cpp core/atomic_file.cpp core/tttr/record_format.cpp core/tttr/record_codec.cpp
+sources="core/status.cpp core/atomic_file.cpp core/file_head.cpp core/version.cpp core/tttr/record_format.cpp core/tttr/record_codec.cpp
   core/tttr/event_codec.cpp acquisition/ptu_header.cpp acquisition/ptu_file.cpp acquisition/file_byte_source.cpp
   acquisition/phu_file.cpp acquisition/point_options.cpp acquisition/t3_histogrammer.cpp
   acquisition/t2_histogrammer.cpp tests/acquisition/fuzz/ptu_fuzz_target.cpp tests/acquisition/fuzz/ptu_fuzzer.cpp"
 flags="-std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined -I$src"
+flags="$flags -DUMBRA_VERSION=\"${UMBRA_VERSION:-unknown}\""
 objects=""
 for s in $sources; do
   o="$work/obj/$(echo "$s" | tr / _).o"
