@@ -11,6 +11,7 @@ umbra_add_library(recon
     phasor.cpp
     preprocess.cpp
     surface.cpp
+    time_profile.cpp
   PUBLIC_DEPS umbra_core
   PRIVATE_DEPS umbra_fftw OpenMP::OpenMP_CXX
 )

@@ -89,7 +89,7 @@ Result<Volume> FkMethod::Reconstruct(const Capture& capture, const ReconOptions&
   const double t_ifft = timer.Lap();
 
   int ix0, iy0, iz0;
-  Volume vol = CubeVolume(cube, options.volume, &ix0, &iy0, &iz0);
+  Volume vol = CubeVolume(cube, options.volume ? options.volume : DefaultBounds(prep), &ix0, &iy0, &iz0);
   const float scale = 1.0f / static_cast<float>(FftPlan::RealSize(dims));
 #pragma omp parallel for collapse(2) schedule(static) num_threads(threads)
   for (int ix = 0; ix < vol.nx; ++ix)

@@ -1,5 +1,6 @@
 #include "recon/lct.h"
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 
@@ -48,6 +49,36 @@ SparseRows Transpose(const SparseRows& op, int cols) {
 }
 
 }  // namespace
+
+double LctSnrFromCapture(const PreparedCapture& prep) {
+  const TimeProfile& tp = prep.profile;
+  if (!tp.signal_found) return 0.8;
+  const int n = prep.num_measurements();
+  const int len = tp.signal_last_bin - tp.signal_first_bin + 1;
+  if (len < 8) return 0.8;
+  const int hc = len / 2 + 1;
+  auto plan = FftPlan::Make(FftPlan::Kind::kR2C, {len}, 1, n);
+  if (!plan) return 0.8;
+  FftwBuffer<float> real(static_cast<size_t>(n) * len);
+  FftwBuffer<cfloat> spec(static_cast<size_t>(n) * hc);
+  const float floor = static_cast<float>(tp.floor_per_bin / n);
+  for (int m = 0; m < n; ++m)
+    for (int t = 0; t < len; ++t)
+      real[static_cast<size_t>(m) * len + t] = prep.histogram(m)[tp.signal_first_bin + t] - floor;
+  plan->Execute(real.data(), spec.data());
+  std::vector<double> power(hc, 0.0);
+  for (int k = 1; k < hc; ++k)
+    for (int m = 0; m < n; ++m) power[k] += std::norm(spec[static_cast<size_t>(m) * hc + k]) / n;
+  // Noise: white, measured where the IRF leaves no signal (the upper half of the band; Poisson noise
+  // grows with the signal, so the floor's noise would underestimate it).
+  std::vector<double> upper(power.begin() + hc / 2, power.end());
+  std::nth_element(upper.begin(), upper.begin() + upper.size() / 2, upper.end());
+  const double white = upper[upper.size() / 2];
+  if (!(white > 0)) return 100.0;
+  double signal = 0;
+  for (int k = 1; k < hc; ++k) signal += std::max(0.0, power[k] - white);
+  return std::clamp(signal / (white * (hc - 1)), 0.01, 100.0);
+}
 
 Volume CubeVolume(const ConfocalCube& cube, const std::optional<Bounds>& bounds, int* ix0, int* iy0,
                   int* iz0) {
@@ -101,13 +132,18 @@ Result<Volume> LctMethod::Reconstruct(const Capture& capture, const ReconOptions
   UMBRA_ASSIGN_OR_RETURN(ConfocalCube cube, ToConfocalCube(prep, /*bins_pow2=*/true));
   const int threads = ResolveThreads(options.threads);
   if (summary) summary->AddTiming("preprocess", timer.Lap());
-  UMBRA_ASSIGN_OR_RETURN(Volume vol, ReconstructCube(cube, options, threads, summary));
+  // Defaults from the capture: the signal's depth window, the Wiener SNR of its signal and noise.
+  ReconOptions o = options;
+  if (!o.volume) o.volume = DefaultBounds(prep);
+  if (o.snr_from_capture) o.snr = LctSnrFromCapture(prep);
+  UMBRA_ASSIGN_OR_RETURN(Volume vol, ReconstructCube(cube, o, threads, summary));
   if (summary) {
     summary->method = name();
     summary->threads = threads;
     summary->AddTiming("total", timer.Total());
     summary->used = prep.used;
     summary->used["cube"] = cube.used;
+    summary->parameters["snr_source"] = o.snr_from_capture ? "capture" : "option";
   }
   return vol;
 }

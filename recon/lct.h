@@ -49,6 +49,14 @@ class LctMethod : public ReconstructionMethod {
   std::unique_ptr<Cache> cache_;
 };
 
+// Wiener SNR measured on the capture: the 1/snr of step 3 is the noise-to-signal power ratio of the
+// unknown volume, with a unit-norm kernel that of the data. Per temporal frequency of the histograms over
+// the signal's bins (TimeProfile), mean power over the measurements; the noise is white and measured in the
+// upper half of the band, where the IRF leaves no signal (Poisson noise grows with the signal, so the
+// background's noise would underestimate it); snr = sum of the power above that noise / the noise's sum
+// (DC excluded). 0.8 (the paper's) when no signal was found, clamped to [0.01, 100] (100: no noise).
+double LctSnrFromCapture(const PreparedCapture& prep);
+
 // The voxel grid of a confocal cube (x = x0 + i dx, y, z = (k + 0.5) dz), cropped to `bounds` when given.
 Volume CubeVolume(const ConfocalCube& cube, const std::optional<Bounds>& bounds, int* ix0, int* iy0,
                   int* iz0);

@@ -32,6 +32,8 @@ nlohmann::json ReconOptions::ToJson() const {
   nlohmann::json j = {{"voxels", voxels},
                       {"downsample", downsample},
                       {"gate_m", gate_m},
+                      {"auto_gate", auto_gate},
+                      {"snr_from_capture", snr_from_capture},
                       {"use_sensor_model", use_sensor_model},
                       {"threads", threads}};
   if (volume)

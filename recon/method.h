@@ -15,20 +15,22 @@
 namespace umbra::recon {
 
 struct ReconOptions {
-  // Region reconstructed, in wall coordinates (metres). Unset: the scanned wall area in x, y and the depths
-  // the time axis reaches in z.
+  // Region reconstructed, in wall coordinates (metres). Unset: the scanned wall area in x, y and in z the
+  // depth window of the measured signal within the depths the time axis reaches (DefaultBounds).
   std::optional<Bounds> volume;
   // Voxels along each axis for methods that sample freely (bp, fbp: N^3; phasor: N depth planes). 0: the
   // method's default (64). lct and fk work on the scan grid and the (downsampled) time bins.
   int voxels = 0;
   int downsample = 1;   // sum this many consecutive time bins first (the LCT code sums 4 ps -> 16 ps)
   double gate_m = 0.0;  // zero every bin whose optical path (wall legs removed) is below this (direct light)
+  bool auto_gate = true;         // gate_m == 0: find the direct return and its tail in the data and gate them
   bool use_sensor_model = true;  // background subtraction, pile-up (Coates), gain and offset corrections
   int threads = 0;               // 0: all the machine has
 
   // lct / fk: radiometric falloff compensated before inversion: diffuse targets z^4, retroreflective z^2.
   bool retroreflective = false;
   double snr = 0.8;  // lct: Wiener regularisation 1/snr (O'Toole 2018 uses 8e-1 with a unit-norm PSF)
+  bool snr_from_capture = true;  // lct: measure snr from the capture's signal and noise instead (LctSnr)
 
   // fbp: Laplacian-of-Gaussian along z; sigma in voxels (0: plain second difference).
   double log_sigma_voxels = 1.0;

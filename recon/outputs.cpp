@@ -46,6 +46,10 @@ Status WriteAll(const std::string& dir, const Volume& volume, const SurfaceOptio
                                  peak > 0 ? peak : 1.0, false));
   (*report)["surface"] = {{"mesh", SurfaceMeshName(surface.mesh)},
                           {"threshold", surface.threshold},
+                          {"noise_sigmas", surface.noise_sigmas},
+                          {"noise_window_m", surface.noise_window_m},
+                          {"columns_below_threshold", depth.below_threshold},
+                          {"columns_below_noise_floor", depth.below_noise},
                           {"subvoxel", surface.subvoxel},
                           {"surface_pixels", valid},
                           {"mesh_vertices", mesh.num_vertices()},

@@ -226,6 +226,7 @@ Result<Volume> PhasorMethod::Reconstruct(const Capture& capture, const ReconOpti
     summary->AddTiming("total", timer.Total());
     summary->used = used;
     summary->parameters = {{"wavelength_m", pulse.wavelength_m},
+                           {"wavelength_source", options.wavelength_m > 0 ? "option" : "4x the wall spacing"},
                            {"cycles", options.cycles},
                            {"sigma_m", pulse.sigma_m},
                            {"depth_planes", nz}};

@@ -128,16 +128,29 @@ Result<PreparedCapture> Prepare(const Capture& capture, const ReconOptions& opti
   }
   p.used["downsample"] = ds;
 
-  // Gate: drop the direct return of the wall and everything closer than gate_m of optical path.
+  // Gate: drop the direct return of the wall and everything closer than gate_m of optical path; without
+  // gate_m, the direct return and its IRF tail as found in the data (auto gate).
+  const int nb = p.time.bins;
+  int manual = -1;
   if (options.gate_m > 0) {
-    const int nb = p.time.bins;
-    int first = 0;
-    while (first < nb && p.time.path_start_m() + (first + 1) * p.time.bin_width_m() <= options.gate_m + 1e-9)
-      ++first;
-    for (int m = 0; m < n; ++m) std::fill_n(p.histograms.data() + static_cast<size_t>(m) * nb, first, 0.0f);
-    p.used["gate_m"] = options.gate_m;
-    p.used["gated_bins"] = first;
+    manual = 0;
+    while (manual < nb &&
+           p.time.path_start_m() + (manual + 1) * p.time.bin_width_m() <= options.gate_m + 1e-9)
+      ++manual;
+  } else if (!options.auto_gate) {
+    manual = 0;
   }
+  p.profile = AnalyzeTimeProfile(p.geometry, p.time, p.histograms, TimeProfileOptions{}, manual);
+  const bool automatic = manual < 0 && p.profile.direct_found;
+  for (int m = 0; m < n; ++m) {
+    const int end = automatic ? p.profile.gate_end_bins[m] : std::max(manual, 0);
+    std::fill_n(p.histograms.data() + static_cast<size_t>(m) * nb, end, 0.0f);
+  }
+  p.used["gate"] = options.gate_m > 0 ? "manual" : automatic ? "auto" : "none";
+  if (options.gate_m > 0) p.used["gate_m"] = options.gate_m;
+  if (automatic) p.used["gate_m"] = p.time.path_start_m() + p.profile.gate_end_bin * p.time.bin_width_m();
+  p.used["gated_bins"] = p.profile.gate_end_bin;
+  p.used["time_profile"] = p.profile.ToJson(p.time);
   p.used["bins"] = p.time.bins;
   p.used["bin_width_ps"] = SecondsToPicoseconds(p.time.bin_width_s);
   p.used["layout"] = ScanLayoutName(capture.geometry.layout);
@@ -309,8 +322,15 @@ Bounds DefaultBounds(const PreparedCapture& prep) {
   b.ymax = hi.y() + hy;
   const double p0 = prep.time.path_start_m();
   const double p1 = p0 + prep.time.bins * prep.time.bin_width_m();
-  b.zmin = std::max(0.0, 0.5 * p0) + hi.z();
-  b.zmax = 0.5 * p1 + hi.z();
+  b.zmin = std::max(0.0, 0.5 * p0);
+  b.zmax = 0.5 * p1;
+  double z0 = 0, z1 = 0;
+  if (prep.profile.DepthRange(prep.time, &z0, &z1) && z1 > b.zmin && z0 < b.zmax) {
+    b.zmin = std::max(b.zmin, z0);
+    b.zmax = std::min(b.zmax, z1);
+  }
+  b.zmin += hi.z();
+  b.zmax += hi.z();
   return b;
 }
 

@@ -1,5 +1,6 @@
 // Preparation shared by every method: sensor-model corrections (pile-up, background, gain, timing offsets),
-// removal of the laser->wall and wall->sensor legs, temporal downsampling, gating of the direct light; and
+// removal of the laser->wall and wall->sensor legs, temporal downsampling, gating of the direct light (found
+// in the data by default, recon/time_profile.h); and
 // the regular confocal cube the FFT methods work on (with the midpoint approximation for non-confocal data).
 #pragma once
 
@@ -9,6 +10,7 @@
 #include "core/capture.h"
 #include "core/status.h"
 #include "recon/method.h"
+#include "recon/time_profile.h"
 
 namespace umbra::recon {
 
@@ -18,6 +20,7 @@ struct PreparedCapture {
   ScanGeometry geometry;
   TimeAxis time;
   std::vector<float> histograms;                   // measurement-major, as Capture
+  TimeProfile profile;                             // direct return, floor, noise and signal (before gating)
   nlohmann::json used = nlohmann::json::object();  // what was applied, for the report
 
   int num_measurements() const { return geometry.num_measurements(); }
@@ -57,7 +60,9 @@ struct ConfocalCube {
 // `bins_pow2`: pad the time axis with zeros up to a power of two (the LCT resampling operator).
 Result<ConfocalCube> ToConfocalCube(const PreparedCapture& prepared, bool bins_pow2);
 
-// The default reconstruction region of a prepared capture (see ReconOptions::volume).
+// The default reconstruction region of a prepared capture (see ReconOptions::volume): the scanned wall area
+// and, in depth, the window the measured signal can come from (TimeProfile::DepthRange) within the depths
+// the time axis reaches.
 Bounds DefaultBounds(const PreparedCapture& prepared);
 
 }  // namespace umbra::recon

@@ -1,5 +1,6 @@
 #include "recon/surface.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -12,8 +13,32 @@ const char* SurfaceMeshName(SurfaceMesh mesh) { return mesh == SurfaceMesh::kDep
 Status SurfaceOptions::Validate() const {
   if (!(threshold >= 0 && threshold < 1))
     return InvalidArgumentError("threshold: expected a fraction in [0, 1)");
+  if (!(noise_sigmas >= 0)) return InvalidArgumentError("noise sigmas: must be >= 0");
+  if (!(noise_window_m >= 0)) return InvalidArgumentError("noise window: must be >= 0 metres");
   UMBRA_RETURN_IF_ERROR(IsosurfaceOptions{iso_level}.Validate());
   return Status::Ok();
+}
+
+std::vector<float> SliceNoiseFloor(const Volume& v, double sigmas, double window_m) {
+  const size_t plane = static_cast<size_t>(v.nx) * v.ny;
+  std::vector<float> level(v.nz), slice(plane);
+  for (int iz = 0; iz < v.nz; ++iz) {
+    for (size_t c = 0; c < plane; ++c) slice[c] = v.values[c * v.nz + iz];
+    const size_t mid = plane / 2;
+    std::nth_element(slice.begin(), slice.begin() + mid, slice.end());
+    const float median = slice[mid];
+    for (float& x : slice) x = std::abs(x - median);
+    std::nth_element(slice.begin(), slice.begin() + mid, slice.end());
+    level[iz] = median + static_cast<float>(sigmas * 1.4826) * slice[mid];
+  }
+  const int w = v.nz > 1 ? static_cast<int>(std::lround(window_m / std::abs(v.voxel_size_z()))) : 0;
+  std::vector<float> floor(v.nz);
+  for (int iz = 0; iz < v.nz; ++iz) {
+    float lo = level[iz];
+    for (int k = std::max(0, iz - w); k <= std::min(v.nz - 1, iz + w); ++k) lo = std::min(lo, level[k]);
+    floor[iz] = lo;
+  }
+  return floor;
 }
 
 DepthMap ExtractDepthMap(const Volume& v, const SurfaceOptions& options) {
@@ -24,6 +49,8 @@ DepthMap ExtractDepthMap(const Volume& v, const SurfaceOptions& options) {
   d.y = v.y;
   const float peak = v.max_value();
   const float nan = std::numeric_limits<float>::quiet_NaN();
+  if (options.noise_sigmas > 0 && v.nz > 0)
+    d.noise_floor = SliceNoiseFloor(v, options.noise_sigmas, options.noise_window_m);
   for (int ix = 0; ix < v.nx; ++ix)
     for (int iy = 0; iy < v.ny; ++iy) {
       const float* col = &v.values[v.index(ix, iy, 0)];
@@ -32,8 +59,11 @@ DepthMap ExtractDepthMap(const Volume& v, const SurfaceOptions& options) {
         if (col[iz] > col[best]) best = iz;
       const int row = ImageRow(iy, v.ny), column = ImageCol(ix, v.nx);
       d.intensity.at(column, row) = col[best];
-      if (!(peak > 0) || col[best] < options.threshold * peak || col[best] <= 0) {
+      const bool low = !(peak > 0) || col[best] < options.threshold * peak || col[best] <= 0;
+      const bool noise = !d.noise_floor.empty() && !(col[best] > d.noise_floor[best]);
+      if (low || noise) {
         d.depth.at(column, row) = nan;
+        low ? ++d.below_threshold : ++d.below_noise;
         continue;
       }
       double z = v.z[best];

@@ -22,7 +22,12 @@ const char* SurfaceMeshName(SurfaceMesh mesh);
 
 struct SurfaceOptions {
   double threshold =
-      0.25;              // relative to the volume's maximum; columns whose maximum is below have no surface
+      0.25;  // relative to the volume's maximum; columns whose maximum is below have no surface
+  // Noise floor: a column's maximum at depth slice z counts only where it exceeds median + noise_sigmas *
+  // 1.4826 MAD of the values of slice z (the slice's noise; the lowest such floor within +-noise_window_m
+  // of depth, so that an object filling a slice does not raise its own floor). 0: off.
+  double noise_sigmas = 6.0;
+  double noise_window_m = 0.05;
   bool subvoxel = true;  // refine the depth with a parabola through the maximum and its neighbours
   SurfaceMesh mesh = SurfaceMesh::kDepth;
   double iso_level = 0.5;  // kIsosurface: isovalue as a fraction of the volume's maximum
@@ -30,10 +35,16 @@ struct SurfaceOptions {
 };
 
 struct DepthMap {
-  Image depth;               // z in metres, NaN where there is no surface
-  Image intensity;           // the column maximum (the MIP), same raster
-  std::vector<double> x, y;  // wall-grid coordinates of the columns and rows (x[ix], y[iy])
+  Image depth;                     // z in metres, NaN where there is no surface
+  Image intensity;                 // the column maximum (the MIP), same raster
+  std::vector<double> x, y;        // wall-grid coordinates of the columns and rows (x[ix], y[iy])
+  std::vector<float> noise_floor;  // per depth slice (empty when off)
+  int below_threshold = 0;         // columns without surface: maximum below threshold x peak
+  int below_noise = 0;             // columns without surface: maximum below the noise floor
 };
+
+// The noise floor per depth slice of ExtractDepthMap (see SurfaceOptions::noise_sigmas).
+std::vector<float> SliceNoiseFloor(const Volume& volume, double sigmas, double window_m);
 
 // Column and row of the image holding wall-grid point (ix, iy).
 inline int ImageCol(int ix, int nx) { return nx - 1 - ix; }

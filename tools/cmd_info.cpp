@@ -11,6 +11,7 @@
 #include "core/file_head.h"
 #include "core/mesh_io.h"
 #include "core/volume_io.h"
+#include "recon/preprocess.h"
 #include "tools/command.h"
 
 namespace umbra::tools {
@@ -84,6 +85,11 @@ Result<nlohmann::json> Describe(const std::string& path) {
   UMBRA_ASSIGN_OR_RETURN(Capture capture, ReadCapture(path));
   nlohmann::json j = {{"format", format}};
   j.update(SummarizeCapture(capture));
+  // What the reconstruction defaults will do: where the direct return and the signal are.
+  UMBRA_ASSIGN_OR_RETURN(recon::PreparedCapture prep, recon::Prepare(capture, recon::ReconOptions{}));
+  j["time_profile"] = prep.used["time_profile"];
+  const Bounds b = recon::DefaultBounds(prep);
+  j["default_depth_window_m"] = {b.zmin, b.zmax};
   return j;
 }
 

@@ -47,8 +47,12 @@ class ReconstructCommand : public Command {
                    "area and the depths the time axis reaches)");
     sub.add_option("--voxels", options_.voxels, "voxels per axis for bp/fbp, depth planes for phasor (64)");
     sub.add_option("--downsample", options_.downsample, "sum this many time bins first (1)");
-    sub.add_option("--gate", options_.gate_m, "zero bins with optical path below this, metres (0)");
-    sub.add_option("--snr", options_.snr, "lct: Wiener signal-to-noise ratio (0.8)");
+    sub.add_option(
+        "--gate", options_.gate_m,
+        "zero bins with optical path below this, metres (default: the direct return found in the data)");
+    sub.add_flag("--no-auto-gate", no_auto_gate_, "do not find and gate the direct return");
+    snr_ =
+        sub.add_option("--snr", options_.snr, "lct: Wiener signal-to-noise ratio (measured on the capture)");
     sub.add_flag("--retroreflective", options_.retroreflective,
                  "lct/fk: z^2 instead of the diffuse z^4 falloff");
     sub.add_option("--log-sigma", options_.log_sigma_voxels,
@@ -57,6 +61,9 @@ class ReconstructCommand : public Command {
                    "phasor: virtual wavelength in metres (4x the wall spacing)");
     sub.add_option("--cycles", options_.cycles, "phasor: cycles of the virtual pulse (4)");
     sub.add_option("--threshold", surface_.threshold, "depth map: fraction of the volume peak (0.25)");
+    sub.add_option("--noise-sigmas", surface_.noise_sigmas,
+                   "depth map: keep a column where its maximum exceeds its depth slice's median + this many "
+                   "robust sigmas (6; 0: off)");
     sub.add_option("--surface", surface_.mesh,
                    "surface.ply: depth (mesh of the depth map) | isosurface (marching cubes of the volume)")
         ->transform(CLI::CheckedTransformer(
@@ -81,6 +88,8 @@ class ReconstructCommand : public Command {
       options_.volume = b;
     }
     options_.use_sensor_model = !no_sensor_model_;
+    options_.auto_gate = !no_auto_gate_;
+    options_.snr_from_capture = snr_->count() == 0;
     UMBRA_RETURN_IF_ERROR(options_.Validate());
     UMBRA_RETURN_IF_ERROR(surface_.Validate());
     UMBRA_ASSIGN_OR_RETURN(auto method, recon::MakeMethod(method_));
@@ -116,7 +125,8 @@ class ReconstructCommand : public Command {
 
  private:
   std::string method_, in_, out_, volume_;
-  bool no_sensor_model_ = false;
+  bool no_sensor_model_ = false, no_auto_gate_ = false;
+  CLI::Option* snr_ = nullptr;
   recon::ReconOptions options_;
   recon::SurfaceOptions surface_;
   CaptureReadOptions read_;
