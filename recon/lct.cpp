@@ -50,15 +50,22 @@ SparseRows Transpose(const SparseRows& op, int cols) {
 
 }  // namespace
 
-double LctSnrFromCapture(const PreparedCapture& prep) {
+double LctSnrFromCapture(const PreparedCapture& prep, SnrPlan* plan_cache) {
   const TimeProfile& tp = prep.profile;
   if (!tp.signal_found) return 0.8;
   const int n = prep.num_measurements();
   const int len = tp.signal_last_bin - tp.signal_first_bin + 1;
   if (len < 8) return 0.8;
   const int hc = len / 2 + 1;
-  auto plan = FftPlan::Make(FftPlan::Kind::kR2C, {len}, 1, n);
-  if (!plan) return 0.8;
+  SnrPlan own;
+  SnrPlan& cached = plan_cache ? *plan_cache : own;
+  if (!cached.plan || cached.len != len || cached.n != n) {
+    cached.plan = FftPlan::Make(FftPlan::Kind::kR2C, {len}, 1, n);
+    cached.len = len;
+    cached.n = n;
+  }
+  if (!cached.plan) return 0.8;
+  const FftPlan* plan = cached.plan.get();
   FftwBuffer<float> real(static_cast<size_t>(n) * len);
   FftwBuffer<cfloat> spec(static_cast<size_t>(n) * hc);
   const float floor = static_cast<float>(tp.floor_per_bin / n);
@@ -135,7 +142,7 @@ Result<Volume> LctMethod::Reconstruct(const Capture& capture, const ReconOptions
   // Defaults from the capture: the signal's depth window, the Wiener SNR of its signal and noise.
   ReconOptions o = options;
   if (!o.volume) o.volume = DefaultBounds(prep);
-  if (o.snr_from_capture) o.snr = LctSnrFromCapture(prep);
+  if (o.snr_from_capture) o.snr = LctSnrFromCapture(prep, &snr_plan_);
   UMBRA_ASSIGN_OR_RETURN(Volume vol, ReconstructCube(cube, o, threads, summary));
   if (summary) {
     summary->method = name();

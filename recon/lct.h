@@ -27,6 +27,12 @@ struct SparseRows {
 };
 SparseRows LctResamplingOperator(int m);
 
+// The plan of LctSnrFromCapture's transform, kept between calls of equal size.
+struct SnrPlan {
+  int len = 0, n = 0;
+  std::unique_ptr<FftPlan> plan;
+};
+
 class LctMethod : public ReconstructionMethod {
  public:
   // kAdjoint: conj(K) instead of the Wiener inverse and no radiometric weighting, i.e. the confocal
@@ -47,6 +53,7 @@ class LctMethod : public ReconstructionMethod {
   struct Cache;
   Filter filter_;
   std::unique_ptr<Cache> cache_;
+  SnrPlan snr_plan_;  // LctSnrFromCapture's
 };
 
 // Wiener SNR measured on the capture: the 1/snr of step 3 is the noise-to-signal power ratio of the
@@ -55,7 +62,8 @@ class LctMethod : public ReconstructionMethod {
 // upper half of the band, where the IRF leaves no signal (Poisson noise grows with the signal, so the
 // background's noise would underestimate it); snr = sum of the power above that noise / the noise's sum
 // (DC excluded). 0.8 (the paper's) when no signal was found, clamped to [0.01, 100] (100: no noise).
-double LctSnrFromCapture(const PreparedCapture& prep);
+// `plan_cache`: reused when of the right size (else replaced).
+double LctSnrFromCapture(const PreparedCapture& prep, SnrPlan* plan_cache = nullptr);
 
 // The voxel grid of a confocal cube (x = x0 + i dx, y, z = (k + 0.5) dz), cropped to `bounds` when given.
 Volume CubeVolume(const ConfocalCube& cube, const std::optional<Bounds>& bounds, int* ix0, int* iy0,
