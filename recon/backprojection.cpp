@@ -92,12 +92,18 @@ Result<Volume> BackprojectionMethod::Reconstruct(const Capture& capture, const R
   const std::vector<double> planes = Volume::Zeros(bounds, 1, 1, n).z;
   if (cube.ok()) {
     // Light-cone backprojection on the scan grid at the native depth step, filtered there, then resampled.
-    ReconOptions o = options;
-    o.volume = bounds;
-    UMBRA_ASSIGN_OR_RETURN(Volume native, cone_->ReconstructCube(*cube, o, threads, summary));
-    timer.Lap();  // the cone's own stages are in the summary already
     const double step =
         std::max(1.0, (planes.size() > 1 ? planes[1] - planes[0] : 0.0) / cube->depth_per_bin());
+    // The LoG's reach beyond the planes is reconstructed too, so that its edges do not ring into them.
+    ReconOptions o = options;
+    o.volume = bounds;
+    if (filtered_) {
+      const double reach = (3 * options.log_sigma_voxels * step + 2) * cube->depth_per_bin();
+      o.volume->zmin -= reach;
+      o.volume->zmax += reach;
+    }
+    UMBRA_ASSIGN_OR_RETURN(Volume native, cone_->ReconstructCube(*cube, o, threads, summary));
+    timer.Lap();  // the cone's own stages are in the summary already
     if (filtered_) FilterLaplacianZ(&native, options.log_sigma_voxels * step, threads);
     vol = ResampleZ(native, planes);
     params = {{"voxels", {vol.nx, vol.ny, vol.nz}},

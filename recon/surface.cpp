@@ -15,16 +15,27 @@ Status SurfaceOptions::Validate() const {
     return InvalidArgumentError("threshold: expected a fraction in [0, 1)");
   if (!(noise_sigmas >= 0)) return InvalidArgumentError("noise sigmas: must be >= 0");
   if (!(noise_window_m >= 0)) return InvalidArgumentError("noise window: must be >= 0 metres");
+  if (min_neighbours < 0 || min_neighbours > 8) return InvalidArgumentError("min neighbours: expected 0..8");
+  if (!(neighbour_depth_m >= 0)) return InvalidArgumentError("neighbour depth: must be >= 0 metres");
   UMBRA_RETURN_IF_ERROR(IsosurfaceOptions{iso_level}.Validate());
   return Status::Ok();
 }
 
 std::vector<float> SliceNoiseFloor(const Volume& v, double sigmas, double window_m) {
   const size_t plane = static_cast<size_t>(v.nx) * v.ny;
-  std::vector<float> level(v.nz), slice(plane);
+  std::vector<float> level(v.nz), slice;
+  slice.reserve(plane);
   for (int iz = 0; iz < v.nz; ++iz) {
-    for (size_t c = 0; c < plane; ++c) slice[c] = v.values[c * v.nz + iz];
-    const size_t mid = plane / 2;
+    // The positive values only: methods that keep the positive part of a filtered volume (lct, fbp) leave
+    // about half of a noise slice at zero, which would put the median and MAD at zero.
+    slice.clear();
+    for (size_t c = 0; c < plane; ++c)
+      if (v.values[c * v.nz + iz] > 0) slice.push_back(v.values[c * v.nz + iz]);
+    if (slice.empty()) {
+      level[iz] = 0.0f;
+      continue;
+    }
+    const size_t mid = slice.size() / 2;
     std::nth_element(slice.begin(), slice.begin() + mid, slice.end());
     const float median = slice[mid];
     for (float& x : slice) x = std::abs(x - median);
@@ -74,6 +85,26 @@ DepthMap ExtractDepthMap(const Volume& v, const SurfaceOptions& options) {
       }
       d.depth.at(column, row) = static_cast<float>(z);
     }
+  if (options.min_neighbours > 0) {
+    const Image before = d.depth;
+    for (int y = 0; y < before.height; ++y)
+      for (int x = 0; x < before.width; ++x) {
+        const float z = before.at(x, y);
+        if (std::isnan(z)) continue;
+        int support = 0;
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dx = -1; dx <= 1; ++dx) {
+            const int u = x + dx, w = y + dy;
+            if ((dx || dy) && u >= 0 && w >= 0 && u < before.width && w < before.height &&
+                std::abs(before.at(u, w) - z) <= options.neighbour_depth_m)
+              ++support;
+          }
+        if (support < options.min_neighbours) {
+          d.depth.at(x, y) = nan;
+          ++d.isolated;
+        }
+      }
+  }
   return d;
 }
 

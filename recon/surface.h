@@ -24,10 +24,14 @@ struct SurfaceOptions {
   double threshold =
       0.25;  // relative to the volume's maximum; columns whose maximum is below have no surface
   // Noise floor: a column's maximum at depth slice z counts only where it exceeds median + noise_sigmas *
-  // 1.4826 MAD of the values of slice z (the slice's noise; the lowest such floor within +-noise_window_m
-  // of depth, so that an object filling a slice does not raise its own floor). 0: off.
+  // 1.4826 MAD of the positive values of slice z (the slice's noise; the lowest such floor within
+  // +-noise_window_m of depth, so that an object filling a slice does not raise its own floor). 0: off.
   double noise_sigmas = 6.0;
   double noise_window_m = 0.05;
+  // A surface pixel needs this many of its 8 neighbours with a surface within neighbour_depth_m of its
+  // depth (a surface is continuous; noise that passes the floor is isolated). 0: off.
+  int min_neighbours = 3;
+  double neighbour_depth_m = 0.02;
   bool subvoxel = true;  // refine the depth with a parabola through the maximum and its neighbours
   SurfaceMesh mesh = SurfaceMesh::kDepth;
   double iso_level = 0.5;  // kIsosurface: isovalue as a fraction of the volume's maximum
@@ -41,6 +45,7 @@ struct DepthMap {
   std::vector<float> noise_floor;  // per depth slice (empty when off)
   int below_threshold = 0;         // columns without surface: maximum below threshold x peak
   int below_noise = 0;             // columns without surface: maximum below the noise floor
+  int isolated = 0;                // columns without surface: too few neighbours at their depth
 };
 
 // The noise floor per depth slice of ExtractDepthMap (see SurfaceOptions::noise_sigmas).

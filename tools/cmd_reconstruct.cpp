@@ -64,6 +64,8 @@ class ReconstructCommand : public Command {
     sub.add_option("--noise-sigmas", surface_.noise_sigmas,
                    "depth map: keep a column where its maximum exceeds its depth slice's median + this many "
                    "robust sigmas (6; 0: off)");
+    sub.add_option("--min-neighbours", surface_.min_neighbours,
+                   "depth map: of the 8 neighbours, how many need a surface within 2 cm (3; 0: off)");
     sub.add_option("--surface", surface_.mesh,
                    "surface.ply: depth (mesh of the depth map) | isosurface (marching cubes of the volume)")
         ->transform(CLI::CheckedTransformer(

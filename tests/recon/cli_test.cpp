@@ -9,6 +9,7 @@
 
 #include "core/capture_io.h"
 #include "core/exr_io.h"
+#include "core/json_io.h"
 #include "core/mesh_io.h"
 #include "sim/scenes.h"
 #include "sim/transient_renderer.h"
@@ -117,6 +118,45 @@ TEST(ReconstructCli, RealExitSignAtItsDepth) {
   ASSERT_GT(z.size(), 100u);
   std::nth_element(z.begin(), z.begin() + z.size() / 2, z.end());
   EXPECT_NEAR(z[z.size() / 2], 0.8, 0.15);
+}
+
+TEST(ReconstructCli, RealExitSignWithNoOptionsByEveryMethod) {
+  // What a new user types: no gate, no window, no SNR. The sign board is at 0.77-0.86 m.
+  UMBRA_REQUIRE_SHARED_DATA("lct/data_exit_sign.mat");
+  testing::TempDir dir;
+  for (const std::string method : {"bp", "fbp", "lct", "fk", "phasor"}) {
+    const auto r = testing::RunUmbra({"reconstruct", "--method", method, "--in",
+                                      testing::SharedDataPath("lct/data_exit_sign.mat"), "--out",
+                                      dir.file(method), "--quiet"});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    auto depth = ReadExr(dir.file(method + "/depth.exr"));
+    ASSERT_TRUE(depth.ok());
+    std::vector<float> z;
+    for (float v : depth->pixels)
+      if (!std::isnan(v)) z.push_back(v);
+    ASSERT_GT(z.size(), 400u) << method;
+    size_t on = 0;
+    for (float v : z) on += v > 0.74 && v < 0.89;
+    EXPECT_GT(static_cast<double>(on) / z.size(), 0.95) << method;
+    auto report = ReadJsonFile(dir.file(method + "/report.json"));
+    ASSERT_TRUE(report.ok());
+    EXPECT_EQ((*report)["used"]["gate"], "auto") << method;
+  }
+}
+
+TEST(InfoCli, SaysWhereTheDirectReturnAndTheSignalAre) {
+  UMBRA_REQUIRE_SHARED_DATA("lct/data_exit_sign.mat");
+  const auto r = testing::RunUmbra({"info", testing::SharedDataPath("lct/data_exit_sign.mat"), "--json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  const auto& p = j["time_profile"];
+  EXPECT_TRUE(p["direct_return"]["found"].get<bool>());
+  EXPECT_LT(p["direct_return"]["peak_path_m"].get<double>(), 0.01);  // rectified: t = 0 at the wall
+  EXPECT_TRUE(p["signal"]["found"].get<bool>());
+  const double peak_depth = p["signal"]["peak_depth_m"].get<double>();
+  EXPECT_GT(peak_depth, 0.77);
+  EXPECT_LT(peak_depth, 0.9);
+  EXPECT_LT(p["direct_return"]["gate_end_path_m"].get<double>(), 2 * 0.77);
 }
 
 }  // namespace

@@ -209,20 +209,29 @@ TEST(Surface, NoiseFloorDropsColumnsWithNothingThere) {
       for (int iz = 0; iz < v.nz; ++iz) v.at(ix, iy, iz) = 0.6f * uniform() * (iz + 1) / v.nz;
   for (int ix = 0; ix < v.nx / 2; ++ix)
     for (int iy = 0; iy < v.ny; ++iy) v.at(ix, iy, 20) = 1.0f;
-  SurfaceOptions off;
+  SurfaceOptions off;  // the relative threshold alone
   off.noise_sigmas = 0;
+  off.min_neighbours = 0;
   const DepthMap plain = ExtractDepthMap(v, off);
+  SurfaceOptions neighbours_only = off;
+  neighbours_only.min_neighbours = 3;
+  const DepthMap continuous = ExtractDepthMap(v, neighbours_only);
   const DepthMap aware = ExtractDepthMap(v, SurfaceOptions{});
-  int plain_noise = 0, aware_noise = 0, aware_plane = 0;
+  int plain_noise = 0, aware_noise = 0, aware_plane = 0, continuous_noise = 0;
   for (int ix = 0; ix < v.nx; ++ix)
     for (int iy = 0; iy < v.ny; ++iy) {
       const bool plane = ix < v.nx / 2;
       const float zp = plain.depth.at(ImageCol(ix, v.nx), ImageRow(iy, v.ny));
       const float za = aware.depth.at(ImageCol(ix, v.nx), ImageRow(iy, v.ny));
-      if (!plane) plain_noise += !std::isnan(zp), aware_noise += !std::isnan(za);
+      const float zc = continuous.depth.at(ImageCol(ix, v.nx), ImageRow(iy, v.ny));
+      if (!plane)
+        plain_noise += !std::isnan(zp), aware_noise += !std::isnan(za), continuous_noise += !std::isnan(zc);
       if (plane && !std::isnan(za)) aware_plane += std::abs(za - v.z[20]) < 0.5 * v.voxel_size_z();
     }
   EXPECT_GT(plain_noise, 400);  // of 512
+  // Noise columns at random depths rarely have 3 neighbours within 2 cm: most go without the floor too.
+  EXPECT_LT(continuous_noise, plain_noise / 2);
+  EXPECT_EQ(continuous.isolated, plain_noise - continuous_noise);
   EXPECT_EQ(aware_noise, 0);
   EXPECT_EQ(aware_plane, 512);  // the plane fills half of its slice: its own floor stays below it
   EXPECT_EQ(aware.below_noise, 512);

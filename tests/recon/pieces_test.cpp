@@ -248,6 +248,8 @@ TEST(Surface, DepthMapThresholdSubvoxelAndMesh) {
   v.at(2, 1, 5) = 0.8f;
   SurfaceOptions o;
   o.threshold = 0.2;
+  o.noise_sigmas = 0;  // a handful of voxels: no noise statistics, no neighbourhoods
+  o.min_neighbours = 0;
   const DepthMap d = ExtractDepthMap(v, o);
   EXPECT_EQ(d.depth.width, 4);
   EXPECT_EQ(d.depth.height, 3);
