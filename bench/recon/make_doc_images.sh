@@ -26,10 +26,8 @@ for m in bp fbp lct fk phasor; do
   run s_u "" $m "$DATA/lct/data_s_u.mat"
   run chart "" $m "$DATA/lct/data_resolution_chart_40cm.mat"
 done
-# The SU letters are retroreflective: z^2 instead of z^4 keeps lct and fk from favouring the far U.
-for m in lct fk; do
-  run s_u _retro $m "$DATA/lct/data_s_u.mat" --retroreflective
-done
+# The SU letters are retroreflective: z^2 instead of z^4 keeps lct from favouring the far U.
+run s_u _retro lct "$DATA/lct/data_s_u.mat" --retroreflective
 # The raw galvo non-confocal capture (irregular wall: lct and fk need a planar one): direct summation.
 for m in bp fbp phasor; do
   run galvo "" $m "$DATA/galvo-nonconfocal"
