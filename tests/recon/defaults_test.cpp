@@ -28,22 +28,25 @@ constexpr double kAxisStart = -0.1;  // the axis starts 0.1 m of path before the
 // A 0.3 m plate at 0.5 m, 32x32 confocal over 0.6 m. Its brightest bin gets `signal_peak` photons; each
 // point's direct return (at its wall-leg time: path 0 once the legs are removed) `direct` photons; then the
 // sensor: EMG IRF (25 ps jitter, 150 ps diffusion tail), background, dark counts, Poisson.
-Capture NoisyCapture(double signal_peak, double direct, double background, std::uint64_t seed) {
+Capture NoisyCapture(double signal_peak, double direct, double background, std::uint64_t seed,
+                     ScanGeometry geometry = ScanGeometry::ConfocalGrid({32, 32}, 0.6)) {
   sim::SceneOptions so;
   so.depth_m = kDepth;
   so.size_m = kPlate;
   auto mesh = sim::MakeScene("builtin:plate", so);
   EXPECT_TRUE(mesh.ok());
   Capture c;
-  c.geometry = ScanGeometry::ConfocalGrid({32, 32}, 0.6);
+  c.geometry = std::move(geometry);
   c.time = TimeAxis::FromPath(192, kBinPath, kAxisStart, false);
   EXPECT_TRUE(sim::RenderTransients(*mesh, sim::RenderOptions{}, &c).ok());
   const float peak = *std::max_element(c.histograms.begin(), c.histograms.end());
-  const int direct_bin = c.time.BinOfPath(0.0);
   for (int m = 0; m < c.num_measurements(); ++m) {
     std::span<float> h = c.histogram(m);
     for (int t = 0; t < c.time.bins; ++t) h[t] *= static_cast<float>(signal_peak / peak);
-    h[direct_bin] += static_cast<float>(direct);
+    // Light from the laser spot l seen at the sensor spot s along the wall: path |l - s| (0 confocal).
+    const MeasurementPair pr = c.geometry.pair(m);
+    const double wall = (c.geometry.laser_points[pr.laser] - c.geometry.sensor_points[pr.sensor]).norm();
+    h[c.time.BinOfPath(wall)] += static_cast<float>(direct);
   }
   SensorModel model;
   model.irf.model = IrfModel::kEmg;
@@ -183,6 +186,29 @@ TEST_P(NoFlags, PutTheSurfaceOnThePlateNotOnTheWallOrTheNoise) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Recon, NoFlags, ::testing::Values("bp", "fbp", "lct", "fk", "phasor"));
+
+TEST(NoFlags, NonConfocalPairsGateEachDirectReturnAtItsWallDistance) {
+  // One laser spot, a 24x24 sensor grid: the direct returns spread over |l - s| = 0..0.4 m of path.
+  static const Capture c = NoisyCapture(
+      30, 3e4, 0.3, 4, ScanGeometry::SingleLaserGrid(Eigen::Vector3d(0.05, 0, 0), {24, 24}, 0.6));
+  for (const std::string name : {"bp", "phasor", "fk"}) {
+    auto method = MakeMethod(name);
+    ASSERT_TRUE(method.ok());
+    ReconOptions o;
+    if (name != "fk") o.voxels = 40;
+    ReconSummary summary;
+    auto vol = (*method)->Reconstruct(c, o, &summary);
+    ASSERT_TRUE(vol.ok()) << name << ": " << vol.status().ToString();
+    EXPECT_EQ(summary.used["gate"], "auto") << name;
+    const double gate = summary.used["gate_m"].get<double>();
+    EXPECT_GT(gate, 0.45) << name;  // beyond the farthest direct return and its tail
+    EXPECT_LT(gate, 2 * kDepth) << name;
+    const SurfaceStats s = Stats(*vol);
+    EXPECT_NEAR(s.central_depth, kDepth, 0.02) << name;
+    EXPECT_GE(s.on_plate, 0.7) << name;
+    EXPECT_LE(s.off_plate, 0.2) << name;
+  }
+}
 
 TEST(NoFlags, WithoutTheAutoGateBackprojectionFindsTheWall) {
   // What the defaults replace: the direct return is the brightest thing in the volume.
