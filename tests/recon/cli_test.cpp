@@ -144,6 +144,21 @@ TEST(ReconstructCli, RealExitSignWithNoOptionsByEveryMethod) {
   }
 }
 
+TEST(ReconstructCli, NoAutoGateKeepsTheDirectReturn) {
+  UMBRA_REQUIRE_SHARED_DATA("lct/data_exit_sign.mat");
+  testing::TempDir dir;
+  const auto r = testing::RunUmbra({"reconstruct", "--method", "phasor", "--in",
+                                    testing::SharedDataPath("lct/data_exit_sign.mat"), "--out",
+                                    dir.file("out"), "--no-auto-gate", "--quiet"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  auto report = ReadJsonFile(dir.file("out/report.json"));
+  ASSERT_TRUE(report.ok());
+  EXPECT_EQ((*report)["used"]["gate"], "none");
+  EXPECT_EQ((*report)["used"]["gated_bins"], 0);
+  // The wall's own return is then the brightest thing: the surface lies at the wall, not on the sign.
+  EXPECT_LT((*report)["surface"]["depth_range_m"][0].get<double>(), 0.1);
+}
+
 TEST(InfoCli, SaysWhereTheDirectReturnAndTheSignalAre) {
   UMBRA_REQUIRE_SHARED_DATA("lct/data_exit_sign.mat");
   const auto r = testing::RunUmbra({"info", testing::SharedDataPath("lct/data_exit_sign.mat"), "--json"});
