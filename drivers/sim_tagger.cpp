@@ -16,7 +16,7 @@
 #include "core/tttr/record_codec.h"
 #include "core/units.h"
 #include "sim/scenes.h"
-#include "sim/sensor_simulation.h"
+#include "sim/photon_sampler.h"
 #include "sim/transient_renderer.h"
 
 namespace umbra::drivers {

@@ -3,7 +3,7 @@
 // stream a MultiHarp-like tagger would deliver while the simulated galvo scans the wall. For each beam state
 // of the bench (a settled scan point, or the laser blanked while the mirror moves) the point's transient is
 // rendered by the forward model (sim/transient_renderer.h) and its detections are drawn pulse by pulse by the
-// sensor model's photon sampler (sim/sensor_simulation.h: IRF jitter, dark counts, background, afterpulsing,
+// sensor model's photon sampler (sim/photon_sampler.h: IRF jitter, dark counts, background, afterpulsing,
 // dead time); markers posted by the galvo and the overflow records of the layout are merged in time order and
 // encoded by core/tttr. Time is the bench clock: a manual clock for speed=max, real time scaled by FACTOR
 // otherwise. The same seed and call sequence give the same records bit for bit; a scan point's detections

@@ -12,5 +12,5 @@ umbra_add_library(recon
     preprocess.cpp
     surface.cpp
   PUBLIC_DEPS umbra_core
-  PRIVATE_DEPS umbra_fftw OpenMP::OpenMP_CXX
+  PRIVATE_DEPS umbra_fftw umbra_sim OpenMP::OpenMP_CXX
 )

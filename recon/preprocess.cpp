@@ -5,21 +5,14 @@
 #include <algorithm>
 #include <cmath>
 
+#include "sim/sensor_response.h"
+
 namespace umbra::recon {
 
-void CoatesCorrect(double pulses, float* h, int bins) {
-  double before = 0.0;  // detections in earlier bins of the same pulse
-  for (int i = 0; i < bins; ++i) {
-    const double counts = std::max(0.0, static_cast<double>(h[i]));
-    const double available = pulses - before;
-    before += counts;
-    if (available <= 0.0) {
-      h[i] = 0.0f;
-      continue;
-    }
-    const double p = std::min(counts / available, 1.0 - 1e-9);
-    h[i] = static_cast<float>(-pulses * std::log1p(-p));
-  }
+void CoatesCorrect(const SensorModel& model, const TimeAxis& time, float* h) {
+  std::vector<double> counts(h, h + time.bins);
+  sim::InvertPileUp(model, time, counts);
+  for (int i = 0; i < time.bins; ++i) h[i] = static_cast<float>(counts[i]);
 }
 
 void ShiftHistogram(const float* in, int bins, double shift_bins, float* out) {
@@ -69,7 +62,7 @@ Result<PreparedCapture> Prepare(const Capture& capture, const ReconOptions& opti
 #pragma omp parallel for schedule(static) firstprivate(tmp)
     for (int m = 0; m < n; ++m) {
       float* h = p.histograms.data() + static_cast<size_t>(m) * bins;
-      if (pile_up) CoatesCorrect(pulses, h, bins);
+      if (pile_up) CoatesCorrect(sm, capture.time, h);
       for (int t = 0; t < bins; ++t) h[t] -= static_cast<float>(background);
       if (gains && sm.gain[m] > 0) {
         const float g = static_cast<float>(1.0 / sm.gain[m]);

@@ -24,9 +24,10 @@ struct PreparedCapture {
   const float* histogram(int m) const { return histograms.data() + static_cast<size_t>(m) * time.bins; }
 };
 
-// Pile-up correction of one histogram (Coates 1968): with N laser pulses and at most one detection per
-// pulse, the rate in bin i is -ln(1 - h_i / (N - sum_{j<i} h_j)); returns N times that rate per bin.
-void CoatesCorrect(double pulses, float* histogram, int bins);
+// Pile-up correction of one histogram (time.bins counts over the model's exposure): the inverse of the
+// simulator's non-paralysable stationary pile-up (sim::InvertPileUp; Coates 1968 where at most one detection
+// fits in a pulse), so the expected photons before dead time come back.
+void CoatesCorrect(const SensorModel& model, const TimeAxis& time, float* histogram);
 
 // Shifts a histogram later by `shift_bins` (fractional; linear interpolation, zeros enter).
 void ShiftHistogram(const float* in, int bins, double shift_bins, float* out);

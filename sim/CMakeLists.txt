@@ -6,7 +6,8 @@ umbra_add_library(sim
     render_kernel.cpp
     rng.cpp
     scenes.cpp
-    sensor_simulation.cpp
+    sensor_response.cpp
+    photon_sampler.cpp
     transient_renderer.cpp
   PUBLIC_DEPS umbra_core
   PRIVATE_DEPS embree OpenMP::OpenMP_CXX Ceres::ceres

@@ -11,7 +11,8 @@
 #include "core/units.h"
 #include "sim/embree_scene.h"
 #include "sim/render_kernel.h"
-#include "sim/sensor_simulation.h"
+#include "sim/rng.h"
+#include "sim/sensor_response.h"
 
 namespace umbra::sim {
 

@@ -14,8 +14,9 @@
 #include "core/capture.h"
 #include "core/units.h"
 #include "sim/path_tracer.h"
+#include "sim/photon_sampler.h"
 #include "sim/scenes.h"
-#include "sim/sensor_simulation.h"
+#include "sim/sensor_response.h"
 #include "sim/transient_renderer.h"
 
 namespace {

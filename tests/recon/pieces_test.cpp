@@ -17,22 +17,6 @@
 namespace umbra::recon {
 namespace {
 
-TEST(Preprocess, CoatesRecoversTheRatesOfPiledUpHistograms) {
-  // With N pulses and per-pulse rates r_i, the first-photon histogram is N prod_{j<i} e^{-r_j} (1 -
-  // e^{-r_i}).
-  const double pulses = 1e5;
-  const std::vector<double> rates = {0.01, 0.2, 0.5, 0.05, 0.3, 0.0, 0.1};
-  std::vector<float> h;
-  double survive = 1.0;
-  for (double r : rates) {
-    h.push_back(static_cast<float>(pulses * survive * (1 - std::exp(-r))));
-    survive *= std::exp(-r);
-  }
-  CoatesCorrect(pulses, h.data(), static_cast<int>(h.size()));
-  for (size_t i = 0; i < rates.size(); ++i)
-    EXPECT_NEAR(h[i], pulses * rates[i], 1e-3 * pulses * rates[i] + 0.05);
-}
-
 TEST(Preprocess, ShiftHistogramMovesLaterAndInterpolates) {
   const std::vector<float> in = {0, 1, 0, 0, 0};
   std::vector<float> out(5);

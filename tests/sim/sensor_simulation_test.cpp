@@ -3,7 +3,7 @@
 #include <cmath>
 
 #include "core/units.h"
-#include "sim/sensor_simulation.h"
+#include "sim/sensor_response.h"
 
 namespace umbra::sim {
 namespace {

@@ -1,0 +1,354 @@
+#include "sim/sensor_response.h"
+
+#include <fmt/format.h>
+#include <omp.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <queue>
+#include <random>
+
+#include "core/units.h"
+#include "sim/irf_kernel.h"
+#include "sim/rng.h"
+
+namespace umbra::sim {
+
+Status SensorSimulationOptions::Validate() const {
+  if (threads < 0) return InvalidArgumentError("sensor simulation: threads must be >= 0");
+  return Status::Ok();
+}
+
+// ---------------------------------------------------------------------------------------------------------
+// Expected counts.
+
+namespace {
+
+int ThreadCount(int requested) { return requested > 0 ? requested : omp_get_max_threads(); }
+
+// Afterpulses (with cascades) of the detections `det` in the histogram window, folded into the laser period:
+// each detection at t triggers one with probability p at t + dead + Exp(tau) (after the detector recovers).
+// The window starts at bin `window_start` of a period of `period_bins` bins.
+std::vector<double> Afterpulses(std::span<const double> det, double p, double tau_bins, int dead_bins,
+                                int period_bins, int window_start) {
+  const int n = static_cast<int>(det.size());
+  std::vector<double> total(n, 0.0);
+  if (p <= 0.0 || period_bins <= 0) return total;
+  const double a = std::exp(-1.0 / std::max(tau_bins, 1e-12));
+  const double a_period = std::pow(a, period_bins);
+  auto wrap = [period_bins](long j) {
+    return static_cast<int>(((j % period_bins) + period_bins) % period_bins);
+  };
+  std::vector<double> source(period_bins, 0.0), response(period_bins);
+  for (int b = 0; b < n; ++b) source[wrap(window_start + b)] += det[b];
+  double det_sum = 0.0;
+  for (double v : det) det_sum += v;
+  for (int generation = 0; generation < 64; ++generation) {
+    // response = p * K (circularly) applied to source, K the exponential kernel delayed by dead_bins:
+    // y[j] = a y[j-1] + (1 - a) x[j - dead], periodic steady state.
+    auto pass = [&](double y0) {
+      double y = y0;
+      for (int j = 0; j < period_bins; ++j) {
+        y = a * y + (1.0 - a) * source[wrap(static_cast<long>(j) - dead_bins)];
+        response[j] = y;
+      }
+      return y;
+    };
+    const double end = pass(0.0);
+    pass(a_period < 1.0 ? end / (1.0 - a_period) : end);
+    double generated = 0.0;
+    for (int j = 0; j < period_bins; ++j) {
+      response[j] *= p;
+      generated += response[j];
+    }
+    for (int b = 0; b < n; ++b) total[b] += response[wrap(window_start + b)];
+    if (!(generated > 1e-12 * det_sum)) break;
+    source.swap(response);
+  }
+  return total;
+}
+
+// The stationary detection probabilities q_b = arrive_b (1 - dead_b) of a non-paralysable detector on the
+// periodic axis (see StationaryDetectionProbability), swept around the period until they repeat; bins
+// marked `known` keep their q (measured detections). Returns dead_b, the probability that the detector is
+// still dead from an earlier detection at bin b.
+std::vector<double> SweepStationary(std::span<const double> arrive, const std::vector<bool>& known,
+                                    int dead_bins, std::vector<double>& q) {
+  const int p = static_cast<int>(q.size());
+  std::vector<double> dead_at(p, 0.0);
+  // The bins before b that a detection keeps dead: whole periods (each sums to the period total) + a rest.
+  const int before = std::max(dead_bins - 1, 0);
+  const int whole = before / p, rest = before % p;
+  for (int sweep = 0; sweep < 200; ++sweep) {
+    double total = 0.0;
+    for (double v : q) total += v;
+    double partial = 0.0;  // q over the `rest` bins before b (cyclic), from the current values
+    for (int j = p - rest; j < p; ++j) partial += q[j];
+    double change = 0.0;
+    for (int b = 0; b < p; ++b) {
+      const double dead = std::min(1.0, whole * total + partial);
+      dead_at[b] = dead;
+      const double next = known[b] ? q[b] : arrive[b] * (1.0 - dead);
+      change = std::max(change, std::abs(next - q[b]));
+      total += next - q[b];
+      q[b] = next;
+      partial += q[b] - q[(b - rest + p) % p];  // the window moves on by one bin
+    }
+    if (change < 1e-13) break;
+  }
+  return dead_at;
+}
+
+// Where a histogram's window lies in the laser period, in bins, and the dead time in bins.
+struct PileUpWindow {
+  double pulses = 0.0;   // over the exposure
+  int start = 0;         // first bin of the window in the period
+  int period_bins = 0;   // at least the window
+  int dead_bins = 0;     // dead time rounded up to whole bins (Coates' convention: counts the own bin)
+  double outside = 0.0;  // photons per pulse in each bin outside the window (background and dark counts)
+  bool active = false;   // a dead time and pulses to pile up over
+
+  static PileUpWindow Of(const SensorModel& model, const TimeAxis& time) {
+    PileUpWindow w;
+    const double bw_ps = SecondsToPicoseconds(time.bin_width_s);
+    w.pulses = model.laser_repetition_rate_hz * model.exposure_s;
+    w.period_bins =
+        std::max(time.bins, static_cast<int>(std::llround(1e12 / model.laser_repetition_rate_hz / bw_ps)));
+    w.start = static_cast<int>(std::llround(SecondsToPicoseconds(time.start_s) / bw_ps));
+    w.dead_bins = static_cast<int>(std::ceil(model.dead_time_ns * 1e3 / bw_ps));
+    w.active = model.dead_time_ns > 0.0 && w.pulses > 0.0;
+    if (w.active)
+      w.outside = (model.background_counts_per_bin + model.DarkCountsPerBin(time.bin_width_s)) / w.pulses;
+    return w;
+  }
+};
+
+// Replaces counts over the exposure by `map` (detections per pulse <-> photons per pulse) of them per pulse.
+template <typename F>
+void PerPulse(const PileUpWindow& w, std::span<double> counts, F&& map) {
+  if (!w.active) return;
+  std::vector<double> per_pulse(counts.size());
+  for (size_t b = 0; b < counts.size(); ++b) per_pulse[b] = counts[b] / w.pulses;
+  const std::vector<double> out = map(std::span<const double>(per_pulse));
+  for (size_t b = 0; b < counts.size(); ++b) counts[b] = out[b] * w.pulses;
+}
+
+}  // namespace
+
+void ShiftHistogram(std::span<double> h, double shift) {
+  if (shift == 0.0) return;
+  const int n = static_cast<int>(h.size());
+  const double fl = std::floor(shift);
+  const int whole = static_cast<int>(fl);
+  const double frac = shift - fl;
+  std::vector<double> out(n, 0.0);
+  for (int b = 0; b < n; ++b) {
+    const int t0 = b + whole, t1 = t0 + 1;
+    if (t0 >= 0 && t0 < n) out[t0] += (1.0 - frac) * h[b];
+    if (t1 >= 0 && t1 < n) out[t1] += frac * h[b];
+  }
+  std::copy(out.begin(), out.end(), h.begin());
+}
+
+std::vector<double> CoatesDetectionProbability(std::span<const double> lambda, int dead_bins) {
+  // Coates (1968): P(detect in b) = (1 - exp(-lambda_b)) * P(no detection within the dead time before b);
+  // with a dead time covering the window this is exp(-sum_{j<b} lambda_j) (1 - exp(-lambda_b)).
+  const int n = static_cast<int>(lambda.size());
+  std::vector<double> prob(n);
+  double window = 0.0;
+  for (int b = 0; b < n; ++b) {
+    prob[b] = -std::expm1(-lambda[b]) * std::exp(-window);
+    window += lambda[b];
+    if (b - dead_bins + 1 >= 0 && dead_bins < n) window -= lambda[b - dead_bins + 1];
+  }
+  return prob;
+}
+
+std::vector<double> StationaryDetectionProbability(std::span<const double> photons_per_pulse,
+                                                   int window_start, int period_bins, int dead_bins,
+                                                   double outside_per_bin) {
+  // On the periodic axis of one laser period (bins 0..period_bins-1, the window at window_start): a
+  // non-paralysable detector is dead at bin b iff it detected within the dead time before b, and those
+  // detections exclude each other, so with q the stationary detection probability per bin and pulse
+  //   q_b = (1 - exp(-lambda_b)) (1 - sum_{j = b - dead_bins + 1}^{b - 1} q_j)   (indices mod period_bins;
+  // dead_bins counts b itself, whose first photon is the one detected, as in CoatesDetectionProbability).
+  // With a detector alive at the pulse's start and a dead time covering the rest of the window (at most one
+  // detection per pulse) this is Coates (1968); a shorter dead time allows several detections per pulse,
+  // where Coates' exp(-sum lambda) is the paralysable detector's and this the non-paralysable one's (the
+  // photon sampler's). Detections of earlier pulses (dead time reaching over the period boundary, background
+  // and dark counts outside the window) count too. Solved by sweeping around the period until it repeats.
+  const int n = static_cast<int>(photons_per_pulse.size());
+  const int p = std::max(period_bins, n + std::max(window_start, 0));
+  std::vector<double> arrive(p, -std::expm1(-outside_per_bin));
+  for (int b = 0; b < n; ++b) arrive[window_start + b] = -std::expm1(-photons_per_pulse[b]);
+  std::vector<double> q(p, 0.0);
+  SweepStationary(arrive, std::vector<bool>(p, false), dead_bins, q);
+  return std::vector<double>(q.begin() + window_start, q.begin() + window_start + n);
+}
+
+// A bin whose detections fill its live time (noise on a saturated detector) reads as this probability of a
+// photon per pulse (about 21 photons), not infinity.
+constexpr double kMostDetected = 1.0 - 1e-9;
+
+std::vector<double> InvertStationaryDetection(std::span<const double> detections_per_pulse, int window_start,
+                                              int period_bins, int dead_bins, double outside_per_bin) {
+  // The window's detections are measured, so the dead fraction at each bin follows from them (and from the
+  // outside bins, still swept with the forward relation); then lambda_b = -log(1 - q_b / (1 - dead_b)).
+  const int n = static_cast<int>(detections_per_pulse.size());
+  const int p = std::max(period_bins, n + std::max(window_start, 0));
+  std::vector<double> arrive(p, -std::expm1(-outside_per_bin));
+  std::vector<double> q(p, 0.0);
+  std::vector<bool> known(p, false);
+  for (int b = 0; b < n; ++b) {
+    q[window_start + b] = std::max(0.0, detections_per_pulse[b]);
+    known[window_start + b] = true;
+  }
+  const std::vector<double> dead = SweepStationary(arrive, known, dead_bins, q);
+  std::vector<double> lambda(n);
+  for (int b = 0; b < n; ++b) {
+    const double live = 1.0 - dead[window_start + b];
+    const double a = live > 0.0 ? q[window_start + b] / live : 1.0;
+    lambda[b] = -std::log1p(-std::min(a, kMostDetected));
+  }
+  return lambda;
+}
+
+void ApplyPileUp(const SensorModel& model, const TimeAxis& time, std::span<double> counts) {
+  const PileUpWindow w = PileUpWindow::Of(model, time);
+  PerPulse(w, counts, [&](std::span<const double> photons) {
+    return StationaryDetectionProbability(photons, w.start, w.period_bins, w.dead_bins, w.outside);
+  });
+}
+
+void InvertPileUp(const SensorModel& model, const TimeAxis& time, std::span<double> counts) {
+  const PileUpWindow w = PileUpWindow::Of(model, time);
+  PerPulse(w, counts, [&](std::span<const double> detections) {
+    return InvertStationaryDetection(detections, w.start, w.period_bins, w.dead_bins, w.outside);
+  });
+}
+
+void ExpectedCounts(const SensorModel& model, const TimeAxis& time, int measurement,
+                    std::span<const float> intensity, bool convolve_irf, std::span<double> out,
+                    SensorSimulationSummary* summary) {
+  const int n = time.bins;
+  const double bw_ps = SecondsToPicoseconds(time.bin_width_s);
+  std::vector<double> x(intensity.begin(), intensity.end());
+  if (convolve_irf) ConvolveIrf(model.irf, time, std::span<double>(x));
+  ShiftHistogram(x, model.time_offset_ps_at(measurement) / bw_ps);
+  const double gain = model.gain_at(measurement);
+  const double background = model.background_counts_per_bin + model.DarkCountsPerBin(time.bin_width_s);
+  double signal_sum = 0.0;
+  for (int b = 0; b < n; ++b) {
+    x[b] *= gain;
+    signal_sum += x[b];
+    x[b] += background;
+  }
+  double lambda_sum = signal_sum + background * n;
+  // Dead time and pile-up per pulse; the window's place in the laser period, in bins: pile-up and
+  // afterpulses fold over the period.
+  const PileUpWindow window = PileUpWindow::Of(model, time);
+  std::vector<double> det = x;
+  ApplyPileUp(model, time, det);
+  double det_sum = 0.0;
+  for (double v : det) det_sum += v;
+  double after_sum = 0.0;
+  if (model.afterpulsing_probability > 0.0) {
+    const std::vector<double> after = Afterpulses(
+        det, model.afterpulsing_probability, model.afterpulsing_tau_ns * 1e3 / bw_ps,
+        static_cast<int>(std::llround(model.dead_time_ns * 1e3 / bw_ps)), window.period_bins, window.start);
+    for (int b = 0; b < n; ++b) {
+      det[b] += after[b];
+      after_sum += after[b];
+    }
+  }
+  std::copy(det.begin(), det.end(), out.begin());
+  if (summary) {
+    summary->expected_signal_counts += signal_sum;
+    summary->expected_background_counts += background * n;
+    summary->expected_afterpulse_counts += after_sum;
+    summary->pile_up_loss += lambda_sum - (det_sum);  // absolute here; normalised by SimulateSensor
+  }
+}
+
+void ConvolveIrf(const Irf& irf, const TimeAxis& time, std::span<double> histogram) {
+  const IrfKernel k = IrfKernel::Make(irf, SecondsToPicoseconds(time.bin_width_s));
+  if (k.identity()) return;
+  std::vector<double> in(histogram.begin(), histogram.end());
+  k.Apply<double>(in, histogram);
+}
+
+void ConvolveIrf(const Irf& irf, const TimeAxis& time, std::span<float> histograms) {
+  const IrfKernel k = IrfKernel::Make(irf, SecondsToPicoseconds(time.bin_width_s));
+  if (k.identity() || time.bins <= 0) return;
+  const size_t n = time.bins;
+  std::vector<float> in(n);
+  for (size_t m = 0; m + n <= histograms.size(); m += n) {
+    std::copy(histograms.begin() + m, histograms.begin() + m + n, in.begin());
+    k.Apply<float>(in, histograms.subspan(m, n));
+  }
+}
+
+Status SimulateSensor(const SensorModel& model, const SensorSimulationOptions& options, Capture* capture,
+                      SensorSimulationSummary* summary) {
+  const auto t0 = std::chrono::steady_clock::now();
+  UMBRA_RETURN_IF_ERROR(options.Validate());
+  UMBRA_RETURN_IF_ERROR(model.Validate());
+  const int nm = capture->num_measurements(), n = capture->time.bins;
+  if (capture->histograms.size() != static_cast<size_t>(nm) * n)
+    return InvalidArgumentError(
+        "sensor simulation: capture histograms do not match its geometry and time axis");
+  if (!model.gain.empty() && model.gain.size() != static_cast<size_t>(nm))
+    return InvalidArgumentError(
+        fmt::format("sensor model: {} gains for {} measurements", model.gain.size(), nm));
+  if (!model.time_offset_ps.empty() && model.time_offset_ps.size() != static_cast<size_t>(nm))
+    return InvalidArgumentError(
+        fmt::format("sensor model: {} time offsets for {} measurements", model.time_offset_ps.size(), nm));
+  std::vector<SensorSimulationSummary> parts(nm);
+  std::vector<std::uint32_t> counts(options.poisson ? static_cast<size_t>(nm) * n : 0);
+  const int threads = ThreadCount(options.threads);
+#pragma omp parallel for schedule(dynamic, 4) num_threads(threads)
+  for (int m = 0; m < nm; ++m) {
+    std::vector<double> expected(n);
+    ExpectedCounts(model, capture->time, m, capture->histogram(m), options.convolve_irf, expected, &parts[m]);
+    std::span<float> h = capture->histogram(m);
+    if (options.poisson) {
+      Rng rng(options.seed, static_cast<std::uint64_t>(m));
+      for (int b = 0; b < n; ++b) {
+        std::uint32_t k = 0;
+        if (expected[b] > 0.0) {
+          std::poisson_distribution<std::uint64_t> poisson(expected[b]);
+          k = static_cast<std::uint32_t>(std::min<std::uint64_t>(poisson(rng), 0xFFFFFFFFu));
+        }
+        counts[static_cast<size_t>(m) * n + b] = k;
+        h[b] = static_cast<float>(k);
+        parts[m].total_counts += k;
+      }
+    } else {
+      for (int b = 0; b < n; ++b) {
+        h[b] = static_cast<float>(expected[b]);
+        parts[m].total_counts += expected[b];
+      }
+    }
+  }
+  capture->raw_counts = std::move(counts);
+  capture->sensor_model = model;
+  if (summary) {
+    *summary = SensorSimulationSummary{};
+    double lambda_total = 0.0;
+    for (const auto& p : parts) {
+      summary->expected_signal_counts += p.expected_signal_counts;
+      summary->expected_background_counts += p.expected_background_counts;
+      summary->expected_afterpulse_counts += p.expected_afterpulse_counts;
+      summary->pile_up_loss += p.pile_up_loss;
+      summary->total_counts += p.total_counts;
+    }
+    lambda_total = summary->expected_signal_counts + summary->expected_background_counts;
+    summary->pile_up_loss = lambda_total > 0.0 ? summary->pile_up_loss / lambda_total : 0.0;
+    summary->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
+  return Status::Ok();
+}
+
+}  // namespace umbra::sim
