@@ -5,73 +5,82 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numeric>
 #include <vector>
+
+#include "calibration/poisson_deviance.h"
+#include "core/irf_cdf.h"
 
 namespace umbra::calibration {
 
 namespace {
 
-constexpr double kSqrt2 = 1.4142135623730951;
-constexpr double kSqrtPi = 1.7724538509055159;
-
-// EMG probability density (Grushka 1972): f(x) = 1/(2 tau) exp(s^2/(2 tau^2) - x/tau) erfc((s/tau -
-// x/s)/sqrt2), x = t - mu. For large erfc arguments the product is evaluated with erfc's asymptote to avoid
-// inf * 0.
+// Expected count of one bin [t - step/2, t + step/2): the response integrated over it, on a background.
 template <typename T>
-T EmgPdf(const T& x, const T& sigma, const T& tau) {
-  using std::erfc;
-  using std::exp;
-  const T z = (sigma / tau - x / sigma) / kSqrt2;
-  const T exponent = sigma * sigma / (2.0 * tau * tau) - x / tau;
-  if (z > T(5.0)) return exp(exponent - z * z) / (z * kSqrtPi) / (2.0 * tau);
-  return exp(exponent) * erfc(z) / (2.0 * tau);
+T BinCounts(double t, double step, bool emg, const T& amplitude, const T& mu, const T& sigma, const T& tau,
+            const T& background) {
+  const T hi = IrfCdf(T(t + 0.5 * step), sigma, tau, mu, emg);
+  const T lo = IrfCdf(T(t - 0.5 * step), sigma, tau, mu, emg);
+  return amplitude * (hi - lo) + background;
 }
 
-template <typename T>
-T GaussPdf(const T& x, const T& sigma) {
-  using std::exp;
-  return exp(-0.5 * x * x / (sigma * sigma)) / (sigma * kSqrt2 * kSqrtPi);
-}
-
-// Poisson deviance residual of one bin: sign(m - c) sqrt(2 (m - c + c log(c / m))). Least squares on these
-// is the Poisson maximum-likelihood fit, unbiased at low counts (unlike chi^2 weighted by the data).
 struct BinResidual {
   double t, count, step;
   bool emg;
   template <typename T>
   bool operator()(const T* const amplitude, const T* const mu, const T* const sigma, const T* const tau,
                   const T* const background, T* residual) const {
-    using std::log;
-    using std::sqrt;
-    const T x = T(t) - mu[0];
-    const T pdf = emg ? EmgPdf(x, sigma[0], tau[0]) : GaussPdf(x, sigma[0]);
-    const T m = amplitude[0] * pdf * step + background[0] + 1e-12;
-    const T diff = m - count;
-    const T deviance = count > 0 ? T(2.0) * (diff + count * log(count / m)) : T(2.0) * m;
-    // Near m = c the deviance is ~(m - c)^2 / c; use that form where the square root is ill-conditioned.
-    if (deviance < T(1e-10)) {
-      residual[0] = diff / sqrt(std::max(count, 1.0));
-    } else {
-      residual[0] = diff < T(0.0) ? -sqrt(deviance) : sqrt(deviance);
-    }
+    residual[0] = PoissonDevianceResidual(
+        BinCounts(t, step, emg, amplitude[0], mu[0], sigma[0], tau[0], background[0]), count);
     return true;
   }
 };
 
+// The median count: the flat background level of a histogram whose response covers less than half of it.
+double FloorLevel(std::span<const double> counts) {
+  std::vector<double> sorted(counts.begin(), counts.end());
+  std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+  return std::max(0.0, sorted[sorted.size() / 2]);
+}
+
+Result<IrfFitSummary> FitTable(std::span<const double> times_ps, std::span<const double> counts, double step,
+                               const IrfFitOptions& options) {
+  IrfFitSummary s;
+  s.background = options.fit_background ? FloorLevel(counts) : 0.0;
+  s.irf.model = IrfModel::kTable;
+  s.irf.table_step_ps = step;
+  s.irf.table_start_ps = times_ps.front() - 0.5 * step;
+  s.irf.table.resize(counts.size());
+  for (size_t k = 0; k < counts.size(); ++k) {
+    s.irf.table[k] = std::max(0.0, counts[k] - s.background);
+    s.total_counts += s.irf.table[k];
+  }
+  for (double& v : s.irf.table) v /= s.total_counts;
+  s.fwhm_ps = s.irf.fwhm_ps();
+  // The FWHM is read off the histogram: its uncertainty is that of the two half-maximum crossings, about a
+  // bin each (uniform).
+  s.fwhm_sigma_ps = step * std::sqrt(2.0 / 12.0);
+  s.model_counts.resize(counts.size());
+  for (size_t k = 0; k < counts.size(); ++k)
+    s.model_counts[k] = s.irf.table[k] * s.total_counts + s.background;
+  s.converged = true;
+  return s;
+}
+
 }  // namespace
 
 Status IrfFitOptions::Validate() const {
-  if (model == IrfModel::kTable) return InvalidArgumentError("irf fit: model must be gaussian or emg");
+  if (fix_shape && model == IrfModel::kTable)
+    return InvalidArgumentError("irf fit: a fixed shape needs a gaussian or emg model");
+  if (fix_shape) UMBRA_RETURN_IF_ERROR(shape.Validate());
+  if (min_counts < 1) return InvalidArgumentError("irf fit: min_counts must be >= 1");
   if (max_iterations <= 0) return InvalidArgumentError("irf fit: max_iterations must be positive");
   return Status::Ok();
 }
 
 double IrfModelCounts(const Irf& irf, double t_ps, double step_ps, double total_counts, double background) {
-  const double x = t_ps - irf.offset_ps;
-  const double pdf = (irf.model == IrfModel::kEmg && irf.tau_ps > 0) ? EmgPdf(x, irf.sigma_ps, irf.tau_ps)
-                                                                     : GaussPdf(x, irf.sigma_ps);
-  return total_counts * pdf * step_ps + background;
+  const bool emg = irf.model == IrfModel::kEmg && irf.tau_ps > 0;
+  return BinCounts(t_ps, step_ps, emg, total_counts, irf.offset_ps, std::max(irf.sigma_ps, 1e-9), irf.tau_ps,
+                   background);
 }
 
 Result<IrfFitSummary> FitIrf(std::span<const double> times_ps, std::span<const double> counts,
@@ -84,9 +93,7 @@ Result<IrfFitSummary> FitIrf(std::span<const double> times_ps, std::span<const d
   if (!(step > 0)) return InvalidArgumentError("irf fit: times must increase");
 
   // Initial guess from the moments of the histogram above its median (background) level.
-  std::vector<double> sorted(counts.begin(), counts.end());
-  std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
-  const double floor_level = std::max(0.0, sorted[sorted.size() / 2]);
+  const double floor_level = FloorLevel(counts);
   const size_t peak = std::max_element(counts.begin(), counts.end()) - counts.begin();
   double total = 0, mean = 0;
   for (size_t k = 0; k < counts.size(); ++k) {
@@ -94,8 +101,12 @@ Result<IrfFitSummary> FitIrf(std::span<const double> times_ps, std::span<const d
     total += c;
     mean += c * times_ps[k];
   }
-  if (!(total > 0))
-    return InvalidArgumentError("irf fit: the histogram holds no counts above its background");
+  if (!(total >= options.min_counts))
+    return InvalidArgumentError(fmt::format(
+        "too few counts: {:.0f} above the background, an IRF fit needs at least {} (record the direct "
+        "return longer)",
+        total, options.min_counts));
+  if (options.model == IrfModel::kTable) return FitTable(times_ps, counts, step, options);
   mean /= total;
   const double half = 0.5 * (counts[peak] - floor_level) + floor_level;
   size_t lo = peak, hi = peak;
@@ -103,9 +114,15 @@ Result<IrfFitSummary> FitIrf(std::span<const double> times_ps, std::span<const d
   while (hi + 1 < counts.size() && counts[hi] > half) ++hi;
   const double fwhm = std::max((hi - lo) * step, step);
 
-  const bool emg = options.model == IrfModel::kEmg;
+  const bool emg = options.fix_shape ? options.shape.model == IrfModel::kEmg && options.shape.tau_ps > 0
+                                     : options.model == IrfModel::kEmg;
   double amplitude = total, mu = times_ps[peak], sigma = fwhm / 2.3548, tau = std::max(mean - mu, step);
   if (emg) sigma *= 0.7;
+  if (options.fix_shape) {
+    sigma = std::max(options.shape.sigma_ps, 1e-9);
+    tau = emg ? options.shape.tau_ps : step;
+    mu = times_ps[peak] - (emg ? 0.5 * tau : 0.0);
+  }
   double background = floor_level;
 
   ceres::Problem problem;
@@ -118,7 +135,8 @@ Result<IrfFitSummary> FitIrf(std::span<const double> times_ps, std::span<const d
   problem.SetParameterLowerBound(&sigma, 0, 0.05 * step);
   problem.SetParameterLowerBound(&tau, 0, 0.05 * step);
   problem.SetParameterLowerBound(&background, 0, 0.0);
-  if (!emg) problem.SetParameterBlockConstant(&tau);
+  if (!emg || options.fix_shape) problem.SetParameterBlockConstant(&tau);
+  if (options.fix_shape) problem.SetParameterBlockConstant(&sigma);
   if (!options.fit_background) {
     background = 0;
     problem.SetParameterBlockConstant(&background);
@@ -132,7 +150,7 @@ Result<IrfFitSummary> FitIrf(std::span<const double> times_ps, std::span<const d
   ceres::Solve(solver_options, &problem, &solver_summary);
 
   IrfFitSummary summary;
-  summary.irf.model = options.model;
+  summary.irf.model = emg ? IrfModel::kEmg : IrfModel::kGaussian;
   summary.irf.sigma_ps = sigma;
   summary.irf.tau_ps = emg ? tau : 0.0;
   summary.irf.offset_ps = mu;
@@ -140,37 +158,65 @@ Result<IrfFitSummary> FitIrf(std::span<const double> times_ps, std::span<const d
   summary.background = background;
   summary.iterations = static_cast<int>(solver_summary.iterations.size());
   summary.converged = solver_summary.termination_type == ceres::CONVERGENCE;
-  const int free_params = 3 + (emg ? 1 : 0) + (options.fit_background ? 1 : 0);
-  summary.reduced_chi2 = 2.0 * solver_summary.final_cost / std::max<int>(1, counts.size() - free_params);
+  double chi2 = 0;
+  summary.model_counts.resize(counts.size());
+  for (size_t k = 0; k < counts.size(); ++k) {
+    const double m = BinCounts(times_ps[k], step, emg, amplitude, mu, sigma, tau, background);
+    summary.model_counts[k] = m;
+    if (m > 0) chi2 += (counts[k] - m) * (counts[k] - m) / m;
+  }
+  const int free_params = 2 + (options.fix_shape ? 0 : 1 + (emg ? 1 : 0)) + (options.fit_background ? 1 : 0);
+  summary.reduced_chi2 = chi2 / std::max<int>(1, counts.size() - free_params);
+  summary.fwhm_ps = summary.irf.fwhm_ps();
 
   ceres::Covariance::Options cov_options;
   ceres::Covariance covariance(cov_options);
-  std::vector<std::pair<const double*, const double*>> blocks = {{&mu, &mu}, {&sigma, &sigma}};
-  if (emg) blocks.push_back({&tau, &tau});
+  std::vector<std::pair<const double*, const double*>> blocks = {{&mu, &mu}};
+  if (!options.fix_shape) {
+    blocks.push_back({&sigma, &sigma});
+    if (emg) blocks.push_back({&tau, &tau}), blocks.push_back({&sigma, &tau});
+  }
   if (covariance.Compute(blocks, &problem)) {
     // Scale by the reduced chi^2 so the uncertainty reflects the actual scatter (over-dispersion).
     const double scale = std::max(1.0, summary.reduced_chi2);
-    double v = 0;
+    double v = 0, v_ss = 0, v_tt = 0, v_st = 0;
     covariance.GetCovarianceBlock(&mu, &mu, &v);
     summary.uncertainty.offset_ps = std::sqrt(v * scale);
-    covariance.GetCovarianceBlock(&sigma, &sigma, &v);
-    summary.uncertainty.sigma_ps = std::sqrt(v * scale);
-    if (emg) {
-      covariance.GetCovarianceBlock(&tau, &tau, &v);
-      summary.uncertainty.tau_ps = std::sqrt(v * scale);
-    } else {
-      summary.uncertainty.tau_ps = 0;
+    if (!options.fix_shape) {
+      covariance.GetCovarianceBlock(&sigma, &sigma, &v_ss);
+      summary.uncertainty.sigma_ps = std::sqrt(v_ss * scale);
+      if (emg) {
+        covariance.GetCovarianceBlock(&tau, &tau, &v_tt);
+        covariance.GetCovarianceBlock(&sigma, &tau, &v_st);
+        summary.uncertainty.tau_ps = std::sqrt(v_tt * scale);
+      }
+      // FWHM(sigma, tau) to first order: its gradient by central differences.
+      auto fwhm_at = [&](double ds, double dt) {
+        Irf i = summary.irf;
+        i.sigma_ps += ds;
+        i.tau_ps += dt;
+        return i.fwhm_ps();
+      };
+      const double hs = 0.01 * sigma, ht = 0.01 * std::max(tau, step);
+      const double gs = (fwhm_at(hs, 0) - fwhm_at(-hs, 0)) / (2 * hs);
+      const double gt = emg ? (fwhm_at(0, ht) - fwhm_at(0, -ht)) / (2 * ht) : 0.0;
+      summary.fwhm_sigma_ps =
+          std::sqrt(std::max(0.0, scale * (gs * gs * v_ss + gt * gt * v_tt + 2 * gs * gt * v_st)));
     }
   }
   return summary;
 }
 
 std::string IrfFitSummary::BriefReport() const {
+  if (irf.model == IrfModel::kTable)
+    return fmt::format(
+        "irf table of {} samples at {:.3g} ps: FWHM {:.2f} +- {:.2f} ps, background {:.3g}/bin",
+        irf.table.size(), irf.table_step_ps, fwhm_ps, fwhm_sigma_ps, background);
   return fmt::format(
       "irf fit ({}): sigma {:.2f} +- {:.2f} ps, tau {:.2f} +- {:.2f} ps, offset {:.2f} +- {:.2f} ps, "
-      "FWHM {:.2f} ps, background {:.3g}/bin, reduced chi2 {:.3g}, {} iterations{}",
+      "FWHM {:.2f} +- {:.2f} ps, background {:.3g}/bin, reduced chi2 {:.3g}, {} iterations{}",
       IrfModelName(irf.model), irf.sigma_ps, uncertainty.sigma_ps, irf.tau_ps, uncertainty.tau_ps,
-      irf.offset_ps, uncertainty.offset_ps, irf.fwhm_ps(), background, reduced_chi2, iterations,
+      irf.offset_ps, uncertainty.offset_ps, fwhm_ps, fwhm_sigma_ps, background, reduced_chi2, iterations,
       converged ? "" : " (not converged)");
 }
 

@@ -6,6 +6,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "core/irf_cdf.h"
 #include "core/units.h"
 
 namespace umbra {
@@ -26,15 +27,8 @@ namespace {
 
 // Cumulative distribution of the IRF at t (ps), for analytic models.
 double AnalyticCdf(const Irf& irf, double t_ps) {
-  const double x = t_ps - irf.offset_ps;
-  const double s = std::max(irf.sigma_ps, 1e-9);
-  const double gauss_cdf = 0.5 * std::erfc(-x / (s * std::sqrt(2.0)));
-  if (irf.model == IrfModel::kGaussian || irf.tau_ps <= 0.0) return gauss_cdf;
-  // EMG CDF: Phi(x/s) - exp(-x/tau + s^2/(2 tau^2)) Phi(x/s - s/tau). Evaluated in log space for stability.
-  const double tau = irf.tau_ps;
-  const double u = x / s - s / tau;
-  const double log_term = -x / tau + s * s / (2 * tau * tau) + std::log(0.5 * std::erfc(-u / std::sqrt(2.0)));
-  return gauss_cdf - std::exp(log_term);
+  const bool emg = irf.model == IrfModel::kEmg && irf.tau_ps > 0.0;
+  return IrfCdf(t_ps, std::max(irf.sigma_ps, 1e-9), irf.tau_ps, irf.offset_ps, emg);
 }
 
 }  // namespace

@@ -234,4 +234,50 @@ void PhotonSampler::Next(std::int64_t pulses, std::vector<PhotonEvent>* events) 
   stats_.lost_to_dead_time += lost;
 }
 
+Result<std::vector<double>> SampleHistogram(std::span<const double> expected_per_pulse, const TimeAxis& time,
+                                            const SensorModel& model, std::int64_t pulses,
+                                            const PhotonSamplerOptions& options) {
+  UMBRA_ASSIGN_OR_RETURN(PhotonSampler sampler,
+                         PhotonSampler::Create(expected_per_pulse, time, model, 0, options));
+  std::vector<double> histogram(time.bins, 0.0);
+  const double start_ps = SecondsToPicoseconds(time.start_s),
+               width_ps = SecondsToPicoseconds(time.bin_width_s);
+  std::vector<PhotonEvent> events;
+  // In batches: memory stays bounded for long exposures.
+  for (std::int64_t done = 0; done < pulses; done += 1'000'000) {
+    events.clear();
+    sampler.Next(std::min<std::int64_t>(1'000'000, pulses - done), &events);
+    for (const PhotonEvent& e : events) {
+      const double k = std::floor((e.time_ps - start_ps) / width_ps);
+      if (k >= 0 && k < time.bins) histogram[static_cast<size_t>(k)] += 1.0;
+    }
+  }
+  return histogram;
+}
+
+Result<std::vector<double>> SampleSteadyLightTimes(const SensorModel& model, double photon_rate_hz,
+                                                   std::int64_t pulses, std::uint64_t seed) {
+  // The whole period as the window, in bins of about 100 ps, evenly lit.
+  const double period_ps = 1e12 / model.laser_repetition_rate_hz;
+  TimeAxis time;
+  time.bins = std::max(1, static_cast<int>(std::ceil(period_ps / 100.0)));
+  time.bin_width_s = period_ps / time.bins * 1e-12;
+  time.start_s = 0.0;
+  SensorModel steady = model;
+  steady.background_counts_per_bin = 0.0;
+  steady.gain.clear();
+  steady.time_offset_ps.clear();
+  std::vector<double> per_pulse(time.bins, photon_rate_hz / model.laser_repetition_rate_hz / time.bins);
+  PhotonSamplerOptions options;
+  options.seed = seed;
+  options.apply_irf = false;
+  UMBRA_ASSIGN_OR_RETURN(PhotonSampler sampler, PhotonSampler::Create(per_pulse, time, steady, 0, options));
+  std::vector<PhotonEvent> events;
+  sampler.Next(pulses, &events);
+  std::vector<double> times(events.size());
+  for (size_t i = 0; i < events.size(); ++i)
+    times[i] = static_cast<double>(events[i].pulse) * period_ps + events[i].time_ps;
+  return times;
+}
+
 }  // namespace umbra::sim

@@ -95,4 +95,17 @@ class PhotonSampler {
   PhotonSamplerStats stats_;
 };
 
+// The histogram over `time`'s bins of the detections of `pulses` laser pulses (what a T3 histogrammer makes
+// of the simulated tagger's stream; detections outside the window are not counted).
+Result<std::vector<double>> SampleHistogram(std::span<const double> expected_per_pulse, const TimeAxis& time,
+                                            const SensorModel& model, std::int64_t pulses,
+                                            const PhotonSamplerOptions& options);
+
+// The detection times (ps since the first pulse, in order) of one channel under steady light of
+// `photon_rate_hz` primary photons (spread evenly over the laser period; the model's dark counts come on
+// top) for `pulses` laser periods: what a T2 recording of a calibration under ambient or CW light holds
+// (photon_rate_hz = 0: laser off, dark counts only).
+Result<std::vector<double>> SampleSteadyLightTimes(const SensorModel& model, double photon_rate_hz,
+                                                   std::int64_t pulses, std::uint64_t seed);
+
 }  // namespace umbra::sim

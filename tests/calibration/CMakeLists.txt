@@ -1,5 +1,6 @@
 umbra_add_test(calibration_test
   SOURCES
     irf_fit_test.cpp
-  DEPS umbra_calibration
+    inter_arrival_fit_test.cpp
+  DEPS umbra_calibration umbra_sim
 )

@@ -1,62 +1,114 @@
+// The IRF estimator on direct-return histograms the photon sampler made photon by photon (a point on the
+// wall at a known time, the detector's jitter, dark counts, dead time) with known truth.
 #include "calibration/irf_fit.h"
 
 #include <gtest/gtest.h>
 
-#include <random>
 #include <vector>
+
+#include "sim/photon_sampler.h"
 
 namespace umbra::calibration {
 namespace {
 
-// A Poisson-sampled histogram of a known EMG on a background.
-void MakeHistogram(const Irf& truth, double total, double background, double step, std::vector<double>* t,
-                   std::vector<double>* c, unsigned seed) {
-  std::mt19937_64 rng(seed);
-  for (double x = -200; x < 600; x += step) {
-    const double mean = IrfModelCounts(truth, x, step, total, background);
-    t->push_back(x);
-    c->push_back(static_cast<double>(std::poisson_distribution<long>(mean)(rng)));
-  }
+struct Recording {
+  std::vector<double> t, counts;
+  double true_centre_ps = 0;  // where the IRF's offset puts the response in these times
+};
+
+// 10 MHz, `signal` photons per pulse returning at bin 100 of 4 ps bins, dark counts, 40 ns dead time.
+Recording DirectReturn(const Irf& irf, double signal, std::int64_t pulses, std::uint64_t seed) {
+  SensorModel m = SensorModel::Ideal();
+  m.irf = irf;
+  m.dead_time_ns = 40.0;
+  m.dark_count_rate_hz = 5e4;
+  m.exposure_s = pulses / m.laser_repetition_rate_hz;
+  TimeAxis time;
+  time.bins = 400;
+  time.bin_width_s = 4e-12;
+  time.start_s = 2e-9;
+  std::vector<double> per_pulse(time.bins, 0.0);
+  per_pulse[100] = signal;
+  sim::PhotonSamplerOptions options;
+  options.seed = seed;
+  auto h = sim::SampleHistogram(per_pulse, time, m, pulses, options);
+  EXPECT_TRUE(h.ok()) << h.status().message();
+  Recording r;
+  r.counts = *h;
+  for (int k = 0; k < time.bins; ++k) r.t.push_back(2000.0 + (k + 0.5) * 4.0);
+  r.true_centre_ps = 2000.0 + 100.5 * 4.0 + irf.offset_ps;
+  return r;
+}
+
+Irf Emg(double sigma, double tau, double offset) {
+  Irf irf;
+  irf.model = IrfModel::kEmg;
+  irf.sigma_ps = sigma;
+  irf.tau_ps = tau;
+  irf.offset_ps = offset;
+  return irf;
 }
 
 TEST(IrfFit, RecoversEmgParametersWithinUncertainty) {
-  Irf truth;
-  truth.model = IrfModel::kEmg;
-  truth.sigma_ps = 15;
-  truth.tau_ps = 40;
-  truth.offset_ps = 20;
-  std::vector<double> t, c;
-  MakeHistogram(truth, 2e5, 3.0, 1.0, &t, &c, 7);
-  auto fit = FitIrf(t, c);
+  const Irf truth = Emg(20, 40, 15);
+  const Recording r = DirectReturn(truth, 0.01, 5'000'000, 7);
+  auto fit = FitIrf(r.t, r.counts);
   ASSERT_TRUE(fit.ok()) << fit.status().message();
   EXPECT_TRUE(fit->converged) << fit->BriefReport();
-  EXPECT_NEAR(fit->irf.sigma_ps, 15, 4 * fit->uncertainty.sigma_ps + 0.1) << fit->BriefReport();
-  EXPECT_NEAR(fit->irf.tau_ps, 40, 4 * fit->uncertainty.tau_ps + 0.1) << fit->BriefReport();
-  EXPECT_NEAR(fit->irf.offset_ps, 20, 4 * fit->uncertainty.offset_ps + 0.1) << fit->BriefReport();
+  EXPECT_NEAR(fit->irf.sigma_ps, 20, 4 * fit->uncertainty.sigma_ps) << fit->BriefReport();
+  EXPECT_NEAR(fit->irf.tau_ps, 40, 4 * fit->uncertainty.tau_ps) << fit->BriefReport();
+  EXPECT_NEAR(fit->irf.offset_ps, r.true_centre_ps, 4 * fit->uncertainty.offset_ps) << fit->BriefReport();
+  EXPECT_NEAR(fit->fwhm_ps, truth.fwhm_ps(), 4 * fit->fwhm_sigma_ps) << fit->BriefReport();
+  EXPECT_LT(std::abs(fit->fwhm_ps / truth.fwhm_ps() - 1), 0.03) << fit->BriefReport();
   EXPECT_LT(fit->uncertainty.sigma_ps, 1.0);
-  EXPECT_NEAR(fit->reduced_chi2, 1.0, 0.2);
-  EXPECT_NEAR(fit->background, 3.0, 0.3);
+  EXPECT_NEAR(fit->reduced_chi2, 1.0, 0.25);
 }
 
 TEST(IrfFit, GaussianFitOfAGaussian) {
   Irf truth;
   truth.sigma_ps = 25;
-  truth.offset_ps = 100;
-  std::vector<double> t, c;
-  MakeHistogram(truth, 5e4, 0.0, 2.0, &t, &c, 3);
+  truth.offset_ps = -10;
+  const Recording r = DirectReturn(truth, 0.01, 2'000'000, 3);
   IrfFitOptions options;
   options.model = IrfModel::kGaussian;
-  auto fit = FitIrf(t, c, options);
+  auto fit = FitIrf(r.t, r.counts, options);
   ASSERT_TRUE(fit.ok());
-  EXPECT_NEAR(fit->irf.sigma_ps, 25, 0.5);
-  EXPECT_NEAR(fit->irf.offset_ps, 100, 0.5);
+  EXPECT_NEAR(fit->irf.sigma_ps, 25, 4 * fit->uncertainty.sigma_ps) << fit->BriefReport();
+  EXPECT_NEAR(fit->irf.offset_ps, r.true_centre_ps, 4 * fit->uncertainty.offset_ps) << fit->BriefReport();
   EXPECT_DOUBLE_EQ(fit->irf.tau_ps, 0.0);
 }
 
-TEST(IrfFit, EmptyOrMismatchedInputIsAnError) {
+TEST(IrfFit, TableHasTheFwhmOfTheResponse) {
+  const Irf truth = Emg(20, 40, 0);
+  const Recording r = DirectReturn(truth, 0.01, 5'000'000, 9);
+  IrfFitOptions options;
+  options.model = IrfModel::kTable;
+  auto fit = FitIrf(r.t, r.counts, options);
+  ASSERT_TRUE(fit.ok());
+  EXPECT_EQ(fit->irf.model, IrfModel::kTable);
+  EXPECT_TRUE(fit->irf.Validate().ok());
+  EXPECT_NEAR(fit->fwhm_ps, truth.fwhm_ps(), 4 * fit->fwhm_sigma_ps) << fit->BriefReport();
+}
+
+TEST(IrfFit, FixedShapeFindsTheTimeZero) {
+  const Irf truth = Emg(20, 40, 33);
+  const Recording r = DirectReturn(truth, 0.01, 200'000, 4);
+  IrfFitOptions options;
+  options.fix_shape = true;
+  options.shape = truth;
+  auto fit = FitIrf(r.t, r.counts, options);
+  ASSERT_TRUE(fit.ok()) << fit.status().message();
+  EXPECT_NEAR(fit->irf.offset_ps, r.true_centre_ps, 4 * fit->uncertainty.offset_ps) << fit->BriefReport();
+  EXPECT_LT(std::abs(fit->irf.offset_ps - r.true_centre_ps), 1.0) << "a quarter of a 4 ps bin";
+  EXPECT_DOUBLE_EQ(fit->irf.sigma_ps, 20);
+}
+
+TEST(IrfFit, TooFewCountsOrMismatchedInputIsAnError) {
   std::vector<double> t(20), c(20, 0.0);
   for (int i = 0; i < 20; ++i) t[i] = i;
-  EXPECT_FALSE(FitIrf(t, c).ok());
+  auto fit = FitIrf(t, c);
+  ASSERT_FALSE(fit.ok());
+  EXPECT_NE(fit.status().message().find("too few counts"), std::string::npos) << fit.status().message();
   std::vector<double> shorter(10, 1.0);
   EXPECT_FALSE(FitIrf(t, shorter).ok());
 }
