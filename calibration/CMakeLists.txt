@@ -1,7 +1,11 @@
 umbra_add_library(calibration
   SOURCES
+    bitmap_font.cpp
+    calibrate.cpp
+    fit_plot.cpp
     inter_arrival_fit.cpp
     irf_fit.cpp
+    recordings.cpp
   PUBLIC_DEPS umbra_core
-  PRIVATE_DEPS Ceres::ceres
+  PRIVATE_DEPS umbra_acquisition Ceres::ceres
 )

@@ -108,7 +108,9 @@ Result<InterArrivalFitSummary> FitInterArrival(const InterArrivalHistogram& hist
   double mean_gap = 0;
   for (int k = first; k < n; ++k) mean_gap += histogram.counts[k] * ((k + 0.5) * w_ns - dead);
   mean_gap += histogram.beyond * (n * w_ns - dead);
-  double rate = total / std::max(mean_gap, w_ns);
+  // The fraction of gaps past the window is the exponential's survival there when there are enough of them.
+  double rate = histogram.beyond > 0.01 * total ? -std::log(histogram.beyond / total) / (n * w_ns - dead)
+                                                : total / std::max(mean_gap, w_ns);
   double pending = 0.02, tau = std::max(5.0 * w_ns, 0.05 / rate);
 
   ceres::Problem problem;

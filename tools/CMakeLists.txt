@@ -9,6 +9,7 @@ add_executable(umbra
   cmd_evaluate.cpp
   cmd_devices.cpp
   cmd_acquire.cpp
+  cmd_calibrate.cpp
   ptu_commands.cpp
 )
 target_include_directories(umbra PRIVATE ${PROJECT_SOURCE_DIR})

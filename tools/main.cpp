@@ -25,6 +25,7 @@ const std::vector<CommandEntry>& Commands() {
       {"evaluate", "coverage and depth error against a ground-truth mesh", MakeEvaluateCommand},
       {"devices", "list devices found (sim always)", MakeDevicesCommand},
       {"acquire", "run a scan", MakeAcquireCommand},
+      {"calibrate", "estimate a part of the sensor model from a calibration recording", MakeCalibrateCommand},
   };
   return kCommands;
 }

@@ -1,0 +1,326 @@
+#include "calibration/calibrate.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+
+#include "calibration/inter_arrival_fit.h"
+#include "calibration/irf_fit.h"
+#include "calibration/recordings.h"
+#include "core/capture_io.h"
+#include "core/json_io.h"
+#include "core/units.h"
+
+namespace umbra::calibration {
+
+const char* CalibrationKindName(CalibrationKind kind) {
+  switch (kind) {
+    case CalibrationKind::kIrf:
+      return "irf";
+    case CalibrationKind::kDeadTime:
+      return "deadtime";
+    case CalibrationKind::kAfterpulsing:
+      return "afterpulsing";
+    case CalibrationKind::kDark:
+      return "dark";
+    case CalibrationKind::kTiming:
+      return "timing";
+    case CalibrationKind::kGain:
+      return "gain";
+  }
+  return "unknown";
+}
+
+Result<CalibrationKind> ParseCalibrationKind(const std::string& name) {
+  for (CalibrationKind k : {CalibrationKind::kIrf, CalibrationKind::kDeadTime, CalibrationKind::kAfterpulsing,
+                            CalibrationKind::kDark, CalibrationKind::kTiming, CalibrationKind::kGain})
+    if (name == CalibrationKindName(k)) return k;
+  return InvalidArgumentError("--kind: unknown calibration kind '" + name +
+                              "' (irf, deadtime, afterpulsing, dark, timing, gain)");
+}
+
+Status CalibrateOptions::Validate() const {
+  if (input.empty()) return InvalidArgumentError("--in: a recording is needed");
+  if (channel < -1) return InvalidArgumentError("--channel must be >= 0");
+  return Status::Ok();
+}
+
+namespace {
+
+nlohmann::json IrfJson(const Irf& irf) {
+  SensorModel m;
+  m.irf = irf;
+  return SensorModelToJson(m)["irf"];
+}
+
+// The inter-arrival histogram of a T2 recording, its bins chosen from the data: 200,000 bins over ten mean
+// gaps (the exponential's tail past them is e^-10 of the gaps), no finer than the timetag resolution.
+Result<InterArrivalHistogram> InterArrivalOf(const DetectionTimes& d, const std::string& path) {
+  if (d.times_ps.size() < 2)
+    return InvalidArgumentError(
+        fmt::format("{}: too few counts: {} photons on channel {}; record longer under steady light", path,
+                    d.times_ps.size(), d.channel));
+  const double mean_gap = (d.times_ps.back() - d.times_ps.front()) / (d.times_ps.size() - 1);
+  constexpr int kBins = 200'000;
+  double width = 10.0 * mean_gap / kBins;
+  if (d.resolution_ps > 0) width = std::max(1.0, std::round(width / d.resolution_ps)) * d.resolution_ps;
+  return InterArrivalHistogram::FromTimes(d.times_ps, width, kBins);
+}
+
+// The inter-arrival fit's picture: native bins merged into about 400 points up to where 99.9 % of the gaps
+// lie.
+FitPlot InterArrivalPlot(const InterArrivalHistogram& h, const InterArrivalFitSummary& fit,
+                         const std::string& title) {
+  const int n = static_cast<int>(h.counts.size());
+  int first = 0;
+  while (first < n && h.counts[first] <= 0) ++first;
+  double seen = 0;
+  int last = first;
+  const double total = h.total();
+  while (last < n && seen < 0.999 * total) seen += h.counts[last++];
+  const int group = std::max(1, (last - first) / 400);
+  FitPlot p;
+  p.title = title;
+  p.x_label = "time between detections (ns)";
+  p.y_label = fmt::format("gaps per {:.3g} ns", group * h.bin_width_ps * 1e-3);
+  for (int k = first; k + group <= last; k += group) {
+    double c = 0, m = 0;
+    for (int j = k; j < k + group; ++j) c += h.counts[j], m += fit.model_counts[j];
+    p.x.push_back((k + 0.5 * group) * h.bin_width_ps * 1e-3);
+    p.data.push_back(c);
+    p.model.push_back(m);
+  }
+  return p;
+}
+
+Result<CalibrationPart> CalibrateFromGaps(const CalibrateOptions& o) {
+  UMBRA_ASSIGN_OR_RETURN(const DetectionTimes d, ReadT2DetectionTimes(o.input, o.channel));
+  UMBRA_ASSIGN_OR_RETURN(const InterArrivalHistogram h, InterArrivalOf(d, o.input));
+  UMBRA_ASSIGN_OR_RETURN(const InterArrivalFitSummary fit, FitInterArrival(h, {}, o.input));
+  CalibrationPart part;
+  switch (o.kind) {
+    case CalibrationKind::kDeadTime:
+      part.sensor_model["dead_time_ns"] = fit.dead_time_ns;
+      part.uncertainty["dead_time_ns"] = fit.dead_time_sigma_ns;
+      break;
+    case CalibrationKind::kAfterpulsing:
+      part.sensor_model["afterpulsing_probability"] = fit.afterpulsing_probability;
+      part.sensor_model["afterpulsing_tau_ns"] = fit.afterpulsing_tau_ns;
+      part.uncertainty["afterpulsing_probability"] = fit.afterpulsing_sigma;
+      part.uncertainty["afterpulsing_tau_ns"] = fit.afterpulsing_tau_sigma_ns;
+      break;
+    default:  // kDark
+      part.sensor_model["dark_count_rate_hz"] = fit.rate_hz;
+      part.uncertainty["dark_count_rate_hz"] = fit.rate_sigma_hz;
+      break;
+  }
+  part.report = fmt::format("channel {}: {}", d.channel, fit.BriefReport());
+  part.plot = InterArrivalPlot(
+      h, fit, fmt::format("{}: inter-arrival fit, channel {}", CalibrationKindName(o.kind), d.channel));
+  return part;
+}
+
+Result<CalibrationPart> CalibrateIrf(const CalibrateOptions& o) {
+  UMBRA_ASSIGN_OR_RETURN(const MeasuredHistogram h, ReadIrfHistogram(o.input));
+  IrfFitOptions fit_options;
+  fit_options.model = o.irf_model;
+  auto fit = FitIrf(h.times_ps, h.counts, fit_options);
+  if (!fit.ok()) return Status(fit.status().code(), o.input + ": " + fit.status().message());
+  CalibrationPart part;
+  part.sensor_model["irf"] = IrfJson(fit->irf);
+  part.uncertainty["irf"] = {{"sigma_ps", fit->uncertainty.sigma_ps},
+                             {"tau_ps", fit->uncertainty.tau_ps},
+                             {"offset_ps", fit->uncertainty.offset_ps},
+                             {"fwhm_ps", fit->fwhm_sigma_ps}};
+  part.report = h.what + ": " + fit->BriefReport();
+  part.plot = FitPlot{fmt::format("irf ({}): {}", IrfModelName(fit->irf.model), h.what),
+                      "time (ps)",
+                      "counts per bin",
+                      h.times_ps,
+                      h.counts,
+                      fit->model_counts};
+  return part;
+}
+
+// The time of the wall return of measurement m in the capture's time axis (0 where the axis starts at the
+// wall).
+double WallReturnPs(const Capture& c, int m) {
+  if (!c.time.includes_wall_legs) return 0.0;
+  const MeasurementPair p = c.geometry.pair(m);
+  const double legs = (c.geometry.laser_points[p.laser] - c.geometry.laser_origin).norm() +
+                      (c.geometry.sensor_points[p.sensor] - c.geometry.sensor_origin).norm();
+  return SecondsToPicoseconds(MetresToSeconds(legs));
+}
+
+std::vector<double> HistogramOf(const Capture& c, int m) {
+  const int n = c.time.bins;
+  std::vector<double> h(n);
+  for (int b = 0; b < n; ++b)
+    h[b] = c.histograms.empty() ? c.raw_counts[static_cast<size_t>(m) * n + b] : c.histogram(m)[b];
+  return h;
+}
+
+Result<CalibrationPart> CalibrateTiming(const CalibrateOptions& o, const SensorModel& current,
+                                        bool irf_calibrated) {
+  UMBRA_ASSIGN_OR_RETURN(const Capture c, ReadCapture(o.input));
+  const int nm = c.num_measurements(), n = c.time.bins;
+  MeasuredHistogram sum;
+  sum.counts.assign(n, 0.0);
+  for (int m = 0; m < nm; ++m) {
+    const std::vector<double> h = HistogramOf(c, m);
+    for (int b = 0; b < n; ++b) sum.counts[b] += h[b];
+  }
+  for (int b = 0; b < n; ++b)
+    sum.times_ps.push_back(SecondsToPicoseconds(c.time.start_s + (b + 0.5) * c.time.bin_width_s));
+  const MeasuredHistogram window = CutAroundPeak(sum, 4.0, 12.0);
+  const size_t first =
+      std::find(sum.times_ps.begin(), sum.times_ps.end(), window.times_ps.front()) - sum.times_ps.begin();
+  Irf shape = current.irf;
+  std::string shape_from = "the IRF of the calibration file";
+  if (!irf_calibrated || shape.model == IrfModel::kTable) {
+    auto fit = FitIrf(window.times_ps, window.counts);
+    if (!fit.ok())
+      return Status(fit.status().code(), o.input + ": summed direct return: " + fit.status().message());
+    shape = fit->irf;
+    shape_from = "an EMG fitted to the summed direct return";
+  }
+  IrfFitOptions point_options;
+  point_options.fix_shape = true;
+  point_options.shape = shape;
+  point_options.min_counts = 20;
+  std::vector<double> offsets(nm), sigmas(nm), zeros(nm), model_sum(window.counts.size(), 0.0);
+  for (int m = 0; m < nm; ++m) {
+    const std::vector<double> h = HistogramOf(c, m);
+    const std::vector<double> counts(h.begin() + first, h.begin() + first + window.counts.size());
+    auto fit = FitIrf(window.times_ps, counts, point_options);
+    if (!fit.ok())
+      return Status(fit.status().code(), fmt::format("{}: point {}: {}", o.input, m, fit.status().message()));
+    zeros[m] = fit->irf.offset_ps - WallReturnPs(c, m);
+    offsets[m] = zeros[m] - shape.offset_ps;
+    sigmas[m] = fit->uncertainty.offset_ps;
+    for (size_t k = 0; k < counts.size(); ++k) model_sum[k] += fit->model_counts[k];
+  }
+  // Drift over the scan: the least-squares slope of the time zero against the point index.
+  double mi = 0.5 * (nm - 1), num = 0, den = 0, mean_zero = 0;
+  for (int m = 0; m < nm; ++m) mean_zero += zeros[m] / nm;
+  for (int m = 0; m < nm; ++m) num += (m - mi) * (zeros[m] - mean_zero), den += (m - mi) * (m - mi);
+  const double drift = den > 0 ? num / den : 0.0;
+  double rms = 0;
+  for (double z : zeros) rms += (z - mean_zero) * (z - mean_zero) / nm;
+  CalibrationPart part;
+  if (irf_calibrated) {
+    part.sensor_model["time_offset_ps"] = offsets;
+  } else {
+    part.sensor_model["irf"] = IrfJson(shape);
+    part.sensor_model["time_offset_ps"] = offsets;
+  }
+  part.uncertainty["time_offset_ps"] = sigmas;
+  part.extra["time_zero_ps"] = zeros;
+  part.report = fmt::format(
+      "{} points, shape from {}: time zero mean {:.2f} ps, spread (rms) {:.2f} ps, drift {:.4f} ps per "
+      "point, "
+      "median uncertainty {:.2f} ps",
+      nm, shape_from, mean_zero, std::sqrt(rms), drift, [&] {
+        std::vector<double> s = sigmas;
+        std::nth_element(s.begin(), s.begin() + s.size() / 2, s.end());
+        return s[s.size() / 2];
+      }());
+  part.plot = FitPlot{"timing: all points' direct returns (sum) and their fits",
+                      "time (ps)",
+                      "counts per bin",
+                      window.times_ps,
+                      window.counts,
+                      model_sum};
+  return part;
+}
+
+Result<CalibrationPart> CalibrateGain(const CalibrateOptions& o) {
+  UMBRA_ASSIGN_OR_RETURN(const Capture c, ReadCapture(o.input));
+  const int nm = c.num_measurements();
+  std::vector<double> totals(nm, 0.0);
+  double mean = 0;
+  for (int m = 0; m < nm; ++m) {
+    for (double v : HistogramOf(c, m)) totals[m] += v;
+    mean += totals[m] / nm;
+  }
+  if (!(mean >= 100))
+    return InvalidArgumentError(fmt::format(
+        "{}: too few counts: {:.1f} per point on average; a flat-field gain needs >= 100 per point (expose "
+        "longer)",
+        o.input, mean));
+  std::vector<double> gain(nm), sigma(nm);
+  for (int m = 0; m < nm; ++m) {
+    gain[m] = totals[m] / mean;
+    sigma[m] = std::sqrt(std::max(totals[m], 1.0)) / mean;  // Poisson
+  }
+  CalibrationPart part;
+  part.sensor_model["gain"] = gain;
+  part.uncertainty["gain"] = sigma;
+  const auto [lo, hi] = std::minmax_element(gain.begin(), gain.end());
+  part.report =
+      fmt::format("{} points, {:.0f} counts per point on average: gain {:.3f} .. {:.3f}", nm, mean, *lo, *hi);
+  return part;
+}
+
+}  // namespace
+
+Result<CalibrationPart> Calibrate(const CalibrateOptions& options, const SensorModel& current,
+                                  bool irf_calibrated) {
+  UMBRA_RETURN_IF_ERROR(options.Validate());
+  std::error_code ec;
+  if (!std::filesystem::exists(options.input, ec))
+    return NotFoundError(options.input + ": no such file or folder");
+  switch (options.kind) {
+    case CalibrationKind::kIrf:
+      return CalibrateIrf(options);
+    case CalibrationKind::kDeadTime:
+    case CalibrationKind::kAfterpulsing:
+    case CalibrationKind::kDark:
+      return CalibrateFromGaps(options);
+    case CalibrationKind::kTiming:
+      return CalibrateTiming(options, current, irf_calibrated);
+    case CalibrationKind::kGain:
+      return CalibrateGain(options);
+  }
+  return InvalidArgumentError("unknown calibration kind");
+}
+
+Result<CalibrationState> ReadCalibrationState(const std::string& path) {
+  CalibrationState s;
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) return s;
+  UMBRA_ASSIGN_OR_RETURN(const nlohmann::json j, ReadJsonFile(path));
+  if (!j.is_object()) return FormatError(path + ": a calibration file must be a JSON object");
+  if (j.contains("sensor_model")) {
+    UMBRA_ASSIGN_OR_RETURN(s.model, SensorModelFromJson(j.at("sensor_model"), path));
+  }
+  if (j.contains("calibrations") && j.at("calibrations").is_object()) s.calibrations = j.at("calibrations");
+  return s;
+}
+
+Status MergeCalibration(const std::string& path, CalibrationKind kind, const std::string& input,
+                        const CalibrationPart& part) {
+  nlohmann::json j = nlohmann::json::object();
+  std::error_code ec;
+  if (std::filesystem::exists(path, ec)) {
+    UMBRA_ASSIGN_OR_RETURN(j, ReadJsonFile(path));
+    if (!j.is_object()) return FormatError(path + ": a calibration file must be a JSON object");
+  }
+  for (const char* key : {"sensor_model", "uncertainty", "calibrations"})
+    if (!j.contains(key) || !j[key].is_object()) j[key] = nlohmann::json::object();
+  j["sensor_model"].update(part.sensor_model);
+  j["uncertainty"].update(part.uncertainty);
+  for (const auto& [key, value] : part.extra.items()) j[key] = value;
+  j["calibrations"][CalibrationKindName(kind)] = {{"input", input}, {"report", part.report}};
+  // Complete the model with the defaults of keys no calibration set, and check it.
+  UMBRA_ASSIGN_OR_RETURN(const SensorModel model, SensorModelFromJson(j["sensor_model"], path));
+  UMBRA_RETURN_IF_ERROR(model.Validate());
+  nlohmann::json full = SensorModelToJson(model);
+  full.update(j["sensor_model"]);
+  j["sensor_model"] = full;
+  return WriteJsonFile(path, j);
+}
+
+}  // namespace umbra::calibration

@@ -1,0 +1,70 @@
+// `umbra calibrate --kind K --in REC --out cal.json [--plot fit.png]`: estimates one part of the sensor
+// model (calibration/calibrate.h lists what each kind needs and sets) and merges it into cal.json
+// ({"sensor_model", "uncertainty"} with the keys of DESIGN.md section 6), written atomically.
+#include <filesystem>
+
+#include "calibration/calibrate.h"
+#include "tools/command.h"
+
+namespace umbra::tools {
+namespace {
+
+class CalibrateCommand : public Command {
+ public:
+  void Setup(CLI::App& sub) override {
+    sub.add_option("--kind", kind_, "what to calibrate")
+        ->required()
+        ->check(CLI::IsMember({"irf", "deadtime", "afterpulsing", "dark", "timing", "gain"}));
+    sub.add_option("--in", options_.input,
+                   "recording: irf a jitter .mat, T3 PTU or capture; deadtime/afterpulsing/dark a T2 PTU "
+                   "under steady light (dark: laser off); timing a capture; gain a flat-field capture")
+        ->required();
+    sub.add_option("--out", output_, "calibration file to write or merge into (cal.json)")->required();
+    sub.add_option("--plot", plot_, "PNG of the fit over the data (log counts, residual below)");
+    sub.add_option("--irf-model", irf_model_, "irf: gaussian, emg or table (default emg)")
+        ->check(CLI::IsMember({"gaussian", "emg", "table"}));
+    sub.add_option("--channel", options_.channel, "T2 kinds: input channel (default: the busiest)")
+        ->check(CLI::NonNegativeNumber);
+  }
+
+  Status Run(const CommonFlags& flags) override {
+    UMBRA_ASSIGN_OR_RETURN(options_.kind, calibration::ParseCalibrationKind(kind_));
+    options_.irf_model = irf_model_ == "gaussian" ? IrfModel::kGaussian
+                         : irf_model_ == "table"  ? IrfModel::kTable
+                                                  : IrfModel::kEmg;
+    for (const std::string& out : {output_, plot_}) {
+      const std::filesystem::path dir = std::filesystem::path(out).parent_path();
+      std::error_code ec;
+      if (!out.empty() && !dir.empty() && !std::filesystem::is_directory(dir, ec))
+        return NotFoundError(out + ": folder '" + dir.string() + "' does not exist");
+    }
+    if (!plot_.empty() && options_.kind == calibration::CalibrationKind::kGain)
+      return InvalidArgumentError(
+          "--plot: the gain calibration has no fit to draw (it is a ratio of counts)");
+    UMBRA_ASSIGN_OR_RETURN(const calibration::CalibrationState state,
+                           calibration::ReadCalibrationState(output_));
+    UMBRA_ASSIGN_OR_RETURN(const calibration::CalibrationPart part,
+                           calibration::Calibrate(options_, state.model, state.calibrations.contains("irf")));
+    if (!plot_.empty() && part.plot) UMBRA_RETURN_IF_ERROR(calibration::WriteFitPlot(plot_, *part.plot));
+    UMBRA_RETURN_IF_ERROR(calibration::MergeCalibration(output_, options_.kind, options_.input, part));
+    nlohmann::json summary = {{"kind", kind_},
+                              {"input", options_.input},
+                              {"output", output_},
+                              {"sensor_model", part.sensor_model},
+                              {"uncertainty", part.uncertainty},
+                              {"report", part.report}};
+    if (!plot_.empty()) summary["plot"] = plot_;
+    if (summary["sensor_model"].contains("time_offset_ps")) summary["sensor_model"].erase("time_offset_ps");
+    if (summary["uncertainty"].contains("time_offset_ps")) summary["uncertainty"].erase("time_offset_ps");
+    PrintSummary(summary, flags);
+    return Status::Ok();
+  }
+
+ private:
+  std::string kind_, output_, plot_, irf_model_ = "emg";
+  calibration::CalibrateOptions options_;
+};
+
+}  // namespace
+std::unique_ptr<Command> MakeCalibrateCommand() { return std::make_unique<CalibrateCommand>(); }
+}  // namespace umbra::tools
