@@ -44,6 +44,7 @@ Result<CalibrationKind> ParseCalibrationKind(const std::string& name) {
 Status CalibrateOptions::Validate() const {
   if (input.empty()) return InvalidArgumentError("--in: a recording is needed");
   if (channel < -1) return InvalidArgumentError("--channel must be >= 0");
+  if (!(max_reduced_chi2 > 0)) return InvalidArgumentError("--max-reduced-chi2 must be positive");
   return Status::Ok();
 }
 
@@ -98,7 +99,9 @@ FitPlot InterArrivalPlot(const InterArrivalHistogram& h, const InterArrivalFitSu
 Result<CalibrationPart> CalibrateFromGaps(const CalibrateOptions& o) {
   UMBRA_ASSIGN_OR_RETURN(const DetectionTimes d, ReadT2DetectionTimes(o.input, o.channel));
   UMBRA_ASSIGN_OR_RETURN(const InterArrivalHistogram h, InterArrivalOf(d, o.input));
-  UMBRA_ASSIGN_OR_RETURN(const InterArrivalFitSummary fit, FitInterArrival(h, {}, o.input));
+  InterArrivalFitOptions fit_options;
+  fit_options.max_reduced_chi2 = o.max_reduced_chi2;
+  UMBRA_ASSIGN_OR_RETURN(const InterArrivalFitSummary fit, FitInterArrival(h, fit_options, o.input));
   CalibrationPart part;
   switch (o.kind) {
     case CalibrationKind::kDeadTime:
@@ -177,30 +180,63 @@ Result<CalibrationPart> CalibrateTiming(const CalibrateOptions& o, const SensorM
   const MeasuredHistogram window = CutAroundPeak(sum, 4.0, 12.0);
   const size_t first =
       std::find(sum.times_ps.begin(), sum.times_ps.end(), window.times_ps.front()) - sum.times_ps.begin();
+  const size_t len = window.counts.size();
+  std::vector<std::vector<double>> points(nm);
+  for (int m = 0; m < nm; ++m) {
+    const std::vector<double> h = HistogramOf(c, m);
+    points[m].assign(h.begin() + first, h.begin() + first + len);
+  }
+  std::vector<double> centres(nm), sigmas(nm), model_sum(len);
+  // Each point's response centre with the shape fixed.
+  auto fit_points = [&](const Irf& shape) -> Status {
+    IrfFitOptions point_options;
+    point_options.fix_shape = true;
+    point_options.shape = shape;
+    point_options.min_counts = 20;
+    std::fill(model_sum.begin(), model_sum.end(), 0.0);
+    for (int m = 0; m < nm; ++m) {
+      auto fit = FitIrf(window.times_ps, points[m], point_options);
+      if (!fit.ok())
+        return Status(fit.status().code(),
+                      fmt::format("{}: point {}: {}", o.input, m, fit.status().message()));
+      centres[m] = fit->irf.offset_ps;
+      sigmas[m] = fit->uncertainty.offset_ps;
+      for (size_t k = 0; k < len; ++k) model_sum[k] += fit->model_counts[k];
+    }
+    return Status::Ok();
+  };
   Irf shape = current.irf;
   std::string shape_from = "the IRF of the calibration file";
   if (!irf_calibrated || shape.model == IrfModel::kTable) {
-    auto fit = FitIrf(window.times_ps, window.counts);
-    if (!fit.ok())
-      return Status(fit.status().code(), o.input + ": summed direct return: " + fit.status().message());
-    shape = fit->irf;
-    shape_from = "an EMG fitted to the summed direct return";
+    // The shape from the sum of the points, aligned to whole bins by their centres (the sum of unaligned
+    // points is wider than any point's response); twice, from the unaligned sum's shape.
+    MeasuredHistogram aligned = window;
+    const double bin_ps = SecondsToPicoseconds(c.time.bin_width_s);
+    for (int pass = 0; pass < 3; ++pass) {
+      auto fit = FitIrf(aligned.times_ps, aligned.counts);
+      if (!fit.ok())
+        return Status(fit.status().code(), o.input + ": summed direct return: " + fit.status().message());
+      shape = fit->irf;
+      if (pass == 2) break;
+      UMBRA_RETURN_IF_ERROR(fit_points(shape));
+      double mean = 0;
+      for (double v : centres) mean += v / nm;
+      std::fill(aligned.counts.begin(), aligned.counts.end(), 0.0);
+      for (int m = 0; m < nm; ++m) {
+        const long shift = std::lround((centres[m] - mean) / bin_ps);
+        for (size_t k = 0; k < len; ++k) {
+          const long j = static_cast<long>(k) + shift;
+          if (j >= 0 && j < static_cast<long>(len)) aligned.counts[k] += points[m][j];
+        }
+      }
+    }
+    shape_from = "an EMG fitted to the aligned sum of the direct returns";
   }
-  IrfFitOptions point_options;
-  point_options.fix_shape = true;
-  point_options.shape = shape;
-  point_options.min_counts = 20;
-  std::vector<double> offsets(nm), sigmas(nm), zeros(nm), model_sum(window.counts.size(), 0.0);
+  UMBRA_RETURN_IF_ERROR(fit_points(shape));
+  std::vector<double> offsets(nm), zeros(nm);
   for (int m = 0; m < nm; ++m) {
-    const std::vector<double> h = HistogramOf(c, m);
-    const std::vector<double> counts(h.begin() + first, h.begin() + first + window.counts.size());
-    auto fit = FitIrf(window.times_ps, counts, point_options);
-    if (!fit.ok())
-      return Status(fit.status().code(), fmt::format("{}: point {}: {}", o.input, m, fit.status().message()));
-    zeros[m] = fit->irf.offset_ps - WallReturnPs(c, m);
+    zeros[m] = centres[m] - WallReturnPs(c, m);
     offsets[m] = zeros[m] - shape.offset_ps;
-    sigmas[m] = fit->uncertainty.offset_ps;
-    for (size_t k = 0; k < counts.size(); ++k) model_sum[k] += fit->model_counts[k];
   }
   // Drift over the scan: the least-squares slope of the time zero against the point index.
   double mi = 0.5 * (nm - 1), num = 0, den = 0, mean_zero = 0;

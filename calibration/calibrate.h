@@ -30,6 +30,7 @@ struct CalibrateOptions {
   std::string input;
   IrfModel irf_model = IrfModel::kEmg;  // kind irf
   int channel = -1;                     // T2 kinds: -1 = the channel with the most photons
+  double max_reduced_chi2 = 3.0;        // T2 kinds: the steady-light check (InterArrivalFitOptions)
   Status Validate() const;
 };
 

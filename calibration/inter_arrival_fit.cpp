@@ -151,6 +151,15 @@ Result<InterArrivalFitSummary> FitInterArrival(const InterArrivalHistogram& hist
         "(reduced chi^2 {:.1f}); record under steady (unpulsed) light, or with the laser off for dark counts",
         source, s.reduced_chi2));
 
+  // Afterpulses follow within a small part of the mean gap; an "afterpulse" delay comparable to it is a
+  // second count rate (a source that changes, bunching), not afterpulsing.
+  if (pending > 0.01 && rate * tau > 0.2)
+    return InvalidArgumentError(fmt::format(
+        "{}: no steady light: the gaps hold a second time scale of {:.4g} ns against a mean gap of {:.4g} ns "
+        "(a changing or bunched source); record under steady (unpulsed) light, or with the laser off for "
+        "dark "
+        "counts",
+        source, tau, 1.0 / rate));
   double var_dead = 0, var_rate = 0, var_pending = 0, var_tau = 0;
   ceres::Covariance::Options cov_options;
   cov_options.algorithm_type = ceres::DENSE_SVD;

@@ -25,6 +25,10 @@ class CalibrateCommand : public Command {
         ->check(CLI::IsMember({"gaussian", "emg", "table"}));
     sub.add_option("--channel", options_.channel, "T2 kinds: input channel (default: the busiest)")
         ->check(CLI::NonNegativeNumber);
+    sub.add_option(
+           "--max-reduced-chi2", options_.max_reduced_chi2,
+           "T2 kinds: largest reduced chi^2 of the inter-arrival fit accepted as steady light (default 3)")
+        ->check(CLI::PositiveNumber);
   }
 
   Status Run(const CommonFlags& flags) override {
