@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include "calibration/poisson_deviance.h"
@@ -106,6 +107,12 @@ Result<IrfFitSummary> FitIrf(std::span<const double> times_ps, std::span<const d
         "too few counts: {:.0f} above the background, an IRF fit needs at least {} (record the direct "
         "return longer)",
         total, options.min_counts));
+  const size_t peak_bin = std::max_element(counts.begin(), counts.end()) - counts.begin();
+  if (peak_bin < 2 || peak_bin + 2 >= counts.size())
+    return InvalidArgumentError(fmt::format(
+        "the response is cut off: its peak is in bin {} of {}; an IRF fit needs the rising edge and the tail "
+        "(a recording whose time axis starts before the return)",
+        peak_bin, counts.size()));
   if (options.model == IrfModel::kTable) return FitTable(times_ps, counts, step, options);
   mean /= total;
   const double half = 0.5 * (counts[peak] - floor_level) + floor_level;
@@ -150,6 +157,10 @@ Result<IrfFitSummary> FitIrf(std::span<const double> times_ps, std::span<const d
   ceres::Solve(solver_options, &problem, &solver_summary);
 
   IrfFitSummary summary;
+  // Unknown (NaN, null in JSON) unless the covariance is computed below.
+  const double unknown = std::numeric_limits<double>::quiet_NaN();
+  summary.uncertainty.sigma_ps = summary.uncertainty.tau_ps = summary.uncertainty.offset_ps = unknown;
+  summary.fwhm_sigma_ps = unknown;
   summary.irf.model = emg ? IrfModel::kEmg : IrfModel::kGaussian;
   summary.irf.sigma_ps = sigma;
   summary.irf.tau_ps = emg ? tau : 0.0;
@@ -180,6 +191,7 @@ Result<IrfFitSummary> FitIrf(std::span<const double> times_ps, std::span<const d
     // Scale by the reduced chi^2 so the uncertainty reflects the actual scatter (over-dispersion).
     const double scale = std::max(1.0, summary.reduced_chi2);
     double v = 0, v_ss = 0, v_tt = 0, v_st = 0;
+    summary.uncertainty.sigma_ps = summary.uncertainty.tau_ps = summary.fwhm_sigma_ps = 0.0;
     covariance.GetCovarianceBlock(&mu, &mu, &v);
     summary.uncertainty.offset_ps = std::sqrt(v * scale);
     if (!options.fix_shape) {
@@ -189,6 +201,8 @@ Result<IrfFitSummary> FitIrf(std::span<const double> times_ps, std::span<const d
         covariance.GetCovarianceBlock(&tau, &tau, &v_tt);
         covariance.GetCovarianceBlock(&sigma, &tau, &v_st);
         summary.uncertainty.tau_ps = std::sqrt(v_tt * scale);
+      } else {
+        summary.uncertainty.tau_ps = 0.0;
       }
       // FWHM(sigma, tau) to first order: its gradient by central differences.
       auto fwhm_at = [&](double ds, double dt) {

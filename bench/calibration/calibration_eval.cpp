@@ -56,6 +56,7 @@ int main(int argc, char** argv) {
   const int seeds = argc > 1 ? std::atoi(argv[1]) : 40;
   Figure fwhm{"IRF FWHM (EMG, 1 % per pulse, 0.1 s)", "within 3 % relative", 0.03, {}};
   Figure zero{"time zero (fixed shape, 4 ps bins)", "within 1 ps (1/4 bin)", 1.0, {}};
+  Figure zero16{"time zero (fixed shape, 16 ps bins)", "within 4 ps (1/4 bin)", 4.0, {}};
   Figure dead{"dead time (1 MHz steady, 0.5 s)", "within 5 % relative", 0.05, {}};
   Figure after{"afterpulsing probability (same)", "within 10 % relative", 0.10, {}};
   Figure dark{"dark count rate (laser off, 2 s)", "within 5 % relative", 0.05, {}};
@@ -87,6 +88,23 @@ int main(int argc, char** argv) {
     auto t0 = calibration::FitIrf(t, *h, fixed);
     if (!t0.ok()) return std::fprintf(stderr, "%s\n", t0.status().message().c_str()), 1;
     zero.Add(t0->irf.offset_ps - centre, t0->irf.offset_ps, centre, t0->uncertainty.offset_ps);
+    // The same direct return in 16 ps bins (the LCT processing's bins): the return at bin 25's centre.
+    {
+      TimeAxis coarse = time;
+      coarse.bins = 100;
+      coarse.bin_width_s = 16e-12;
+      std::vector<double> coarse_pulse(coarse.bins, 0.0), tc(coarse.bins);
+      coarse_pulse[25] = 0.01;
+      for (int k = 0; k < coarse.bins; ++k) tc[k] = 2000.0 + (k + 0.5) * 16.0;
+      const double coarse_centre = 2000.0 + 25.5 * 16.0;
+      options.seed = 5000 + seed;
+      auto hc = sim::SampleHistogram(coarse_pulse, coarse, m, pulses, options);
+      if (!hc.ok()) return 1;
+      auto tz = calibration::FitIrf(tc, *hc, fixed);
+      if (!tz.ok()) return std::fprintf(stderr, "%s\n", tz.status().message().c_str()), 1;
+      zero16.Add(tz->irf.offset_ps - coarse_centre, tz->irf.offset_ps, coarse_centre,
+                 tz->uncertainty.offset_ps);
+    }
 
     // Dead time and afterpulsing under steady light of 1 MHz primary photons.
     auto times = sim::SampleSteadyLightTimes(truth, 1e6, 5'000'000, 2000 + seed);
@@ -113,6 +131,6 @@ int main(int argc, char** argv) {
       "calibration accuracy over %d seeds (truth: EMG sigma 20 ps tau 40 ps = FWHM %.2f ps, dead time "
       "40 ns, afterpulsing 3 %% tau 50 ns, 10 MHz)\n",
       seeds, true_fwhm);
-  for (const Figure* f : {&fwhm, &zero, &dead, &after, &dark}) f->Print();
+  for (const Figure* f : {&fwhm, &zero, &zero16, &dead, &after, &dark}) f->Print();
   return 0;
 }
