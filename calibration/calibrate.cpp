@@ -137,6 +137,10 @@ Result<CalibrationPart> CalibrateIrf(const CalibrateOptions& o) {
                              {"tau_ps", fit->uncertainty.tau_ps},
                              {"offset_ps", fit->uncertainty.offset_ps},
                              {"fwhm_ps", fit->fwhm_sigma_ps}};
+  if (fit->irf.model == IrfModel::kEmg2) {
+    part.uncertainty["irf"]["tau2_ps"] = fit->uncertainty.tau2_ps;
+    part.uncertainty["irf"]["tail2_fraction"] = fit->uncertainty.tail2_fraction;
+  }
   part.report = h.what + ": " + fit->BriefReport();
   part.plot = FitPlot{fmt::format("irf ({}): {}", IrfModelName(fit->irf.model), h.what),
                       "time (ps)",

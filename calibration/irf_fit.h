@@ -1,10 +1,10 @@
 // Estimating the instrument response function (timing jitter) from a measured IRF histogram, e.g. the
 // direct return of a flat target, a white spot's PTU, or shared/data/irf/jitter.mat. Parametric: a Gaussian
-// or an exponentially modified Gaussian (EMG: Gaussian jitter convolved with the exponential diffusion tail
-// of a SPAD) plus a flat background, fitted by Poisson maximum likelihood (deviance residuals in Ceres) to
-// the response integrated over each bin with core's IrfCdf (the same integral as Irf::Discretise, which the
-// simulator convolves with); uncertainties from the covariance. Non-parametric: the background-subtracted
-// histogram as an Irf table.
+// or an exponentially modified Gaussian (EMG: Gaussian jitter convolved with the exponential diffusion tail,
+// or a sum of two EMGs for a fast and a slow tail) plus a flat background, fitted by Poisson maximum
+// likelihood (deviance residuals in Ceres) to the response integrated over each bin with core's IrfCdf (the
+// same integral as Irf::Discretise, which the simulator convolves with); uncertainties from the covariance.
+// Non-parametric: the background-subtracted histogram as an Irf table.
 #pragma once
 
 #include <span>
@@ -17,7 +17,7 @@
 namespace umbra::calibration {
 
 struct IrfFitOptions {
-  IrfModel model = IrfModel::kEmg;  // kGaussian, kEmg or kTable
+  IrfModel model = IrfModel::kEmg;  // kGaussian, kEmg, kEmg2 (two tails) or kTable
   bool fit_background = true;
   // Fit only the offset, the counts and the background, with the shape (sigma_ps, tau_ps) of `shape`: the
   // time zero of one scan point's direct return.

@@ -19,6 +19,8 @@ const char* IrfModelName(IrfModel model) {
       return "emg";
     case IrfModel::kTable:
       return "table";
+    case IrfModel::kEmg2:
+      return "emg2";
   }
   return "unknown";
 }
@@ -27,8 +29,12 @@ namespace {
 
 // Cumulative distribution of the IRF at t (ps), for analytic models.
 double AnalyticCdf(const Irf& irf, double t_ps) {
+  const double s = std::max(irf.sigma_ps, 1e-9);
+  if (irf.model == IrfModel::kEmg2)
+    return IrfCdf2(t_ps, s, std::max(irf.tau_ps, 1e-9), std::max(irf.tau2_ps, 1e-9), irf.tail2_fraction,
+                   irf.offset_ps);
   const bool emg = irf.model == IrfModel::kEmg && irf.tau_ps > 0.0;
-  return IrfCdf(t_ps, std::max(irf.sigma_ps, 1e-9), irf.tau_ps, irf.offset_ps, emg);
+  return IrfCdf(t_ps, s, irf.tau_ps, irf.offset_ps, emg);
 }
 
 }  // namespace
@@ -54,7 +60,9 @@ std::vector<double> Irf::Discretise(double bin_width_ps, double* first_bin_start
     *first_bin_start_ps = start;
   } else {
     const double s = std::max(sigma_ps, 0.0);
-    const double tail = model == IrfModel::kEmg ? 10.0 * tau_ps : 0.0;
+    const double tail = model == IrfModel::kEmg    ? 10.0 * tau_ps
+                        : model == IrfModel::kEmg2 ? 10.0 * std::max(tau_ps, tau2_ps)
+                                                   : 0.0;
     const double lo = offset_ps - 6.0 * s - 0.5 * bin_width_ps,
                  hi = offset_ps + 6.0 * s + tail + 0.5 * bin_width_ps;
     // Bins are centred so that a zero-width response falls into one bin centred on the offset.
@@ -97,6 +105,8 @@ double Irf::fwhm_ps() const {
 Status Irf::Validate() const {
   if (!(sigma_ps >= 0.0) || !(tau_ps >= 0.0))
     return InvalidArgumentError("sensor model: irf sigma_ps and tau_ps must be non-negative");
+  if (!(tail2_fraction >= 0.0 && tail2_fraction <= 1.0))
+    return InvalidArgumentError("sensor model: irf tail2_fraction must lie in [0, 1]");
   if (model == IrfModel::kTable && (table.empty() || !(table_step_ps > 0.0)))
     return InvalidArgumentError("sensor model: irf table needs samples and a positive step");
   return Status::Ok();
@@ -137,6 +147,8 @@ const std::vector<SensorParameter>& SensorParameters() {
       {"irf.sigma_ps", "ps", "Gaussian width of the timing jitter", nullptr, &Irf::sigma_ps},
       {"irf.tau_ps", "ps", "exponential tail of the timing jitter (EMG)", nullptr, &Irf::tau_ps},
       {"irf.offset_ps", "ps", "delay of the instrument response", nullptr, &Irf::offset_ps},
+      {"irf.tau2_ps", "ps", "second (slow) tail of the timing jitter (emg2)", nullptr, &Irf::tau2_ps},
+      {"irf.tail2_fraction", "1", "share of the second tail (emg2)", nullptr, &Irf::tail2_fraction},
       {"dark_count_rate_hz", "Hz", "detector dark count rate", &SensorModel::dark_count_rate_hz, nullptr},
       {"background_counts_per_bin", "counts/bin", "ambient background per bin and point",
        &SensorModel::background_counts_per_bin, nullptr},
@@ -178,6 +190,10 @@ nlohmann::json SensorModelToJson(const SensorModel& m) {
                         {"tau_ps", m.irf.tau_ps},
                         {"offset_ps", m.irf.offset_ps},
                         {"fwhm_ps", m.irf.fwhm_ps()}};
+  if (m.irf.model == IrfModel::kEmg2) {
+    irf["tau2_ps"] = m.irf.tau2_ps;
+    irf["tail2_fraction"] = m.irf.tail2_fraction;
+  }
   if (m.irf.model == IrfModel::kTable) {
     irf["table"] = m.irf.table;
     irf["table_start_ps"] = m.irf.table_start_ps;
@@ -238,12 +254,16 @@ Result<SensorModel> SensorModelFromJson(const nlohmann::json& j, const std::stri
         m.irf.model = IrfModel::kEmg;
       else if (name == "table")
         m.irf.model = IrfModel::kTable;
+      else if (name == "emg2")
+        m.irf.model = IrfModel::kEmg2;
       else
-        return FieldError(source, "irf.model", "unknown model '" + name + "' (gaussian, emg, table)");
+        return FieldError(source, "irf.model", "unknown model '" + name + "' (gaussian, emg, emg2, table)");
     }
     UMBRA_RETURN_IF_ERROR(ReadNumber(irf, "sigma_ps", source, "irf.", &m.irf.sigma_ps));
     UMBRA_RETURN_IF_ERROR(ReadNumber(irf, "tau_ps", source, "irf.", &m.irf.tau_ps));
     UMBRA_RETURN_IF_ERROR(ReadNumber(irf, "offset_ps", source, "irf.", &m.irf.offset_ps));
+    UMBRA_RETURN_IF_ERROR(ReadNumber(irf, "tau2_ps", source, "irf.", &m.irf.tau2_ps));
+    UMBRA_RETURN_IF_ERROR(ReadNumber(irf, "tail2_fraction", source, "irf.", &m.irf.tail2_fraction));
     // fwhm_ps alone (no sigma) describes a Gaussian of that width.
     if (irf.contains("fwhm_ps") && !irf.contains("sigma_ps") && m.irf.model == IrfModel::kGaussian) {
       double fwhm = 0.0;

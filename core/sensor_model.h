@@ -17,6 +17,8 @@ enum class IrfModel {
   kGaussian,  // normal distribution of width sigma_ps
   kEmg,       // exponentially modified Gaussian: Gaussian sigma_ps convolved with an exponential tail tau_ps
   kTable,     // a measured histogram (e.g. shared/data/irf/jitter.mat)
+  kEmg2,      // two EMGs of one Gaussian: tails tau_ps (weight 1 - tail2_fraction) and tau2_ps (the slow
+              // diffusion tail of a SPAD)
 };
 
 const char* IrfModelName(IrfModel model);
@@ -24,9 +26,11 @@ const char* IrfModelName(IrfModel model);
 // Instrument response function: the distribution of the detected time of a photon that hit the wall at t.
 struct Irf {
   IrfModel model = IrfModel::kGaussian;
-  double sigma_ps = 25.5;  // Gaussian width (default: 60 ps FWHM, the O'Toole 2018 system jitter)
-  double tau_ps = 0.0;     // exponential tail of the EMG
-  double offset_ps = 0.0;  // shift of the response (a delay > 0 moves counts later)
+  double sigma_ps = 25.5;       // Gaussian width (default: 60 ps FWHM, the O'Toole 2018 system jitter)
+  double tau_ps = 0.0;          // exponential tail of the EMG
+  double tau2_ps = 0.0;         // kEmg2: the second (slow) tail
+  double tail2_fraction = 0.0;  // kEmg2: the share of the response in the second EMG
+  double offset_ps = 0.0;       // shift of the response (a delay > 0 moves counts later)
   // kTable: samples of the response on a regular grid starting at table_start_ps with step table_step_ps.
   std::vector<double> table;
   double table_start_ps = 0.0;

@@ -21,8 +21,8 @@ class CalibrateCommand : public Command {
         ->required();
     sub.add_option("--out", output_, "calibration file to write or merge into (cal.json)")->required();
     sub.add_option("--plot", plot_, "PNG of the fit over the data (log counts, residual below)");
-    sub.add_option("--irf-model", irf_model_, "irf: gaussian, emg or table (default emg)")
-        ->check(CLI::IsMember({"gaussian", "emg", "table"}));
+    sub.add_option("--irf-model", irf_model_, "irf: gaussian, emg, emg2 (two tails) or table (default emg)")
+        ->check(CLI::IsMember({"gaussian", "emg", "emg2", "table"}));
     sub.add_option("--channel", options_.channel, "T2 kinds: input channel (default: the busiest)")
         ->check(CLI::NonNegativeNumber);
     sub.add_option(
@@ -35,6 +35,7 @@ class CalibrateCommand : public Command {
     UMBRA_ASSIGN_OR_RETURN(options_.kind, calibration::ParseCalibrationKind(kind_));
     options_.irf_model = irf_model_ == "gaussian" ? IrfModel::kGaussian
                          : irf_model_ == "table"  ? IrfModel::kTable
+                         : irf_model_ == "emg2"   ? IrfModel::kEmg2
                                                   : IrfModel::kEmg;
     for (const std::string& out : {output_, plot_}) {
       const std::filesystem::path dir = std::filesystem::path(out).parent_path();

@@ -202,6 +202,16 @@ TEST(Calibrate, MeasuredJitterHistogram) {
   auto model = ReadSensorModelFile(dir.file("cal.json"));
   ASSERT_TRUE(model.ok());
   EXPECT_EQ(model->irf.model, IrfModel::kEmg);
+  // Two tails follow the measured one better, and the model reads back with both.
+  o.irf_model = IrfModel::kEmg2;
+  auto two = Calibrate(o, SensorModel{}, false);
+  ASSERT_TRUE(two.ok()) << two.status().message();
+  ASSERT_TRUE(MergeCalibration(dir.file("cal.json"), o.kind, o.input, *two).ok());
+  model = ReadSensorModelFile(dir.file("cal.json"));
+  ASSERT_TRUE(model.ok());
+  EXPECT_EQ(model->irf.model, IrfModel::kEmg2);
+  EXPECT_GT(model->irf.tau2_ps, model->irf.tau_ps);
+  EXPECT_GT(model->irf.tail2_fraction, 0.0);
 }
 
 }  // namespace

@@ -64,6 +64,27 @@ TEST(IrfFit, RecoversEmgParametersWithinUncertainty) {
   EXPECT_NEAR(fit->reduced_chi2, 1.0, 0.25);
 }
 
+TEST(IrfFit, TwoEmgsRecoverTheSlowTail) {
+  Irf truth = Emg(15, 25, 0);
+  truth.model = IrfModel::kEmg2;
+  truth.tau2_ps = 150;
+  truth.tail2_fraction = 0.2;
+  const Recording r = DirectReturn(truth, 0.01, 10'000'000, 17);
+  IrfFitOptions options;
+  options.model = IrfModel::kEmg2;
+  auto fit = FitIrf(r.t, r.counts, options);
+  ASSERT_TRUE(fit.ok()) << fit.status().message();
+  EXPECT_NEAR(fit->irf.tau2_ps, 150, 4 * fit->uncertainty.tau2_ps) << fit->BriefReport();
+  EXPECT_NEAR(fit->irf.tail2_fraction, 0.2, 4 * fit->uncertainty.tail2_fraction) << fit->BriefReport();
+  EXPECT_NEAR(fit->irf.tau_ps, 25, 4 * fit->uncertainty.tau_ps) << fit->BriefReport();
+  EXPECT_LT(std::abs(fit->fwhm_ps / truth.fwhm_ps() - 1), 0.03) << fit->BriefReport();
+  EXPECT_NEAR(fit->reduced_chi2, 1.0, 0.25);
+  // One tail cannot follow it.
+  auto one = FitIrf(r.t, r.counts);
+  ASSERT_TRUE(one.ok());
+  EXPECT_GT(one->reduced_chi2, fit->reduced_chi2 + 0.5) << one->BriefReport();
+}
+
 TEST(IrfFit, GaussianFitOfAGaussian) {
   Irf truth;
   truth.sigma_ps = 25;
