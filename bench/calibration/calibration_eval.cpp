@@ -55,6 +55,7 @@ SensorModel Detector() {
 int main(int argc, char** argv) {
   const int seeds = argc > 1 ? std::atoi(argv[1]) : 40;
   Figure fwhm{"IRF FWHM (EMG, 1 % per pulse, 0.1 s)", "within 3 % relative", 0.03, {}};
+  Figure fwhm2{"IRF FWHM (two EMGs, same)", "within 3 % relative", 0.03, {}};
   Figure zero{"time zero (fixed shape, 4 ps bins)", "within 1 ps (1/4 bin)", 1.0, {}};
   Figure zero16{"time zero (fixed shape, 16 ps bins)", "within 4 ps (1/4 bin)", 4.0, {}};
   Figure dead{"dead time (1 MHz steady, 0.5 s)", "within 5 % relative", 0.05, {}};
@@ -82,6 +83,24 @@ int main(int argc, char** argv) {
     auto irf = calibration::FitIrf(t, *h);
     if (!irf.ok()) return std::fprintf(stderr, "%s\n", irf.status().message().c_str()), 1;
     fwhm.Add(irf->fwhm_ps / true_fwhm - 1, irf->fwhm_ps, true_fwhm, irf->fwhm_sigma_ps);
+    // Two tails: a 25 ps fast and a 150 ps slow one holding 20 %.
+    {
+      SensorModel two = m;
+      two.irf.model = IrfModel::kEmg2;
+      two.irf.sigma_ps = 15.0;
+      two.irf.tau_ps = 25.0;
+      two.irf.tau2_ps = 150.0;
+      two.irf.tail2_fraction = 0.2;
+      options.seed = 4000 + seed;
+      auto h2 = sim::SampleHistogram(per_pulse, time, two, pulses, options);
+      if (!h2.ok()) return 1;
+      calibration::IrfFitOptions o2;
+      o2.model = IrfModel::kEmg2;
+      auto f2 = calibration::FitIrf(t, *h2, o2);
+      if (!f2.ok()) return std::fprintf(stderr, "%s\n", f2.status().message().c_str()), 1;
+      const double truth2 = two.irf.fwhm_ps();
+      fwhm2.Add(f2->fwhm_ps / truth2 - 1, f2->fwhm_ps, truth2, f2->fwhm_sigma_ps);
+    }
     calibration::IrfFitOptions fixed;
     fixed.fix_shape = true;
     fixed.shape = truth.irf;
@@ -131,6 +150,6 @@ int main(int argc, char** argv) {
       "calibration accuracy over %d seeds (truth: EMG sigma 20 ps tau 40 ps = FWHM %.2f ps, dead time "
       "40 ns, afterpulsing 3 %% tau 50 ns, 10 MHz)\n",
       seeds, true_fwhm);
-  for (const Figure* f : {&fwhm, &zero, &zero16, &dead, &after, &dark}) f->Print();
+  for (const Figure* f : {&fwhm, &fwhm2, &zero, &zero16, &dead, &after, &dark}) f->Print();
   return 0;
 }
