@@ -15,8 +15,8 @@
 #include "core/tttr/event_codec.h"
 #include "core/tttr/record_codec.h"
 #include "core/units.h"
-#include "sim/scenes.h"
 #include "sim/photon_sampler.h"
+#include "sim/scenes.h"
 #include "sim/transient_renderer.h"
 
 namespace umbra::drivers {
