@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <tuple>
 
 #include "calibration/inter_arrival_fit.h"
 #include "calibration/irf_fit.h"
@@ -169,74 +170,96 @@ std::vector<double> HistogramOf(const Capture& c, int m) {
   return h;
 }
 
+// The bin of a histogram's maximum and its full width at half maximum above the median, in bins.
+std::pair<int, int> PeakAndWidth(const std::vector<double>& h) {
+  std::vector<double> sorted = h;
+  std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+  const int peak = static_cast<int>(std::max_element(h.begin(), h.end()) - h.begin());
+  const double half = 0.5 * (h[peak] + sorted[sorted.size() / 2]);
+  int lo = peak, hi = peak;
+  while (lo > 0 && h[lo] > half) --lo;
+  while (hi + 1 < static_cast<int>(h.size()) && h[hi] > half) ++hi;
+  return {peak, std::max(hi - lo, 1)};
+}
+
 Result<CalibrationPart> CalibrateTiming(const CalibrateOptions& o, const SensorModel& current,
                                         bool irf_calibrated) {
   UMBRA_ASSIGN_OR_RETURN(const Capture c, ReadCapture(o.input));
   const int nm = c.num_measurements(), n = c.time.bins;
-  MeasuredHistogram sum;
-  sum.counts.assign(n, 0.0);
-  for (int m = 0; m < nm; ++m) {
-    const std::vector<double> h = HistogramOf(c, m);
-    for (int b = 0; b < n; ++b) sum.counts[b] += h[b];
-  }
-  for (int b = 0; b < n; ++b)
-    sum.times_ps.push_back(SecondsToPicoseconds(c.time.start_s + (b + 0.5) * c.time.bin_width_s));
-  const MeasuredHistogram window = CutAroundPeak(sum, 4.0, 12.0);
-  const size_t first =
-      std::find(sum.times_ps.begin(), sum.times_ps.end(), window.times_ps.front()) - sum.times_ps.begin();
-  const size_t len = window.counts.size();
+  const double bin_ps = SecondsToPicoseconds(c.time.bin_width_s);
+  const double start_ps = SecondsToPicoseconds(c.time.start_s);
+  // Each point is fitted on its own window around its return: from 4 to 12 of the points' median FWHM
+  // before and after its peak (later returns of the hidden scene stay outside).
   std::vector<std::vector<double>> points(nm);
+  std::vector<int> reference(nm), widths(nm);
   for (int m = 0; m < nm; ++m) {
-    const std::vector<double> h = HistogramOf(c, m);
-    points[m].assign(h.begin() + first, h.begin() + first + len);
+    points[m] = HistogramOf(c, m);
+    std::tie(reference[m], widths[m]) = PeakAndWidth(points[m]);
   }
-  std::vector<double> centres(nm), sigmas(nm), model_sum(len);
-  // Each point's response centre with the shape fixed.
+  std::nth_element(widths.begin(), widths.begin() + nm / 2, widths.end());
+  const int width = widths[nm / 2], before = 4 * width, after = 12 * width;
+  const int len = before + after + 1;
+  auto window_of = [&](int m, std::vector<double>* t, std::vector<double>* counts) {
+    t->clear(), counts->clear();
+    for (int b = std::max(0, reference[m] - before); b <= std::min(n - 1, reference[m] + after); ++b) {
+      t->push_back(start_ps + (b + 0.5) * bin_ps);
+      counts->push_back(points[m][b]);
+    }
+  };
+  std::vector<double> centres(nm), sigmas(nm), aligned(len), aligned_model(len), t, counts;
+  // Each point's response centre with the shape fixed; the points' data and models summed aligned on their
+  // reference bins (for the shape and the picture).
   auto fit_points = [&](const Irf& shape) -> Status {
     IrfFitOptions point_options;
     point_options.fix_shape = true;
     point_options.shape = shape;
     point_options.min_counts = 20;
-    std::fill(model_sum.begin(), model_sum.end(), 0.0);
+    std::fill(aligned_model.begin(), aligned_model.end(), 0.0);
     for (int m = 0; m < nm; ++m) {
-      auto fit = FitIrf(window.times_ps, points[m], point_options);
+      window_of(m, &t, &counts);
+      auto fit = FitIrf(t, counts, point_options);
       if (!fit.ok())
         return Status(fit.status().code(),
                       fmt::format("{}: point {}: {}", o.input, m, fit.status().message()));
       centres[m] = fit->irf.offset_ps;
       sigmas[m] = fit->uncertainty.offset_ps;
-      for (size_t k = 0; k < len; ++k) model_sum[k] += fit->model_counts[k];
+      const int first = std::max(0, reference[m] - before) - (reference[m] - before);
+      for (size_t k = 0; k < fit->model_counts.size(); ++k) aligned_model[first + k] += fit->model_counts[k];
     }
     return Status::Ok();
   };
+  auto align = [&] {
+    std::fill(aligned.begin(), aligned.end(), 0.0);
+    for (int m = 0; m < nm; ++m)
+      for (int k = 0; k < len; ++k) {
+        const int b = reference[m] - before + k;
+        if (b >= 0 && b < n) aligned[k] += points[m][b];
+      }
+  };
+  std::vector<double> aligned_t(len);
+  for (int k = 0; k < len; ++k) aligned_t[k] = (k - before) * bin_ps;  // relative to the reference bin
   Irf shape = current.irf;
   std::string shape_from = "the IRF of the calibration file";
   if (!irf_calibrated || shape.model == IrfModel::kTable) {
-    // The shape from the sum of the points, aligned to whole bins by their centres (the sum of unaligned
-    // points is wider than any point's response); twice, from the unaligned sum's shape.
-    MeasuredHistogram aligned = window;
-    const double bin_ps = SecondsToPicoseconds(c.time.bin_width_s);
-    for (int pass = 0; pass < 3; ++pass) {
-      auto fit = FitIrf(aligned.times_ps, aligned.counts);
+    // The shape from the sum of the points aligned on their peaks, then (once) on their fitted centres.
+    for (int pass = 0; pass < 2; ++pass) {
+      align();
+      auto fit = FitIrf(aligned_t, aligned);
       if (!fit.ok())
-        return Status(fit.status().code(), o.input + ": summed direct return: " + fit.status().message());
+        return Status(fit.status().code(), o.input + ": aligned direct returns: " + fit.status().message());
       shape = fit->irf;
-      if (pass == 2) break;
+      if (pass == 1) break;
       UMBRA_RETURN_IF_ERROR(fit_points(shape));
-      double mean = 0;
-      for (double v : centres) mean += v / nm;
-      std::fill(aligned.counts.begin(), aligned.counts.end(), 0.0);
-      for (int m = 0; m < nm; ++m) {
-        const long shift = std::lround((centres[m] - mean) / bin_ps);
-        for (size_t k = 0; k < len; ++k) {
-          const long j = static_cast<long>(k) + shift;
-          if (j >= 0 && j < static_cast<long>(len)) aligned.counts[k] += points[m][j];
-        }
-      }
+      for (int m = 0; m < nm; ++m)
+        reference[m] = static_cast<int>(std::lround((centres[m] - start_ps) / bin_ps - 0.5));
     }
-    shape_from = "an EMG fitted to the aligned sum of the direct returns";
+    shape_from = "an EMG fitted to the direct returns aligned on their centres";
   }
   UMBRA_RETURN_IF_ERROR(fit_points(shape));
+  align();
+  // A shape fitted here was fitted in times relative to the points' bins: its centre sits at each point's own
+  // time zero (offset 0), and time_offset_ps carries the rest.
+  if (shape_from != "the IRF of the calibration file") shape.offset_ps = 0.0;
   std::vector<double> offsets(nm), zeros(nm);
   for (int m = 0; m < nm; ++m) {
     zeros[m] = centres[m] - WallReturnPs(c, m);
@@ -267,12 +290,12 @@ Result<CalibrationPart> CalibrateTiming(const CalibrateOptions& o, const SensorM
         std::nth_element(s.begin(), s.begin() + s.size() / 2, s.end());
         return s[s.size() / 2];
       }());
-  part.plot = FitPlot{"timing: all points' direct returns (sum) and their fits",
-                      "time (ps)",
+  part.plot = FitPlot{"timing: the points' direct returns and fits, summed aligned",
+                      "time from the return's bin (ps)",
                       "counts per bin",
-                      window.times_ps,
-                      window.counts,
-                      model_sum};
+                      aligned_t,
+                      aligned,
+                      aligned_model};
   return part;
 }
 

@@ -1,5 +1,7 @@
 // `umbra convert IN OUT`: any supported capture (or a PTU photon stream with its scan plan) into the
 // native HDF5 (DESIGN.md sections 3 and 4), or with --tal-only into a file tal's reader accepts.
+#include <fmt/format.h>
+
 #include <filesystem>
 
 #include "core/capture_io.h"
@@ -24,6 +26,10 @@ class ConvertCommand : public Command {
                    "unit of a phasor-field .mat (default: detect)")
         ->check(CLI::IsMember({"m", "cm"}));
     sub.add_option("--plan", plan_, "scan plan JSON of a PTU recording");
+    sub.add_option(
+        "--calibration", calibration_,
+        "cal.json of `umbra calibrate`: its sensor model travels with the capture (raw counts kept; "
+        "reconstruction applies it)");
     sub.add_flag("--tal-only", write_options_.tal_only,
                  "write only tal's datasets (no /umbra group) so tal's Python reader opens the file; drops "
                  "Umbra's extras (docs/formats.md)");
@@ -49,6 +55,7 @@ class ConvertCommand : public Command {
       UMBRA_ASSIGN_OR_RETURN(format, DetectCaptureFormat(input_));
       UMBRA_ASSIGN_OR_RETURN(capture, ReadCapture(input_, read_options_));
     }
+    if (!calibration_.empty()) UMBRA_RETURN_IF_ERROR(AttachCalibration(calibration_, &capture));
     UMBRA_RETURN_IF_ERROR(WriteCapture(capture, output_, write_options_));
     nlohmann::json summary = {{"input", input_},
                               {"input_format", format},
@@ -62,7 +69,20 @@ class ConvertCommand : public Command {
   }
 
  private:
-  std::string input_, output_, plan_;
+  // The calibration's sensor model, its per-point parts checked against the capture's points.
+  static Status AttachCalibration(const std::string& path, Capture* capture) {
+    UMBRA_ASSIGN_OR_RETURN(const SensorModel model, ReadSensorModelFile(path));
+    const size_t points = static_cast<size_t>(capture->num_measurements());
+    for (const auto& [name, values] :
+         {std::pair{"gain", &model.gain}, {"time_offset_ps", &model.time_offset_ps}})
+      if (!values->empty() && values->size() != points)
+        return InvalidArgumentError(fmt::format("{}: {} has {} values for a capture of {} points", path, name,
+                                                values->size(), points));
+    capture->sensor_model = model;
+    return Status::Ok();
+  }
+
+  std::string input_, output_, plan_, calibration_;
   CaptureReadOptions read_options_;
   WriteCaptureOptions write_options_;
 };
