@@ -145,6 +145,29 @@ TEST(Calibrate, TimingAndGainOfASimulatedScan) {
   double mean_gain = 0;
   for (double v : gains) mean_gain += v / 16;
   for (int p = 0; p < 16; ++p) EXPECT_NEAR(g[p], gains[p] / mean_gain, 0.05) << p;  // + dark counts
+
+  // The calibrated capture: cal.json's model travels with it, raw counts kept.
+  const std::string cal = dir.file("cal.json");
+  ASSERT_TRUE(MergeCalibration(cal, CalibrationKind::kTiming, o.input, *timing).ok());
+  ASSERT_TRUE(MergeCalibration(cal, CalibrationKind::kGain, o.input, *gain).ok());
+  auto r =
+      testing::RunUmbra({"convert", dir.file("scan.h5"), dir.file("calibrated.h5"), "--calibration", cal});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  auto calibrated = ReadCapture(dir.file("calibrated.h5"));
+  ASSERT_TRUE(calibrated.ok()) << calibrated.status().message();
+  ASSERT_TRUE(calibrated->sensor_model.has_value());
+  EXPECT_EQ(calibrated->sensor_model->time_offset_ps.size(), 16u);
+  EXPECT_EQ(calibrated->sensor_model->gain, g);
+  EXPECT_EQ(calibrated->histograms, c.histograms);
+  // A calibration of another scan (4 points) does not fit this one.
+  CalibrationPart other;
+  other.sensor_model["gain"] = std::vector<double>(4, 1.0);
+  ASSERT_TRUE(MergeCalibration(dir.file("other.json"), CalibrationKind::kGain, "x", other).ok());
+  r = testing::RunUmbra(
+      {"convert", dir.file("scan.h5"), dir.file("bad.h5"), "--calibration", dir.file("other.json")});
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("gain has 4 values for a capture of 16 points"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir.file("bad.h5")));
 }
 
 TEST(Calibrate, WrongRecordingsSayWhatIsNeeded) {
