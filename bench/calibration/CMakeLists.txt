@@ -1,3 +1,6 @@
 add_executable(calibration_eval calibration_eval.cpp)
 target_link_libraries(calibration_eval PRIVATE umbra_calibration umbra_sim)
 target_compile_options(calibration_eval PRIVATE -Wall -Wextra -Wno-unused-parameter)
+add_executable(galvo_time_zero galvo_time_zero.cpp)
+target_link_libraries(galvo_time_zero PRIVATE umbra_core)
+target_compile_options(galvo_time_zero PRIVATE -Wall -Wextra -Wno-unused-parameter)
