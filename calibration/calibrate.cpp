@@ -188,8 +188,8 @@ Result<CalibrationPart> CalibrateTiming(const CalibrateOptions& o, const SensorM
   const int nm = c.num_measurements(), n = c.time.bins;
   const double bin_ps = SecondsToPicoseconds(c.time.bin_width_s);
   const double start_ps = SecondsToPicoseconds(c.time.start_s);
-  // Each point is fitted on its own window around its return: from 4 to 12 of the points' median FWHM
-  // before and after its peak (later returns of the hidden scene stay outside).
+  // Each point is fitted on its own window around its return: from 4 of the points' median FWHM before its
+  // peak to 5 after (later returns of the hidden scene, which follow within a nanosecond, stay outside).
   std::vector<std::vector<double>> points(nm);
   std::vector<int> reference(nm), widths(nm);
   for (int m = 0; m < nm; ++m) {
@@ -197,7 +197,7 @@ Result<CalibrationPart> CalibrateTiming(const CalibrateOptions& o, const SensorM
     std::tie(reference[m], widths[m]) = PeakAndWidth(points[m]);
   }
   std::nth_element(widths.begin(), widths.begin() + nm / 2, widths.end());
-  const int width = widths[nm / 2], before = 4 * width, after = 12 * width;
+  const int width = widths[nm / 2], before = 4 * width, after = 5 * width;
   const int len = before + after + 1;
   auto window_of = [&](int m, std::vector<double>* t, std::vector<double>* counts) {
     t->clear(), counts->clear();
