@@ -17,7 +17,7 @@
 #include "core/version.h"
 #include "sim/path_tracer.h"
 #include "sim/scenes.h"
-#include "sim/sensor_simulation.h"
+#include "sim/sensor_response.h"
 #include "sim/transient_renderer.h"
 #include "tools/command.h"
 #include "tools/progress.h"
