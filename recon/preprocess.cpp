@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
+#include <Eigen/Eigenvalues>
 
 namespace umbra::recon {
 
@@ -182,6 +184,69 @@ Status GridSpacing(const std::vector<Eigen::Vector3d>& pts, GridSize g, double* 
   return Status::Ok();
 }
 
+// Heights of the wall points above the relay-wall plane z = 0 (DESIGN.md section 1). A point at height h
+// (along the normal +z) is closer to the hidden scene than its projection (x, y, 0): light leaving it at
+// angle theta from the normal travels h cos(theta) less. The first-order correction subtracts h per leg,
+// exact along the normal (the usual treatment of imperfect relay walls in the f-k / phasor-field
+// literature); its error h (1 - cos theta) stays under one bin of optical path (the time axis' own
+// resolution) for light within 45 degrees of the normal while |h| <= tolerance = bin / (1 - cos 45 deg),
+// 3.41 bins.
+struct WallHeights {
+  double tolerance_m = 0;
+  double max_abs_m = 0;
+  double rms_m = 0;
+  Eigen::Vector3d fit_normal = Eigen::Vector3d::UnitZ();  // least-squares plane, for the report
+  double fit_offset_m = 0, fit_rms_m = 0;                 // its z at the centroid and residual
+  bool corrected = false;                                 // some point is off z = 0
+
+  double PathChange(const ScanGeometry& g, const MeasurementPair& pr) const {
+    return corrected ? g.laser_points[pr.laser].z() + g.sensor_points[pr.sensor].z() : 0.0;
+  }
+  nlohmann::json ToJson() const {
+    return {{"reference_plane", "z = 0"},
+            {"corrected_to_first_order", corrected},
+            {"max_abs_height_m", max_abs_m},
+            {"rms_height_m", rms_m},
+            {"tolerance_m", tolerance_m},
+            {"fitted_plane_normal", {fit_normal.x(), fit_normal.y(), fit_normal.z()}},
+            {"fitted_plane_z_at_centroid_m", fit_offset_m},
+            {"fitted_plane_rms_m", fit_rms_m}};
+  }
+};
+
+Result<WallHeights> MeasureWallHeights(const ScanGeometry& g, double bin_width_m) {
+  WallHeights w;
+  w.tolerance_m = bin_width_m / (1.0 - std::cos(std::numbers::pi / 4));
+  std::vector<Eigen::Vector3d> pts(g.laser_points.begin(), g.laser_points.end());
+  pts.insert(pts.end(), g.sensor_points.begin(), g.sensor_points.end());
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  double sum2 = 0;
+  for (const auto& q : pts) {
+    centroid += q;
+    w.max_abs_m = std::max(w.max_abs_m, std::abs(q.z()));
+    sum2 += q.z() * q.z();
+  }
+  centroid /= static_cast<double>(pts.size());
+  w.rms_m = std::sqrt(sum2 / static_cast<double>(pts.size()));
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const auto& q : pts) cov += (q - centroid) * (q - centroid).transpose();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+  w.fit_normal = eig.eigenvectors().col(0);  // smallest eigenvalue
+  if (w.fit_normal.z() < 0) w.fit_normal = -w.fit_normal;
+  w.fit_offset_m = centroid.z();
+  w.fit_rms_m = std::sqrt(std::max(0.0, eig.eigenvalues()(0)) / static_cast<double>(pts.size()));
+  w.corrected = w.max_abs_m > 0;
+  if (w.max_abs_m > w.tolerance_m)
+    return InvalidArgumentError(fmt::format(
+        "the midpoint approximation needs a wall within {:.3f} m of the plane z = 0 (3.41 bins of {:.4f} m: "
+        "the first-order height correction's limit); a wall point is {:.3f} m off it (best-fit plane: normal "
+        "({:.3f}, {:.3f}, {:.3f}), RMS residual {:.3f} m); use bp, fbp or phasor, which take any wall, or "
+        "--downsample for wider bins",
+        w.tolerance_m, bin_width_m, w.max_abs_m, w.fit_normal.x(), w.fit_normal.y(), w.fit_normal.z(),
+        w.fit_rms_m));
+  return w;
+}
+
 int NextPow2(int v) {
   int p = 1;
   while (p < v) p <<= 1;
@@ -238,14 +303,10 @@ Result<ConfocalCube> ToConfocalCube(const PreparedCapture& prep, bool bins_pow2)
     return cube;
   }
 
-  // Non-confocal: midpoint approximation with normal-moveout re-timing.
+  // Non-confocal: midpoint approximation with normal-moveout re-timing, on the wall plane z = 0. Wall points
+  // slightly off it are projected onto it and their paths corrected to first order (WallHeights).
   const int n = prep.num_measurements();
-  double zmax = 0;
-  for (const auto& q : g.laser_points) zmax = std::max(zmax, std::abs(q.z()));
-  for (const auto& q : g.sensor_points) zmax = std::max(zmax, std::abs(q.z()));
-  if (zmax > 0.01)
-    return InvalidArgumentError(fmt::format(
-        "the midpoint approximation needs a planar wall at z = 0 (a wall point is {:.3f} m off it)", zmax));
+  UMBRA_ASSIGN_OR_RETURN(const WallHeights heights, MeasureWallHeights(g, dp));
   int nx = g.sensor_grid.nx, ny = g.sensor_grid.ny;
   if (nx < 2 || ny < 2)
     nx = ny = std::max(2, static_cast<int>(std::lround(std::sqrt(static_cast<double>(n)))));
@@ -266,9 +327,9 @@ Result<ConfocalCube> ToConfocalCube(const PreparedCapture& prep, bool bins_pow2)
   std::vector<int> hits(static_cast<size_t>(nx) * ny, 0);
   for (int m = 0; m < n; ++m) {
     const MeasurementPair pr = g.pair(m);
-    const Eigen::Vector3d& l = g.laser_points[pr.laser];
-    const Eigen::Vector3d& s = g.sensor_points[pr.sensor];
-    const Eigen::Vector2d mid = 0.5 * (l + s).head<2>();
+    const Eigen::Vector2d l = g.laser_points[pr.laser].head<2>();  // projected onto z = 0
+    const Eigen::Vector2d s = g.sensor_points[pr.sensor].head<2>();
+    const Eigen::Vector2d mid = 0.5 * (l + s);
     const int ix = std::clamp(static_cast<int>(std::lround((mid.x() - cube.x0) / cube.dx)), 0, nx - 1);
     const int iy = std::clamp(static_cast<int>(std::lround((mid.y() - cube.y0) / cube.dy)), 0, ny - 1);
     const double offset2 = (l - s).squaredNorm();
@@ -276,7 +337,9 @@ Result<ConfocalCube> ToConfocalCube(const PreparedCapture& prep, bool bins_pow2)
     const float* in = prep.histogram(m);
     for (int b = 0; b < bins; ++b) {
       const double dc = (b + 0.5) * dp;
-      const double src = (std::sqrt(dc * dc + offset2) - p0) / dp - 0.5;
+      // The measured path is shorter than the projected points' by the heights of both wall points.
+      const double measured = std::sqrt(dc * dc + offset2) - heights.PathChange(g, pr);
+      const double src = (measured - p0) / dp - 0.5;
       const double fl = std::floor(src);
       const int i0 = static_cast<int>(fl);
       const float f = static_cast<float>(src - fl);
@@ -299,6 +362,7 @@ Result<ConfocalCube> ToConfocalCube(const PreparedCapture& prep, bool bins_pow2)
   cube.used["midpoint_approximation"] = true;
   cube.used["midpoint_grid"] = {nx, ny};
   cube.used["empty_midpoint_cells"] = empty;
+  cube.used["wall_heights"] = heights.ToJson();
   return cube;
 }
 
