@@ -2,10 +2,10 @@
 
 #include <fmt/format.h>
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <numbers>
-#include <Eigen/Eigenvalues>
 
 namespace umbra::recon {
 

@@ -144,6 +144,33 @@ TEST(ReconstructCli, RealExitSignWithNoOptionsByEveryMethod) {
   }
 }
 
+TEST(ReconstructCli, RealGalvoWallByLctAndFkWithNoOptions) {
+  // The galvo wall is within 3 cm of z = 0: the midpoint cube projects its points onto the plane and
+  // corrects each path by their heights. Letters "A" at 1.30-1.35 m and "2" at 1.50-1.60 m.
+  UMBRA_REQUIRE_SHARED_DATA("galvo-nonconfocal/data_tuan.mat");
+  testing::TempDir dir;
+  for (const std::string method : {"lct", "fk"}) {
+    const auto r = testing::RunUmbra({"reconstruct", "--method", method, "--in",
+                                      testing::SharedDataPath("galvo-nonconfocal"), "--out", dir.file(method),
+                                      "--quiet"});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    auto report = ReadJsonFile(dir.file(method + "/report.json"));
+    ASSERT_TRUE(report.ok());
+    const nlohmann::json& heights = (*report)["used"]["cube"]["wall_heights"];
+    EXPECT_TRUE(heights["corrected_to_first_order"].get<bool>()) << method;
+    EXPECT_GT(heights["max_abs_height_m"].get<double>(), 0.02) << method;
+    auto depth = ReadExr(dir.file(method + "/depth.exr"));
+    ASSERT_TRUE(depth.ok());
+    std::vector<float> z;
+    for (float v : depth->pixels)
+      if (!std::isnan(v)) z.push_back(v);
+    ASSERT_GT(z.size(), 100u) << method;
+    std::nth_element(z.begin(), z.begin() + z.size() / 2, z.end());
+    EXPECT_GT(z[z.size() / 2], 1.25) << method;
+    EXPECT_LT(z[z.size() / 2], 1.65) << method;
+  }
+}
+
 TEST(ReconstructCli, NoAutoGateKeepsTheDirectReturn) {
   UMBRA_REQUIRE_SHARED_DATA("lct/data_exit_sign.mat");
   testing::TempDir dir;

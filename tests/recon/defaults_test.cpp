@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <span>
 
 #include "recon/lct.h"
@@ -208,6 +209,111 @@ TEST(NoFlags, NonConfocalPairsGateEachDirectReturnAtItsWallDistance) {
     EXPECT_GE(s.on_plate, 0.7) << name;
     EXPECT_LE(s.off_plate, 0.2) << name;
   }
+}
+
+// Galvo-like pairs on a wall that is flat or bumpy: laser i of a 32x32 grid over 0.6 m with sensor i 0.1 m
+// beside it, every point lifted off z = 0 by a sine bump of `amplitude` (the sensor's in antiphase), so a
+// pair's path changes by up to 2 x amplitude (4 cm, 4.2 bins, for 2 cm): the real galvo wall is within 3 cm
+// of its plane.
+ScanGeometry SlightlyBumpyWall(double amplitude) {
+  ScanGeometry g = ScanGeometry::ConfocalGrid({32, 32}, 0.6);
+  g.layout = ScanLayout::kPairList;
+  g.sensor_grid = g.laser_grid;
+  g.sensor_points = g.laser_points;
+  g.sensor_normals = g.laser_normals;
+  const double k = 2 * std::numbers::pi / 0.6;
+  for (size_t i = 0; i < g.laser_points.size(); ++i) {
+    Eigen::Vector3d& l = g.laser_points[i];
+    Eigen::Vector3d& s = g.sensor_points[i];
+    s.x() += 0.1;
+    l.z() = amplitude * std::sin(k * l.x()) * std::cos(k * l.y());
+    s.z() = -amplitude * std::sin(k * s.x()) * std::cos(k * s.y());
+  }
+  return g;
+}
+
+// The index of each cube column's brightest bin.
+std::vector<int> PeakBins(const ConfocalCube& cube) {
+  std::vector<int> peaks;
+  for (int ix = 0; ix < cube.nx; ++ix)
+    for (int iy = 0; iy < cube.ny; ++iy) {
+      const float* col = cube.column(ix, iy);
+      peaks.push_back(static_cast<int>(std::max_element(col, col + cube.bins) - col));
+    }
+  return peaks;
+}
+
+TEST(NearlyPlanarWall, MidpointCubeMatchesTheFlatWallsAfterTheHeightCorrection) {
+  // Noise-free renders of the same plate seen from the flat and the bumpy wall.
+  auto render = [](double amplitude) {
+    sim::SceneOptions so;
+    so.depth_m = kDepth;
+    so.size_m = kPlate;
+    auto mesh = sim::MakeScene("builtin:plate", so);
+    EXPECT_TRUE(mesh.ok());
+    Capture c;
+    c.geometry = SlightlyBumpyWall(amplitude);
+    c.time = TimeAxis::FromPath(192, kBinPath, 0.0, false);
+    EXPECT_TRUE(sim::RenderTransients(*mesh, sim::RenderOptions{}, &c).ok());
+    return c;
+  };
+  ReconOptions o;
+  o.auto_gate = false;
+  auto flat = Prepare(render(0.0), o);
+  auto bumpy = Prepare(render(0.02), o);
+  ASSERT_TRUE(flat.ok() && bumpy.ok());
+  auto flat_cube = ToConfocalCube(*flat, false);
+  auto bumpy_cube = ToConfocalCube(*bumpy, false);
+  ASSERT_TRUE(flat_cube.ok() && bumpy_cube.ok()) << bumpy_cube.status().ToString();
+  EXPECT_TRUE(bumpy_cube->used["wall_heights"]["corrected_to_first_order"].get<bool>());
+  EXPECT_NEAR(bumpy_cube->used["wall_heights"]["max_abs_height_m"].get<double>(), 0.02, 0.001);
+  EXPECT_NEAR(bumpy_cube->used["wall_heights"]["tolerance_m"].get<double>(), 3.414 * kBinPath, 1e-3);
+  // Columns over the plate: uncorrected, the bumps would move their peaks by up to 4.2 bins.
+  const std::vector<int> a = PeakBins(*flat_cube), b = PeakBins(*bumpy_cube);
+  ASSERT_EQ(a.size(), b.size());
+  int compared = 0, worst = 0;
+  double sum = 0;
+  for (size_t i = 0; i < a.size(); ++i) {
+    if (a[i] == 0) continue;  // nothing there
+    ++compared;
+    worst = std::max(worst, std::abs(a[i] - b[i]));
+    sum += std::abs(a[i] - b[i]);
+  }
+  ASSERT_GT(compared, 100);
+  EXPECT_LE(worst, 1);
+  EXPECT_LT(sum / compared, 0.3);
+}
+
+TEST(NearlyPlanarWall, LctAndFkFindThePlateAsOnAFlatWall) {
+  // With the direct returns, background and sensor noise; no options.
+  for (const std::string name : {"lct", "fk"}) {
+    SurfaceStats stats[2];
+    for (int bumpy = 0; bumpy < 2; ++bumpy) {
+      const Capture c = NoisyCapture(30, 3e4, 0.3, 5, SlightlyBumpyWall(bumpy ? 0.02 : 0.0));
+      auto method = MakeMethod(name);
+      ASSERT_TRUE(method.ok());
+      ReconSummary summary;
+      auto vol = (*method)->Reconstruct(c, ReconOptions{}, &summary);
+      ASSERT_TRUE(vol.ok()) << name << ": " << vol.status().ToString();
+      EXPECT_EQ(summary.used["cube"]["wall_heights"]["corrected_to_first_order"].get<bool>(), bumpy == 1);
+      stats[bumpy] = Stats(*vol);
+    }
+    EXPECT_NEAR(stats[1].central_depth, stats[0].central_depth, 0.5 * kBinPath) << name;
+    EXPECT_NEAR(stats[1].central_depth, kDepth, 0.02) << name;
+    EXPECT_GE(stats[1].on_plate, stats[0].on_plate - 0.1) << name;
+    EXPECT_LE(stats[1].off_plate, stats[0].off_plate + 0.1) << name;
+  }
+}
+
+TEST(NearlyPlanarWall, BeyondTheToleranceLctSaysSo) {
+  Capture c = Capture::Zeros(SlightlyBumpyWall(0.05), TimeAxis::FromPath(192, kBinPath, 0.0, false));
+  c.histogram(0)[100] = 1.0f;
+  auto method = MakeMethod("lct");
+  ASSERT_TRUE(method.ok());
+  auto vol = (*method)->Reconstruct(c, ReconOptions{}, nullptr);
+  ASSERT_FALSE(vol.ok());
+  EXPECT_NE(vol.status().message().find("a wall point is 0.050 m off it"), std::string::npos)
+      << vol.status().ToString();
 }
 
 TEST(NoFlags, WithoutTheAutoGateBackprojectionFindsTheWall) {
