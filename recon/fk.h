@@ -3,8 +3,8 @@
 // is a change of variables: the volume at (kx, ky, kz) takes the data spectrum at
 //   f = sqrt(kx^2 + ky^2 + kz^2)  (depth frequencies, cycles per metre)
 // scaled by the Jacobian kz / f, kz > 0. Steps: amplitude sqrt(t^2 H), 2x zero padding, FFT, Stolt
-// interpolation (linear along kz), inverse FFT, |.|^2. Non-confocal captures on a planar wall go through the
-// midpoint approximation (ToConfocalCube).
+// interpolation (linear along kz), inverse FFT, |.|^2. Non-confocal captures on a planar or nearly planar
+// wall go through the midpoint approximation (ToConfocalCube, with its first-order height correction).
 #pragma once
 
 #include <memory>

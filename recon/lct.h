@@ -6,7 +6,8 @@
 //      ceil(sqrt(x)) with weight 1/sqrt(x), then box-averaged down to M), padded 2x in x, y and v;
 //   3. V = IFFT( FFT(tau) conj(K) / (|K|^2 + 1/snr) ), K the FFT of the unit-L2-norm cone;
 //   4. resample back with the transpose, keep the positive part.
-// Non-confocal captures on a planar wall go through the midpoint approximation (ToConfocalCube).
+// Non-confocal captures on a planar or nearly planar wall go through the midpoint approximation
+// (ToConfocalCube, with its first-order correction of the wall points' heights).
 #pragma once
 
 #include <memory>

@@ -57,6 +57,8 @@ struct ConfocalCube {
 // (l, s) pair becomes a confocal sample at m = (l + s) / 2 (nearest cell of an nx x ny grid over the
 // midpoints' extent, nx x ny the sensor grid or sqrt of the pair count), with its path d re-timed by the
 // normal-moveout relation d_confocal = sqrt(d^2 - |l - s|^2) (exact for a point straight below m).
+// Wall points off z = 0 by up to 3.41 bins are projected onto it and each path is lengthened by the
+// points' heights h_l + h_s (first order; used["wall_heights"]); beyond that an error names the height.
 // `bins_pow2`: pad the time axis with zeros up to a power of two (the LCT resampling operator).
 Result<ConfocalCube> ToConfocalCube(const PreparedCapture& prepared, bool bins_pow2);
 

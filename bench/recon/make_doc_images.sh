@@ -28,7 +28,8 @@ for m in bp fbp lct fk phasor; do
 done
 # The SU letters are retroreflective: z^2 instead of z^4 keeps lct from favouring the far U.
 run s_u _retro lct "$DATA/lct/data_s_u.mat" --retroreflective
-# The raw galvo non-confocal capture (irregular wall: lct and fk need a planar one): direct summation.
-for m in bp fbp phasor; do
+# The raw galvo non-confocal capture: its wall is within 3 cm of z = 0, which lct and fk take through the
+# midpoint cube's first-order height correction (docs/reconstruction.md).
+for m in bp fbp lct fk phasor; do
   run galvo "" $m "$DATA/galvo-nonconfocal"
 done
