@@ -144,6 +144,7 @@ Result<Volume> LctMethod::Reconstruct(const Capture& capture, const ReconOptions
   ReconOptions o = options;
   if (!o.volume) o.volume = DefaultBounds(prep);
   if (o.snr_from_capture) o.snr = LctSnrFromCapture(prep, &snr_plan_);
+  if (summary) summary->AddTiming("snr", timer.Lap());
   UMBRA_ASSIGN_OR_RETURN(Volume vol, ReconstructCube(cube, o, threads, summary));
   if (summary) {
     summary->method = name();
