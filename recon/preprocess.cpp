@@ -238,7 +238,7 @@ Result<WallHeights> MeasureWallHeights(const ScanGeometry& g, double bin_width_m
   w.corrected = w.max_abs_m > 0;
   if (w.max_abs_m > w.tolerance_m)
     return InvalidArgumentError(fmt::format(
-        "the midpoint approximation needs a wall within {:.3f} m of the plane z = 0 (3.41 bins of {:.4f} m: "
+        "lct and fk need a wall within {:.3f} m of the plane z = 0 (3.41 bins of {:.4f} m: "
         "the first-order height correction's limit); a wall point is {:.3f} m off it (best-fit plane: normal "
         "({:.3f}, {:.3f}, {:.3f}), RMS residual {:.3f} m); use bp, fbp or phasor, which take any wall, or "
         "--downsample for wider bins",
