@@ -1,4 +1,5 @@
 #include "acquisition/file_byte_source.h"
+#include "core/file_paths.h"
 
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -26,6 +27,8 @@ Status FileByteSource::Read(std::uint64_t offset, size_t n, void* out) const {
 }
 
 Result<std::pair<int, std::uint64_t>> OpenForReading(const std::string& path) {
+  // Opening a FIFO would block until a writer appears.
+  UMBRA_RETURN_IF_ERROR(CheckRegularFile(path));
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) {
     if (errno == ENOENT) return NotFoundError(fmt::format("{}: no such file", path));

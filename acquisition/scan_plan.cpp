@@ -1,4 +1,5 @@
 #include "acquisition/scan_plan.h"
+#include "core/file_paths.h"
 
 #include <fmt/format.h>
 #include <cmath>
@@ -233,6 +234,7 @@ Result<ScanPlan> ParseScanPlan(const nlohmann::json& j, const std::string& file)
 }
 
 Result<ScanPlan> ReadScanPlan(const std::string& path) {
+  UMBRA_RETURN_IF_ERROR(CheckRegularFile(path));
   std::ifstream in(path);
   if (!in) return NotFoundError(fmt::format("{}: cannot open the scan plan", path));
   std::stringstream text;

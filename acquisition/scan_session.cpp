@@ -9,6 +9,7 @@
 #include "acquisition/ptu_file.h"
 #include "acquisition/stream_histogrammer.h"
 #include "core/capture_io.h"
+#include "core/file_paths.h"
 #include "core/tttr/record_format.h"
 #include "core/units.h"
 
@@ -46,6 +47,8 @@ class Session {
   Result<PointResult> MeasurePoint(std::int32_t measurement);
   Result<PointResult> MeasurePointWithRetries(std::int32_t measurement, int step);
   Status OpenRawOutput();
+  Status CheckPointsReachable() const;
+  void DiscardEmptyScan();
   Status Finish();
 
   drivers::GalvoScanner& scanner_;
@@ -60,6 +63,7 @@ class Session {
   std::unique_ptr<PtuWriter> raw_;
   std::vector<std::uint32_t> point_records_;
   ScanSessionSummary summary_;
+  bool created_journal_ = false;  // this run started the journal (not a resume)
 };
 
 Status Session::Prepare() {
@@ -97,10 +101,48 @@ Status Session::Prepare() {
     if (!options_.ptu_path.empty() && std::filesystem::exists(options_.ptu_path))
       return InvalidArgumentError(options_.ptu_path +
                                   ": already exists; choose another raw output (--ptu) or remove it");
+    UMBRA_RETURN_IF_ERROR(CheckPointsReachable());
     UMBRA_ASSIGN_OR_RETURN(PointJournal j, PointJournal::Create(journal_path, header));
     journal_ = std::make_unique<PointJournal>(std::move(j));
+    created_journal_ = true;
   }
-  return OpenRawOutput();
+  Status raw = OpenRawOutput();
+  if (!raw.ok()) DiscardEmptyScan();
+  return raw;
+}
+
+// Every wall point of the plan within the mirrors' limits, checked before anything is created.
+Status Session::CheckPointsReachable() const {
+  auto check = [](drivers::GalvoScanner& galvo, const std::vector<Eigen::Vector3d>& points,
+                  const char* what) -> Status {
+    for (size_t i = 0; i < points.size(); ++i) {
+      const drivers::MirrorAngles a = galvo.geometry().WallToAngles(points[i]);
+      if (!galvo.limits().Contains(a))
+        return InvalidArgumentError(fmt::format(
+            "acquire: {} point {} ({:.3f}, {:.3f}, {:.3f}) m is outside the range of {}; shrink the plan's "
+            "wall_size_m or move the scanner",
+            what, i, points[i].x(), points[i].y(), points[i].z(), galvo.Describe()));
+    }
+    return Status::Ok();
+  };
+  if (plan_.mode == ScanMode::kConfocal || !options_.detection_scanner)
+    return check(scanner_, geometry_.laser_points, "laser");
+  UMBRA_RETURN_IF_ERROR(check(scanner_, geometry_.laser_points, "laser"));
+  return check(*options_.detection_scanner, geometry_.sensor_points, "sensor");
+}
+
+// A new scan that measured nothing leaves nothing behind: its empty journal and raw file go.
+void Session::DiscardEmptyScan() {
+  if (!created_journal_ || !journal_ || !journal_->points().empty()) return;
+  std::error_code ec;
+  if (raw_) {
+    (void)raw_->Close();
+    raw_.reset();
+    std::filesystem::remove(options_.ptu_path, ec);
+  }
+  const std::string path = journal_->path();
+  journal_.reset();
+  std::filesystem::remove(path, ec);
 }
 
 // The raw PTU is checkpointed like the journal: each point's records are durable before the point enters
@@ -238,6 +280,10 @@ Result<ScanSessionSummary> Session::Run(const ProgressCallback& progress) {
   const int first = static_cast<int>(journal_->points().size());
   int new_points = 0;
   auto stopped = [&](const Status& s) -> Status {
+    if (created_journal_ && journal_->points().empty()) {
+      DiscardEmptyScan();
+      return Status(s.code(), s.message() + "; nothing was measured and nothing is kept");
+    }
     return Status(s.code(),
                   fmt::format("{}; {} of {} points are kept in {} (continue with --resume)", s.message(),
                               journal_->points().size(), summary_.steps_total, journal_->path()));
@@ -291,8 +337,19 @@ Status Session::Finish() {
     capture.provenance["acquisition"]["detection_scanner"] = options_.detection_scanner->Describe();
   for (auto it = options_.provenance.begin(); it != options_.provenance.end(); ++it)
     capture.provenance[it.key()] = it.value();
-  UMBRA_RETURN_IF_ERROR(WriteCapture(capture, options_.out_path));
-  // The capture holds everything the journal did.
+  if (Status s = WriteCapture(capture, options_.out_path); !s.ok())
+    return Status(s.code(),
+                  fmt::format("{}; the scan is kept in {} (rerun with --resume to write the capture "
+                              "again)",
+                              s.message(), journal_->path()));
+  // The journal goes only once the capture reads back from disk with every count it holds.
+  auto written = ReadCapture(options_.out_path);
+  if (!written.ok() || written->raw_counts != capture.raw_counts)
+    return IoError(fmt::format(
+        "{}: the capture written does not read back{}; the scan is kept in {} (rerun "
+        "with --resume to write it again)",
+        options_.out_path, written.ok() ? " with the same counts" : ": " + written.status().message(),
+        journal_->path()));
   std::error_code ec;
   std::filesystem::remove(journal_->path(), ec);
   summary_.complete = true;
@@ -308,6 +365,8 @@ Status ScanSessionOptions::Validate() const {
   if (!(poll_interval_s > 0)) return InvalidArgumentError("acquire: poll_interval_s must be positive");
   if (marker_channel < 1 || marker_channel > 4)
     return InvalidArgumentError("acquire: marker channel must be 1..4");
+  UMBRA_RETURN_IF_ERROR(CheckOutputPaths(
+      {}, {{out_path, "--out"}, {ptu_path, "--ptu"}, {journal(), resume ? "the journal" : "--journal"}}));
   return Status::Ok();
 }
 

@@ -15,6 +15,7 @@ umbra_add_library(core
     capture_summary.cpp
     exr_io.cpp
     file_head.cpp
+    file_paths.cpp
     galvo_io.cpp
     hdf5_file.cpp
     image.cpp

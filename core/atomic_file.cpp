@@ -31,6 +31,9 @@ Status WriteFileAtomically(const std::string& path, const std::function<Status(c
   std::error_code ec;
   if (!fs::is_directory(dir, ec))
     return NotFoundError(path + ": folder '" + dir.string() + "' does not exist");
+  // The rename would replace a device node, FIFO or folder link with a file.
+  if (fs::exists(target, ec) && !fs::is_regular_file(target, ec))
+    return InvalidArgumentError(path + ": exists and is not a regular file; refusing to replace it");
   const std::string tmp =
       (dir / ("." + target.filename().string() + ".tmp-" + std::to_string(::getpid()))).string();
   Status s = write(tmp);
@@ -39,7 +42,11 @@ Status WriteFileAtomically(const std::string& path, const std::function<Status(c
     s = IoError(path + ": cannot rename temporary file: " + std::strerror(errno));
   if (!s.ok()) {
     fs::remove(tmp, ec);
-    return s;
+    // The message names the real target, not the temporary.
+    std::string m = s.message();
+    for (size_t at = m.find(tmp); at != std::string::npos; at = m.find(tmp, at + path.size()))
+      m.replace(at, tmp.size(), path);
+    return Status(s.code(), m);
   }
   return FsyncPath(dir.string());
 }

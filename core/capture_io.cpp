@@ -1,5 +1,6 @@
 #include "core/capture_io.h"
 #include "core/file_head.h"
+#include "core/file_paths.h"
 
 #include <fmt/format.h>
 
@@ -71,6 +72,7 @@ Result<std::string> DetectCaptureFormat(const std::string& path) {
                        ": folder is not a known capture (expected data_tuan.mat, laserpoints.mat and "
                        "detectpoints.mat of the galvo non-confocal capture)");
   }
+  UMBRA_RETURN_IF_ERROR(CheckRegularFile(path));
   if (fs::file_size(path, ec) == 0) return FormatError(path + ": file is empty");
   const std::string head = ReadFileHead(path, 128);
   if (head.rfind(std::string("PQTTTR\0\0", 8), 0) == 0)
@@ -89,6 +91,18 @@ Result<std::string> DetectCaptureFormat(const std::string& path) {
                        "'cameraGridPositions' (Zaragoza))");
   }
   return FormatError(path + ": unknown capture format (expected HDF5 (.h5/.hdf5) or MATLAB .mat)");
+}
+
+std::vector<std::string> CaptureInputFiles(const std::string& path) {
+  std::error_code ec;
+  const fs::path p(path);
+  const fs::path folder =
+      fs::is_directory(p, ec) ? p : (p.parent_path().empty() ? fs::path(".") : p.parent_path());
+  std::vector<std::string> files = {path};
+  if (!IsGalvoFolder(folder)) return files;
+  for (const auto& entry : fs::directory_iterator(folder, ec))
+    if (entry.is_regular_file(ec)) files.push_back(entry.path().string());
+  return files;
 }
 
 Result<Capture> ReadCapture(const std::string& path, const CaptureReadOptions& options) {
@@ -126,15 +140,8 @@ Status WriteCapture(const Capture& c, const std::string& path, const WriteCaptur
   if (!valid.ok()) return InvalidArgumentError(path + ": " + valid.message());
   return WriteFileAtomically(path, [&](const std::string& tmp) -> Status {
     UMBRA_ASSIGN_OR_RETURN(h5::File f, h5::File::Create(tmp));
-    Status s = internal::WriteTalCapture(c, f, options.tal_only);
-    // Error messages should name the real target, not the temporary file.
-    if (!s.ok()) {
-      std::string m = s.message();
-      const size_t at = m.find(tmp);
-      if (at != std::string::npos) m.replace(at, tmp.size(), path);
-      return Status(s.code(), m);
-    }
-    return s;
+    UMBRA_RETURN_IF_ERROR(internal::WriteTalCapture(c, f, options.tal_only));
+    return f.Close();
   });
 }
 

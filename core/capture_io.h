@@ -2,6 +2,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "core/capture.h"
 #include "core/status.h"
@@ -25,6 +26,10 @@ Result<Capture> ReadCapture(const std::string& path, const CaptureReadOptions& o
 // The format ReadCapture would read `path` as: "native" (tal layout written by Umbra), "tal", "zaragoza",
 // "lct_mat", "phasor_mat" or "galvo_nonconfocal"; an error names the file when it is none of them.
 Result<std::string> DetectCaptureFormat(const std::string& path);
+
+// Every file ReadCapture(path) may read: `path` itself, or all files of a galvo capture's folder (when
+// `path` is that folder or one of its files). For the "no output may be an input" check.
+std::vector<std::string> CaptureInputFiles(const std::string& path);
 
 // Writes the native file: tal layout plus Umbra's /umbra group; atomic. Round trips are bit-exact.
 Status WriteCapture(const Capture& c, const std::string& path);

@@ -1,14 +1,17 @@
 #include "core/exr_io.h"
+#include "core/file_paths.h"
 
 #include <ImfChannelList.h>
 #include <ImfFrameBuffer.h>
 #include <ImfHeader.h>
 #include <ImfInputFile.h>
 #include <ImfOutputFile.h>
+#include <ImfStdIO.h>
 #include <fmt/format.h>
 
 #include <exception>
 #include <filesystem>
+#include <fstream>
 
 #include "core/atomic_file.h"
 
@@ -17,10 +20,15 @@ namespace umbra {
 Status WriteExr(const std::string& path, const Image& image) {
   UMBRA_RETURN_IF_ERROR(image.Validate(path));
   return WriteFileAtomically(path, [&](const std::string& tmp) -> Status {
+    // Our own stream: OpenEXR writes the line offset table in OutputFile's destructor, which swallows errors,
+    // so a full disk shows only in the stream's state afterwards.
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) return IoError(path + ": cannot create file");
     try {
+      Imf::StdOFStream stream(out, tmp.c_str());
       Imf::Header header(image.width, image.height);
       header.channels().insert("Z", Imf::Channel(Imf::FLOAT));
-      Imf::OutputFile file(tmp.c_str(), header);
+      Imf::OutputFile file(stream, header);
       Imf::FrameBuffer fb;
       fb.insert("Z", Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(const_cast<float*>(image.pixels.data())),
                                 sizeof(float), sizeof(float) * image.width));
@@ -29,6 +37,8 @@ Status WriteExr(const std::string& path, const Image& image) {
     } catch (const std::exception& e) {
       return IoError(fmt::format("{}: EXR write failed: {}", path, e.what()));
     }
+    out.close();
+    if (!out) return IoError(path + ": write failed (disk full?)");
     return Status::Ok();
   });
 }
@@ -38,6 +48,7 @@ Result<Image> ReadExr(const std::string& path) {
   std::error_code ec;
   if (!fs::exists(path, ec)) return NotFoundError(path + ": file not found");
   if (fs::is_directory(path, ec)) return FormatError(path + ": is a folder, not an EXR file");
+  UMBRA_RETURN_IF_ERROR(CheckRegularFile(path));
   if (fs::file_size(path, ec) == 0) return FormatError(path + ": file is empty");
   try {
     Imf::InputFile file(path.c_str());

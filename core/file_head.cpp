@@ -1,4 +1,5 @@
 #include "core/file_head.h"
+#include "core/file_paths.h"
 
 #include <algorithm>
 #include <fstream>
@@ -6,6 +7,7 @@
 namespace umbra {
 
 std::string ReadFileHead(const std::string& path, std::size_t bytes) {
+  if (!CheckRegularFile(path).ok()) return "";  // a FIFO or device would block
   std::ifstream in(path, std::ios::binary);
   std::string head(bytes, '\0');
   in.read(head.data(), static_cast<std::streamsize>(bytes));

@@ -1,7 +1,12 @@
 #include "core/hdf5_file.h"
+#include "core/file_paths.h"
 
 #include <fmt/format.h>
 
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <cstring>
 #include <filesystem>
 #include <mutex>
@@ -149,6 +154,10 @@ Result<std::string> ReadStringFrom(hid_t obj, hid_t ftype, hid_t space, bool is_
     return s;
   }
   const size_t size = H5Tget_size(ftype);
+  constexpr size_t kMaxStringBytes = size_t{1} << 24;
+  if (size > kMaxStringBytes)
+    return FormatError(fmt::format("{}: declares a {}-byte string, more than the limit of {}", where, size,
+                                   kMaxStringBytes));
   Handle mem(H5Tcopy(ftype), H5Tclose);
   std::string buffer(size, '\0');
   const herr_t rc = is_attribute ? H5Aread(obj, mem.get(), buffer.data())
@@ -168,6 +177,7 @@ Result<File> File::OpenReadOnly(const std::string& path) {
   std::error_code ec;
   if (!fs::exists(path, ec)) return NotFoundError(path + ": file not found");
   if (fs::is_directory(path, ec)) return FormatError(path + ": is a folder, not an HDF5 file");
+  UMBRA_RETURN_IF_ERROR(CheckRegularFile(path));
   if (fs::file_size(path, ec) == 0) return FormatError(path + ": file is empty");
   if (H5Fis_hdf5(path.c_str()) <= 0) return FormatError(path + ": not an HDF5 file");
   Handle f(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
@@ -177,9 +187,59 @@ Result<File> File::OpenReadOnly(const std::string& path) {
 
 Result<File> File::Create(const std::string& path) {
   SilenceErrors();
-  Handle f(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
+  Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
+  if (!fapl.valid() || H5Pset_fapl_core(fapl.get(), size_t{1} << 20, /*backing_store=*/0) < 0)
+    return InternalError(path + ": cannot set up HDF5's in-memory driver");
+  Handle f(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()), H5Fclose);
   if (!f.valid()) return IoError(path + ": cannot create the HDF5 file");
-  return File(path, std::move(f));
+  File file(path, std::move(f));
+  file.in_memory_ = true;
+  return file;
+}
+
+File::~File() {
+  if (in_memory_ && file_.valid()) (void)Close();
+}
+
+namespace {
+
+Status WriteAllBytes(const std::string& path, const std::vector<unsigned char>& bytes) {
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) return IoError(fmt::format("{}: cannot create: {}", path, std::strerror(errno)));
+  size_t done = 0;
+  while (done < bytes.size()) {
+    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      const int err = errno;
+      ::close(fd);
+      return IoError(fmt::format("{}: write failed after {} of {} bytes: {}", path, done, bytes.size(),
+                                 std::strerror(err)));
+    }
+    done += static_cast<size_t>(n);
+  }
+  if (::close(fd) != 0) return IoError(fmt::format("{}: write failed: {}", path, std::strerror(errno)));
+  return Status::Ok();
+}
+
+}  // namespace
+
+Status File::Close() {
+  if (!file_.valid()) return Status::Ok();
+  if (!in_memory_) {
+    file_.reset();
+    return Status::Ok();
+  }
+  std::vector<unsigned char> image;
+  const bool flushed = H5Fflush(file_.get(), H5F_SCOPE_GLOBAL) >= 0;
+  const ssize_t size = flushed ? H5Fget_file_image(file_.get(), nullptr, 0) : -1;
+  if (size > 0) {
+    image.resize(static_cast<size_t>(size));
+    if (H5Fget_file_image(file_.get(), image.data(), image.size()) != size) image.clear();
+  }
+  file_.reset();
+  if (image.empty()) return InternalError(path_ + ": HDF5 could not produce the file's contents");
+  return WriteAllBytes(path_, image);
 }
 
 Status File::Error(const std::string& name, const std::string& problem) const {
@@ -264,10 +324,42 @@ Status File::ReadRaw(const std::string& name, hid_t mem_type, void* buffer, size
   return Status::Ok();
 }
 
+// Refuses a dataset whose declared size the file cannot hold: more elements than kMaxDatasetElements, more
+// bytes than are stored (uncompressed), or more than kMaxCompressionRatio times them (compressed).
+Status File::CheckDeclaredSize(const std::string& name, const DatasetInfo& info) const {
+  std::uint64_t n = 1;
+  for (hsize_t d : info.shape) {
+    if (d != 0 && n > kMaxDatasetElements / d)
+      return Error(
+          name, fmt::format("declares more than {} elements; refusing to allocate it", kMaxDatasetElements));
+    n *= d;
+  }
+  if (info.is_null || n == 0) return Status::Ok();
+  if (n > kMaxDatasetElements)
+    return Error(name,
+                 fmt::format("declares {} elements, more than the limit of {}", n, kMaxDatasetElements));
+  UMBRA_ASSIGN_OR_RETURN(Handle d, OpenDataset(name));
+  Handle type(H5Dget_type(d.get()), H5Tclose);
+  Handle plist(H5Dget_create_plist(d.get()), H5Pclose);
+  if (!type.valid() || !plist.valid()) return Error(name, "cannot read its type or layout");
+  const std::uint64_t declared = n * H5Tget_size(type.get());
+  const std::uint64_t stored = H5Dget_storage_size(d.get());
+  const bool filtered = H5Pget_nfilters(plist.get()) > 0;
+  if (!filtered && stored < declared)
+    return Error(name, fmt::format("declares {} bytes but the file stores {} (truncated or damaged)",
+                                   declared, stored));
+  if (filtered && stored * kMaxCompressionRatio < declared)
+    return Error(name, fmt::format("declares {} bytes from {} compressed bytes, more than {}:1 (a "
+                                   "decompression bomb or a damaged file)",
+                                   declared, stored, kMaxCompressionRatio));
+  return Status::Ok();
+}
+
 template <typename T>
 Result<std::vector<T>> File::Read(const std::string& name, std::vector<hsize_t>* shape) const {
   UMBRA_ASSIGN_OR_RETURN(DatasetInfo info, Info(name));
   if (shape) *shape = info.shape;
+  UMBRA_RETURN_IF_ERROR(CheckDeclaredSize(name, info));
   const size_t n = info.num_elements();
   if (info.is_null || n == 0) return std::vector<T>();
   if (info.type_class == H5T_ENUM) {

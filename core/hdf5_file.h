@@ -41,6 +41,8 @@ class Handle {
     if (id_ >= 0 && closer_) closer_(id_);
     id_ = H5I_INVALID_HID;
   }
+  // Gives up ownership without closing.
+  hid_t release() { return std::exchange(id_, H5I_INVALID_HID); }
 
  private:
   hid_t id_ = H5I_INVALID_HID;
@@ -50,6 +52,13 @@ class Handle {
 // Element types the wrapper reads and writes.
 template <typename T>
 hid_t NativeType();
+
+// The most elements one dataset may hold (4 GiB of float32): a bound on the memory a file can make a
+// reader allocate, whatever its header declares.
+inline constexpr std::uint64_t kMaxDatasetElements = std::uint64_t{1} << 30;
+// A compressed dataset may declare at most this many bytes per stored byte (deflate tops out near 1032:1);
+// more is a decompression bomb.
+inline constexpr std::uint64_t kMaxCompressionRatio = 1100;
 
 // What a dataset holds, without reading it.
 struct DatasetInfo {
@@ -67,8 +76,17 @@ class File {
  public:
   // Opens an existing file read-only; errors when it is missing, empty, truncated or not HDF5.
   static Result<File> OpenReadOnly(const std::string& path);
-  // Creates (truncates) a file for writing.
+  // Creates a file for writing. It is built in memory (HDF5's core driver) and reaches the disk in Close():
+  // HDF5 itself never meets a full disk or a write error, which it does not survive (a failed H5Fclose
+  // leaves a file that crashes the library at exit).
   static Result<File> Create(const std::string& path);
+  // Writes a created file to its path (truncating it) with every write error reported; for a file opened
+  // read-only it just closes. A created file that is never closed is written by the destructor, unchecked.
+  Status Close();
+
+  ~File();
+  File(File&&) noexcept = default;
+  File& operator=(File&&) noexcept = default;
 
   const std::string& path() const { return path_; }
   hid_t id() const { return file_.get(); }
@@ -118,10 +136,12 @@ class File {
   Result<Handle> OpenDataset(const std::string& name) const;
   Status EnsureParentGroups(const std::string& name);
   Result<Handle> CreateDataset(const std::string& name, hid_t type, const std::vector<hsize_t>& shape);
+  Status CheckDeclaredSize(const std::string& name, const DatasetInfo& info) const;
   Status ReadRaw(const std::string& name, hid_t mem_type, void* buffer, size_t expected_elements) const;
 
   std::string path_;
   Handle file_;
+  bool in_memory_ = false;  // created: Close() writes the image to path_
 };
 
 }  // namespace umbra::h5

@@ -1,4 +1,5 @@
 #include "core/json_io.h"
+#include "core/file_paths.h"
 
 #include <fmt/format.h>
 
@@ -15,6 +16,7 @@ Result<nlohmann::json> ReadJsonFile(const std::string& path) {
   std::error_code ec;
   if (!fs::exists(path, ec)) return NotFoundError(path + ": file not found");
   if (fs::is_directory(path, ec)) return FormatError(path + ": is a folder, not a JSON file");
+  UMBRA_RETURN_IF_ERROR(CheckRegularFile(path));
   std::ifstream in(path, std::ios::binary);
   if (!in) return IoError(path + ": cannot open");
   std::stringstream buffer;

@@ -1,4 +1,5 @@
 #include "core/mat_file.h"
+#include "core/file_paths.h"
 
 #include <fmt/format.h>
 #include <matio.h>
@@ -93,6 +94,7 @@ Status CheckFile(const std::string& path) {
   std::error_code ec;
   if (!fs::exists(path, ec)) return NotFoundError(path + ": file not found");
   if (fs::is_directory(path, ec)) return FormatError(path + ": is a folder, not a .mat file");
+  UMBRA_RETURN_IF_ERROR(CheckRegularFile(path));
   if (fs::file_size(path, ec) == 0) return FormatError(path + ": file is empty");
   return Status::Ok();
 }
@@ -260,6 +262,7 @@ Result<MatArray> ReadV73(const std::string& path, const std::string& name) {
 
 bool IsMatV73(const std::string& path) {
   h5::SilenceErrors();
+  if (!CheckRegularFile(path).ok()) return false;
   return H5Fis_hdf5(path.c_str()) > 0;
 }
 

@@ -1,4 +1,5 @@
 #include "core/mesh_io.h"
+#include "core/file_paths.h"
 
 #include <fmt/format.h>
 
@@ -390,6 +391,7 @@ Result<Mesh> ReadMesh(const std::string& path) {
   std::error_code ec;
   if (!fs::exists(path, ec)) return NotFoundError(path + ": file not found");
   if (fs::is_directory(path, ec)) return FormatError(path + ": is a folder, not a mesh file");
+  UMBRA_RETURN_IF_ERROR(CheckRegularFile(path));
   std::ifstream in(path, std::ios::binary);
   if (!in) return IoError(path + ": cannot open");
   std::stringstream buffer;

@@ -1,4 +1,5 @@
 #include "core/sensor_model.h"
+#include "core/file_paths.h"
 
 #include <fmt/format.h>
 #include <algorithm>
@@ -272,6 +273,7 @@ Result<SensorModel> SensorModelFromJson(const nlohmann::json& j, const std::stri
 }
 
 Result<SensorModel> ReadSensorModelFile(const std::string& path) {
+  UMBRA_RETURN_IF_ERROR(CheckRegularFile(path));
   std::ifstream in(path);
   if (!in) return NotFoundError(path + ": cannot open sensor model file");
   nlohmann::json j = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include "core/atomic_file.h"
+#include "core/file_paths.h"
 #include "core/hdf5_file.h"
 
 namespace umbra {
@@ -17,7 +18,8 @@ Status WriteVolume(const Volume& v, const std::string& path) {
     UMBRA_RETURN_IF_ERROR(f.Write("volume", {nx, ny, nz}, v.values));
     UMBRA_RETURN_IF_ERROR(f.Write("x", {nx}, v.x));
     UMBRA_RETURN_IF_ERROR(f.Write("y", {ny}, v.y));
-    return f.Write("z", {nz}, v.z);
+    UMBRA_RETURN_IF_ERROR(f.Write("z", {nz}, v.z));
+    return f.Close();
   });
 }
 
@@ -48,6 +50,7 @@ Result<Volume> ReadVolume(const std::string& path) {
 
 bool IsVolumeFile(const std::string& path) {
   h5::SilenceErrors();
+  if (!CheckRegularFile(path).ok()) return false;
   if (H5Fis_hdf5(path.c_str()) <= 0) return false;
   auto f = h5::File::OpenReadOnly(path);
   return f.ok() && f->Has("volume") && !f->Has("H");

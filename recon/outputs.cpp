@@ -57,11 +57,17 @@ Status WriteAll(const std::string& dir, const Volume& volume, const SurfaceOptio
                          {"y_m", {volume.y.front(), volume.y.back()}},
                          {"z_m", {volume.z.front(), volume.z.back()}},
                          {"max", peak}};
-  (*report)["files"] = {"volume.h5", "surface.ply", "depth.exr", "depth.png", "mip.png", "report.json"};
+  (*report)["files"] = ReconstructionFileNames();
   return WriteJsonFile(dir + "/report.json", *report);
 }
 
 }  // namespace
+
+const std::vector<std::string>& ReconstructionFileNames() {
+  static const std::vector<std::string> kNames = {"volume.h5", "surface.ply", "depth.exr",
+                                                  "depth.png", "mip.png",     "report.json"};
+  return kNames;
+}
 
 Status WriteReconstruction(const std::string& dir, const Volume& volume, const SurfaceOptions& surface,
                            nlohmann::json* report) {
@@ -72,12 +78,24 @@ Status WriteReconstruction(const std::string& dir, const Volume& volume, const S
   if (fs::exists(target, ec) && !fs::is_directory(target, ec))
     return InvalidArgumentError(fmt::format("{}: exists and is not a folder", dir));
   const fs::path parent = target.parent_path();
+  // The topmost folder this call creates, removed again on failure so nothing is left behind.
+  fs::path created;
+  for (fs::path p = target; !p.empty() && !fs::exists(p, ec); p = p.parent_path()) {
+    created = p;
+    if (p == p.parent_path()) break;
+  }
+  auto fail = [&](Status s) {
+    std::error_code ignored;
+    if (!created.empty()) fs::remove_all(created, ignored);
+    return s;
+  };
   if (!parent.empty() && !fs::exists(parent, ec)) fs::create_directories(parent, ec);
-  if (ec) return IoError(fmt::format("{}: cannot create the parent folder: {}", dir, ec.message()));
+  if (ec) return fail(IoError(fmt::format("{}: cannot create the parent folder: {}", dir, ec.message())));
   const fs::path staging = parent / fmt::format(".{}.staging-{}", target.filename().string(), ::getpid());
   fs::remove_all(staging, ec);
   if (!fs::create_directory(staging, ec) || ec)
-    return IoError(fmt::format("{}: cannot create the staging folder: {}", staging.string(), ec.message()));
+    return fail(
+        IoError(fmt::format("{}: cannot create the staging folder: {}", staging.string(), ec.message())));
   Status st = WriteAll(staging.string(), volume, surface, report);
   if (st.ok()) {
     fs::create_directories(target, ec);
@@ -94,7 +112,7 @@ Status WriteReconstruction(const std::string& dir, const Volume& volume, const S
     }
   }
   fs::remove_all(staging, ec);
-  return st;
+  return st.ok() ? st : fail(st);
 }
 
 Result<ReconstructionFiles> ReadReconstruction(const std::string& dir) {

@@ -6,6 +6,7 @@
 
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "core/status.h"
 #include "core/volume.h"
@@ -18,6 +19,9 @@ namespace umbra::recon {
 // surface statistics and file names are added. Returns the final report through `report`.
 Status WriteReconstruction(const std::string& dir, const Volume& volume, const SurfaceOptions& surface,
                            nlohmann::json* report);
+
+// The names of the files WriteReconstruction puts in DIR.
+const std::vector<std::string>& ReconstructionFileNames();
 
 // Reads DIR/volume.h5 and DIR/depth.exr back (what `umbra evaluate` needs).
 struct ReconstructionFiles {

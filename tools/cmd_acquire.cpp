@@ -5,6 +5,7 @@
 
 #include "acquisition/scan_plan.h"
 #include "acquisition/scan_session.h"
+#include "core/file_paths.h"
 #include "drivers/registry.h"
 #include "tools/command.h"
 #include "tools/progress.h"
@@ -52,6 +53,9 @@ class AcquireCommand : public Command {
   }
 
   Status Run(const CommonFlags& flags) override {
+    UMBRA_RETURN_IF_ERROR(CheckOutputPaths(
+        {{plan_path_, "--plan"}},
+        {{options_.out_path, "--out"}, {options_.ptu_path, "--ptu"}, {options_.journal(), "--journal"}}));
     UMBRA_ASSIGN_OR_RETURN(const acquisition::ScanPlan plan, acquisition::ReadScanPlan(plan_path_));
     UMBRA_ASSIGN_OR_RETURN(drivers::DeviceContext context, drivers::MakeDeviceContext(tagger_));
     const bool sim_tagger = tagger_.rfind("sim", 0) == 0;

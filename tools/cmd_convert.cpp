@@ -4,6 +4,7 @@
 
 #include "core/capture_io.h"
 #include "core/capture_summary.h"
+#include "core/file_paths.h"
 #include "tools/command.h"
 
 namespace umbra::tools {
@@ -30,7 +31,10 @@ class ConvertCommand : public Command {
   }
 
   Status Run(const CommonFlags& flags) override {
-    // Fail before the (possibly long) read when the output cannot be written.
+    // Fail before the (possibly long) read when the output cannot be written or would replace an input.
+    std::vector<NamedPath> inputs = {{plan_, "--plan"}};
+    for (const std::string& f : CaptureInputFiles(input_)) inputs.push_back({f, "input"});
+    UMBRA_RETURN_IF_ERROR(CheckOutputPaths(inputs, {{output_, "output"}}));
     const std::filesystem::path out_dir = std::filesystem::path(output_).parent_path();
     std::error_code ec;
     if (!out_dir.empty() && !std::filesystem::is_directory(out_dir, ec))

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include "core/file_paths.h"
 #include "core/json_io.h"
 #include "core/mesh_io.h"
 #include "core/png_io.h"
@@ -29,6 +30,14 @@ class EvaluateCommand : public Command {
   }
 
   Status Run(const CommonFlags& flags) override {
+    std::string map_path = error_map_;
+    if (map_path.empty())
+      map_path = out_.empty() ? recon_ + "/error_map.png"
+                              : std::filesystem::path(out_).replace_extension(".png").string();
+    std::vector<NamedPath> inputs = {{truth_, "--truth"}};
+    for (const std::string& name : recon::ReconstructionFileNames())
+      inputs.push_back({recon_ + "/" + name, name + " of --recon"});
+    UMBRA_RETURN_IF_ERROR(CheckOutputPaths(inputs, {{out_, "--out"}, {map_path, "--error-map"}}));
     UMBRA_ASSIGN_OR_RETURN(recon::ReconstructionFiles files, recon::ReadReconstruction(recon_));
     UMBRA_ASSIGN_OR_RETURN(Mesh mesh, ReadMesh(truth_));
     if (mesh.num_faces() == 0) return FormatError(fmt::format("{}: the mesh has no faces", truth_));
@@ -39,17 +48,20 @@ class EvaluateCommand : public Command {
     nlohmann::json j = e.ToJson();
     j["recon"] = recon_;
     j["truth"] = truth_;
-    std::string map_path = error_map_;
-    if (map_path.empty())
-      map_path = out_.empty() ? recon_ + "/error_map.png"
-                              : std::filesystem::path(out_).replace_extension(".png").string();
     j["error_map"] = map_path;
     // Enlarged like the reconstruction previews.
     const int f = std::max(1, (512 + v.nx - 1) / std::max(v.nx, 1));
     const Image big_r = recon::Enlarge(files.depth, f), big_t = recon::Enlarge(truth, f);
+    // The map and the metrics appear together or not at all.
     UMBRA_RETURN_IF_ERROR(
         WritePngRgb(map_path, big_r.width, big_r.height, recon::ErrorMapRgb(big_r, big_t, max_error_m_)));
-    if (!out_.empty()) UMBRA_RETURN_IF_ERROR(WriteJsonFile(out_, j));
+    if (!out_.empty()) {
+      if (Status s = WriteJsonFile(out_, j); !s.ok()) {
+        std::error_code ec;
+        std::filesystem::remove(map_path, ec);
+        return s;
+      }
+    }
     PrintSummary(j, flags);
     return Status::Ok();
   }

@@ -9,6 +9,7 @@
 #include "core/capture_summary.h"
 #include "core/exr_io.h"
 #include "core/file_head.h"
+#include "core/file_paths.h"
 #include "core/mesh_io.h"
 #include "core/volume_io.h"
 #include "tools/command.h"
@@ -69,6 +70,7 @@ Result<nlohmann::json> Describe(const std::string& path) {
   std::error_code ec;
   if (!fs::exists(path, ec)) return NotFoundError(path + ": file not found");
   if (!fs::is_directory(path, ec)) {
+    UMBRA_RETURN_IF_ERROR(CheckRegularFile(path));
     if (fs::file_size(path, ec) == 0) return FormatError(path + ": file is empty");
     if (IsPtuFile(path)) {
       UMBRA_ASSIGN_OR_RETURN(nlohmann::json j, DescribePtu(path));

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "core/capture_io.h"
+#include "core/file_paths.h"
 #include "recon/method.h"
 #include "recon/outputs.h"
 #include "tools/command.h"
@@ -82,6 +83,11 @@ class ReconstructCommand : public Command {
     }
     options_.use_sensor_model = !no_sensor_model_;
     UMBRA_RETURN_IF_ERROR(options_.Validate());
+    std::vector<NamedPath> inputs, outputs;
+    for (const std::string& f : CaptureInputFiles(in_)) inputs.push_back({f, "--in"});
+    for (const std::string& name : recon::ReconstructionFileNames())
+      outputs.push_back({out_ + "/" + name, name + " in --out"});
+    UMBRA_RETURN_IF_ERROR(CheckOutputPaths(inputs, outputs));
     UMBRA_RETURN_IF_ERROR(surface_.Validate());
     UMBRA_ASSIGN_OR_RETURN(auto method, recon::MakeMethod(method_));
     auto capture = ReadCapture(in_, read_);

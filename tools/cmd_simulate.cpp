@@ -10,6 +10,7 @@
 #include <fmt/format.h>
 
 #include "core/capture_io.h"
+#include "core/file_paths.h"
 #include "core/image.h"
 #include "core/mesh_io.h"
 #include "core/png_io.h"
@@ -149,6 +150,12 @@ class SimulateCommand : public Command {
     const int row = streak_row_ ? *streak_row_ : grid.ny / 2;
     if (row < 0 || row >= grid.ny)
       return InvalidArgumentError(fmt::format("--streak-row {}: the grid has rows 0..{}", row, grid.ny - 1));
+    const std::string png =
+        !streak_png_.empty() ? streak_png_
+                             : (std::filesystem::path(out_).replace_extension("").string() + "_streak.png");
+    UMBRA_RETURN_IF_ERROR(CheckOutputPaths(
+        {{scene_.rfind("builtin:", 0) == 0 ? "" : scene_, "--scene"}, {sensor_path_, "--sensor"}},
+        {{out_, "--out"}, {png, "--streak-png"}, {scene_out_, "--scene-out"}}));
     SensorModel sensor = noiseless_ ? SensorModel::Ideal() : SensorModel{};
     if (!sensor_path_.empty()) {
       UMBRA_ASSIGN_OR_RETURN(sensor, ReadSensorModelFile(sensor_path_));
@@ -242,9 +249,6 @@ class SimulateCommand : public Command {
     };
 
     // Outputs: the PNG first, then the capture; nothing is left behind on failure.
-    const std::string png =
-        !streak_png_.empty() ? streak_png_
-                             : (std::filesystem::path(out_).replace_extension("").string() + "_streak.png");
     const Image streak = StreakImage(capture, row);
     float vmax = 0.0f;
     for (float v : streak.pixels) vmax = std::max(vmax, v);

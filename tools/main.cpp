@@ -2,6 +2,8 @@
 // message naming the file and the problem, 2 bad usage.
 #include <cstdio>
 #include <functional>
+#include <new>
+#include <string>
 #include <vector>
 
 #include "tools/command.h"
@@ -63,6 +65,12 @@ int main(int argc, char** argv) {
     umbra::Status status;
     try {
       status = a.command->Run(flags);
+    } catch (const std::bad_alloc&) {
+      // A last resort: readers bound what a file can make them allocate, options are range-checked.
+      std::string args;
+      for (int i = 2; i < argc; ++i) args += std::string(i > 2 ? " " : "") + argv[i];
+      status =
+          umbra::Status(umbra::StatusCode::kInternal, "out of memory (std::bad_alloc) working on: " + args);
     } catch (const std::exception& e) {
       status = umbra::InternalError(e.what());
     }
