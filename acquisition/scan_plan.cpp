@@ -51,11 +51,18 @@ Status ScanPlan::Validate(const std::string& file) const {
   if (dwell_s.has_value() == photons_per_point.has_value()) {
     return FieldError(file, "dwell_s", "give exactly one of dwell_s and photons_per_point");
   }
-  if (dwell_s && !(*dwell_s > 0 && std::isfinite(*dwell_s))) {
-    return FieldError(file, "dwell_s", fmt::format("must be positive, got {}", *dwell_s));
+  if (dwell_s && !(*dwell_s > 0 && *dwell_s <= kMaxDwellS)) {
+    return FieldError(file, "dwell_s",
+                      fmt::format("must be positive and at most {} s, got {:.6g} (split longer integrations "
+                                  "into repeats)",
+                                  kMaxDwellS, *dwell_s));
   }
   if (photons_per_point && *photons_per_point == 0)
     return FieldError(file, "photons_per_point", "must be positive");
+  if (photons_per_point && *photons_per_point > kMaxPhotonsPerPoint)
+    return FieldError(
+        file, "photons_per_point",
+        fmt::format("{} is more than the limit of {:g}", *photons_per_point, kMaxPhotonsPerPoint));
   if (bins <= 0 || bins > 65535)
     return FieldError(file, "bins", fmt::format("{} is out of range 1..65535", bins));
   if (!(bin_width_ps > 0) || !std::isfinite(bin_width_ps)) {
@@ -67,7 +74,8 @@ Status ScanPlan::Validate(const std::string& file) const {
   if (laser_grid && (laser_grid->nx <= 0 || laser_grid->ny <= 0)) {
     return FieldError(file, "laser_grid", "must be [N, M] with positive N and M");
   }
-  if (repeats <= 0) return FieldError(file, "repeats", fmt::format("must be positive, got {}", repeats));
+  if (repeats <= 0 || repeats > kMaxRepeats)
+    return FieldError(file, "repeats", fmt::format("must be 1..{}, got {}", kMaxRepeats, repeats));
   if (region_of_interest) {
     const RegionOfInterest& r = *region_of_interest;
     if (r.x_first < 0 || r.x_last < r.x_first || r.x_last >= grid.nx) {
@@ -91,6 +99,19 @@ Status ScanPlan::Validate(const std::string& file) const {
   if (!std::isfinite(window_start_ps)) return FieldError(file, "window_start_ps", "must be finite");
   const double steps = static_cast<double>(num_measurements()) * repeats;
   if (steps > 1e8) return FieldError(file, "grid", fmt::format("{} scan steps is too many", steps));
+  // The journal holds every step's histogram; bound it (and the scan's integration time) up front.
+  if (steps * bins > kMaxJournalCounts)
+    return FieldError(
+        file, "repeats",
+        fmt::format("{:g} steps x {} bins is more than {:g} counts in the journal; split the scan "
+                    "into several plans",
+                    steps, bins, kMaxJournalCounts));
+  if (dwell_s && steps * *dwell_s > kMaxScanS)
+    return FieldError(
+        file, "dwell_s",
+        fmt::format("{:g} steps x {:g} s is {:.3g} s of integration, more than the limit of {:g} s "
+                    "(one week); split the scan into several plans (each resumable)",
+                    steps, *dwell_s, steps * *dwell_s, kMaxScanS));
   return Status::Ok();
 }
 

@@ -47,6 +47,12 @@ struct ScanPlan {
   int channel = -1;  // -1: all channels summed
   double window_start_ps = 0.0;
 
+  // Validate's bounds on the work a plan asks for; longer scans are split into several plans.
+  static constexpr double kMaxDwellS = 3600;            // one hour per point
+  static constexpr double kMaxScanS = 7 * 24 * 3600.0;  // a week of integration in all
+  static constexpr int kMaxRepeats = 100000;
+  static constexpr double kMaxPhotonsPerPoint = 1e10;
+  static constexpr double kMaxJournalCounts = 1ull << 32;  // 16 GiB of journal
   // Errors name `file` and the field.
   Status Validate(const std::string& file = "scan plan") const;
   // Scanned cells of the sensor grid (the region of interest, or the whole grid).

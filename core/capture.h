@@ -56,7 +56,10 @@ struct Capture {
   // Sets the float histograms from the raw counts.
   void HistogramsFromRawCounts();
 
-  // Geometry and time valid, array sizes consistent.
+  // Histogram values beyond this (or NaN, Inf) are damage, not light: Validate refuses them.
+  static constexpr double kMaxHistogramValue = 1e30;
+  // Checks sizes, geometry and time axis, finite histograms, a sensor model with one gain per measurement
+  // (or none) and an acquisition order of whole passes over the measurements.
   Status Validate() const;
 };
 

@@ -114,6 +114,30 @@ Status ScanGeometry::Validate() const {
   if (sensor_points.empty()) return InvalidArgumentError("scan geometry: no sensor points");
   if (laser_points.empty()) return InvalidArgumentError("scan geometry: no laser points");
   const size_t nl = laser_points.size(), ns = sensor_points.size();
+  // A stored grid must describe the points it comes with (0 x 0: no grid), whatever the layout.
+  auto check_grid = [](const GridSize& g, size_t points, const char* what) -> Status {
+    const bool none = g.nx == 0 && g.ny == 0;
+    if (!none && (g.nx <= 0 || g.ny <= 0 ||
+                  static_cast<std::int64_t>(g.nx) * g.ny != static_cast<std::int64_t>(points)))
+      return InvalidArgumentError(
+          fmt::format("scan geometry: {} grid {}x{} does not hold its {} points", what, g.nx, g.ny, points));
+    return Status::Ok();
+  };
+  UMBRA_RETURN_IF_ERROR(check_grid(laser_grid, nl, "laser"));
+  UMBRA_RETURN_IF_ERROR(check_grid(sensor_grid, ns, "sensor"));
+  constexpr double kMaxCoordinateM = 1000.0;
+  auto check_points = [&](const std::vector<Eigen::Vector3d>& points, const char* what) -> Status {
+    for (size_t i = 0; i < points.size(); ++i)
+      if (!(points[i].cwiseAbs().maxCoeff() <= kMaxCoordinateM))
+        return InvalidArgumentError(
+            fmt::format("scan geometry: {} point {} ({}, {}, {}) is not finite within +-{} m", what, i,
+                        points[i].x(), points[i].y(), points[i].z(), kMaxCoordinateM));
+    return Status::Ok();
+  };
+  UMBRA_RETURN_IF_ERROR(check_points(laser_points, "laser"));
+  UMBRA_RETURN_IF_ERROR(check_points(sensor_points, "sensor"));
+  UMBRA_RETURN_IF_ERROR(check_points({laser_origin}, "laser origin"));
+  UMBRA_RETURN_IF_ERROR(check_points({sensor_origin}, "sensor origin"));
   switch (layout) {
     case ScanLayout::kConfocalGrid:
       if (nl != ns)

@@ -2,9 +2,11 @@
 #include "core/file_paths.h"
 
 #include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 
 #include "core/units.h"
@@ -126,12 +128,31 @@ double SensorModel::DarkCountsPerBin(double bin_width_s) const {
 
 Status SensorModel::Validate() const {
   UMBRA_RETURN_IF_ERROR(irf.Validate());
+  // Far beyond any real detector, and small enough that expected counts, bins of dead time and the laser
+  // period in bins stay finite and in range (a Poisson draw of mean 1e300 never returns).
+  static const std::map<std::string, double> kMaxMagnitude = {{"irf.sigma_ps", 1e6},
+                                                              {"irf.tau_ps", 1e6},
+                                                              {"irf.offset_ps", 1e9},
+                                                              {"dark_count_rate_hz", 1e9},
+                                                              {"background_counts_per_bin", 1e9},
+                                                              {"afterpulsing_probability", 1.0},
+                                                              {"afterpulsing_tau_ns", 1e9},
+                                                              {"dead_time_ns", 1e6},
+                                                              {"laser_repetition_rate_hz", 1e10},
+                                                              {"exposure_s", 1e5}};
   for (const SensorParameter& p : SensorParameters()) {
     const double v = p.member ? this->*p.member : irf.*p.irf_member;
     if (!std::isfinite(v)) return InvalidArgumentError(fmt::format("sensor model: {} is not finite", p.name));
     if (v < 0.0 && std::string(p.name) != "irf.offset_ps")
       return InvalidArgumentError(fmt::format("sensor model: {} must be non-negative, got {}", p.name, v));
+    const auto limit = kMaxMagnitude.find(p.name);
+    if (limit != kMaxMagnitude.end() && std::abs(v) > limit->second)
+      return InvalidArgumentError(fmt::format("sensor model: {} {:.6g} {} is beyond the limit of {:g}",
+                                              p.name, v, p.unit, limit->second));
   }
+  for (size_t i = 0; i < gain.size(); ++i)
+    if (!(gain[i] >= 0 && gain[i] <= 1e6))
+      return InvalidArgumentError(fmt::format("sensor model: gain {} is {}, expected 0..1e6", i, gain[i]));
   if (afterpulsing_probability >= 1.0)
     return InvalidArgumentError("sensor model: afterpulsing_probability must be below 1");
   if (!(laser_repetition_rate_hz > 0.0))

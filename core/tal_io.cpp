@@ -284,7 +284,12 @@ Result<Capture> ReadTalCapture(const h5::File& f) {
     if (rinfo.type_class != H5T_INTEGER)
       return f.Error("umbra/raw_counts", "expected unsigned integer counts");
     if (rinfo.shape != hinfo.shape) return f.Error("umbra/raw_counts", "shape differs from 'H'");
-    UMBRA_ASSIGN_OR_RETURN(std::vector<std::uint32_t> raw, f.Read<std::uint32_t>("umbra/raw_counts"));
+    UMBRA_ASSIGN_OR_RETURN(std::vector<std::int64_t> wide, f.Read<std::int64_t>("umbra/raw_counts"));
+    for (std::int64_t v : wide)
+      if (v < 0 || v > std::numeric_limits<std::uint32_t>::max())
+        return f.Error("umbra/raw_counts", fmt::format("count {} is outside 0..2^32-1", v));
+    std::vector<std::uint32_t> raw(wide.begin(), wide.end());
+    wide = {};
     c.raw_counts = MeasurementMajor(raw, measurements, bins);
   } else if (hinfo.type_class == H5T_INTEGER) {
     UMBRA_ASSIGN_OR_RETURN(std::vector<std::int64_t> raw, f.Read<std::int64_t>("H"));

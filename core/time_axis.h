@@ -35,6 +35,13 @@ struct TimeAxis {
     return (f >= 0 && f < bins) ? static_cast<int>(f) : -1;
   }
 
+  // Validate's limits: a histogram of at most 2^20 bins of at most 1 us (300 m of path), spanning at most
+  // 1 ms (300 km of path) from a start within 1 ms: far beyond any transient, small enough that every
+  // conversion to bins, metres and voxels stays finite and in range.
+  static constexpr int kMaxBins = 1 << 20;
+  static constexpr double kMaxBinWidthS = 1e-6;
+  static constexpr double kMaxTimeS = 1e-3;
+
   Status Validate() const;
 };
 

@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
+
 #include "recon/backprojection.h"
 #include "recon/fk.h"
 #include "recon/lct.h"
@@ -11,20 +13,39 @@
 namespace umbra::recon {
 
 Status ReconOptions::Validate() const {
+  // Every comparison is written so that NaN fails it.
+  constexpr double kMaxExtentM = 1000.0;  // a hidden scene within a kilometre of the wall
   if (volume) {
     const Bounds& b = *volume;
+    for (double v : {b.xmin, b.xmax, b.ymin, b.ymax, b.zmin, b.zmax})
+      if (!(std::abs(v) <= kMaxExtentM))
+        return InvalidArgumentError(
+            fmt::format("volume: {} is not a finite coordinate within +-{} m", v, kMaxExtentM));
     if (!(b.xmax > b.xmin && b.ymax > b.ymin && b.zmax > b.zmin))
       return InvalidArgumentError("volume: each max must exceed its min (xmin,xmax,ymin,ymax,zmin,zmax)");
+    if (!(b.zmax > 0))
+      return InvalidArgumentError(fmt::format(
+          "volume: z from {} to {} m lies entirely behind the wall (the hidden scene is at z > 0)", b.zmin,
+          b.zmax));
   }
-  if (voxels < 0 || voxels > 2048)
-    return InvalidArgumentError(fmt::format("voxels {}: expected 1..2048", voxels));
-  if (downsample < 1) return InvalidArgumentError(fmt::format("downsample {}: expected >= 1", downsample));
-  if (gate_m < 0) return InvalidArgumentError("gate: must be >= 0 metres");
-  if (threads < 0) return InvalidArgumentError("threads: must be >= 0");
-  if (!(snr > 0)) return InvalidArgumentError("snr: must be > 0");
-  if (log_sigma_voxels < 0) return InvalidArgumentError("log sigma: must be >= 0");
-  if (wavelength_m < 0) return InvalidArgumentError("wavelength: must be > 0 (or 0 for the default)");
-  if (!(cycles > 0)) return InvalidArgumentError("cycles: must be > 0");
+  if (voxels < 0 || voxels > kMaxVoxels)
+    return InvalidArgumentError(fmt::format("voxels {}: expected 1..{}", voxels, kMaxVoxels));
+  if (downsample < 1 || downsample > 65536)
+    return InvalidArgumentError(fmt::format("downsample {}: expected 1..65536", downsample));
+  if (!(gate_m >= 0 && gate_m <= kMaxExtentM))
+    return InvalidArgumentError(fmt::format("gate {}: expected 0..{} metres", gate_m, kMaxExtentM));
+  if (threads < 0 || threads > kMaxThreads)
+    return InvalidArgumentError(fmt::format("threads {}: expected 0 (all) to {}", threads, kMaxThreads));
+  if (!(snr > 0 && snr <= 1e12)) return InvalidArgumentError(fmt::format("snr {}: expected (0, 1e12]", snr));
+  if (!(log_sigma_voxels >= 0 && log_sigma_voxels <= kMaxLogSigmaVoxels))
+    return InvalidArgumentError(
+        fmt::format("log sigma {}: expected 0..{} voxels", log_sigma_voxels, kMaxLogSigmaVoxels));
+  if (!(wavelength_m >= 0 && wavelength_m <= kMaxExtentM))
+    return InvalidArgumentError(
+        fmt::format("wavelength {}: expected a positive length up to {} m (or 0 for the default)",
+                    wavelength_m, kMaxExtentM));
+  if (!(cycles > 0 && cycles <= 1000))
+    return InvalidArgumentError(fmt::format("cycles {}: expected (0, 1000]", cycles));
   return Status::Ok();
 }
 

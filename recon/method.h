@@ -38,6 +38,10 @@ struct ReconOptions {
   double wavelength_m = 0.0;
   double cycles = 4.0;
 
+  // Limits Validate applies: memory (bp/fbp hold voxels^3 floats), threads, the LoG kernel's extent.
+  static constexpr int kMaxVoxels = 1024;
+  static constexpr int kMaxThreads = 1024;
+  static constexpr double kMaxLogSigmaVoxels = 64;
   Status Validate() const;
   nlohmann::json ToJson() const;
 };

@@ -6,6 +6,7 @@
 #include "core/capture_summary.h"
 #include "core/file_paths.h"
 #include "tools/command.h"
+#include "tools/option_checks.h"
 
 namespace umbra::tools {
 namespace {
@@ -20,7 +21,7 @@ class ConvertCommand : public Command {
     sub.add_option("output", output_, "native HDF5 capture to write")->required();
     sub.add_option("--bin-width-ps", read_options_.bin_width_ps,
                    "bin width of a .mat capture that does not store it (LCT default: 4 ps)")
-        ->check(CLI::NonNegativeNumber);
+        ->check(NonNegativeReal());
     sub.add_option("--length-unit", read_options_.length_unit,
                    "unit of a phasor-field .mat (default: detect)")
         ->check(CLI::IsMember({"m", "cm"}));

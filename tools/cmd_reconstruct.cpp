@@ -11,6 +11,7 @@
 #include "recon/method.h"
 #include "recon/outputs.h"
 #include "tools/command.h"
+#include "tools/option_checks.h"
 
 namespace umbra::tools {
 namespace {
@@ -46,7 +47,8 @@ class ReconstructCommand : public Command {
     sub.add_option("--volume", volume_,
                    "xmin,xmax,ymin,ymax,zmin,zmax in metres (default: the scanned wall "
                    "area and the depths the time axis reaches)");
-    sub.add_option("--voxels", options_.voxels, "voxels per axis for bp/fbp, depth planes for phasor (64)");
+    sub.add_option("--voxels", options_.voxels, "voxels per axis for bp/fbp, depth planes for phasor (64)")
+        ->check(CLI::Range(1, recon::ReconOptions::kMaxVoxels));
     sub.add_option("--downsample", options_.downsample, "sum this many time bins first (1)");
     sub.add_option("--gate", options_.gate_m, "zero bins with optical path below this, metres (0)");
     sub.add_option("--snr", options_.snr, "lct: Wiener signal-to-noise ratio (0.8)");
@@ -55,7 +57,8 @@ class ReconstructCommand : public Command {
     sub.add_option("--log-sigma", options_.log_sigma_voxels,
                    "fbp: Gaussian sigma of the LoG along z, voxels (1)");
     sub.add_option("--wavelength", options_.wavelength_m,
-                   "phasor: virtual wavelength in metres (4x the wall spacing)");
+                   "phasor: virtual wavelength in metres (4x the wall spacing)")
+        ->check(PositiveReal());
     sub.add_option("--cycles", options_.cycles, "phasor: cycles of the virtual pulse (4)");
     sub.add_option("--threshold", surface_.threshold, "depth map: fraction of the volume peak (0.25)");
     sub.add_option("--surface", surface_.mesh,

@@ -20,6 +20,7 @@
 #include "sim/sensor_simulation.h"
 #include "sim/transient_renderer.h"
 #include "tools/command.h"
+#include "tools/option_checks.h"
 #include "tools/progress.h"
 
 namespace umbra::tools {
@@ -29,9 +30,11 @@ Result<GridSize> ParseGrid(const std::string& text, const char* flag) {
   int nx = 0, ny = 0;
   char x = 0, extra = 0;
   std::istringstream in(text);
-  if (!(in >> nx >> x >> ny) || (x != 'x' && x != 'X') || (in >> extra) || nx <= 0 || ny <= 0)
+  constexpr int kMaxSide = 1024;
+  if (!(in >> nx >> x >> ny) || (x != 'x' && x != 'X') || (in >> extra) || nx <= 0 || ny <= 0 ||
+      nx > kMaxSide || ny > kMaxSide)
     return InvalidArgumentError(
-        fmt::format("{} '{}': expected NxM with positive N and M (e.g. 32x32)", flag, text));
+        fmt::format("{} '{}': expected NxM with N and M in 1..{} (e.g. 32x32)", flag, text, kMaxSide));
   return GridSize{nx, ny};
 }
 
@@ -96,7 +99,9 @@ class SimulateCommand : public Command {
            "expected detected signal photons per scan point, averaged over the scan points (scales the "
            "rendered intensity before the sensor model)")
         ->default_val(1e5);
-    sub.add_option("--seed", seed_, "random seed (sensor noise, path tracer)")->default_val(0);
+    sub.add_option("--seed", seed_, "random seed (sensor noise, path tracer)")
+        ->default_val(0)
+        ->check(NonNegativeReal());
     sub.add_flag(
         "--noiseless", noiseless_,
         "write the expected histograms (float) instead of sampled counts; without --sensor a perfect "
@@ -120,6 +125,10 @@ class SimulateCommand : public Command {
                    "3: fast three-bounce renderer; more: path tracer with interreflections")
         ->default_val(3);
     sub.add_option("--samples", samples_, "path tracer: subpaths per laser point")->default_val(1 << 20);
+    sub.add_option("--max-subpaths", max_subpaths_,
+                   "path tracer: refuse renders of more subpaths in all (samples x laser points); raise it "
+                   "for a long render")
+        ->default_val(max_subpaths_);
     sub.add_option("--streak-png", streak_png_, "PNG of one grid row over time (default: OUT_streak.png)");
     sub.add_option("--streak-row", streak_row_,
                    "grid row (y index) of the streak image (default: the middle)");
@@ -142,11 +151,7 @@ class SimulateCommand : public Command {
     }
     if (confocal_ && !laser_grid_.empty())
       return InvalidArgumentError("--confocal and --laser-grid exclude each other");
-    if (!(wall_size_m_ > 0.0)) return InvalidArgumentError("--wall-size must be positive");
-    if (bins_ <= 0) return InvalidArgumentError("--bins must be positive");
-    if (!(bin_width_ps_ > 0.0)) return InvalidArgumentError("--bin-width-ps must be positive");
-    if (!(photons_ > 0.0)) return InvalidArgumentError("--photons must be positive");
-    if (bounces_ < 3) return InvalidArgumentError("--bounces must be at least 3");
+    UMBRA_RETURN_IF_ERROR(CheckRanges());
     const int row = streak_row_ ? *streak_row_ : grid.ny / 2;
     if (row < 0 || row >= grid.ny)
       return InvalidArgumentError(fmt::format("--streak-row {}: the grid has rows 0..{}", row, grid.ny - 1));
@@ -174,6 +179,7 @@ class SimulateCommand : public Command {
     geometry.sensor_origin = sensor_origin;
     const TimeAxis time{bins_, PicosecondsToSeconds(bin_width_ps_), PicosecondsToSeconds(t_start_ps_),
                         wall_legs_};
+    UMBRA_RETURN_IF_ERROR(CheckWorkBounds(geometry, sensor));
     Capture capture = Capture::Zeros(geometry, time);
     if (!sensor.gain.empty() && sensor.gain.size() != static_cast<size_t>(capture.num_measurements()))
       return InvalidArgumentError(fmt::format("{}: {} gains for {} measurements", sensor_path_,
@@ -278,12 +284,88 @@ class SimulateCommand : public Command {
   }
 
  private:
+  // Every number in range where it enters: finite, and within limits that keep the work bounded.
+  Status CheckRanges() const {
+    auto in = [](double v, double lo, double hi, const char* flag, const char* unit) -> Status {
+      if (!(v >= lo && v <= hi))
+        return InvalidArgumentError(fmt::format("{} {:.6g}: expected {:g}..{:g}{}", flag, v, lo, hi, unit));
+      return Status::Ok();
+    };
+    auto positive = [](double v, double hi, const char* flag, const char* unit) -> Status {
+      if (!(v > 0 && v <= hi))
+        return InvalidArgumentError(
+            fmt::format("{} {:.6g}: expected a positive value up to {:g}{}", flag, v, hi, unit));
+      return Status::Ok();
+    };
+    UMBRA_RETURN_IF_ERROR(positive(wall_size_m_, 1000, "--wall-size", " m"));
+    if (bins_ <= 0 || bins_ > TimeAxis::kMaxBins)
+      return InvalidArgumentError(fmt::format("--bins {}: expected 1..{}", bins_, TimeAxis::kMaxBins));
+    UMBRA_RETURN_IF_ERROR(
+        positive(bin_width_ps_, SecondsToPicoseconds(TimeAxis::kMaxBinWidthS), "--bin-width-ps", " ps"));
+    const double max_time_ps = SecondsToPicoseconds(TimeAxis::kMaxTimeS);
+    UMBRA_RETURN_IF_ERROR(in(t_start_ps_, -max_time_ps, max_time_ps, "--t-start-ps", " ps"));
+    if (!(bins_ * bin_width_ps_ <= max_time_ps))
+      return InvalidArgumentError(
+          fmt::format("--bins x --bin-width-ps spans {:.6g} ps, more than the limit of {:g} ps",
+                      bins_ * bin_width_ps_, max_time_ps));
+    UMBRA_RETURN_IF_ERROR(positive(photons_, 1e12, "--photons", " photons per point"));
+    UMBRA_RETURN_IF_ERROR(positive(scene_options_.depth_m, 1000, "--depth", " m"));
+    UMBRA_RETURN_IF_ERROR(positive(scene_options_.size_m, 1000, "--scene-size", " m"));
+    UMBRA_RETURN_IF_ERROR(in(scene_options_.tilt_deg, -360, 360, "--tilt", " degrees"));
+    if (albedo_) UMBRA_RETURN_IF_ERROR(in(*albedo_, 0, 1, "--albedo", ""));
+    UMBRA_RETURN_IF_ERROR(in(scene_options_.material.specular, 0, 1, "--specular", ""));
+    UMBRA_RETURN_IF_ERROR(in(scene_options_.material.shininess, 0, 1e6, "--shininess", ""));
+    UMBRA_RETURN_IF_ERROR(positive(scene_options_.material.roughness, 1, "--roughness", " (GGX alpha)"));
+    if (bounces_ < 3 || bounces_ > 64)
+      return InvalidArgumentError(fmt::format("--bounces {}: expected 3..64", bounces_));
+    if (samples_ < 1)
+      return InvalidArgumentError(fmt::format("--samples {}: expected a positive count", samples_));
+    if (max_subpaths_ < 1)
+      return InvalidArgumentError(fmt::format("--max-subpaths {}: expected a positive count", max_subpaths_));
+    return Status::Ok();
+  }
+
+  // Limits on the work the scan implies, checked before anything is allocated or rendered.
+  Status CheckWorkBounds(const ScanGeometry& geometry, const SensorModel& sensor) const {
+    // In doubles: a non-confocal grid pair can hold more measurements than an int counts.
+    const double measurements = geometry.is_confocal() ? static_cast<double>(geometry.sensor_points.size())
+                                                       : static_cast<double>(geometry.laser_points.size()) *
+                                                             geometry.sensor_points.size();
+    const double values = measurements * bins_;
+    constexpr double kMaxValues = static_cast<double>(std::uint64_t{1} << 30);
+    if (values > kMaxValues)
+      return InvalidArgumentError(
+          fmt::format("{:.3g} measurements x {} bins is {:.3g} histogram values, more than the limit of {:g} "
+                      "(4 GiB); use a "
+                      "smaller --grid or fewer --bins",
+                      measurements, bins_, values, kMaxValues));
+    if (bounces_ > 3) {
+      const double subpaths = static_cast<double>(samples_) * geometry.laser_points.size();
+      if (subpaths > static_cast<double>(max_subpaths_))
+        return InvalidArgumentError(fmt::format(
+            "--samples {} x {} laser points is {:.3g} subpaths, more than --max-subpaths {} (raise it for a "
+            "long render)",
+            samples_, geometry.laser_points.size(), subpaths, max_subpaths_));
+    }
+    // The sensor model folds pile-up and afterpulses over one laser period, held in bins.
+    const double period_bins = 1e12 / sensor.laser_repetition_rate_hz / bin_width_ps_;
+    constexpr double kMaxPeriodBins = 1 << 24;
+    if (!(period_bins <= kMaxPeriodBins))
+      return InvalidArgumentError(fmt::format(
+          "{}: the laser period ({:.6g} Hz) spans {:.3g} bins of {} ps, more than the limit of {:g}; raise "
+          "--bin-width-ps or the repetition rate",
+          sensor_path_.empty() ? "sensor model" : sensor_path_, sensor.laser_repetition_rate_hz, period_bins,
+          bin_width_ps_, kMaxPeriodBins));
+    return Status::Ok();
+  }
+
   std::string scene_, grid_, laser_grid_, offset_, laser_origin_, sensor_origin_, sensor_path_, out_, brdf_,
       streak_png_, scene_out_;
   bool confocal_ = false, wall_legs_ = false, noiseless_ = false, visibility_ = false;
   double wall_size_m_ = 1.0, bin_width_ps_ = 16.0, t_start_ps_ = 0.0, photons_ = 1e5;
   int bins_ = 512, bounces_ = 3;
   std::int64_t samples_ = 1 << 20;
+  std::int64_t max_subpaths_ = std::int64_t{1} << 32;
   std::uint64_t seed_ = 0;
   std::optional<double> albedo_;
   std::optional<int> streak_row_;

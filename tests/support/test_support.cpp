@@ -51,7 +51,9 @@ std::string ShellQuote(const std::string& s) {
 }
 }  // namespace
 
-CommandResult RunUmbra(const std::vector<std::string>& args) {
+CommandResult RunUmbra(const std::vector<std::string>& args) { return RunUmbraWithin(0, args); }
+
+CommandResult RunUmbraWithin(int seconds, const std::vector<std::string>& args) {
   const char* bin = std::getenv("UMBRA_BIN");
   CommandResult r;
   if (!bin) {
@@ -59,7 +61,8 @@ CommandResult RunUmbra(const std::vector<std::string>& args) {
     return r;
   }
   TempDir tmp;
-  std::string cmd = ShellQuote(bin);
+  std::string cmd = seconds > 0 ? "timeout -s KILL " + std::to_string(seconds) + " " : "";
+  cmd += ShellQuote(bin);
   for (const auto& a : args) cmd += " " + ShellQuote(a);
   cmd += " </dev/null >" + tmp.file("out") + " 2>" + tmp.file("err");
   const int status = std::system(cmd.c_str());

@@ -43,6 +43,8 @@ struct CommandResult {
 };
 // Runs the built `umbra` executable (UMBRA_BIN) with `args`, capturing its output.
 CommandResult RunUmbra(const std::vector<std::string>& args);
+// The same, killed after `seconds` (exit code 137: it hung); for tests of work that must be bounded.
+CommandResult RunUmbraWithin(int seconds, const std::vector<std::string>& args);
 
 // Names of the files in a folder (for "no partial output left behind" checks).
 std::vector<std::string> ListDir(const std::string& dir);

@@ -3,5 +3,6 @@ umbra_add_test(tools_test
     acquire_cli_test.cpp
     simulate_evaluate_cli_test.cpp
     hostile_paths_cli_test.cpp
-  DEPS umbra_acquisition umbra_sim umbra_core
+    hostile_values_cli_test.cpp
+  DEPS umbra_acquisition umbra_sim umbra_core HDF5::HDF5
 )
