@@ -22,6 +22,7 @@ umbra_add_library(core
     json_io.cpp
     lct_io.cpp
     mat_file.cpp
+    mat_v5_layout.cpp
     mesh.cpp
     mesh_io.cpp
     phasor_io.cpp
@@ -36,5 +37,5 @@ umbra_add_library(core
     zaragoza_io.cpp
     ${UMBRA_CORE_TTTR_SOURCES}
   PUBLIC_DEPS Eigen3::Eigen nlohmann_json::nlohmann_json fmt::fmt
-  PRIVATE_DEPS HDF5::HDF5 PkgConfig::MATIO OpenEXR::OpenEXR PNG::PNG
+  PRIVATE_DEPS HDF5::HDF5 PkgConfig::MATIO OpenEXR::OpenEXR PNG::PNG ZLIB::ZLIB
 )

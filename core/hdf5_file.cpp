@@ -9,7 +9,9 @@
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <mutex>
+#include <optional>
 
 namespace umbra::h5 {
 
@@ -134,6 +136,62 @@ std::vector<double> IntegersFromBytes(const std::vector<unsigned char>& bytes, s
     }
   }
   return out;
+}
+
+// libhdf5 trusts a variable-length string's global heap: a damaged file overruns its buffer (the object is
+// copied into one sized by the string's stored length) or loops for ever. So a contiguous string dataset is
+// read here from the file's bytes: the descriptor (length, heap collection address, object index; HDF5 file
+// format spec, "Global Heap"), then the object of exactly that length inside its collection. nullopt: not a
+// layout this reads (compact or chunked storage, other address sizes); HDF5 reads those.
+Result<std::optional<std::string>> ReadVariableString(const std::string& path, hid_t file, hid_t dataset,
+                                                      const std::string& where) {
+  const haddr_t at = H5Dget_offset(dataset);
+  if (at == HADDR_UNDEF) return std::optional<std::string>();
+  Handle fcpl(H5Fget_create_plist(file), H5Pclose);
+  size_t sizeof_addr = 0, sizeof_size = 0;
+  hsize_t userblock = 0;
+  if (!fcpl.valid() || H5Pget_sizes(fcpl.get(), &sizeof_addr, &sizeof_size) < 0 ||
+      H5Pget_userblock(fcpl.get(), &userblock) < 0 || sizeof_addr != 8 || sizeof_size != 8)
+    return std::optional<std::string>();
+  std::ifstream in(path, std::ios::binary);
+  auto read = [&](std::uint64_t offset, size_t n) {
+    std::string b(n, '\0');
+    in.clear();
+    in.seekg(static_cast<std::streamoff>(offset));
+    in.read(b.data(), static_cast<std::streamsize>(n));
+    if (static_cast<size_t>(in.gcount()) != n) b.clear();
+    return b;
+  };
+  auto u = [](const std::string& b, size_t at, size_t n) {
+    std::uint64_t v = 0;
+    std::memcpy(&v, b.data() + at, n);
+    return v;
+  };
+  const std::string desc = read(at, 16);
+  const Status damaged =
+      FormatError(where + ": the variable-length string is damaged (its heap entry does not match)");
+  if (desc.empty()) return damaged;
+  const std::uint64_t length = u(desc, 0, 4), heap = u(desc, 4, 8), index = u(desc, 12, 4);
+  if (length == 0 && heap == 0) return std::optional<std::string>(std::string());  // an empty string
+  const std::string head = read(userblock + heap, 16);
+  if (head.size() != 16 || head.compare(0, 4, "GCOL") != 0) return damaged;
+  const std::uint64_t size = u(head, 8, 8);
+  if (size < 16 || size > (std::uint64_t{1} << 28)) return damaged;
+  const std::string collection = read(userblock + heap, static_cast<size_t>(size));
+  if (collection.empty()) return damaged;
+  for (size_t obj = 16; obj + 16 <= collection.size();) {
+    const std::uint64_t id = u(collection, obj, 2), bytes = u(collection, obj + 8, 8);
+    if (id == 0) break;  // free space
+    if (id == index) {
+      if (bytes != length || obj + 16 + bytes > collection.size()) return damaged;
+      std::string text = collection.substr(obj + 16, static_cast<size_t>(bytes));
+      text.resize(std::min(text.size(), text.find('\0')));
+      return std::optional<std::string>(std::move(text));
+    }
+    if (bytes > collection.size()) return damaged;
+    obj += 16 + static_cast<size_t>((bytes + 7) / 8 * 8);
+  }
+  return damaged;
 }
 
 // Reads a string from an open dataset or attribute (`is_attribute`) of string type `ftype`.
@@ -406,6 +464,12 @@ Result<std::string> File::ReadString(const std::string& name) const {
   if (H5Tget_class(type.get()) != H5T_STRING)
     return Error(name,
                  fmt::format("expected a string, got a {} dataset", ClassName(H5Tget_class(type.get()))));
+  if (H5Tis_variable_str(type.get()) > 0 && H5Sget_simple_extent_npoints(space.get()) == 1) {
+    UMBRA_ASSIGN_OR_RETURN(
+        std::optional<std::string> text,
+        ReadVariableString(path_, id(), d.get(), fmt::format("{}: dataset '{}'", path_, name)));
+    if (text) return *text;
+  }
   return ReadStringFrom(d.get(), type.get(), space.get(), false,
                         fmt::format("{}: dataset '{}'", path_, name));
 }

@@ -12,6 +12,7 @@
 #include <mutex>
 
 #include "core/hdf5_file.h"
+#include "core/mat_v5_layout.h"
 
 namespace umbra {
 
@@ -99,41 +100,11 @@ Status CheckFile(const std::string& path) {
   return Status::Ok();
 }
 
-// libmatio reads a truncated uncompressed v5 variable without complaint, so walk the top-level data
-// elements first (MATLAB "MAT-File Format", v5: 128-byte header, then 8-byte tags of type and size) and
-// check that every one ends inside the file.
+// libmatio trusts a file's sizes: check the layout first (core/mat_v5_layout.h).
 Status CheckV5Elements(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (bytes.size() < 128) return FormatError(path + ": file is truncated (shorter than a MATLAB v5 header)");
-  const bool swap = bytes[126] == 'M' && bytes[127] == 'I';
-  if (!swap && !(bytes[126] == 'I' && bytes[127] == 'M'))
-    return FormatError(path + ": not a MATLAB v5 .mat file (bad endian indicator)");
-  auto u32 = [&](size_t at) {
-    std::uint32_t v;
-    std::memcpy(&v, bytes.data() + at, 4);
-    return swap ? __builtin_bswap32(v) : v;
-  };
-  size_t at = 128;
-  int index = 0;
-  while (at < bytes.size()) {
-    if (at + 8 > bytes.size())
-      return FormatError(fmt::format("{}: file is truncated (in the tag of element {})", path, index));
-    const std::uint32_t type = u32(at);
-    if (type >> 16) {  // small data element: size in the upper half, data in the tag
-      at += 8;
-    } else {
-      // The size of a top-level miMATRIX already includes its padding; miCOMPRESSED is not padded.
-      const std::uint64_t size = u32(at + 4);
-      const std::uint64_t end = at + 8 + size;
-      if (end > bytes.size())
-        return FormatError(fmt::format("{}: file is truncated (element {} needs {} bytes, {} remain)", path,
-                                       index, size, bytes.size() - at - 8));
-      at = static_cast<size_t>(std::min<std::uint64_t>(end, bytes.size()));
-    }
-    ++index;
-  }
-  return Status::Ok();
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  return CheckMatV5Layout(path, bytes);
 }
 
 Result<MatPtr> OpenV5(const std::string& path) {

@@ -60,9 +60,9 @@ Result<double> SimSpeed(const std::string& connection, const std::string& text) 
   const double f = std::strtod(text.c_str(), &end);
   // Slower than 1/1000 of real time a scan of a few points would take hours.
   if (text.empty() || *end != '\0' || !(f >= 1e-3) || !std::isfinite(f))
-    return InvalidArgumentError(
-        fmt::format("{}: setting 'speed': expected max or a real-time factor of at least 0.001, got '{}'",
-                    connection, text));
+    return InvalidArgumentError(fmt::format(
+        "{}: setting 'speed': expected max or a positive real-time factor of at least 0.001, got '{}'",
+        connection, text));
   return f;
 }
 
