@@ -2,6 +2,8 @@
 // histogrammed into a Capture; PHU histogram files.
 #include <gtest/gtest.h>
 
+#include <random>
+
 #include "acquisition/phu_file.h"
 #include "acquisition/ptu_capture.h"
 #include "acquisition/scan_plan.h"
@@ -292,6 +294,50 @@ TEST(Phu, WriteReadAndBadOffsets) {
   // A PTU is not a PHU.
   testing::WriteTestPtu(dir.file("x.ptu"), tttr::kGenericT3, {});
   EXPECT_NE(ReadPhu(dir.file("x.ptu")).status().message().find("not a PHU"), std::string::npos);
+}
+
+// Issue 18: a seeded corpus of mutations of a plan (characters flipped, numbers made huge, negative, NaN-like
+// or fractional, the text cut short) is read or refused with one line naming the file, and whatever is
+// accepted passes Validate, so no plan that could run unbounded gets through.
+TEST(ScanPlan, MutatedPlansAreReadOrRefusedWithOneLine) {
+  TempDir dir;
+  const std::string seed =
+      R"({"mode": "nonconfocal", "grid": [3, 2], "laser_grid": [2, 2], "wall_size_m": 0.6,
+      "order": "serpentine", "dwell_s": 0.01, "bins": 64, "bin_width_ps": 128, "repeats": 3, "channel": 1,
+      "window_start_ps": 100, "region_of_interest": {"x": [0, 1], "y": [0, 1]}})";
+  static const char* kNumbers[] = {"1e300", "-1", "0", "2147483648", "1e-300", "0.5", "nan", "9999999999"};
+  std::mt19937_64 rng(18);
+  int refused = 0;
+  for (int i = 0; i < 500; ++i) {
+    std::string text = seed;
+    for (int k = 0; k < 1 + static_cast<int>(rng() % 3) && !text.empty(); ++k) {
+      const size_t at = rng() % text.size();
+      switch (rng() % 3) {
+        case 0:
+          text[at] = static_cast<char>(32 + rng() % 95);
+          break;
+        case 1: {  // replace the number starting at or after `at`
+          const size_t from = text.find_first_of("0123456789", at);
+          if (from == std::string::npos) break;
+          const size_t to = text.find_first_not_of("0123456789.e-", from);
+          text.replace(from, to - from, kNumbers[rng() % 8]);
+          break;
+        }
+        default:
+          text.resize(at);
+      }
+    }
+    WriteTextFile(dir.file("plan.json"), text);
+    auto plan = ReadScanPlan(dir.file("plan.json"));
+    if (plan.ok()) {
+      EXPECT_TRUE(plan->Validate().ok()) << text;
+      continue;
+    }
+    ++refused;
+    EXPECT_NE(plan.status().message().find("plan.json"), std::string::npos) << plan.status().message();
+    EXPECT_EQ(plan.status().message().find('\n'), std::string::npos) << plan.status().message();
+  }
+  EXPECT_GT(refused, 100);
 }
 
 }  // namespace
