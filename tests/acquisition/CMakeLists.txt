@@ -8,8 +8,11 @@ umbra_add_test(acquisition_test
     fuzz_replay_test.cpp
     cli_ptu_test.cpp
     fuzz/ptu_fuzz_target.cpp
+    readers_replay_test.cpp
+    fuzz/readers_fuzz_target.cpp
   DEPS umbra_acquisition
 )
+target_compile_definitions(acquisition_test PRIVATE UMBRA_FUZZ_SEEDS="${CMAKE_CURRENT_SOURCE_DIR}/fuzz/seeds")
 
 # libFuzzer run of the PTU/PHU readers and the record decoder, for a bounded time. The default build uses
 # g++, so the test builds the fuzzer itself with clang++ (fuzz/run_ptu_fuzzer.sh) when clang++ is
@@ -20,6 +23,11 @@ if(UMBRA_CLANGXX)
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_ptu_fuzzer.sh ${PROJECT_SOURCE_DIR}
             ${CMAKE_CURRENT_BINARY_DIR}/ptu_fuzz 10 ${UMBRA_SHARED_DATA})
   set_tests_properties(acquisition_ptu_fuzz PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900 LABELS fuzz)
+  # The same for the mesh, sensor model, scan plan and .mat layout readers (issue 18).
+  add_test(NAME acquisition_readers_fuzz
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_readers_fuzzer.sh ${PROJECT_SOURCE_DIR}
+            ${CMAKE_CURRENT_BINARY_DIR}/readers_fuzz 10)
+  set_tests_properties(acquisition_readers_fuzz PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900 LABELS fuzz)
 endif()
 
 # -DUMBRA_FUZZ=ON with CMAKE_CXX_COMPILER=clang++: the same fuzzer as a CMake target (ptu_fuzzer).
