@@ -15,7 +15,7 @@ if [ -z "$cxx" ]; then
 fi
 launcher=$(command -v ccache || true)
 mkdir -p "$work/obj" "$work/corpus"
-sources="core/status.cpp core/atomic_file.cpp core/tttr/record_format.cpp core/tttr/record_codec.cpp
+sources="core/status.cpp core/atomic_file.cpp core/file_paths.cpp core/tttr/record_format.cpp core/tttr/record_codec.cpp
   core/tttr/event_codec.cpp acquisition/ptu_header.cpp acquisition/ptu_file.cpp acquisition/file_byte_source.cpp
   acquisition/phu_file.cpp acquisition/point_options.cpp acquisition/t3_histogrammer.cpp
   acquisition/t2_histogrammer.cpp tests/acquisition/fuzz/ptu_fuzz_target.cpp tests/acquisition/fuzz/ptu_fuzzer.cpp"
