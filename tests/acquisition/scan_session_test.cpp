@@ -326,6 +326,22 @@ TEST(ScanSessionFaults, UsbDisconnectStopsAtOnceAndResumeFinishes) {
   EXPECT_EQ(Markers(acquisition::testing::ReadPtuRecords(o.ptu_path)), 16u);
 }
 
+// Issue 18: a new scan whose first point fails leaves no journal and no raw file of zero points behind.
+TEST(ScanSessionFaults, FirstPointFailingLeavesNothing) {
+  umbra::testing::TempDir dir;
+  SimDevices d;
+  FaultyTagger tagger(*d.tagger, TaggerFault::kDisconnect, 0, 100);
+  ScanSessionOptions o = Options(dir, "fault");
+  o.ptu_path = dir.file("fault.ptu");
+  o.faults.max_retries = 0;
+  auto result = RunScanSession(*d.scanner, tagger, SmallPlan(), o, *d.context.GetClock());
+  ASSERT_FALSE(result.ok());
+  const std::string msg = result.status().message();
+  EXPECT_NE(msg.find("disconnected"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("nothing was measured and nothing is kept"), std::string::npos) << msg;
+  EXPECT_EQ(umbra::testing::ListDir(dir.path()), std::vector<std::string>{});
+}
+
 TEST(ScanSessionFaults, LaserSyncLostIsNamed) {
   umbra::testing::TempDir dir;
   FaultRun run = RunWithTaggerFault(dir, TaggerFault::kSyncLost, 25, 100, 1);
