@@ -296,5 +296,34 @@ TEST(HostilePathsCli, FullDiskGivesOneErrorNoCrashAndNoFileAtTheDestination) {
   }
 }
 
+TEST(HostilePathsCli, AcquireOntoAFullDiskKeepsItsJournalAndResumes) {
+  TempDir dir;
+  SmallFileSystem small(dir.file("full"), 256);
+  if (!small.ok()) GTEST_SKIP() << "mounting a tmpfs is not permitted here (needs root)";
+  const std::string plan = WritePlan(dir);
+  const std::vector<std::string> args = {"acquire",   "-q",
+                                         "--scanner", "sim",
+                                         "--tagger",  kTagger,
+                                         "--plan",    plan,
+                                         "--out",     dir.file("full/a.h5"),
+                                         "--journal", dir.file("scan.journal")};
+  small.Fill(0);
+  auto r = RunUmbra(args);
+  ExpectRefused(r, "a.h5");
+  EXPECT_NE(r.err.find("kept in"), std::string::npos) << r.err;
+  EXPECT_TRUE(fs::exists(dir.file("scan.journal")));
+  EXPECT_FALSE(fs::exists(dir.file("full/a.h5")));
+  // Space again: the capture is written from the journal, which then goes.
+  fs::remove(dir.file("full/fill"));
+  std::vector<std::string> resume = args;
+  resume.push_back("--resume");
+  r = RunUmbra(resume);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_FALSE(fs::exists(dir.file("scan.journal")));
+  auto c = ReadCapture(dir.file("full/a.h5"));
+  ASSERT_TRUE(c.ok()) << c.status().message();
+  EXPECT_EQ(c->num_measurements(), 16);
+}
+
 }  // namespace
 }  // namespace umbra
