@@ -15,6 +15,7 @@ umbra_add_library(core
     capture_summary.cpp
     exr_io.cpp
     file_head.cpp
+    file_paths.cpp
     galvo_io.cpp
     hdf5_file.cpp
     image.cpp
@@ -22,6 +23,7 @@ umbra_add_library(core
     json_io.cpp
     lct_io.cpp
     mat_file.cpp
+    mat_v5_layout.cpp
     mesh.cpp
     mesh_io.cpp
     phasor_io.cpp
@@ -38,7 +40,7 @@ umbra_add_library(core
     zaragoza_io.cpp
     ${UMBRA_CORE_TTTR_SOURCES}
   PUBLIC_DEPS Eigen3::Eigen nlohmann_json::nlohmann_json fmt::fmt
-  PRIVATE_DEPS HDF5::HDF5 PkgConfig::MATIO OpenEXR::OpenEXR PNG::PNG OpenMP::OpenMP_CXX
+  PRIVATE_DEPS HDF5::HDF5 PkgConfig::MATIO OpenEXR::OpenEXR PNG::PNG ZLIB::ZLIB OpenMP::OpenMP_CXX
 )
 # The version string exists once: project(VERSION) in the top CMakeLists.txt.
 set_source_files_properties(version.cpp PROPERTIES COMPILE_DEFINITIONS UMBRA_VERSION="${PROJECT_VERSION}")

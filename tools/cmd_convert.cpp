@@ -8,7 +8,9 @@
 #include "acquisition/ptu_file.h"
 #include "core/capture_io.h"
 #include "core/capture_summary.h"
+#include "core/file_paths.h"
 #include "tools/command.h"
+#include "tools/option_checks.h"
 
 namespace umbra::tools {
 namespace {
@@ -23,7 +25,7 @@ class ConvertCommand : public Command {
     sub.add_option("output", output_, "native HDF5 capture to write")->required();
     sub.add_option("--bin-width-ps", read_options_.bin_width_ps,
                    "bin width of a .mat capture that does not store it (LCT default: 4 ps)")
-        ->check(CLI::NonNegativeNumber);
+        ->check(NonNegativeReal());
     sub.add_option("--length-unit", read_options_.length_unit,
                    "unit of a phasor-field .mat (default: detect)")
         ->check(CLI::IsMember({"m", "cm"}));
@@ -38,7 +40,10 @@ class ConvertCommand : public Command {
   }
 
   Status Run(const CommonFlags& flags) override {
-    // Fail before the (possibly long) read when the output cannot be written.
+    // Fail before the (possibly long) read when the output cannot be written or would replace an input.
+    std::vector<NamedPath> inputs = {{plan_, "--plan"}};
+    for (const std::string& f : CaptureInputFiles(input_)) inputs.push_back({f, "input"});
+    UMBRA_RETURN_IF_ERROR(CheckOutputPaths(inputs, {{output_, "output"}}));
     const std::filesystem::path out_dir = std::filesystem::path(output_).parent_path();
     std::error_code ec;
     if (!out_dir.empty() && !std::filesystem::is_directory(out_dir, ec))

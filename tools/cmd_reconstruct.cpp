@@ -7,9 +7,11 @@
 #include <sstream>
 
 #include "core/capture_io.h"
+#include "core/file_paths.h"
 #include "recon/method.h"
 #include "recon/outputs.h"
 #include "tools/command.h"
+#include "tools/option_checks.h"
 
 namespace umbra::tools {
 namespace {
@@ -45,7 +47,8 @@ class ReconstructCommand : public Command {
     sub.add_option("--volume", volume_,
                    "xmin,xmax,ymin,ymax,zmin,zmax in metres (default: the scanned wall "
                    "area and the depths the time axis reaches)");
-    sub.add_option("--voxels", options_.voxels, "voxels per axis for bp/fbp, depth planes for phasor (64)");
+    sub.add_option("--voxels", options_.voxels, "voxels per axis for bp/fbp, depth planes for phasor (64)")
+        ->check(CLI::Range(1, recon::ReconOptions::kMaxVoxels));
     sub.add_option("--downsample", options_.downsample, "sum this many time bins first (1)");
     sub.add_option(
         "--gate", options_.gate_m,
@@ -58,7 +61,8 @@ class ReconstructCommand : public Command {
     sub.add_option("--log-sigma", options_.log_sigma_voxels,
                    "fbp: Gaussian sigma of the LoG along z, voxels (1)");
     sub.add_option("--wavelength", options_.wavelength_m,
-                   "phasor: virtual wavelength in metres (4x the wall spacing)");
+                   "phasor: virtual wavelength in metres (4x the wall spacing)")
+        ->check(PositiveReal());
     sub.add_option("--cycles", options_.cycles, "phasor: cycles of the virtual pulse (4)");
     sub.add_option("--threshold", surface_.threshold, "depth map: fraction of the volume peak (0.25)");
     sub.add_option("--noise-sigmas", surface_.noise_sigmas,
@@ -93,6 +97,11 @@ class ReconstructCommand : public Command {
     options_.auto_gate = !no_auto_gate_;
     options_.snr_from_capture = snr_->count() == 0;
     UMBRA_RETURN_IF_ERROR(options_.Validate());
+    std::vector<NamedPath> inputs, outputs;
+    for (const std::string& f : CaptureInputFiles(in_)) inputs.push_back({f, "--in"});
+    for (const std::string& name : recon::ReconstructionFileNames())
+      outputs.push_back({out_ + "/" + name, name + " in --out"});
+    UMBRA_RETURN_IF_ERROR(CheckOutputPaths(inputs, outputs));
     UMBRA_RETURN_IF_ERROR(surface_.Validate());
     UMBRA_ASSIGN_OR_RETURN(auto method, recon::MakeMethod(method_));
     auto capture = ReadCapture(in_, read_);

@@ -445,9 +445,11 @@ Result<std::shared_ptr<Clock>> SimClockForSpeed(const std::string& connection, c
   if (speed == "max") return std::shared_ptr<Clock>(std::make_shared<ManualClock>());
   char* end = nullptr;
   const double factor = std::strtod(speed.c_str(), &end);
-  if (speed.empty() || *end != '\0' || !(factor > 0) || !std::isfinite(factor))
+  // Slower than 1/1000 of real time a scan of a few points would take hours.
+  if (speed.empty() || *end != '\0' || !(factor >= 1e-3) || !std::isfinite(factor))
     return InvalidArgumentError(fmt::format(
-        "{}: setting 'speed': expected max or a positive real-time factor, got '{}'", connection, speed));
+        "{}: setting 'speed': expected max or a positive real-time factor of at least 0.001, got '{}'",
+        connection, speed));
   if (factor == 1.0) return MakeSystemClock();
   return std::shared_ptr<Clock>(std::make_shared<ScaledClock>(factor));
 }

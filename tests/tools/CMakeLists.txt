@@ -2,5 +2,7 @@ umbra_add_test(tools_test
   SOURCES
     acquire_cli_test.cpp
     simulate_evaluate_cli_test.cpp
-  DEPS umbra_acquisition umbra_sim umbra_core
+    hostile_paths_cli_test.cpp
+    hostile_values_cli_test.cpp
+  DEPS umbra_acquisition umbra_sim umbra_core HDF5::HDF5
 )
