@@ -11,6 +11,10 @@ umbra_add_library(recon
     phasor.cpp
     preprocess.cpp
     surface.cpp
-  PUBLIC_DEPS umbra_core
-  PRIVATE_DEPS umbra_fftw OpenMP::OpenMP_CXX
+    synthesis/blob_field.cpp
+    synthesis/level_set_mesh.cpp
+    synthesis/synthesis_objective.cpp
+  # DESIGN.md section 1: recon uses sim's renderer as its forward model (synthesis).
+  PUBLIC_DEPS umbra_core umbra_sim
+  PRIVATE_DEPS umbra_fftw OpenMP::OpenMP_CXX Ceres::ceres
 )

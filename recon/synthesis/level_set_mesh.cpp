@@ -1,0 +1,185 @@
+#include "recon/synthesis/level_set_mesh.h"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+#include "recon/marching_cubes.h"
+
+namespace umbra::recon::synthesis {
+namespace {
+
+// The two corners of cube edge e (numbering of MarchingCubesTable: edge 4 * axis + k joins the k-th corner
+// with bit `axis` clear to its neighbour along `axis`).
+std::array<int, 2> EdgeCorners(int e) {
+  const int axis = e / 4, k = e % 4;
+  int found = 0;
+  for (int c = 0; c < 8; ++c)
+    if (!(c & (1 << axis)) && found++ == k) return {c, c | (1 << axis)};
+  return {0, 0};
+}
+
+// The point of the edge from `a` (length h along `axis`) where f = level, bracketed by fa - level and
+// fb - level of opposite signs: Newton steps, bisection when a step leaves the bracket.
+Eigen::Vector3d EdgeRoot(const BlobField& field, const Eigen::Vector3d& a, int axis, double h, double fa,
+                         double fb, int iterations, Eigen::Vector3d* grad) {
+  const double level = field.level();
+  double lo = 0, hi = 1;
+  const bool rising = fb > fa;  // phi(t) increasing over the bracket
+  double t = std::clamp((level - fa) / (fb - fa), 0.0, 1.0);
+  Eigen::Vector3d x = a;
+  for (int it = 0; it <= iterations; ++it) {
+    x = a;
+    x[axis] += t * h;
+    const double phi = field.ValueAndGradient(x, grad) - level;
+    if (it == iterations || std::abs(phi) < 1e-13 * level) break;
+    if ((phi < 0) == rising)
+      lo = t;
+    else
+      hi = t;
+    const double slope = h * (*grad)[axis];
+    double next = slope != 0 ? t - phi / slope : -1;
+    if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
+    t = next;
+  }
+  return x;
+}
+
+}  // namespace
+
+Status LevelSetMeshOptions::Validate() const {
+  if (!(spacing > 0)) return InvalidArgumentError("level-set mesh: spacing must be > 0");
+  if (root_iterations < 0) return InvalidArgumentError("level-set mesh: root_iterations must be >= 0");
+  return Status::Ok();
+}
+
+LevelSetMesh MeshLevelSet(const BlobField& field, const LevelSetMeshOptions& options) {
+  LevelSetMesh out;
+  if (field.num_blobs() == 0) return out;
+  const double h = options.spacing;
+  Bounds b = field.SupportBounds();
+  // Grid nodes on the fixed lattice h Z^3 (so that moving a blob moves no node and the mesh is a smooth
+  // function of the parameters), with a spacing of margin (f < level there).
+  const Eigen::Vector3d lo(h * (std::floor(b.xmin / h) - 1), h * (std::floor(b.ymin / h) - 1),
+                           h * (std::floor(b.zmin / h) - 1));
+  const int nx = static_cast<int>(std::ceil((b.xmax - lo.x()) / h)) + 2;
+  const int ny = static_cast<int>(std::ceil((b.ymax - lo.y()) / h)) + 2;
+  const int nz = static_cast<int>(std::ceil((b.zmax - lo.z()) / h)) + 2;
+  Volume& v = out.samples;
+  v = Volume::Zeros(Bounds{lo.x() - 0.5 * h, lo.x() + (nx - 0.5) * h, lo.y() - 0.5 * h,
+                           lo.y() + (ny - 0.5) * h, lo.z() - 0.5 * h, lo.z() + (nz - 0.5) * h},
+                    nx, ny, nz);
+  std::vector<double> values(v.values.size());
+#pragma omp parallel for schedule(static)
+  for (int ix = 0; ix < nx; ++ix)
+    for (int iy = 0; iy < ny; ++iy)
+      for (int iz = 0; iz < nz; ++iz)
+        values[v.index(ix, iy, iz)] = field.Value(lo + h * Eigen::Vector3d(ix, iy, iz));
+  for (size_t i = 0; i < values.size(); ++i) v.values[i] = static_cast<float>(values[i]);
+
+  const double level = field.level();
+  const auto& table = MarchingCubesTable();
+  std::array<std::array<int, 2>, 12> edge_corners;
+  for (int e = 0; e < 12; ++e) edge_corners[e] = EdgeCorners(e);
+  Mesh all;
+  std::vector<std::int8_t> axis_of;
+  std::vector<Eigen::Vector3d> grad_of;
+  std::vector<int> vertex_of(values.size() * 3, -1);  // per (lower node, axis) of a grid edge
+  auto vertex = [&](int ix, int iy, int iz, int e) {
+    const auto [ca, cb] = edge_corners[e];
+    const int ax = ix + (ca & 1), ay = iy + ((ca >> 1) & 1), az = iz + ((ca >> 2) & 1);
+    const int axis = e / 4;
+    int& id = vertex_of[v.index(ax, ay, az) * 3 + axis];
+    if (id >= 0) return id;
+    const int bx = ix + (cb & 1), by = iy + ((cb >> 1) & 1), bz = iz + ((cb >> 2) & 1);
+    Eigen::Vector3d g;
+    const Eigen::Vector3d x =
+        EdgeRoot(field, lo + h * Eigen::Vector3d(ax, ay, az), axis, h, values[v.index(ax, ay, az)],
+                 values[v.index(bx, by, bz)], options.root_iterations, &g);
+    id = all.num_vertices();
+    all.vertices.push_back(x);
+    axis_of.push_back(static_cast<std::int8_t>(axis));
+    grad_of.push_back(g);
+    return id;
+  };
+  for (int ix = 0; ix + 1 < nx; ++ix)
+    for (int iy = 0; iy + 1 < ny; ++iy)
+      for (int iz = 0; iz + 1 < nz; ++iz) {
+        int mask = 0;
+        for (int c = 0; c < 8; ++c)
+          if (values[v.index(ix + (c & 1), iy + ((c >> 1) & 1), iz + ((c >> 2) & 1))] > level) mask |= 1 << c;
+        for (const auto& tri : table[mask])
+          all.faces.emplace_back(vertex(ix, iy, iz, tri[0]), vertex(ix, iy, iz, tri[1]),
+                                 vertex(ix, iy, iz, tri[2]));
+      }
+  out.faces_before_culling = all.num_faces();
+
+  // Cull faces that face away from every wall point: the plane test n.(p - x) over the corners of the wall
+  // points' bounding box (a superset of the points, so conservative) and the face's three vertices.
+  std::vector<Eigen::Vector3d> corners;
+  if (!options.facing_points.empty()) {
+    Eigen::Vector3d plo = options.facing_points[0], phi = plo;
+    for (const auto& p : options.facing_points) plo = plo.cwiseMin(p), phi = phi.cwiseMax(p);
+    for (int c = 0; c < 8; ++c)
+      corners.emplace_back(c & 1 ? phi.x() : plo.x(), c & 2 ? phi.y() : plo.y(), c & 4 ? phi.z() : plo.z());
+  }
+  std::vector<int> remap(all.num_vertices(), -1);
+  for (const Eigen::Vector3i& f : all.faces) {
+    if (!corners.empty()) {
+      const Eigen::Vector3d n =
+          (all.vertices[f[1]] - all.vertices[f[0]]).cross(all.vertices[f[2]] - all.vertices[f[0]]);
+      bool seen = false;
+      for (const auto& p : corners)
+        for (int k = 0; k < 3 && !seen; ++k) seen = n.dot(p - all.vertices[f[k]]) > 0;
+      if (!seen) continue;
+    }
+    Eigen::Vector3i g;
+    for (int k = 0; k < 3; ++k) {
+      int& r = remap[f[k]];
+      if (r < 0) {
+        r = out.mesh.num_vertices();
+        out.mesh.vertices.push_back(all.vertices[f[k]]);
+        out.vertex_axis.push_back(axis_of[f[k]]);
+        out.vertex_grad.push_back(grad_of[f[k]]);
+      }
+      g[k] = r;
+    }
+    out.mesh.faces.push_back(g);
+  }
+  return out;
+}
+
+void ChainVertexGradient(const BlobField& field, const LevelSetMesh& mesh,
+                         const std::vector<Eigen::Vector3d>& dL_dvertices, double* grad) {
+  for (int i = 0; i < mesh.mesh.num_vertices(); ++i) {
+    const int axis = mesh.vertex_axis[i];
+    const double gf = mesh.vertex_grad[i][axis];
+    if (gf == 0) continue;
+    // dL/dtheta += dL/dx . dx/dtheta = -(dL/dx)_axis / (grad f)_axis * df/dtheta.
+    field.AccumulateParameterGradient(mesh.mesh.vertices[i], -dL_dvertices[i][axis] / gf, grad);
+  }
+}
+
+double MeshArea(const Mesh& mesh, std::vector<Eigen::Vector3d>* dA) {
+  if (dA) dA->assign(mesh.vertices.size(), Eigen::Vector3d::Zero());
+  double area = 0;
+  for (const Eigen::Vector3i& f : mesh.faces) {
+    const Eigen::Vector3d& a = mesh.vertices[f[0]];
+    const Eigen::Vector3d& b = mesh.vertices[f[1]];
+    const Eigen::Vector3d& c = mesh.vertices[f[2]];
+    const Eigen::Vector3d n = (b - a).cross(c - a);
+    const double len = n.norm();
+    area += 0.5 * len;
+    if (!dA || len == 0) continue;
+    // d(|n|/2)/da = 0.5 (n/|n|) x (c - b) etc.: the gradient of a triangle's area at a vertex is half the
+    // unit normal crossed with the opposite edge.
+    const Eigen::Vector3d u = n / len;
+    (*dA)[f[0]] += 0.5 * u.cross(c - b);
+    (*dA)[f[1]] += 0.5 * u.cross(a - c);
+    (*dA)[f[2]] += 0.5 * u.cross(b - a);
+  }
+  return area;
+}
+
+}  // namespace umbra::recon::synthesis

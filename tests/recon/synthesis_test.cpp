@@ -1,0 +1,172 @@
+// Analysis-by-synthesis (recon/synthesis): the blob field's derivatives, the level-set mesh's orientation
+// and the full chain d(objective)/d(blob parameters) against central finite differences, on captures the
+// shared renderer made.
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+
+#include "recon/synthesis/blob_field.h"
+#include "recon/synthesis/level_set_mesh.h"
+#include "recon/synthesis/synthesis_objective.h"
+#include "sim/scenes.h"
+#include "sim/transient_renderer.h"
+
+namespace umbra::recon::synthesis {
+namespace {
+
+BlobField FourBlobs(double sigma0 = 0.05) {
+  std::vector<Blob> blobs;
+  const double s = 0.035;
+  blobs.push_back({Eigen::Vector3d(-0.03, -0.02, 0.50), s, 2.0});
+  blobs.push_back({Eigen::Vector3d(0.04, -0.01, 0.52), 0.8 * s, 2.5});
+  blobs.push_back({Eigen::Vector3d(0.00, 0.05, 0.49), s, 1.8});
+  blobs.push_back({Eigen::Vector3d(0.01, 0.00, 0.55), 0.9 * s, 1.5});
+  return BlobField(blobs, sigma0);
+}
+
+TEST(BlobField, ParameterGradientMatchesFiniteDifferences) {
+  const BlobField field = FourBlobs();
+  std::vector<double> theta = field.Parameters();
+  const Eigen::Vector3d x(0.01, 0.01, 0.47);
+  std::vector<double> grad(theta.size(), 0.0);
+  field.AccumulateParameterGradient(x, 1.0, grad.data());
+  for (size_t i = 0; i < theta.size(); ++i) {
+    const double h = 1e-6;
+    std::vector<double> p = theta, m = theta;
+    p[i] += h, m[i] -= h;
+    const double fd = (BlobField::FromParameters(p.data(), field.num_blobs(), field.sigma0()).Value(x) -
+                       BlobField::FromParameters(m.data(), field.num_blobs(), field.sigma0()).Value(x)) /
+                      (2 * h);
+    EXPECT_NEAR(grad[i], fd, 1e-6 * (1 + std::abs(fd))) << "parameter " << i;
+  }
+  // Round trip of the parameterisation; sigma stays below sigma0.
+  const BlobField back = BlobField::FromParameters(theta.data(), field.num_blobs(), field.sigma0());
+  for (int b = 0; b < field.num_blobs(); ++b) {
+    EXPECT_NEAR(back.blobs()[b].sigma, field.blobs()[b].sigma, 1e-12);
+    EXPECT_NEAR(back.blobs()[b].weight, field.blobs()[b].weight, 1e-12);
+    EXPECT_LT(back.blobs()[b].sigma, field.sigma0());
+  }
+}
+
+TEST(LevelSetMesh, VerticesLieOnTheLevelSetAndNormalsPointOut) {
+  // One blob: the level set is the sphere of radius sigma sqrt(2 ln(w / level)).
+  const double sigma = 0.04, w = 3.0;
+  const BlobField field({{Eigen::Vector3d(0.01, -0.02, 0.5), sigma, w}}, 0.05);
+  LevelSetMeshOptions o;
+  o.spacing = 0.02;  // coarse: accuracy comes from the root on each edge
+  const LevelSetMesh m = MeshLevelSet(field, o);
+  ASSERT_GT(m.mesh.num_faces(), 20);
+  const double r = sigma * std::sqrt(2 * std::log(w));
+  for (const auto& v : m.mesh.vertices) EXPECT_NEAR((v - field.blobs()[0].centre).norm(), r, 1e-9);
+  double outward = 0;
+  for (int f = 0; f < m.mesh.num_faces(); ++f) {
+    const Eigen::Vector3i& t = m.mesh.faces[f];
+    const Eigen::Vector3d c = (m.mesh.vertices[t[0]] + m.mesh.vertices[t[1]] + m.mesh.vertices[t[2]]) / 3;
+    outward += m.mesh.face_normal(f).dot((c - field.blobs()[0].centre).normalized()) > 0.5 ? 1 : 0;
+  }
+  EXPECT_EQ(outward, m.mesh.num_faces());
+  // Culling for a wall at z = 0: only the half facing the wall (normals toward -z) stays.
+  o.facing_points = {Eigen::Vector3d(-0.3, -0.3, 0), Eigen::Vector3d(0.3, 0.3, 0)};
+  const LevelSetMesh front = MeshLevelSet(field, o);
+  EXPECT_LT(front.mesh.num_faces(), m.mesh.num_faces());
+  EXPECT_GT(front.mesh.num_faces(), m.mesh.num_faces() / 4);
+  for (int f = 0; f < front.mesh.num_faces(); ++f) EXPECT_LT(front.mesh.face_normal(f).z(), 0.7);
+}
+
+// A confocal 8x8 capture of a tilted plate (the "measurement") with a Gaussian IRF and a background.
+Capture PlateCapture(bool with_background) {
+  sim::SceneOptions so;
+  so.depth_m = 0.52;
+  so.size_m = 0.16;
+  so.tilt_deg = 20;
+  auto mesh = sim::MakeScene("builtin:plate", so);
+  EXPECT_TRUE(mesh.ok());
+  Capture c;
+  c.geometry = ScanGeometry::ConfocalGrid({8, 8}, 0.4);
+  c.time = TimeAxis{96, PicosecondsToSeconds(32.0), MetresToSeconds(0.8), false};
+  SensorModel sm = SensorModel::Ideal();
+  sm.irf.sigma_ps = 30;
+  if (with_background) sm.background_counts_per_bin = 0.5;
+  c.sensor_model = sm;
+  sim::RenderOptions ro;
+  ro.convolve_irf = true;
+  ro.scale = 1e5;
+  EXPECT_TRUE(sim::RenderTransients(*mesh, ro, &c).ok());
+  for (float& h : c.histograms) h += static_cast<float>(sm.background_counts_per_bin);
+  return c;
+}
+
+void CheckObjectiveGradient(SynthesisLoss loss, bool background) {
+  const Capture c = PlateCapture(background);
+  SynthesisObjectiveOptions oo;
+  oo.loss = loss;
+  oo.eta = 0.05;
+  oo.mesh_spacing = 0.02;
+  oo.float_kernel = false;  // the double kernel: finite differences need the last digits
+  auto obj = SynthesisObjective::Make(c, oo);
+  ASSERT_TRUE(obj.ok()) << obj.status().ToString();
+  const BlobField field = FourBlobs();
+  const std::vector<double> theta = field.Parameters();
+  double value = 0;
+  std::vector<double> grad;
+  ASSERT_TRUE((*obj)->Evaluate(field, &value, &grad).ok());
+  EXPECT_GT(value, 0);
+  ASSERT_EQ(grad.size(), theta.size());
+  double max_g = 0;
+  for (double g : grad) max_g = std::max(max_g, std::abs(g));
+  ASSERT_GT(max_g, 0);
+  for (size_t i = 0; i < theta.size(); ++i) {
+    const double h = 1e-6;
+    std::vector<double> p = theta, m = theta;
+    p[i] += h, m[i] -= h;
+    double vp = 0, vm = 0;
+    ASSERT_TRUE((*obj)->Evaluate(BlobField::FromParameters(p.data(), 4, field.sigma0()), &vp, nullptr).ok());
+    ASSERT_TRUE((*obj)->Evaluate(BlobField::FromParameters(m.data(), 4, field.sigma0()), &vm, nullptr).ok());
+    const double fd = (vp - vm) / (2 * h);
+    EXPECT_NEAR(grad[i], fd, 2e-3 * max_g + 1e-3 * std::abs(fd))
+        << SynthesisLossName(loss) << " parameter " << i << " (blob " << i / kParamsPerBlob << ")";
+  }
+}
+
+TEST(SynthesisObjective, GradientMatchesFiniteDifferencesPoisson) {
+  CheckObjectiveGradient(SynthesisLoss::kPoisson, false);
+}
+TEST(SynthesisObjective, GradientMatchesFiniteDifferencesPoissonWithBackground) {
+  CheckObjectiveGradient(SynthesisLoss::kPoisson, true);
+}
+TEST(SynthesisObjective, GradientMatchesFiniteDifferencesL2) {
+  CheckObjectiveGradient(SynthesisLoss::kL2, true);
+}
+
+}  // namespace
+}  // namespace umbra::recon::synthesis
+
+namespace umbra::recon::synthesis {
+namespace {
+
+// The chain rule alone (no renderer): the level-set mesh's area against finite differences.
+TEST(LevelSetMesh, AreaGradientChainMatchesFiniteDifferences) {
+  const BlobField field = FourBlobs();
+  LevelSetMeshOptions o;
+  o.spacing = 0.02;
+  const std::vector<double> theta = field.Parameters();
+  auto area = [&](const std::vector<double>& t) {
+    return MeshArea(MeshLevelSet(BlobField::FromParameters(t.data(), 4, field.sigma0()), o).mesh, nullptr);
+  };
+  const LevelSetMesh m = MeshLevelSet(field, o);
+  std::vector<Eigen::Vector3d> dA;
+  MeshArea(m.mesh, &dA);
+  std::vector<double> grad(theta.size(), 0.0);
+  ChainVertexGradient(field, m, dA, grad.data());
+  for (size_t i = 0; i < theta.size(); ++i) {
+    const double h = 1e-6;
+    std::vector<double> p = theta, q = theta;
+    p[i] += h, q[i] -= h;
+    const double fd = (area(p) - area(q)) / (2 * h);
+    EXPECT_NEAR(grad[i], fd, 1e-5 * (1 + std::abs(fd))) << "parameter " << i;
+  }
+}
+
+}  // namespace
+}  // namespace umbra::recon::synthesis
