@@ -13,6 +13,7 @@ umbra_add_library(recon
     surface.cpp
     synthesis/blob_field.cpp
     synthesis/level_set_mesh.cpp
+    synthesis/synthesis_method.cpp
     synthesis/synthesis_objective.cpp
   # DESIGN.md section 1: recon uses sim's renderer as its forward model (synthesis).
   PUBLIC_DEPS umbra_core umbra_sim

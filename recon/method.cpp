@@ -6,6 +6,7 @@
 #include "recon/fk.h"
 #include "recon/lct.h"
 #include "recon/phasor.h"
+#include "recon/synthesis/synthesis_method.h"
 #include "recon/timer.h"
 
 namespace umbra::recon {
@@ -51,11 +52,13 @@ nlohmann::json ReconSummary::ToJson() const {
   nlohmann::json t = nlohmann::json::object();
   for (const auto& [stage, s] : timings_s) t[stage] = s;
   if (!t.contains("total")) t["total"] = total_s();
-  return {{"method", method}, {"threads", threads},       {"timings_s", t},
-          {"used", used},     {"parameters", parameters}, {"notes", notes}};
+  nlohmann::json j = {{"method", method}, {"threads", threads},       {"timings_s", t},
+                      {"used", used},     {"parameters", parameters}, {"notes", notes}};
+  j.update(fit);
+  return j;
 }
 
-std::vector<std::string> MethodNames() { return {"bp", "fbp", "lct", "fk", "phasor"}; }
+std::vector<std::string> MethodNames() { return {"bp", "fbp", "lct", "fk", "phasor", "synthesis"}; }
 
 Result<std::unique_ptr<ReconstructionMethod>> MakeMethod(const std::string& name) {
   std::unique_ptr<ReconstructionMethod> m;
@@ -64,6 +67,7 @@ Result<std::unique_ptr<ReconstructionMethod>> MakeMethod(const std::string& name
   if (name == "lct") m = std::make_unique<LctMethod>();
   if (name == "fk") m = std::make_unique<FkMethod>();
   if (name == "phasor") m = std::make_unique<PhasorMethod>();
+  if (name == "synthesis") m = std::make_unique<synthesis::SynthesisMethod>();
   if (!m)
     return InvalidArgumentError(
         fmt::format("unknown method '{}' (known: {})", name, fmt::join(MethodNames(), ", ")));

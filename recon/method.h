@@ -52,6 +52,8 @@ struct ReconSummary {
   nlohmann::json used = nlohmann::json::object();
   nlohmann::json parameters = nlohmann::json::object();  // method-specific parameters as actually applied
   std::vector<std::string> notes;
+  // Top-level report.json keys of fitted methods (DESIGN.md 6: `residual`, `iterations`, ...).
+  nlohmann::json fit = nlohmann::json::object();
 
   void AddTiming(const std::string& stage, double seconds) { timings_s.emplace_back(stage, seconds); }
   double total_s() const;
@@ -65,11 +67,13 @@ class ReconstructionMethod {
   // Reconstructs `capture`; the method keeps FFT plans and kernels between calls of equal size.
   virtual Result<Volume> Reconstruct(const Capture& capture, const ReconOptions& options,
                                      ReconSummary* summary) = 0;
+  // Files beyond those of WriteReconstruction (e.g. synthesis: predicted.h5), written into `dir` after it.
+  virtual Status WriteExtraOutputs(const std::string& dir) const { return Status::Ok(); }
 };
 
 // The methods this build has, in the order `umbra reconstruct --help` lists them.
 std::vector<std::string> MethodNames();
-// "bp", "fbp", "lct", "fk", "phasor"; InvalidArgument naming the known methods otherwise.
+// "bp", "fbp", "lct", "fk", "phasor", "synthesis"; InvalidArgument naming the known methods otherwise.
 Result<std::unique_ptr<ReconstructionMethod>> MakeMethod(const std::string& name);
 
 }  // namespace umbra::recon

@@ -1,5 +1,5 @@
-// `umbra reconstruct --method bp|fbp|lct|fk|phasor --in C.h5 --out DIR [--volume ... --voxels N]`: runs one
-// reconstruction method and writes the files of DESIGN.md section 3.
+// `umbra reconstruct --method bp|fbp|lct|fk|phasor|synthesis --in C.h5 --out DIR [--volume ... --voxels N]`:
+// runs one reconstruction method and writes the files of DESIGN.md section 3.
 #include <fmt/format.h>
 
 #include <chrono>
@@ -38,7 +38,7 @@ class ReconstructCommand : public Command {
     sub.description(
         "Reconstruct the hidden scene of a capture; writes volume.h5, surface.ply, depth.exr, "
         "depth.png, mip.png and report.json into --out");
-    sub.add_option("--method", method_, "bp | fbp | lct | fk | phasor")->required();
+    sub.add_option("--method", method_, "bp | fbp | lct | fk | phasor | synthesis")->required();
     sub.add_option("--in", in_, "capture (native HDF5, tal, Zaragoza, LCT .mat, phasor .mat, galvo folder)")
         ->required();
     sub.add_option("--out", out_, "output folder")->required();
@@ -102,6 +102,7 @@ class ReconstructCommand : public Command {
     report["timings_s"]["total"] = seconds();  // reading and reconstruction; writing the files excluded
     nlohmann::json final_report = report;
     UMBRA_RETURN_IF_ERROR(recon::WriteReconstruction(out_, *volume, surface_, &final_report));
+    UMBRA_RETURN_IF_ERROR(method->WriteExtraOutputs(out_));
 
     nlohmann::json out = {{"method", method_},
                           {"out", out_},

@@ -3,3 +3,5 @@ target_link_libraries(recon_bench PRIVATE umbra_recon umbra_sim OpenMP::OpenMP_C
 target_compile_definitions(recon_bench PRIVATE UMBRA_DEFAULT_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
 add_executable(evaluate_example evaluate_example.cpp)
 target_link_libraries(evaluate_example PRIVATE umbra_sim umbra_core)
+add_executable(synthesis_bench synthesis_bench.cpp)
+target_link_libraries(synthesis_bench PRIVATE umbra_recon umbra_sim OpenMP::OpenMP_CXX)

@@ -170,3 +170,73 @@ TEST(LevelSetMesh, AreaGradientChainMatchesFiniteDifferences) {
 
 }  // namespace
 }  // namespace umbra::recon::synthesis
+
+#include "recon/evaluate.h"
+#include "recon/method.h"
+#include "recon/surface.h"
+#include "recon/synthesis/synthesis_method.h"
+#include "sim/sensor_simulation.h"
+
+namespace umbra::recon::synthesis {
+namespace {
+
+struct Scene {
+  Mesh truth;
+  Capture capture;
+};
+
+// 16 x 16 x 256 captures of the shared renderer, 32 ps bins, a 60 ps FWHM IRF, photon counts (Poisson)
+// with `photons` expected signal counts in all.
+Scene MakeCapture(const std::string& spec, double depth, double size, double tilt_deg, bool confocal,
+                  double photons = 2e6, std::uint64_t seed = 1) {
+  sim::SceneOptions so;
+  so.depth_m = depth;
+  so.size_m = size;
+  so.tilt_deg = tilt_deg;
+  Scene s;
+  auto mesh = sim::MakeScene(spec, so);
+  EXPECT_TRUE(mesh.ok()) << mesh.status().ToString();
+  s.truth = *mesh;
+  Capture& c = s.capture;
+  c.geometry = confocal ? ScanGeometry::ConfocalGrid({16, 16}, 0.6)
+                        : ScanGeometry::SingleLaserGrid(Eigen::Vector3d(0.05, 0.0, 0.0), {16, 16}, 0.6);
+  c.time = TimeAxis{256, PicosecondsToSeconds(32.0), 0.0, false};
+  EXPECT_TRUE(sim::RenderTransients(s.truth, sim::RenderOptions{}, &c).ok());
+  double total = 0;
+  for (float v : c.histograms) total += v;
+  for (float& v : c.histograms) v = static_cast<float>(v * photons / total);
+  SensorModel sm;
+  sm.irf.sigma_ps = 25.5;
+  sm.dark_count_rate_hz = 0;
+  sm.background_counts_per_bin = 0.01;
+  sim::SensorSimulationOptions sso;
+  sso.seed = seed;
+  EXPECT_TRUE(sim::SimulateSensor(sm, sso, &c).ok());
+  return s;
+}
+
+Evaluation Evaluate(const Volume& v, const Mesh& truth) {
+  const DepthMap d = ExtractDepthMap(v, SurfaceOptions{});
+  return EvaluateDepth(d.depth, TruthDepthMap(truth, v.x, v.y), v.voxel_size_x() * v.voxel_size_y());
+}
+
+TEST(SynthesisMethod, TiltedPlateConfocal) {
+  const Scene s = MakeCapture("builtin:plate", 0.5, 0.3, 30, true);
+  auto m = MakeMethod("synthesis");
+  ASSERT_TRUE(m.ok());
+  ReconSummary summary;
+  auto v = (*m)->Reconstruct(s.capture, ReconOptions{}, &summary);
+  ASSERT_TRUE(v.ok()) << v.status().ToString();
+  const Evaluation e = Evaluate(*v, s.truth);
+  auto lct = MakeMethod("lct");
+  auto lv = (*lct)->Reconstruct(s.capture, ReconOptions{}, nullptr);
+  ASSERT_TRUE(lv.ok());
+  const Evaluation el = Evaluate(*lv, s.truth);
+  std::cout << "synthesis " << e.ToJson().dump() << "\nlct " << el.ToJson().dump() << "\n"
+            << summary.ToJson().dump(1) << "\n";
+  EXPECT_GE(e.coverage, 0.9);
+  EXPECT_LE(e.median_abs_depth_error_m, 0.005);
+}
+
+}  // namespace
+}  // namespace umbra::recon::synthesis

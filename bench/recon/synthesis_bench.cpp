@@ -1,0 +1,169 @@
+// Analysis-by-synthesis on simulated 16 x 16 x 256 captures (issue 10): wall time at the default settings,
+// renders per second inside the loop, where the time goes (render, gradient, meshing, solver), and the
+// quality against the ground truth beside the lct / bp baseline on the same data.
+//   synthesis_bench [--scene builtin:plate|builtin:sphere|builtin:mannequin|PLY] [--depth M] [--size M]
+//                   [--tilt DEG] [--nonconfocal] [--photons N] [--seed S] [--threads N]
+//                   [--levels L] [--iterations N] [--sigma0 M] [--eta E] [--l2] [--grid N] [--bins N]
+#include <omp.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+
+#include "recon/evaluate.h"
+#include "recon/method.h"
+#include "recon/surface.h"
+#include "recon/synthesis/synthesis_method.h"
+#include "sim/scenes.h"
+#include "sim/sensor_simulation.h"
+#include "sim/transient_renderer.h"
+
+namespace {
+
+using namespace umbra;
+
+recon::Evaluation Evaluate(const Volume& v, const Mesh& truth) {
+  const recon::DepthMap d = recon::ExtractDepthMap(v, recon::SurfaceOptions{});
+  return recon::EvaluateDepth(d.depth, recon::TruthDepthMap(truth, v.x, v.y),
+                              v.voxel_size_x() * v.voxel_size_y());
+}
+
+void Print(const char* name, const recon::Evaluation& e, double seconds, double depth) {
+  std::printf("%-10s coverage %.3f  median |dz| %.2f mm (%.2f %% of %.2f m)  excess %.2f  time %.2f s\n",
+              name, e.coverage, 1e3 * e.median_abs_depth_error_m, 100 * e.median_abs_depth_error_m / depth,
+              depth, e.excess_fraction, seconds);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string scene = "builtin:plate";
+  double depth = 0.5, size = 0.3, tilt = 0, photons = 2e6;
+  bool confocal = true;
+  int threads = 0, grid = 16, bins = 256;
+  std::uint64_t seed = 1;
+  recon::synthesis::SynthesisOptions so;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto next = [&]() -> const char* {
+      if (i + 1 >= argc) {
+        std::fprintf(stderr, "%s needs a value\n", a.c_str());
+        std::exit(2);
+      }
+      return argv[++i];
+    };
+    if (a == "--scene")
+      scene = next();
+    else if (a == "--depth")
+      depth = std::atof(next());
+    else if (a == "--size")
+      size = std::atof(next());
+    else if (a == "--tilt")
+      tilt = std::atof(next());
+    else if (a == "--nonconfocal")
+      confocal = false;
+    else if (a == "--photons")
+      photons = std::atof(next());
+    else if (a == "--seed")
+      seed = std::strtoull(next(), nullptr, 10);
+    else if (a == "--threads")
+      threads = std::atoi(next());
+    else if (a == "--levels")
+      so.levels = std::atoi(next());
+    else if (a == "--iterations")
+      so.iterations_per_level = std::atoi(next());
+    else if (a == "--sigma0")
+      so.sigma0_m = std::atof(next());
+    else if (a == "--eta")
+      so.eta = std::atof(next());
+    else if (a == "--init")
+      so.initialisation = next();
+    else if (a == "--init-threshold")
+      so.init_threshold = std::atof(next());
+    else if (a == "--l2")
+      so.loss = recon::synthesis::SynthesisLoss::kL2;
+    else if (a == "--grid")
+      grid = std::atoi(next());
+    else if (a == "--bins")
+      bins = std::atoi(next());
+    else {
+      std::fprintf(stderr, "unknown argument %s\n", a.c_str());
+      return 2;
+    }
+  }
+  sim::SceneOptions sc;
+  sc.depth_m = depth;
+  sc.size_m = size;
+  sc.tilt_deg = tilt;
+  auto mesh = sim::MakeScene(scene, sc);
+  if (!mesh.ok()) {
+    std::fprintf(stderr, "%s\n", mesh.status().ToString().c_str());
+    return 1;
+  }
+  Capture c;
+  c.geometry = confocal ? ScanGeometry::ConfocalGrid({grid, grid}, 0.6)
+                        : ScanGeometry::SingleLaserGrid(Eigen::Vector3d(0.05, 0.0, 0.0), {grid, grid}, 0.6);
+  c.time = TimeAxis{bins, PicosecondsToSeconds(32.0 * 256 / bins), 0.0, false};
+  sim::RenderOptions ro;
+  ro.threads = threads;
+  if (Status st = sim::RenderTransients(*mesh, ro, &c); !st.ok()) {
+    std::fprintf(stderr, "%s\n", st.ToString().c_str());
+    return 1;
+  }
+  double total = 0;
+  for (float v : c.histograms) total += v;
+  for (float& v : c.histograms) v = static_cast<float>(v * photons / total);
+  SensorModel sm;
+  sm.dark_count_rate_hz = 0;
+  sm.background_counts_per_bin = 0.01;
+  sim::SensorSimulationOptions sso;
+  sso.seed = seed;
+  if (Status st = sim::SimulateSensor(sm, sso, &c); !st.ok()) return 1;
+
+  recon::ReconOptions opt;
+  opt.threads = threads;
+  std::printf("%s at %.2f m, %.2f m, tilt %.0f deg, %s %dx%dx%d, %.3g photons, %d threads\n", scene.c_str(),
+              depth, size, tilt, confocal ? "confocal" : "one laser", grid, grid, bins, photons,
+              threads > 0 ? threads : omp_get_max_threads());
+  const char* base = confocal ? "lct" : "bp";
+  auto bm = recon::MakeMethod(base);
+  recon::ReconSummary bs;
+  auto bv = (*bm)->Reconstruct(c, opt, &bs);
+  if (!bv.ok()) return 1;
+  Print(base, Evaluate(*bv, *mesh), bs.total_s(), depth);
+
+  recon::synthesis::SynthesisMethod m(so);
+  recon::ReconSummary s;
+  auto v = m.Reconstruct(c, opt, &s);
+  if (!v.ok()) {
+    std::fprintf(stderr, "synthesis: %s\n", v.status().ToString().c_str());
+    return 1;
+  }
+  Print("synthesis", Evaluate(*v, *mesh), s.total_s(), depth);
+  {
+    const Image md = recon::TruthDepthMap(m.surface(), v->x, v->y);
+    Print("meshdepth",
+          recon::EvaluateDepth(md, recon::TruthDepthMap(*mesh, v->x, v->y),
+                               v->voxel_size_x() * v->voxel_size_y()),
+          0, depth);
+  }
+  const auto j = s.ToJson();
+  std::printf(
+      "  blobs %d  triangles %d  iterations %d  renders %d + gradients %d  renders/s %.1f  "
+      "contributions/s %.3g  residual %.4f\n",
+      j["blobs"].get<int>(), j["triangles"].get<int>(), j["iterations"].get<int>(), j["renders"].get<int>(),
+      j["gradients"].get<int>(), j["renders_per_s"].get<double>(), j["contributions_per_s"].get<double>(),
+      j["residual"].get<double>());
+  std::printf("  time split:");
+  for (const auto& [stage, sec] : s.timings_s) std::printf(" %s %.2f s", stage.c_str(), sec);
+  std::printf("\n");
+  for (const auto& l : j["levels"])
+    std::printf(
+        "  level %d: downsample %d, spacing %.4f m, blobs %d (-%d +%d), %d iterations, cost %.4f -> %.4f, "
+        "%.2f s\n",
+        l["level"].get<int>(), l["time_downsample"].get<int>(), l["mesh_spacing_m"].get<double>(),
+        l["blobs"].get<int>(), l["pruned"].get<int>(), l["added"].get<int>(), l["iterations"].get<int>(),
+        l["cost_initial"].get<double>(), l["cost_final"].get<double>(), l["seconds"].get<double>());
+  return 0;
+}

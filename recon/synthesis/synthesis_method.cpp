@@ -1,0 +1,467 @@
+#include "recon/synthesis/synthesis_method.h"
+
+#include <ceres/gradient_problem.h>
+#include <ceres/gradient_problem_solver.h>
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+
+#include "core/capture_io.h"
+#include "core/mesh_io.h"
+#include "core/png_io.h"
+#include "core/volume_io.h"
+#include "recon/surface.h"
+#include "recon/timer.h"
+
+namespace umbra::recon::synthesis {
+namespace {
+
+// Median distance from each wall point to its nearest neighbour.
+double WallSpacing(const ScanGeometry& g) {
+  const auto& p = g.is_confocal() || g.sensor_points.size() > 1 ? g.sensor_points : g.laser_points;
+  std::vector<double> nn;
+  for (size_t i = 0; i < p.size(); ++i) {
+    double best = INFINITY;
+    for (size_t j = 0; j < p.size(); ++j)
+      if (j != i) best = std::min(best, (p[i] - p[j]).norm());
+    if (std::isfinite(best) && best > 0) nn.push_back(best);
+  }
+  if (nn.empty()) return 0.0;
+  std::nth_element(nn.begin(), nn.begin() + nn.size() / 2, nn.end());
+  return nn[nn.size() / 2];
+}
+
+// The unconstrained parameters Ceres sees: centres in units of sigma0 (so every parameter is of order one
+// and L-BFGS's first step is sensible), u and v as they are.
+class BlobCost final : public ceres::FirstOrderFunction {
+ public:
+  BlobCost(SynthesisObjective* objective, int blobs, double sigma0)
+      : objective_(objective), blobs_(blobs), sigma0_(sigma0) {}
+  bool Evaluate(const double* p, double* cost, double* gradient) const override {
+    std::vector<double> theta(p, p + NumParameters());
+    for (size_t i = 0; i < theta.size(); ++i)
+      if (i % kParamsPerBlob < 3) theta[i] *= sigma0_;
+    std::vector<double> g;
+    const BlobField field = BlobField::FromParameters(theta.data(), blobs_, sigma0_);
+    if (!objective_->Evaluate(field, cost, gradient ? &g : nullptr).ok()) return false;
+    if (gradient)
+      for (size_t i = 0; i < g.size(); ++i) gradient[i] = g[i] * (i % kParamsPerBlob < 3 ? sigma0_ : 1.0);
+    return std::isfinite(*cost);
+  }
+  int NumParameters() const override { return blobs_ * kParamsPerBlob; }
+
+ private:
+  SynthesisObjective* objective_;
+  int blobs_;
+  double sigma0_;
+};
+
+// Depth along +z of the first point of the column (x, y) where the field reaches its level, searched over
+// [z0, z1]; NaN when it does not.
+double FrontDepth(const BlobField& field, double x, double y, double z0, double z1, double step) {
+  double prev = z0;
+  for (double z = z0; z <= z1; z += step) {
+    if (field.Value(Eigen::Vector3d(x, y, z)) > field.level()) {
+      double lo = prev, hi = z;
+      for (int it = 0; it < 40; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        (field.Value(Eigen::Vector3d(x, y, mid)) > field.level() ? hi : lo) = mid;
+      }
+      return 0.5 * (lo + hi);
+    }
+    prev = z;
+  }
+  return NAN;
+}
+
+// Moves each blob along z so that the level set's front above it lies at its target depth (two passes:
+// neighbours move too).
+void PlaceFronts(std::vector<Blob>* blobs, const std::vector<double>& target, double sigma0) {
+  for (int pass = 0; pass < 3; ++pass) {
+    const BlobField field(*blobs, sigma0);
+    std::vector<double> shift(blobs->size(), 0.0);
+    for (size_t i = 0; i < blobs->size(); ++i) {
+      const Blob& b = (*blobs)[i];
+      const double zf = FrontDepth(field, b.centre.x(), b.centre.y(), b.centre.z() - 4 * sigma0, b.centre.z(),
+                                   0.05 * sigma0);
+      if (std::isfinite(zf)) shift[i] = target[i] - zf;
+    }
+    for (size_t i = 0; i < blobs->size(); ++i) (*blobs)[i].centre.z() += shift[i];
+  }
+}
+
+struct LevelReport {
+  int level = 0, time_downsample = 1, blobs_in = 0, blobs_pruned = 0, blobs_added = 0, iterations = 0;
+  double mesh_spacing_m = 0, cost_initial = 0, cost_final = 0, seconds = 0;
+  std::string termination;
+  nlohmann::json ToJson() const {
+    return {{"level", level},
+            {"time_downsample", time_downsample},
+            {"mesh_spacing_m", mesh_spacing_m},
+            {"blobs", blobs_in},
+            {"pruned", blobs_pruned},
+            {"added", blobs_added},
+            {"iterations", iterations},
+            {"cost_initial", cost_initial},
+            {"cost_final", cost_final},
+            {"seconds", seconds},
+            {"termination", termination}};
+  }
+};
+
+// Blobs whose centre lies outside the surface (the field there below half the level) only dent the
+// surface; they are removed.
+std::vector<Blob> Prune(const BlobField& field) {
+  std::vector<Blob> kept;
+  for (const Blob& b : field.blobs())
+    if (field.Value(b.centre) >= 0.5 * field.level()) kept.push_back(b);
+  return kept;
+}
+
+// Blobs where the residual shows light the model lacks: the positive residual max(0, y - mu) is
+// reconstructed with the baseline method and a blob is put (its front at the surface found) wherever that
+// surface has no blob within one seed spacing. Only when the positive residual is significant: above twice
+// what Poisson noise alone leaves, sum_b sqrt(mu_b / (2 pi)) (the mean positive part of a N(0, mu) draw).
+Result<std::vector<Blob>> AddFromResidual(const BlobField& field, const Capture& observed,
+                                          const std::vector<float>& predicted, ReconstructionMethod* baseline,
+                                          const ReconOptions& options, double spacing, double front_offset,
+                                          double weight, int max_new) {
+  std::vector<Blob> added;
+  Capture residual = observed;
+  residual.sensor_model.reset();
+  residual.raw_counts.clear();
+  double excess = 0, noise = 0;
+  for (size_t i = 0; i < residual.histograms.size(); ++i) {
+    const double r = observed.histograms[i] - predicted[i];
+    residual.histograms[i] = static_cast<float>(std::max(0.0, r));
+    excess += std::max(0.0, r);
+    noise += std::sqrt(std::max(0.0f, predicted[i]) / (2 * M_PI));
+  }
+  if (excess < 2 * noise || max_new <= 0) return added;
+  ReconOptions ro = options;
+  ro.use_sensor_model = false;
+  auto vol = baseline->Reconstruct(residual, ro, nullptr);
+  if (!vol.ok()) return vol.status().WithContext("synthesis: residual reconstruction");
+  SurfaceOptions so;
+  so.threshold = 0.5;
+  const DepthMap d = ExtractDepthMap(*vol, so);
+  struct Candidate {
+    float strength;
+    Eigen::Vector3d centre;
+  };
+  std::vector<Candidate> cand;
+  for (int ix = 0; ix < vol->nx; ++ix)
+    for (int iy = 0; iy < vol->ny; ++iy) {
+      const int col = ImageCol(ix, vol->nx), row = ImageRow(iy, vol->ny);
+      const float z = d.depth.at(col, row);
+      if (std::isfinite(z))
+        cand.push_back({d.intensity.at(col, row), Eigen::Vector3d(vol->x[ix], vol->y[iy], z + front_offset)});
+    }
+  std::sort(cand.begin(), cand.end(),
+            [](const Candidate& a, const Candidate& b) { return a.strength > b.strength; });
+  const double sigma = 0.6 * field.sigma0();
+  for (const Candidate& c : cand) {
+    if (static_cast<int>(added.size()) >= max_new) break;
+    bool near = false;
+    for (const Blob& b : field.blobs()) near = near || (b.centre - c.centre).norm() < spacing;
+    for (const Blob& b : added) near = near || (b.centre - c.centre).norm() < spacing;
+    if (!near) added.push_back({c.centre, sigma, weight});
+  }
+  return added;
+}
+
+// Median of centre z minus front depth over the blobs (how far behind the surface the centres sit).
+double MedianFrontOffset(const BlobField& field) {
+  std::vector<double> off;
+  for (const Blob& b : field.blobs()) {
+    const double zf = FrontDepth(field, b.centre.x(), b.centre.y(), b.centre.z() - 4 * field.sigma0(),
+                                 b.centre.z(), 0.05 * field.sigma0());
+    if (std::isfinite(zf)) off.push_back(b.centre.z() - zf);
+  }
+  if (off.empty()) return 0.5 * field.sigma0();
+  std::nth_element(off.begin(), off.begin() + off.size() / 2, off.end());
+  return off[off.size() / 2];
+}
+
+// The wall-facing band of the level set on `grid`'s voxels: cos(angle of grad f to +z) times a Gaussian
+// of the distance (f - level) / |grad f| in units of the voxel depth.
+Volume FrontBand(const BlobField& field, const Volume& grid) {
+  Volume v = grid;
+  std::fill(v.values.begin(), v.values.end(), 0.0f);
+  const double dz = std::max(v.voxel_size_z(), 1e-4);
+  const Bounds sb = field.SupportBounds();
+#pragma omp parallel for schedule(dynamic, 1)
+  for (int ix = 0; ix < v.nx; ++ix)
+    for (int iy = 0; iy < v.ny; ++iy)
+      for (int iz = 0; iz < v.nz; ++iz) {
+        const Eigen::Vector3d x(v.x[ix], v.y[iy], v.z[iz]);
+        if (x.x() < sb.xmin || x.x() > sb.xmax || x.y() < sb.ymin || x.y() > sb.ymax || x.z() < sb.zmin ||
+            x.z() > sb.zmax)
+          continue;
+        Eigen::Vector3d g;
+        const double f = field.ValueAndGradient(x, &g);
+        const double gn = g.norm();
+        if (!(gn > 0) || g.z() <= 0) continue;
+        const double d = (f - field.level()) / gn / dz;
+        v.at(ix, iy, iz) = static_cast<float>(g.z() / gn * std::exp(-0.5 * d * d));
+      }
+  return v;
+}
+
+}  // namespace
+
+Status SynthesisOptions::Validate() const {
+  if (sigma0_m < 0) return InvalidArgumentError("synthesis: sigma0 must be > 0 (or 0 for the default)");
+  if (levels < 1 || levels > 4) return InvalidArgumentError("synthesis: levels must be in 1..4");
+  if (iterations_per_level < 0) return InvalidArgumentError("synthesis: iterations must be >= 0");
+  if (max_blobs < 1) return InvalidArgumentError("synthesis: max_blobs must be >= 1");
+  return Status::Ok();
+}
+
+nlohmann::json SynthesisParameters::ToJson() const {
+  return {
+      {"sigma0_m", sigma0_m}, {"eta", eta}, {"wall_spacing_m", wall_spacing_m}, {"bin_depth_m", bin_depth_m}};
+}
+
+SynthesisMethod::SynthesisMethod(SynthesisOptions options) : options_(std::move(options)) {}
+SynthesisMethod::~SynthesisMethod() = default;
+
+Result<Volume> SynthesisMethod::Reconstruct(const Capture& capture, const ReconOptions& options,
+                                            ReconSummary* summary) {
+  UMBRA_RETURN_IF_ERROR(options.Validate());
+  UMBRA_RETURN_IF_ERROR(options_.Validate());
+  StageTimer timer;
+  const int threads = ResolveThreads(options.threads);
+
+  // Parameters from the capture.
+  SynthesisParameters par;
+  par.wall_spacing_m = WallSpacing(capture.geometry);
+  par.bin_depth_m = 0.5 * capture.time.bin_width_m();
+  par.sigma0_m =
+      options_.sigma0_m > 0 ? options_.sigma0_m : std::max(par.wall_spacing_m, 4 * par.bin_depth_m);
+  if (!(par.sigma0_m > 0))
+    return InvalidArgumentError("synthesis: cannot derive sigma0 (the wall points have no spacing)");
+
+  SynthesisObjectiveOptions oo;
+  oo.loss = options_.loss;
+  oo.threads = threads;
+  oo.use_sensor_model = options.use_sensor_model;
+  oo.eta = 0;  // set below once D0 is known
+  UMBRA_ASSIGN_OR_RETURN(auto probe, SynthesisObjective::Make(capture, oo));
+  {
+    // Noise share of the no-surface deviance: an exact model leaves about one unit of deviance per bin
+    // with counts (Poisson), i.e. bins / D0 of the normalised objective.
+    long counted = 0;
+    for (float v : capture.histograms) counted += v > 0;
+    par.eta = options_.eta >= 0
+                  ? options_.eta
+                  : std::clamp(static_cast<double>(counted) / probe->no_surface_deviance(), 1e-3, 1e-1);
+  }
+  probe.reset();
+  observed_ = capture;
+
+  // Initialisation from a baseline's depth map.
+  const std::string init = !options_.initialisation.empty() ? options_.initialisation
+                           : capture.geometry.is_confocal() ? "lct"
+                                                            : "fbp";
+  UMBRA_ASSIGN_OR_RETURN(auto baseline, MakeMethod(init));
+  ReconOptions bo = options;
+  ReconSummary bsum;
+  auto bvol = baseline->Reconstruct(capture, bo, &bsum);
+  if (!bvol.ok()) return bvol.status().WithContext("synthesis: initial baseline");
+  SurfaceOptions seed_surface;
+  seed_surface.threshold = options_.init_threshold;
+  const DepthMap depth = ExtractDepthMap(*bvol, seed_surface);
+  std::vector<Eigen::Vector3d> seeds;
+  for (int ix = 0; ix < bvol->nx; ++ix)
+    for (int iy = 0; iy < bvol->ny; ++iy) {
+      const float z = depth.depth.at(ImageCol(ix, bvol->nx), ImageRow(iy, bvol->ny));
+      if (std::isfinite(z)) seeds.emplace_back(bvol->x[ix], bvol->y[iy], z);
+    }
+  if (seeds.empty()) return InvalidArgumentError("synthesis: the baseline reconstruction found no surface");
+  const int stride =
+      static_cast<int>(std::ceil(std::sqrt(static_cast<double>(seeds.size()) / options_.max_blobs)));
+  std::vector<Blob> blobs;
+  std::vector<double> target;
+  const double seed_spacing = std::max(bvol->voxel_size_x(), bvol->voxel_size_y()) * stride;
+  const double sigma = 0.6 * par.sigma0_m;
+  // Alone, a blob's level set is a sphere of half the seed spacing.
+  const double weight = std::exp(0.125 * seed_spacing * seed_spacing / (sigma * sigma));
+  for (int ix = 0; ix < bvol->nx; ix += stride)
+    for (int iy = 0; iy < bvol->ny; iy += stride) {
+      const float z = depth.depth.at(ImageCol(ix, bvol->nx), ImageRow(iy, bvol->ny));
+      if (!std::isfinite(z)) continue;
+      blobs.push_back({Eigen::Vector3d(bvol->x[ix], bvol->y[iy], z + 0.5 * seed_spacing), sigma, weight});
+      target.push_back(z);
+    }
+  PlaceFronts(&blobs, target, par.sigma0_m);
+  field_ = BlobField(blobs, par.sigma0_m);
+  summary->AddTiming("baseline", timer.Lap());
+
+  // Coarse to fine.
+  double render_s = 0, gradient_s = 0, meshing_s = 0, loss_s = 0, solver_s = 0, contributions = 0;
+  long renders = 0, gradients = 0, iterations = 0;
+  std::vector<LevelReport> reports;
+  std::unique_ptr<SynthesisObjective> objective;
+  ObjectiveEvaluation final_eval;
+  for (int level = 0; level < options_.levels; ++level) {
+    LevelReport rep;
+    rep.level = level;
+    int ds = 1 << (2 * (options_.levels - 1 - level));
+    while (ds > 1 && capture.time.bins / ds < 32) ds /= 2;
+    rep.time_downsample = ds;
+    rep.mesh_spacing_m = par.sigma0_m * (level == options_.levels - 1 ? 0.35 : 0.5);
+    oo.eta = par.eta;
+    oo.time_downsample = ds;
+    oo.mesh_spacing = rep.mesh_spacing_m;
+    oo.path_tolerance_bins = level == options_.levels - 1 ? 0.25 : 0.5;
+    UMBRA_ASSIGN_OR_RETURN(objective, SynthesisObjective::Make(capture, oo));
+    rep.blobs_in = field_.num_blobs();
+    std::vector<double> p = field_.Parameters();
+    for (size_t i = 0; i < p.size(); ++i)
+      if (i % kParamsPerBlob < 3) p[i] /= par.sigma0_m;
+    ceres::GradientProblem problem(new BlobCost(objective.get(), field_.num_blobs(), par.sigma0_m));
+    ceres::GradientProblemSolver::Options so;
+    so.line_search_direction_type = ceres::LBFGS;
+    so.max_num_iterations = options_.iterations_per_level;
+    so.function_tolerance = 1e-5;
+    so.gradient_tolerance = 1e-9;
+    so.parameter_tolerance = 1e-7;
+    so.logging_type = ceres::SILENT;
+    ceres::GradientProblemSolver::Summary ss;
+    const double t_level = timer.Total();
+    ceres::Solve(so, problem, p.data(), &ss);
+    if (ss.termination_type == ceres::FAILURE)
+      return InternalError(fmt::format("synthesis: the optimiser failed at level {}: {}", level, ss.message));
+    for (size_t i = 0; i < p.size(); ++i)
+      if (i % kParamsPerBlob < 3) p[i] *= par.sigma0_m;
+    field_ = BlobField::FromParameters(p.data(), field_.num_blobs(), par.sigma0_m);
+    rep.iterations = static_cast<int>(ss.iterations.size()) - 1;
+    rep.cost_initial = ss.initial_cost;
+    rep.cost_final = ss.final_cost;
+    rep.termination = ss.message;
+    iterations += rep.iterations;
+
+    // Prune and add (not after the last level: the result is the optimum just found).
+    if (level + 1 < options_.levels) {
+      double value = 0;
+      ObjectiveEvaluation ev;
+      UMBRA_RETURN_IF_ERROR(objective->Evaluate(field_, &value, nullptr, &ev));
+      std::vector<Blob> kept = Prune(field_);
+      rep.blobs_pruned = field_.num_blobs() - static_cast<int>(kept.size());
+      const BlobField pruned(kept, par.sigma0_m);
+      const int room = std::max(0, options_.max_blobs - static_cast<int>(kept.size()));
+      UMBRA_ASSIGN_OR_RETURN(std::vector<Blob> added,
+                             AddFromResidual(pruned, objective->observed(), ev.predicted, baseline.get(),
+                                             options, seed_spacing, MedianFrontOffset(pruned), weight, room));
+      rep.blobs_added = static_cast<int>(added.size());
+      kept.insert(kept.end(), added.begin(), added.end());
+      if (kept.empty()) return InvalidArgumentError("synthesis: every blob was pruned (no surface fits)");
+      field_ = BlobField(kept, par.sigma0_m);
+    }
+    const ObjectiveCounters& c = objective->counters();
+    render_s += c.render_s, gradient_s += c.gradient_s, meshing_s += c.meshing_s, loss_s += c.loss_s;
+    renders += c.renders, gradients += c.gradients, contributions += c.contributions;
+    rep.seconds = timer.Total() - t_level;
+    solver_s += rep.seconds - c.render_s - c.gradient_s - c.meshing_s - c.loss_s;
+    reports.push_back(rep);
+  }
+  double value = 0;
+  UMBRA_RETURN_IF_ERROR(objective->Evaluate(field_, &value, nullptr, &final_eval));
+  ++renders;
+  timer.Lap();
+
+  // Outputs.
+  surface_ = final_eval.mesh.mesh;
+  field_samples_ = final_eval.mesh.samples;
+  predicted_ = objective->observed();
+  predicted_.histograms = final_eval.predicted;
+  predicted_.raw_counts.clear();
+  predicted_.provenance = {{"method", "synthesis"}, {"what", "rendered histograms of the fitted surface"}};
+  Volume grid = *bvol;
+  if (options.volume) grid = Volume::Zeros(*options.volume, bvol->nx, bvol->ny, bvol->nz);
+  Volume out = FrontBand(field_, grid);
+  const double fit_s = render_s + gradient_s;
+
+  summary->method = "synthesis";
+  summary->threads = threads;
+  summary->AddTiming("render", render_s);
+  summary->AddTiming("gradient", gradient_s);
+  summary->AddTiming("meshing", meshing_s);
+  summary->AddTiming("loss", loss_s);
+  summary->AddTiming("solver", solver_s);
+  summary->AddTiming("output", timer.Lap());
+  summary->AddTiming("total", timer.Total());
+  summary->parameters = par.ToJson();
+  summary->parameters["loss"] = SynthesisLossName(options_.loss);
+  summary->parameters["levels"] = options_.levels;
+  summary->parameters["iterations_per_level"] = options_.iterations_per_level;
+  summary->parameters["initialisation"] = init;
+  nlohmann::json levels = nlohmann::json::array();
+  for (const auto& r : reports) levels.push_back(r.ToJson());
+  summary->fit = {{"residual", final_eval.data_term},
+                  {"objective", final_eval.value},
+                  {"scale", final_eval.scale},
+                  {"iterations", iterations},
+                  {"renders", renders},
+                  {"gradients", gradients},
+                  {"blobs", field_.num_blobs()},
+                  {"triangles", surface_.num_faces()},
+                  {"renders_per_s", fit_s > 0 ? (renders + gradients) / fit_s : 0.0},
+                  {"contributions_per_s", fit_s > 0 ? contributions / fit_s : 0.0},
+                  {"levels", levels}};
+  summary->used = bsum.used;
+  return out;
+}
+
+Status SynthesisMethod::WriteExtraOutputs(const std::string& dir) const {
+  namespace fs = std::filesystem;
+  if (predicted_.histograms.empty()) return InvalidArgumentError("synthesis: nothing reconstructed yet");
+  UMBRA_RETURN_IF_ERROR(WritePly(surface_, (fs::path(dir) / "level_set.ply").string()));
+  UMBRA_RETURN_IF_ERROR(WriteVolume(field_samples_, (fs::path(dir) / "field.h5").string()));
+  UMBRA_RETURN_IF_ERROR(WriteCapture(predicted_, (fs::path(dir) / "predicted.h5").string()));
+
+  // Streak images of one scan row: observed | predicted | residual (blue below, red above the model).
+  const ScanGeometry& g = predicted_.geometry;
+  std::vector<int> row;
+  const GridSize grid = g.sensor_grid.count() > 1 ? g.sensor_grid : g.laser_grid;
+  if (grid.count() > 1 && grid.count() <= g.num_measurements())
+    for (int ix = 0; ix < grid.nx; ++ix) row.push_back(ix * grid.ny + grid.ny / 2);
+  else
+    for (int m = 0; m < std::min(64, g.num_measurements()); ++m) row.push_back(m);
+  const int bins = predicted_.time.bins, w = static_cast<int>(row.size()), zoom = std::max(1, 256 / w);
+  const int gap = 4, width = 3 * w * zoom + 2 * gap, height = bins;
+  std::vector<std::uint8_t> rgb(static_cast<size_t>(width) * height * 3, 255);
+  double vmax = 0, rmax = 0;
+  for (int m : row)
+    for (int b = 0; b < bins; ++b) {
+      const size_t i = static_cast<size_t>(m) * bins + b;
+      vmax = std::max<double>(vmax, std::max(observed_.histograms[i], predicted_.histograms[i]));
+      rmax = std::max<double>(rmax, std::abs(observed_.histograms[i] - predicted_.histograms[i]));
+    }
+  vmax = std::max(vmax, 1e-30);
+  rmax = std::max(rmax, 1e-30);
+  auto put = [&](int x, int y, double r, double gg, double bb) {
+    std::uint8_t* p = rgb.data() + (static_cast<size_t>(y) * width + x) * 3;
+    p[0] = static_cast<std::uint8_t>(std::clamp(r, 0.0, 1.0) * 255 + 0.5);
+    p[1] = static_cast<std::uint8_t>(std::clamp(gg, 0.0, 1.0) * 255 + 0.5);
+    p[2] = static_cast<std::uint8_t>(std::clamp(bb, 0.0, 1.0) * 255 + 0.5);
+  };
+  for (int k = 0; k < w; ++k)
+    for (int b = 0; b < bins; ++b) {
+      const size_t i = static_cast<size_t>(row[k]) * bins + b;
+      const double o = observed_.histograms[i] / vmax, pr = predicted_.histograms[i] / vmax;
+      const double r = (observed_.histograms[i] - predicted_.histograms[i]) / rmax;
+      for (int z = 0; z < zoom; ++z) {
+        const int x = k * zoom + z;
+        put(x, b, o, o, o);
+        put(w * zoom + gap + x, b, pr, pr, pr);
+        put(2 * (w * zoom + gap) + x, b, 1 - std::max(0.0, -r), 1 - std::abs(r), 1 - std::max(0.0, r));
+      }
+    }
+  return WritePngRgb((fs::path(dir) / "streaks.png").string(), width, height, rgb);
+}
+
+}  // namespace umbra::recon::synthesis

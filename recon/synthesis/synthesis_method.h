@@ -1,0 +1,68 @@
+// `umbra reconstruct --method synthesis`: analysis-by-synthesis surface reconstruction (Iseringhausen &
+// Hullin, "Non-line-of-sight reconstruction using efficient transient rendering", ACM TOG 2020).
+//   1. Initialise blobs on the surface of a baseline reconstruction (lct for confocal planar grids, bp
+//      otherwise): one blob per depth-map pixel, moved back so that the level set's front lies on it.
+//   2. Coarse to fine: levels with summed time bins and a coarser level-set grid first; each level runs
+//      Ceres' L-BFGS (GradientProblem) on SynthesisObjective, then prunes blobs too weak to reach the level
+//      and adds blobs where the residual shows light the model lacks (at the depth of the residual's peak).
+//   3. Output: volume.h5 is the wall-facing band of the final level set (value = cos toward the wall times a
+//      Gaussian of the distance to the surface, so depth.exr and mip.png show the fitted front surface);
+//      WriteExtraOutputs adds level_set.ply (the fitted mesh), field.h5 (the blob field sampled),
+//      predicted.h5 (the rendered histograms, the input's layout) and streaks.png (observed | predicted |
+//      residual for the middle scan row).
+#pragma once
+
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "recon/method.h"
+#include "recon/synthesis/blob_field.h"
+#include "recon/synthesis/synthesis_objective.h"
+
+namespace umbra::recon::synthesis {
+
+struct SynthesisOptions {
+  // 0: derived from the capture (see DefaultParameters).
+  double sigma0_m = 0.0;
+  double eta = -1.0;  // < 0: derived
+  SynthesisLoss loss = SynthesisLoss::kPoisson;
+  int levels = 2;                 // coarse-to-fine levels (the last at full time resolution)
+  int iterations_per_level = 30;  // L-BFGS iterations per level
+  int max_blobs = 400;
+  double init_threshold = 0.25;  // depth-map threshold (fraction of the baseline's peak) for the seeds
+  std::string initialisation;    // baseline method for the initial blobs; empty: lct when confocal, else fbp
+  Status Validate() const;
+};
+
+// sigma0 = the wall's sample spacing (the lateral resolution the scan supports; the paper bounds blobs by
+// the scan spacing too) but at least 4 depth bins; eta from the Poisson noise share of the no-surface
+// deviance (bins / D0, the objective's value when only noise is left), clamped to [1e-3, 1e-1].
+struct SynthesisParameters {
+  double sigma0_m = 0, eta = 0, wall_spacing_m = 0, bin_depth_m = 0;
+  nlohmann::json ToJson() const;
+};
+
+class SynthesisMethod : public ReconstructionMethod {
+ public:
+  explicit SynthesisMethod(SynthesisOptions options = {});
+  ~SynthesisMethod() override;
+  std::string name() const override { return "synthesis"; }
+  Result<Volume> Reconstruct(const Capture& capture, const ReconOptions& options,
+                             ReconSummary* summary) override;
+  Status WriteExtraOutputs(const std::string& dir) const override;
+
+  // The last reconstruction's fitted field and its final prediction (tests, benchmarks).
+  const BlobField& field() const { return field_; }
+  const Capture& predicted() const { return predicted_; }
+  const Mesh& surface() const { return surface_; }
+
+ private:
+  SynthesisOptions options_;
+  BlobField field_;
+  Capture observed_, predicted_;
+  Mesh surface_;
+  Volume field_samples_;
+};
+
+}  // namespace umbra::recon::synthesis
