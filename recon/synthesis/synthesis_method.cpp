@@ -229,7 +229,9 @@ SynthesisMethod::SynthesisMethod(SynthesisOptions options) : options_(std::move(
 SynthesisMethod::~SynthesisMethod() = default;
 
 Result<Volume> SynthesisMethod::Reconstruct(const Capture& capture, const ReconOptions& options,
-                                            ReconSummary* summary) {
+                                            ReconSummary* summary_out) {
+  ReconSummary local_summary;
+  ReconSummary* summary = summary_out ? summary_out : &local_summary;
   UMBRA_RETURN_IF_ERROR(options.Validate());
   UMBRA_RETURN_IF_ERROR(options_.Validate());
   StageTimer timer;
@@ -257,7 +259,7 @@ Result<Volume> SynthesisMethod::Reconstruct(const Capture& capture, const ReconO
     for (float v : capture.histograms) counted += v > 0;
     par.eta = options_.eta >= 0
                   ? options_.eta
-                  : std::clamp(static_cast<double>(counted) / probe->no_surface_deviance(), 1e-3, 1e-1);
+                  : std::clamp(static_cast<double>(counted) / probe->no_surface_deviance(), 1e-5, 1e-1);
   }
   probe.reset();
   observed_ = capture;
@@ -431,8 +433,18 @@ Status SynthesisMethod::WriteExtraOutputs(const std::string& dir) const {
     for (int ix = 0; ix < grid.nx; ++ix) row.push_back(ix * grid.ny + grid.ny / 2);
   else
     for (int m = 0; m < std::min(64, g.num_measurements()); ++m) row.push_back(m);
+  // The bins that hold signal (with a margin), so that the streaks fill the picture.
   const int bins = predicted_.time.bins, w = static_cast<int>(row.size()), zoom = std::max(1, 256 / w);
-  const int gap = 4, width = 3 * w * zoom + 2 * gap, height = bins;
+  int first = bins, last = -1;
+  for (int m : row)
+    for (int b = 0; b < bins; ++b)
+      if (predicted_.histograms[static_cast<size_t>(m) * bins + b] >
+          1.5 * predicted_.histograms[static_cast<size_t>(m) * bins])  // above the background level
+        first = std::min(first, b), last = std::max(last, b);
+  if (last < first) first = 0, last = bins - 1;
+  const int margin = std::max(8, (last - first) / 4);
+  first = std::max(0, first - margin), last = std::min(bins - 1, last + margin);
+  const int gap = 4, width = 3 * w * zoom + 2 * gap, height = last - first + 1;
   std::vector<std::uint8_t> rgb(static_cast<size_t>(width) * height * 3, 255);
   double vmax = 0, rmax = 0;
   for (int m : row)
@@ -450,15 +462,16 @@ Status SynthesisMethod::WriteExtraOutputs(const std::string& dir) const {
     p[2] = static_cast<std::uint8_t>(std::clamp(bb, 0.0, 1.0) * 255 + 0.5);
   };
   for (int k = 0; k < w; ++k)
-    for (int b = 0; b < bins; ++b) {
+    for (int b = first; b <= last; ++b) {
       const size_t i = static_cast<size_t>(row[k]) * bins + b;
       const double o = observed_.histograms[i] / vmax, pr = predicted_.histograms[i] / vmax;
       const double r = (observed_.histograms[i] - predicted_.histograms[i]) / rmax;
       for (int z = 0; z < zoom; ++z) {
         const int x = k * zoom + z;
-        put(x, b, o, o, o);
-        put(w * zoom + gap + x, b, pr, pr, pr);
-        put(2 * (w * zoom + gap) + x, b, 1 - std::max(0.0, -r), 1 - std::abs(r), 1 - std::max(0.0, r));
+        put(x, b - first, o, o, o);
+        put(w * zoom + gap + x, b - first, pr, pr, pr);
+        put(2 * (w * zoom + gap) + x, b - first, 1 - std::max(0.0, -r), 1 - std::abs(r),
+            1 - std::max(0.0, r));
       }
     }
   return WritePngRgb((fs::path(dir) / "streaks.png").string(), width, height, rgb);

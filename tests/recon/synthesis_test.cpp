@@ -171,11 +171,15 @@ TEST(LevelSetMesh, AreaGradientChainMatchesFiniteDifferences) {
 }  // namespace
 }  // namespace umbra::recon::synthesis
 
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include "core/capture_io.h"
 #include "recon/evaluate.h"
 #include "recon/method.h"
 #include "recon/surface.h"
 #include "recon/synthesis/synthesis_method.h"
 #include "sim/sensor_simulation.h"
+#include "tests/support/test_support.h"
 
 namespace umbra::recon::synthesis {
 namespace {
@@ -220,22 +224,151 @@ Evaluation Evaluate(const Volume& v, const Mesh& truth) {
   return EvaluateDepth(d.depth, TruthDepthMap(truth, v.x, v.y), v.voxel_size_x() * v.voxel_size_y());
 }
 
-TEST(SynthesisMethod, TiltedPlateConfocal) {
-  const Scene s = MakeCapture("builtin:plate", 0.5, 0.3, 30, true);
-  auto m = MakeMethod("synthesis");
-  ASSERT_TRUE(m.ok());
+// The fit against the baseline it started from, on the same data.
+struct Comparison {
+  Evaluation synthesis, baseline;
+  nlohmann::json report;
+};
+
+Comparison Compare(const Scene& s, const SynthesisOptions& options, const std::string& baseline) {
+  Comparison c;
+  SynthesisMethod m(options);
   ReconSummary summary;
-  auto v = (*m)->Reconstruct(s.capture, ReconOptions{}, &summary);
-  ASSERT_TRUE(v.ok()) << v.status().ToString();
-  const Evaluation e = Evaluate(*v, s.truth);
-  auto lct = MakeMethod("lct");
-  auto lv = (*lct)->Reconstruct(s.capture, ReconOptions{}, nullptr);
-  ASSERT_TRUE(lv.ok());
-  const Evaluation el = Evaluate(*lv, s.truth);
-  std::cout << "synthesis " << e.ToJson().dump() << "\nlct " << el.ToJson().dump() << "\n"
-            << summary.ToJson().dump(1) << "\n";
-  EXPECT_GE(e.coverage, 0.9);
-  EXPECT_LE(e.median_abs_depth_error_m, 0.005);
+  auto v = m.Reconstruct(s.capture, ReconOptions{}, &summary);
+  EXPECT_TRUE(v.ok()) << v.status().ToString();
+  if (!v.ok()) return c;
+  c.synthesis = Evaluate(*v, s.truth);
+  c.report = summary.ToJson();
+  auto b = MakeMethod(baseline);
+  auto bv = (*b)->Reconstruct(s.capture, ReconOptions{}, nullptr);
+  EXPECT_TRUE(bv.ok());
+  if (bv.ok()) c.baseline = Evaluate(*bv, s.truth);
+  return c;
+}
+
+// Coarse settings for the shape tests (the defaults are tested on the plate).
+SynthesisOptions Coarse() {
+  SynthesisOptions o;
+  o.iterations_per_level = 12;
+  return o;
+}
+
+TEST(SynthesisMethod, TiltedPlateAtTheDefaults) {
+  const Scene s = MakeCapture("builtin:plate", 0.5, 0.3, 30, true);
+  const Comparison c = Compare(s, SynthesisOptions{}, "lct");
+  EXPECT_GT(c.synthesis.truth_pixels, 30);
+  EXPECT_GE(c.synthesis.coverage, 0.9) << c.synthesis.ToJson().dump();
+  EXPECT_GE(c.synthesis.coverage, c.baseline.coverage);
+  EXPECT_LE(c.synthesis.median_abs_depth_error_m, 0.01 * 0.5) << c.synthesis.ToJson().dump();
+  EXPECT_LE(c.synthesis.excess_fraction, c.baseline.excess_fraction) << c.synthesis.ToJson().dump();
+  // The report of a fitted method (DESIGN.md 6) and the defaults derived from the capture.
+  for (const char* key : {"residual", "iterations", "renders", "blobs", "timings_s", "parameters"})
+    EXPECT_TRUE(c.report.contains(key)) << key;
+  EXPECT_LT(c.report["residual"].get<double>(), 0.05);  // the fit explains > 95 % of the deviance
+  EXPECT_NEAR(c.report["parameters"]["sigma0_m"].get<double>(), 0.6 / 16, 1e-9);
+  for (const char* t : {"render", "gradient", "meshing", "solver", "total"})
+    EXPECT_TRUE(c.report["timings_s"].contains(t)) << t;
+}
+
+// Shapes and depths not used while choosing the defaults.
+TEST(SynthesisMethod, SphereConfocal) {
+  const Scene s = MakeCapture("builtin:sphere", 0.42, 0.25, 0, true, 1e6, 2);
+  const Comparison c = Compare(s, SynthesisOptions{}, "lct");  // the rim needs the default iterations
+  EXPECT_GE(c.synthesis.coverage, 0.9) << c.synthesis.ToJson().dump();
+  EXPECT_GE(c.synthesis.coverage, c.baseline.coverage);
+  EXPECT_LE(c.synthesis.median_abs_depth_error_m, 0.01 * 0.42) << c.synthesis.ToJson().dump();
+}
+
+TEST(SynthesisMethod, MannequinConfocal) {
+  const Scene s = MakeCapture("builtin:mannequin", 0.58, 0.5, 15, true, 2e6, 3);
+  const Comparison c = Compare(s, Coarse(), "lct");
+  EXPECT_GE(c.synthesis.coverage, 0.9) << c.synthesis.ToJson().dump();
+  EXPECT_GE(c.synthesis.coverage, c.baseline.coverage);
+  EXPECT_LE(c.synthesis.median_abs_depth_error_m, 0.01 * 0.58) << c.synthesis.ToJson().dump();
+}
+
+TEST(SynthesisMethod, TiltedPlateOneLaserPoint) {
+  const Scene s = MakeCapture("builtin:plate", 0.5, 0.3, 20, false);
+  const Comparison c = Compare(s, Coarse(), "fbp");
+  EXPECT_GE(c.synthesis.coverage, 0.9) << c.synthesis.ToJson().dump();
+  // Not yet the 1 % of the confocal case (docs/synthesis.md), but better than the baseline it starts from.
+  EXPECT_LE(c.synthesis.median_abs_depth_error_m, 0.02 * 0.5) << c.synthesis.ToJson().dump();
+  EXPECT_LE(c.synthesis.median_abs_depth_error_m, c.baseline.median_abs_depth_error_m);
+}
+
+TEST(SynthesisMethod, ResultDoesNotDependOnTheThreadCount) {
+  const Scene s = MakeCapture("builtin:sphere", 0.5, 0.2, 0, true, 5e5, 4);
+  SynthesisOptions o;
+  o.levels = 1;
+  o.iterations_per_level = 4;
+  std::vector<Volume> v;
+  std::vector<double> residual;
+  for (int threads : {1, 2}) {
+    SynthesisMethod m(o);
+    ReconOptions ro;
+    ro.threads = threads;
+    ReconSummary summary;
+    auto r = m.Reconstruct(s.capture, ro, &summary);
+    ASSERT_TRUE(r.ok()) << r.status().ToString();
+    v.push_back(*r);
+    residual.push_back(summary.fit["residual"].get<double>());
+  }
+  EXPECT_EQ(residual[0], residual[1]);
+  EXPECT_EQ(v[0].values, v[1].values);
+}
+
+TEST(SynthesisMethod, WritesThePredictionInTheInputsLayout) {
+  const Scene s = MakeCapture("builtin:sphere", 0.5, 0.2, 0, true, 5e5, 5);
+  SynthesisOptions o;
+  o.levels = 1;
+  o.iterations_per_level = 3;
+  SynthesisMethod m(o);
+  ASSERT_TRUE(m.Reconstruct(s.capture, ReconOptions{}, nullptr).ok());
+  testing::TempDir dir;
+  ASSERT_TRUE(m.WriteExtraOutputs(dir.path()).ok());
+  auto p = ReadCapture(dir.file("predicted.h5"));
+  ASSERT_TRUE(p.ok()) << p.status().ToString();
+  EXPECT_EQ(p->geometry.layout, s.capture.geometry.layout);
+  EXPECT_EQ(p->num_measurements(), s.capture.num_measurements());
+  EXPECT_EQ(p->time.bins, s.capture.time.bins);
+  EXPECT_EQ(p->time.bin_width_s, s.capture.time.bin_width_s);
+  // The prediction holds about the observed counts (the scale is fitted).
+  double obs = 0, pred = 0;
+  for (float x : s.capture.histograms) obs += x;
+  for (float x : p->histograms) pred += x;
+  EXPECT_NEAR(pred / obs, 1.0, 0.05);
+  for (const char* f : {"streaks.png", "level_set.ply", "field.h5"})
+    EXPECT_TRUE(std::filesystem::exists(dir.file(f))) << f;
+}
+
+TEST(SynthesisMethod, BadInputGetsAClearError) {
+  Scene s = MakeCapture("builtin:sphere", 0.5, 0.2, 0, true, 5e5, 6);
+  SynthesisMethod m;
+  {
+    Capture dark = s.capture;
+    std::fill(dark.histograms.begin(), dark.histograms.end(), 0.0f);
+    std::fill(dark.raw_counts.begin(), dark.raw_counts.end(), 0u);
+    auto r = m.Reconstruct(dark, ReconOptions{}, nullptr);
+    ASSERT_FALSE(r.ok());
+    EXPECT_NE(r.status().message().find("no signal"), std::string::npos) << r.status().ToString();
+  }
+  {
+    // Background only: counts, but none above what the background explains.
+    Capture flat = s.capture;
+    std::fill(flat.histograms.begin(), flat.histograms.end(), 0.01f);
+    flat.raw_counts.clear();
+    auto r = m.Reconstruct(flat, ReconOptions{}, nullptr);
+    ASSERT_FALSE(r.ok());
+    EXPECT_NE(r.status().message().find("no signal"), std::string::npos) << r.status().ToString();
+  }
+  {
+    Capture bent = s.capture;
+    for (auto& p : bent.geometry.sensor_points) p.z() = 0.1 * p.x() * p.x();
+    bent.geometry.laser_points = bent.geometry.sensor_points;
+    auto r = m.Reconstruct(bent, ReconOptions{}, nullptr);
+    ASSERT_FALSE(r.ok());
+    EXPECT_NE(r.status().message().find("planar relay wall"), std::string::npos) << r.status().ToString();
+  }
 }
 
 }  // namespace
