@@ -2,9 +2,10 @@
 // renders per second inside the loop, where the time goes (render, gradient, meshing, solver), and the
 // quality against the ground truth beside the lct / bp baseline on the same data.
 //   synthesis_bench [--scene builtin:plate|builtin:sphere|builtin:mannequin|PLY] [--depth M] [--size M]
-//                   [--tilt DEG] [--nonconfocal] [--photons N] [--seed S] [--threads N]
+//                   [--tilt DEG] [--nonconfocal] [--photons N | --rel-noise R] [--seed S] [--threads N]
 //                   [--levels L] [--iterations N] [--sigma0 M] [--eta E] [--l2] [--grid N] [--bins N]
 #include <omp.h>
+#include <sys/resource.h>
 
 #include <cstdio>
 #include <cstdlib>
@@ -23,6 +24,13 @@ namespace {
 
 using namespace umbra;
 
+// CPU seconds of this process (all threads): with other load on the machine, wall time overstates the cost.
+double CpuSeconds() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return u.ru_utime.tv_sec + u.ru_stime.tv_sec + 1e-6 * (u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
 recon::Evaluation Evaluate(const Volume& v, const Mesh& truth) {
   const recon::DepthMap d = recon::ExtractDepthMap(v, recon::SurfaceOptions{});
   return recon::EvaluateDepth(d.depth, recon::TruthDepthMap(truth, v.x, v.y),
@@ -39,7 +47,7 @@ void Print(const char* name, const recon::Evaluation& e, double seconds, double 
 
 int main(int argc, char** argv) {
   std::string scene = "builtin:plate";
-  double depth = 0.5, size = 0.3, tilt = 0, photons = 2e6;
+  double depth = 0.5, size = 0.3, tilt = 0, photons = 2e6, rel_noise = 0;
   bool confocal = true;
   int threads = 0, grid = 16, bins = 256;
   std::uint64_t seed = 1;
@@ -111,9 +119,12 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "%s\n", st.ToString().c_str());
     return 1;
   }
-  double total = 0;
-  for (float v : c.histograms) total += v;
+  double total = 0, sq = 0;
+  for (float v : c.histograms) total += v, sq += static_cast<double>(v) * v;
+  // Relative L2 noise of Poisson counts lambda = k h: sqrt(sum lambda) / |lambda| = sqrt(sum h / k) / |h|.
+  if (rel_noise > 0) photons = total * total / (rel_noise * rel_noise * sq);
   for (float& v : c.histograms) v = static_cast<float>(v * photons / total);
+  const double noise = std::sqrt(photons / (sq * photons * photons / (total * total)));
   SensorModel sm;
   sm.dark_count_rate_hz = 0;
   sm.background_counts_per_bin = 0.01;
@@ -123,10 +134,11 @@ int main(int argc, char** argv) {
 
   recon::ReconOptions opt;
   opt.threads = threads;
-  std::printf("%s at %.2f m, %.2f m, tilt %.0f deg, %s %dx%dx%d, %.3g photons, %d threads\n", scene.c_str(),
-              depth, size, tilt, confocal ? "confocal" : "one laser", grid, grid, bins, photons,
-              threads > 0 ? threads : omp_get_max_threads());
-  const char* base = confocal ? "lct" : "bp";
+  std::printf(
+      "%s at %.2f m, %.2f m, tilt %.0f deg, %s %dx%dx%d, %.3g photons (relative L2 noise %.3f), %d threads\n",
+      scene.c_str(), depth, size, tilt, confocal ? "confocal" : "one laser", grid, grid, bins, photons, noise,
+      threads > 0 ? threads : omp_get_max_threads());
+  const char* base = confocal ? "lct" : "fbp";
   auto bm = recon::MakeMethod(base);
   recon::ReconSummary bs;
   auto bv = (*bm)->Reconstruct(c, opt, &bs);
@@ -135,15 +147,18 @@ int main(int argc, char** argv) {
 
   recon::synthesis::SynthesisMethod m(so);
   recon::ReconSummary s;
+  const double cpu0 = CpuSeconds();
   auto v = m.Reconstruct(c, opt, &s);
+  const double cpu = CpuSeconds() - cpu0;
   if (!v.ok()) {
     std::fprintf(stderr, "synthesis: %s\n", v.status().ToString().c_str());
     return 1;
   }
   Print("synthesis", Evaluate(*v, *mesh), s.total_s(), depth);
   {
+    // The fitted mesh itself ray-cast from the wall points: a check of the depth map volume.h5 gives.
     const Image md = recon::TruthDepthMap(m.surface(), v->x, v->y);
-    Print("meshdepth",
+    Print("  mesh",
           recon::EvaluateDepth(md, recon::TruthDepthMap(*mesh, v->x, v->y),
                                v->voxel_size_x() * v->voxel_size_y()),
           0, depth);
@@ -155,6 +170,7 @@ int main(int argc, char** argv) {
       j["blobs"].get<int>(), j["triangles"].get<int>(), j["iterations"].get<int>(), j["renders"].get<int>(),
       j["gradients"].get<int>(), j["renders_per_s"].get<double>(), j["contributions_per_s"].get<double>(),
       j["residual"].get<double>());
+  std::printf("  wall %.2f s, CPU %.2f s (target: 120 s wall on 2 cores)\n", s.total_s(), cpu);
   std::printf("  time split:");
   for (const auto& [stage, sec] : s.timings_s) std::printf(" %s %.2f s", stage.c_str(), sec);
   std::printf("\n");

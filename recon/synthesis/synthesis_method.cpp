@@ -241,8 +241,15 @@ Result<Volume> SynthesisMethod::Reconstruct(const Capture& capture, const ReconO
   SynthesisParameters par;
   par.wall_spacing_m = WallSpacing(capture.geometry);
   par.bin_depth_m = 0.5 * capture.time.bin_width_m();
-  par.sigma0_m =
-      options_.sigma0_m > 0 ? options_.sigma0_m : std::max(par.wall_spacing_m, 4 * par.bin_depth_m);
+  // Fine scans have more points than blobs (max_blobs): the blobs' spacing then bounds the size instead.
+  Eigen::Vector3d wlo =
+      capture.geometry.sensor_points.empty() ? Eigen::Vector3d::Zero() : capture.geometry.sensor_points[0];
+  Eigen::Vector3d whi = wlo;
+  for (const auto& p : capture.geometry.sensor_points) wlo = wlo.cwiseMin(p), whi = whi.cwiseMax(p);
+  const double blob_spacing = std::sqrt((whi.x() - wlo.x()) * (whi.y() - wlo.y()) / options_.max_blobs);
+  par.sigma0_m = options_.sigma0_m > 0
+                     ? options_.sigma0_m
+                     : std::max({par.wall_spacing_m, blob_spacing, 4 * par.bin_depth_m * options.downsample});
   if (!(par.sigma0_m > 0))
     return InvalidArgumentError("synthesis: cannot derive sigma0 (the wall points have no spacing)");
 
@@ -250,6 +257,8 @@ Result<Volume> SynthesisMethod::Reconstruct(const Capture& capture, const ReconO
   oo.loss = options_.loss;
   oo.threads = threads;
   oo.use_sensor_model = options.use_sensor_model;
+  oo.gate_m = options.gate_m;
+  oo.time_downsample = options.downsample;
   oo.eta = 0;  // set below once D0 is known
   UMBRA_ASSIGN_OR_RETURN(auto probe, SynthesisObjective::Make(capture, oo));
   {
@@ -262,7 +271,6 @@ Result<Volume> SynthesisMethod::Reconstruct(const Capture& capture, const ReconO
                   : std::clamp(static_cast<double>(counted) / probe->no_surface_deviance(), 1e-5, 1e-1);
   }
   probe.reset();
-  observed_ = capture;
 
   // Initialisation from a baseline's depth map.
   const std::string init = !options_.initialisation.empty() ? options_.initialisation
@@ -312,7 +320,8 @@ Result<Volume> SynthesisMethod::Reconstruct(const Capture& capture, const ReconO
     LevelReport rep;
     rep.level = level;
     int ds = 1 << (2 * (options_.levels - 1 - level));
-    while (ds > 1 && capture.time.bins / ds < 32) ds /= 2;
+    while (ds > 1 && capture.time.bins / (ds * options.downsample) < 32) ds /= 2;
+    ds *= options.downsample;
     rep.time_downsample = ds;
     rep.mesh_spacing_m = par.sigma0_m * (level == options_.levels - 1 ? 0.35 : 0.5);
     oo.eta = par.eta;
@@ -378,6 +387,7 @@ Result<Volume> SynthesisMethod::Reconstruct(const Capture& capture, const ReconO
   // Outputs.
   surface_ = final_eval.mesh.mesh;
   field_samples_ = final_eval.mesh.samples;
+  observed_ = objective->observed();
   predicted_ = objective->observed();
   predicted_.histograms = final_eval.predicted;
   predicted_.raw_counts.clear();
@@ -446,13 +456,21 @@ Status SynthesisMethod::WriteExtraOutputs(const std::string& dir) const {
   first = std::max(0, first - margin), last = std::min(bins - 1, last + margin);
   const int gap = 4, width = 3 * w * zoom + 2 * gap, height = last - first + 1;
   std::vector<std::uint8_t> rgb(static_cast<size_t>(width) * height * 3, 255);
-  double vmax = 0, rmax = 0;
+  // Robust ranges (99.5th percentiles) so that a few hot bins do not darken the picture.
+  std::vector<double> values, residuals;
   for (int m : row)
-    for (int b = 0; b < bins; ++b) {
+    for (int b = first; b <= last; ++b) {
       const size_t i = static_cast<size_t>(m) * bins + b;
-      vmax = std::max<double>(vmax, std::max(observed_.histograms[i], predicted_.histograms[i]));
-      rmax = std::max<double>(rmax, std::abs(observed_.histograms[i] - predicted_.histograms[i]));
+      values.push_back(std::max(observed_.histograms[i], predicted_.histograms[i]));
+      residuals.push_back(std::abs(observed_.histograms[i] - predicted_.histograms[i]));
     }
+  auto percentile = [](std::vector<double>& v) {
+    if (v.empty()) return 0.0;
+    const size_t k = std::min(v.size() - 1, static_cast<size_t>(0.995 * v.size()));
+    std::nth_element(v.begin(), v.begin() + k, v.end());
+    return v[k];
+  };
+  double vmax = percentile(values), rmax = percentile(residuals);
   vmax = std::max(vmax, 1e-30);
   rmax = std::max(rmax, 1e-30);
   auto put = [&](int x, int y, double r, double gg, double bb) {

@@ -24,6 +24,7 @@ Status SynthesisObjectiveOptions::Validate() const {
   if (time_downsample < 1) return InvalidArgumentError("synthesis: time downsample must be >= 1");
   if (!(background_floor > 0)) return InvalidArgumentError("synthesis: background floor must be > 0");
   if (threads < 0) return InvalidArgumentError("synthesis: threads must be >= 0");
+  if (!(gate_m >= 0)) return InvalidArgumentError("synthesis: gate must be >= 0 metres");
   return Status::Ok();
 }
 
@@ -75,11 +76,31 @@ Result<std::unique_ptr<SynthesisObjective>> SynthesisObjective::Make(
   const Capture& obs = o->observed_;
   const int nm = obs.num_measurements();
   o->y_.assign(obs.histograms.begin(), obs.histograms.end());
+  o->used_.assign(o->y_.size(), 1);
   double total = 0;
-  for (double& v : o->y_) {
-    if (!std::isfinite(v) || v < 0) v = 0;
-    total += v;
+  size_t used = 0;
+  for (int m = 0; m < nm; ++m) {
+    double legs = 0;
+    if (obs.time.includes_wall_legs) {
+      const MeasurementPair pr = g.pair(m);
+      legs = (g.laser_points[pr.laser] - g.laser_origin).norm() +
+             (g.sensor_points[pr.sensor] - g.sensor_origin).norm();
+    }
+    for (int b = 0; b < obs.time.bins; ++b) {
+      const size_t i = static_cast<size_t>(m) * obs.time.bins + b;
+      double& v = o->y_[i];
+      if (!std::isfinite(v) || v < 0) v = 0;
+      // Gated: the bin ends before the gate (direct light); its counts are not modelled.
+      if (obs.time.path_start_m() + (b + 1) * obs.time.bin_width_m() - legs < options.gate_m) {
+        o->used_[i] = 0;
+        v = 0;
+        continue;
+      }
+      total += v;
+      ++used;
+    }
   }
+  if (used == 0) return InvalidArgumentError("synthesis: the gate leaves no bins");
   if (!(total > 0))
     return InvalidArgumentError("synthesis: the capture has no signal (every histogram is zero)");
 
@@ -90,14 +111,14 @@ Result<std::unique_ptr<SynthesisObjective>> SynthesisObjective::Make(
     background = obs.sensor_model->background_counts_per_bin * options.time_downsample +
                  obs.sensor_model->DarkCountsPerBin(obs.time.bin_width_s);
   }
-  o->background_ = std::max(background, options.background_floor * total / o->y_.size());
+  o->background_ = std::max(background, options.background_floor * total / used);
   // Is there signal above the background at all? (Poisson: counts beyond b in excess of 5 sigma overall.)
-  const double excess = total - o->background_ * o->y_.size();
-  if (!(excess > 5.0 * std::sqrt(o->background_ * o->y_.size()) && excess > 1e-6 * total))
+  const double excess = total - o->background_ * used;
+  if (!(excess > 5.0 * std::sqrt(o->background_ * used) && excess > 1e-6 * total))
     return InvalidArgumentError(fmt::format(
         "synthesis: the capture has no signal above its background ({:.4g} counts, {:.4g} expected from "
         "background and dark counts)",
-        total, o->background_ * o->y_.size()));
+        total, o->background_ * used));
 
   o->render_target_ = Capture::Zeros(obs.geometry, obs.time);
   o->render_target_.sensor_model = obs.sensor_model;
@@ -128,6 +149,7 @@ double SynthesisObjective::SolveScale(const std::vector<double>& a) const {
   const double b = background_;
   double saa = 0, say = 0, sa = 0, sy = 0;
   for (size_t i = 0; i < a.size(); ++i) {
+    if (!used_[i]) continue;
     saa += a[i] * a[i], say += a[i] * (y_[i] - b), sa += a[i], sy += y_[i];
   }
   if (!(sa > 0)) return 0.0;
@@ -136,7 +158,7 @@ double SynthesisObjective::SolveScale(const std::vector<double>& a) const {
   auto F = [&](double s, double* dF) {
     double f = 0, d = 0;
     for (size_t i = 0; i < a.size(); ++i) {
-      if (a[i] == 0) continue;
+      if (a[i] == 0 || !used_[i]) continue;
       const double mu = s * a[i] + b;
       f += a[i] * (1.0 - y_[i] / mu);
       d += a[i] * a[i] * y_[i] / (mu * mu);
@@ -170,6 +192,7 @@ double SynthesisObjective::Deviance(const std::vector<double>& a, double s,
   if (dD_da) dD_da->assign(a.size(), 0.0);
   double dev = 0;
   for (size_t i = 0; i < a.size(); ++i) {
+    if (!used_[i]) continue;
     const double mu = s * a[i] + b, y = y_[i];
     if (options_.loss == SynthesisLoss::kL2) {
       dev += (y - mu) * (y - mu);

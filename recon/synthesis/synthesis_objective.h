@@ -32,6 +32,7 @@ struct SynthesisObjectiveOptions {
   double eta = 1e-3;           // weight of the area regulariser
   double mesh_spacing = 0.01;  // level-set grid spacing (metres)
   int time_downsample = 1;     // sum this many bins of the capture (coarse-to-fine levels)
+  double gate_m = 0.0;         // bins whose optical path (wall legs removed) ends below this are left out
   double background_floor = 1e-3;
   bool use_sensor_model = true;       // IRF, gain and background of capture.sensor_model
   double path_tolerance_bins = 0.25;  // renderer element size (sim::RenderOptions)
@@ -82,6 +83,7 @@ class SynthesisObjective {
   Capture observed_;              // measured counts; histograms hold y
   Capture render_target_;         // geometry, time axis and sensor model the renderer renders into
   std::vector<double> y_, gain_;  // counts (double) and gain per measurement
+  std::vector<char> used_;        // per bin: 1 inside the gate (counted in the objective)
   double background_ = 0;         // b per bin (with the floor)
   double d0_ = 1, wall_area_ = 1;
   LevelSetMeshOptions mesh_options_;

@@ -341,6 +341,19 @@ TEST(SynthesisMethod, WritesThePredictionInTheInputsLayout) {
     EXPECT_TRUE(std::filesystem::exists(dir.file(f))) << f;
 }
 
+TEST(SynthesisCli, NoSignalFailsWithExitCodeOneAndNoOutput) {
+  testing::TempDir dir;
+  Capture c = Capture::Zeros(ScanGeometry::ConfocalGrid({8, 8}, 0.5),
+                             TimeAxis{64, PicosecondsToSeconds(32), 0, false});
+  ASSERT_TRUE(WriteCapture(c, dir.file("dark.h5")).ok());
+  const auto r = testing::RunUmbra({"reconstruct", "--method", "synthesis", "--in", dir.file("dark.h5"),
+                                    "--out", dir.file("out"), "--quiet"});
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_NE(r.err.find("no signal"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("dark.h5"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir.file("out")));
+}
+
 TEST(SynthesisMethod, BadInputGetsAClearError) {
   Scene s = MakeCapture("builtin:sphere", 0.5, 0.2, 0, true, 5e5, 6);
   SynthesisMethod m;
