@@ -247,9 +247,7 @@ Result<Volume> SynthesisMethod::Reconstruct(const Capture& capture, const ReconO
   Eigen::Vector3d whi = wlo;
   for (const auto& p : capture.geometry.sensor_points) wlo = wlo.cwiseMin(p), whi = whi.cwiseMax(p);
   const double blob_spacing = std::sqrt((whi.x() - wlo.x()) * (whi.y() - wlo.y()) / options_.max_blobs);
-  par.sigma0_m = options_.sigma0_m > 0
-                     ? options_.sigma0_m
-                     : std::max({par.wall_spacing_m, blob_spacing, 4 * par.bin_depth_m * options.downsample});
+  par.sigma0_m = options_.sigma0_m > 0 ? options_.sigma0_m : std::max(par.wall_spacing_m, blob_spacing);
   if (!(par.sigma0_m > 0))
     return InvalidArgumentError("synthesis: cannot derive sigma0 (the wall points have no spacing)");
 

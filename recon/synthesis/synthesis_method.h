@@ -36,8 +36,9 @@ struct SynthesisOptions {
 };
 
 // sigma0 = the wall's sample spacing (the lateral resolution the scan supports; the paper bounds blobs by
-// the scan spacing too) but at least 4 depth bins; eta from the Poisson noise share of the no-surface
-// deviance (bins / D0, the objective's value when only noise is left), clamped to [1e-5, 1e-1].
+// the scan spacing too), or sqrt(wall area / max_blobs) where the scan has more points than blobs; eta from
+// the Poisson noise share of the no-surface deviance (bins / D0, the objective's value when only noise is
+// left), clamped to [1e-5, 1e-1].
 struct SynthesisParameters {
   double sigma0_m = 0, eta = 0, wall_spacing_m = 0, bin_depth_m = 0;
   nlohmann::json ToJson() const;

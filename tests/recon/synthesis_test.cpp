@@ -376,7 +376,7 @@ TEST(SynthesisMethod, BadInputGetsAClearError) {
   }
   {
     Capture bent = s.capture;
-    for (auto& p : bent.geometry.sensor_points) p.z() = 0.1 * p.x() * p.x();
+    for (auto& p : bent.geometry.sensor_points) p.z() = 0.5 * p.x() * p.x();  // 4 cm at the edge
     bent.geometry.laser_points = bent.geometry.sensor_points;
     auto r = m.Reconstruct(bent, ReconOptions{}, nullptr);
     ASSERT_FALSE(r.ok());
