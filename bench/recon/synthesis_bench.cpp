@@ -73,6 +73,8 @@ int main(int argc, char** argv) {
       confocal = false;
     else if (a == "--photons")
       photons = std::atof(next());
+    else if (a == "--rel-noise")
+      rel_noise = std::atof(next());
     else if (a == "--seed")
       seed = std::strtoull(next(), nullptr, 10);
     else if (a == "--threads")

@@ -54,18 +54,20 @@ Result<std::unique_ptr<SynthesisObjective>> SynthesisObjective::Make(
   UMBRA_RETURN_IF_ERROR(options.Validate());
   UMBRA_RETURN_IF_ERROR(capture.Validate());
   const ScanGeometry& g = capture.geometry;
-  // The initialisation (baselines on a planar grid, blobs placed along +z) and the hidden side z > 0 take
-  // the relay wall as the plane z = 0 facing +z (DESIGN.md 2): calibrated walls may deviate by a few mm
-  // (the galvo capture: 2 mm) and tilt a little, not more.
-  constexpr double kWallToleranceM = 0.02, kMinNormalZ = 0.866;  // 2 cm, 30 degrees
+  // The hidden scene lies at z > 0 behind a relay wall near z = 0 facing +z (DESIGN.md 2): the blobs are
+  // placed along +z from a baseline's depth map. The renderer takes any wall points, so calibrated and
+  // irregular walls are fine (the galvo capture deviates by 3 cm); walls far from the plane or turned away
+  // are not.
+  constexpr double kWallToleranceM = 0.1, kMinNormalZ = 0.866;  // 10 cm, 30 degrees
   auto check_wall = [](const std::vector<Eigen::Vector3d>& p, const std::vector<Eigen::Vector3d>& n,
                        const char* what) -> Status {
     for (size_t i = 0; i < p.size(); ++i) {
       if (std::abs(p[i].z()) > kWallToleranceM || (i < n.size() && n[i].z() < kMinNormalZ))
-        return InvalidArgumentError(fmt::format(
-            "synthesis needs a planar relay wall z = 0 with normal +z (within 2 cm and 30 degrees); {} point "
-            "{} is at ({:.4f}, {:.4f}, {:.4f}) with normal ({:.3f}, {:.3f}, {:.3f})",
-            what, i, p[i].x(), p[i].y(), p[i].z(), n[i].x(), n[i].y(), n[i].z()));
+        return InvalidArgumentError(
+            fmt::format("synthesis needs a planar relay wall z = 0 with normal +z (within 10 cm and 30 "
+                        "degrees); {} point "
+                        "{} is at ({:.4f}, {:.4f}, {:.4f}) with normal ({:.3f}, {:.3f}, {:.3f})",
+                        what, i, p[i].x(), p[i].y(), p[i].z(), n[i].x(), n[i].y(), n[i].z()));
     }
     return Status::Ok();
   };

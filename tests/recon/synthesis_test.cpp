@@ -375,8 +375,15 @@ TEST(SynthesisMethod, BadInputGetsAClearError) {
     EXPECT_NE(r.status().message().find("no signal"), std::string::npos) << r.status().ToString();
   }
   {
+    ReconOptions gated;
+    gated.gate_m = 100.0;  // beyond the whole time axis
+    auto r = m.Reconstruct(s.capture, gated, nullptr);
+    ASSERT_FALSE(r.ok());
+    EXPECT_NE(r.status().message().find("gate leaves no bins"), std::string::npos) << r.status().ToString();
+  }
+  {
     Capture bent = s.capture;
-    for (auto& p : bent.geometry.sensor_points) p.z() = 0.5 * p.x() * p.x();  // 4 cm at the edge
+    for (auto& p : bent.geometry.sensor_points) p.z() = 2.0 * p.x() * p.x();  // 16 cm at the edge
     bent.geometry.laser_points = bent.geometry.sensor_points;
     auto r = m.Reconstruct(bent, ReconOptions{}, nullptr);
     ASSERT_FALSE(r.ok());
