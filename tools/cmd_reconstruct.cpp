@@ -9,6 +9,7 @@
 #include "core/capture_io.h"
 #include "recon/method.h"
 #include "recon/outputs.h"
+#include "recon/synthesis/synthesis_method.h"
 #include "tools/command.h"
 
 namespace umbra::tools {
@@ -56,6 +57,16 @@ class ReconstructCommand : public Command {
     sub.add_option("--wavelength", options_.wavelength_m,
                    "phasor: virtual wavelength in metres (4x the wall spacing)");
     sub.add_option("--cycles", options_.cycles, "phasor: cycles of the virtual pulse (4)");
+    sub.add_option("--sigma0", synthesis_.sigma0_m,
+                   "synthesis: upper bound of the blob size, metres (0: the wall spacing)");
+    sub.add_option("--eta", synthesis_.eta,
+                   "synthesis: weight of the area regulariser (< 0: from the noise)");
+    sub.add_option("--loss", synthesis_.loss, "synthesis: poisson | l2")
+        ->transform(CLI::CheckedTransformer(
+            std::map<std::string, recon::synthesis::SynthesisLoss>{
+                {"poisson", recon::synthesis::SynthesisLoss::kPoisson},
+                {"l2", recon::synthesis::SynthesisLoss::kL2}},
+            CLI::ignore_case));
     sub.add_option("--threshold", surface_.threshold, "depth map: fraction of the volume peak (0.25)");
     sub.add_option("--surface", surface_.mesh,
                    "surface.ply: depth (mesh of the depth map) | isosurface (marching cubes of the volume)")
@@ -84,6 +95,10 @@ class ReconstructCommand : public Command {
     UMBRA_RETURN_IF_ERROR(options_.Validate());
     UMBRA_RETURN_IF_ERROR(surface_.Validate());
     UMBRA_ASSIGN_OR_RETURN(auto method, recon::MakeMethod(method_));
+    if (auto* synthesis = dynamic_cast<recon::synthesis::SynthesisMethod*>(method.get())) {
+      UMBRA_RETURN_IF_ERROR(synthesis_.Validate());
+      *synthesis->mutable_options() = synthesis_;
+    }
     auto capture = ReadCapture(in_, read_);
     if (!capture.ok()) return capture.status();
     const double t_read = seconds();
@@ -120,6 +135,7 @@ class ReconstructCommand : public Command {
   bool no_sensor_model_ = false;
   recon::ReconOptions options_;
   recon::SurfaceOptions surface_;
+  recon::synthesis::SynthesisOptions synthesis_;
   CaptureReadOptions read_;
 };
 

@@ -49,6 +49,7 @@ class SynthesisMethod : public ReconstructionMethod {
   explicit SynthesisMethod(SynthesisOptions options = {});
   ~SynthesisMethod() override;
   std::string name() const override { return "synthesis"; }
+  SynthesisOptions* mutable_options() { return &options_; }  // e.g. the command line's --sigma0, --eta
   Result<Volume> Reconstruct(const Capture& capture, const ReconOptions& options,
                              ReconSummary* summary) override;
   Status WriteExtraOutputs(const std::string& dir) const override;

@@ -352,6 +352,10 @@ TEST(SynthesisCli, NoSignalFailsWithExitCodeOneAndNoOutput) {
   EXPECT_NE(r.err.find("no signal"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("dark.h5"), std::string::npos) << r.err;
   EXPECT_FALSE(std::filesystem::exists(dir.file("out")));
+  const auto bad = testing::RunUmbra({"reconstruct", "--method", "synthesis", "--in", dir.file("dark.h5"),
+                                      "--out", dir.file("out"), "--sigma0", "-0.1", "--quiet"});
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_NE(bad.err.find("sigma0"), std::string::npos) << bad.err;
 }
 
 TEST(SynthesisMethod, BadInputGetsAClearError) {
