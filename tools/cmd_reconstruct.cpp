@@ -1,5 +1,5 @@
-// `umbra reconstruct --method bp|fbp|lct|fk|phasor --in C.h5 --out DIR [--volume ... --voxels N]`: runs one
-// reconstruction method and writes the files of DESIGN.md section 3.
+// `umbra reconstruct --method bp|fbp|lct|fk|phasor|synthesis --in C.h5 --out DIR [--volume ... --voxels N]`:
+// runs one reconstruction method and writes the files of DESIGN.md section 3.
 #include <fmt/format.h>
 
 #include <chrono>
@@ -10,6 +10,7 @@
 #include "core/file_paths.h"
 #include "recon/method.h"
 #include "recon/outputs.h"
+#include "recon/synthesis/synthesis_method.h"
 #include "tools/command.h"
 #include "tools/option_checks.h"
 
@@ -40,7 +41,7 @@ class ReconstructCommand : public Command {
     sub.description(
         "Reconstruct the hidden scene of a capture; writes volume.h5, surface.ply, depth.exr, "
         "depth.png, mip.png and report.json into --out");
-    sub.add_option("--method", method_, "bp | fbp | lct | fk | phasor")->required();
+    sub.add_option("--method", method_, "bp | fbp | lct | fk | phasor | synthesis")->required();
     sub.add_option("--in", in_, "capture (native HDF5, tal, Zaragoza, LCT .mat, phasor .mat, galvo folder)")
         ->required();
     sub.add_option("--out", out_, "output folder")->required();
@@ -64,6 +65,16 @@ class ReconstructCommand : public Command {
                    "phasor: virtual wavelength in metres (4x the wall spacing)")
         ->check(PositiveReal());
     sub.add_option("--cycles", options_.cycles, "phasor: cycles of the virtual pulse (4)");
+    sub.add_option("--sigma0", synthesis_.sigma0_m,
+                   "synthesis: upper bound of the blob size, metres (0: the wall spacing)");
+    sub.add_option("--eta", synthesis_.eta,
+                   "synthesis: weight of the area regulariser (< 0: from the noise)");
+    sub.add_option("--loss", synthesis_.loss, "synthesis: poisson | l2")
+        ->transform(CLI::CheckedTransformer(
+            std::map<std::string, recon::synthesis::SynthesisLoss>{
+                {"poisson", recon::synthesis::SynthesisLoss::kPoisson},
+                {"l2", recon::synthesis::SynthesisLoss::kL2}},
+            CLI::ignore_case));
     sub.add_option("--threshold", surface_.threshold, "depth map: fraction of the volume peak (0.25)");
     sub.add_option("--noise-sigmas", surface_.noise_sigmas,
                    "depth map: keep a column where its maximum exceeds its depth slice's median + this many "
@@ -104,6 +115,10 @@ class ReconstructCommand : public Command {
     UMBRA_RETURN_IF_ERROR(CheckOutputPaths(inputs, outputs));
     UMBRA_RETURN_IF_ERROR(surface_.Validate());
     UMBRA_ASSIGN_OR_RETURN(auto method, recon::MakeMethod(method_));
+    if (auto* synthesis = dynamic_cast<recon::synthesis::SynthesisMethod*>(method.get())) {
+      UMBRA_RETURN_IF_ERROR(synthesis_.Validate());
+      *synthesis->mutable_options() = synthesis_;
+    }
     auto capture = ReadCapture(in_, read_);
     if (!capture.ok()) return capture.status();
     const double t_read = seconds();
@@ -122,6 +137,7 @@ class ReconstructCommand : public Command {
     report["timings_s"]["total"] = seconds();  // reading and reconstruction; writing the files excluded
     nlohmann::json final_report = report;
     UMBRA_RETURN_IF_ERROR(recon::WriteReconstruction(out_, *volume, surface_, &final_report));
+    UMBRA_RETURN_IF_ERROR(method->WriteExtraOutputs(out_));
 
     nlohmann::json out = {{"method", method_},
                           {"out", out_},
@@ -140,6 +156,7 @@ class ReconstructCommand : public Command {
   CLI::Option* snr_ = nullptr;
   recon::ReconOptions options_;
   recon::SurfaceOptions surface_;
+  recon::synthesis::SynthesisOptions synthesis_;
   CaptureReadOptions read_;
 };
 

@@ -1,0 +1,399 @@
+// Analysis-by-synthesis (recon/synthesis): the blob field's derivatives, the level-set mesh's orientation
+// and the full chain d(objective)/d(blob parameters) against central finite differences, on captures the
+// shared renderer made.
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+
+#include "recon/synthesis/blob_field.h"
+#include "recon/synthesis/level_set_mesh.h"
+#include "recon/synthesis/synthesis_objective.h"
+#include "sim/scenes.h"
+#include "sim/transient_renderer.h"
+
+namespace umbra::recon::synthesis {
+namespace {
+
+BlobField FourBlobs(double sigma0 = 0.05) {
+  std::vector<Blob> blobs;
+  const double s = 0.035;
+  blobs.push_back({Eigen::Vector3d(-0.03, -0.02, 0.50), s, 2.0});
+  blobs.push_back({Eigen::Vector3d(0.04, -0.01, 0.52), 0.8 * s, 2.5});
+  blobs.push_back({Eigen::Vector3d(0.00, 0.05, 0.49), s, 1.8});
+  blobs.push_back({Eigen::Vector3d(0.01, 0.00, 0.55), 0.9 * s, 1.5});
+  return BlobField(blobs, sigma0);
+}
+
+TEST(BlobField, ParameterGradientMatchesFiniteDifferences) {
+  const BlobField field = FourBlobs();
+  std::vector<double> theta = field.Parameters();
+  const Eigen::Vector3d x(0.01, 0.01, 0.47);
+  std::vector<double> grad(theta.size(), 0.0);
+  field.AccumulateParameterGradient(x, 1.0, grad.data());
+  for (size_t i = 0; i < theta.size(); ++i) {
+    const double h = 1e-6;
+    std::vector<double> p = theta, m = theta;
+    p[i] += h, m[i] -= h;
+    const double fd = (BlobField::FromParameters(p.data(), field.num_blobs(), field.sigma0()).Value(x) -
+                       BlobField::FromParameters(m.data(), field.num_blobs(), field.sigma0()).Value(x)) /
+                      (2 * h);
+    EXPECT_NEAR(grad[i], fd, 1e-6 * (1 + std::abs(fd))) << "parameter " << i;
+  }
+  // Round trip of the parameterisation; sigma stays below sigma0.
+  const BlobField back = BlobField::FromParameters(theta.data(), field.num_blobs(), field.sigma0());
+  for (int b = 0; b < field.num_blobs(); ++b) {
+    EXPECT_NEAR(back.blobs()[b].sigma, field.blobs()[b].sigma, 1e-12);
+    EXPECT_NEAR(back.blobs()[b].weight, field.blobs()[b].weight, 1e-12);
+    EXPECT_LT(back.blobs()[b].sigma, field.sigma0());
+  }
+}
+
+TEST(LevelSetMesh, VerticesLieOnTheLevelSetAndNormalsPointOut) {
+  // One blob: the level set is the sphere of radius sigma sqrt(2 ln(w / level)).
+  const double sigma = 0.04, w = 3.0;
+  const BlobField field({{Eigen::Vector3d(0.01, -0.02, 0.5), sigma, w}}, 0.05);
+  LevelSetMeshOptions o;
+  o.spacing = 0.02;  // coarse: accuracy comes from the root on each edge
+  const LevelSetMesh m = MeshLevelSet(field, o);
+  ASSERT_GT(m.mesh.num_faces(), 20);
+  const double r = sigma * std::sqrt(2 * std::log(w));
+  for (const auto& v : m.mesh.vertices) EXPECT_NEAR((v - field.blobs()[0].centre).norm(), r, 1e-9);
+  double outward = 0;
+  for (int f = 0; f < m.mesh.num_faces(); ++f) {
+    const Eigen::Vector3i& t = m.mesh.faces[f];
+    const Eigen::Vector3d c = (m.mesh.vertices[t[0]] + m.mesh.vertices[t[1]] + m.mesh.vertices[t[2]]) / 3;
+    outward += m.mesh.face_normal(f).dot((c - field.blobs()[0].centre).normalized()) > 0.5 ? 1 : 0;
+  }
+  EXPECT_EQ(outward, m.mesh.num_faces());
+  // Culling for a wall at z = 0: only the half facing the wall (normals toward -z) stays.
+  o.facing_points = {Eigen::Vector3d(-0.3, -0.3, 0), Eigen::Vector3d(0.3, 0.3, 0)};
+  const LevelSetMesh front = MeshLevelSet(field, o);
+  EXPECT_LT(front.mesh.num_faces(), m.mesh.num_faces());
+  EXPECT_GT(front.mesh.num_faces(), m.mesh.num_faces() / 4);
+  for (int f = 0; f < front.mesh.num_faces(); ++f) EXPECT_LT(front.mesh.face_normal(f).z(), 0.7);
+}
+
+// A confocal 8x8 capture of a tilted plate (the "measurement") with a Gaussian IRF and a background.
+Capture PlateCapture(bool with_background) {
+  sim::SceneOptions so;
+  so.depth_m = 0.52;
+  so.size_m = 0.16;
+  so.tilt_deg = 20;
+  auto mesh = sim::MakeScene("builtin:plate", so);
+  EXPECT_TRUE(mesh.ok());
+  Capture c;
+  c.geometry = ScanGeometry::ConfocalGrid({8, 8}, 0.4);
+  c.time = TimeAxis{96, PicosecondsToSeconds(32.0), MetresToSeconds(0.8), false};
+  SensorModel sm = SensorModel::Ideal();
+  sm.irf.sigma_ps = 30;
+  if (with_background) sm.background_counts_per_bin = 0.5;
+  c.sensor_model = sm;
+  sim::RenderOptions ro;
+  ro.convolve_irf = true;
+  ro.scale = 1e5;
+  EXPECT_TRUE(sim::RenderTransients(*mesh, ro, &c).ok());
+  for (float& h : c.histograms) h += static_cast<float>(sm.background_counts_per_bin);
+  return c;
+}
+
+void CheckObjectiveGradient(SynthesisLoss loss, bool background) {
+  const Capture c = PlateCapture(background);
+  SynthesisObjectiveOptions oo;
+  oo.loss = loss;
+  oo.eta = 0.05;
+  oo.mesh_spacing = 0.02;
+  oo.float_kernel = false;  // the double kernel: finite differences need the last digits
+  auto obj = SynthesisObjective::Make(c, oo);
+  ASSERT_TRUE(obj.ok()) << obj.status().ToString();
+  const BlobField field = FourBlobs();
+  const std::vector<double> theta = field.Parameters();
+  double value = 0;
+  std::vector<double> grad;
+  ASSERT_TRUE((*obj)->Evaluate(field, &value, &grad).ok());
+  EXPECT_GT(value, 0);
+  ASSERT_EQ(grad.size(), theta.size());
+  double max_g = 0;
+  for (double g : grad) max_g = std::max(max_g, std::abs(g));
+  ASSERT_GT(max_g, 0);
+  for (size_t i = 0; i < theta.size(); ++i) {
+    const double h = 1e-6;
+    std::vector<double> p = theta, m = theta;
+    p[i] += h, m[i] -= h;
+    double vp = 0, vm = 0;
+    ASSERT_TRUE((*obj)->Evaluate(BlobField::FromParameters(p.data(), 4, field.sigma0()), &vp, nullptr).ok());
+    ASSERT_TRUE((*obj)->Evaluate(BlobField::FromParameters(m.data(), 4, field.sigma0()), &vm, nullptr).ok());
+    const double fd = (vp - vm) / (2 * h);
+    EXPECT_NEAR(grad[i], fd, 2e-3 * max_g + 1e-3 * std::abs(fd))
+        << SynthesisLossName(loss) << " parameter " << i << " (blob " << i / kParamsPerBlob << ")";
+  }
+}
+
+TEST(SynthesisObjective, GradientMatchesFiniteDifferencesPoisson) {
+  CheckObjectiveGradient(SynthesisLoss::kPoisson, false);
+}
+TEST(SynthesisObjective, GradientMatchesFiniteDifferencesPoissonWithBackground) {
+  CheckObjectiveGradient(SynthesisLoss::kPoisson, true);
+}
+TEST(SynthesisObjective, GradientMatchesFiniteDifferencesL2) {
+  CheckObjectiveGradient(SynthesisLoss::kL2, true);
+}
+
+}  // namespace
+}  // namespace umbra::recon::synthesis
+
+namespace umbra::recon::synthesis {
+namespace {
+
+// The chain rule alone (no renderer): the level-set mesh's area against finite differences.
+TEST(LevelSetMesh, AreaGradientChainMatchesFiniteDifferences) {
+  const BlobField field = FourBlobs();
+  LevelSetMeshOptions o;
+  o.spacing = 0.02;
+  const std::vector<double> theta = field.Parameters();
+  auto area = [&](const std::vector<double>& t) {
+    return MeshArea(MeshLevelSet(BlobField::FromParameters(t.data(), 4, field.sigma0()), o).mesh, nullptr);
+  };
+  const LevelSetMesh m = MeshLevelSet(field, o);
+  std::vector<Eigen::Vector3d> dA;
+  MeshArea(m.mesh, &dA);
+  std::vector<double> grad(theta.size(), 0.0);
+  ChainVertexGradient(field, m, dA, grad.data());
+  for (size_t i = 0; i < theta.size(); ++i) {
+    const double h = 1e-6;
+    std::vector<double> p = theta, q = theta;
+    p[i] += h, q[i] -= h;
+    const double fd = (area(p) - area(q)) / (2 * h);
+    EXPECT_NEAR(grad[i], fd, 1e-5 * (1 + std::abs(fd))) << "parameter " << i;
+  }
+}
+
+}  // namespace
+}  // namespace umbra::recon::synthesis
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include "core/capture_io.h"
+#include "recon/evaluate.h"
+#include "recon/method.h"
+#include "recon/surface.h"
+#include "recon/synthesis/synthesis_method.h"
+#include "sim/sensor_response.h"
+#include "tests/support/test_support.h"
+
+namespace umbra::recon::synthesis {
+namespace {
+
+struct Scene {
+  Mesh truth;
+  Capture capture;
+};
+
+// 16 x 16 x 256 captures of the shared renderer, 32 ps bins, a 60 ps FWHM IRF, photon counts (Poisson)
+// with `photons` expected signal counts in all.
+Scene MakeCapture(const std::string& spec, double depth, double size, double tilt_deg, bool confocal,
+                  double photons = 2e6, std::uint64_t seed = 1) {
+  sim::SceneOptions so;
+  so.depth_m = depth;
+  so.size_m = size;
+  so.tilt_deg = tilt_deg;
+  Scene s;
+  auto mesh = sim::MakeScene(spec, so);
+  EXPECT_TRUE(mesh.ok()) << mesh.status().ToString();
+  s.truth = *mesh;
+  Capture& c = s.capture;
+  c.geometry = confocal ? ScanGeometry::ConfocalGrid({16, 16}, 0.6)
+                        : ScanGeometry::SingleLaserGrid(Eigen::Vector3d(0.05, 0.0, 0.0), {16, 16}, 0.6);
+  c.time = TimeAxis{256, PicosecondsToSeconds(32.0), 0.0, false};
+  EXPECT_TRUE(sim::RenderTransients(s.truth, sim::RenderOptions{}, &c).ok());
+  double total = 0;
+  for (float v : c.histograms) total += v;
+  for (float& v : c.histograms) v = static_cast<float>(v * photons / total);
+  SensorModel sm;
+  sm.irf.sigma_ps = 25.5;
+  sm.dark_count_rate_hz = 0;
+  sm.background_counts_per_bin = 0.01;
+  sim::SensorSimulationOptions sso;
+  sso.seed = seed;
+  EXPECT_TRUE(sim::SimulateSensor(sm, sso, &c).ok());
+  return s;
+}
+
+Evaluation Evaluate(const Volume& v, const Mesh& truth) {
+  const DepthMap d = ExtractDepthMap(v, SurfaceOptions{});
+  return EvaluateDepth(d.depth, TruthDepthMap(truth, v.x, v.y), v.voxel_size_x() * v.voxel_size_y());
+}
+
+// The fit against the baseline it started from, on the same data.
+struct Comparison {
+  Evaluation synthesis, baseline;
+  nlohmann::json report;
+};
+
+Comparison Compare(const Scene& s, const SynthesisOptions& options, const std::string& baseline) {
+  Comparison c;
+  SynthesisMethod m(options);
+  ReconSummary summary;
+  auto v = m.Reconstruct(s.capture, ReconOptions{}, &summary);
+  EXPECT_TRUE(v.ok()) << v.status().ToString();
+  if (!v.ok()) return c;
+  c.synthesis = Evaluate(*v, s.truth);
+  c.report = summary.ToJson();
+  auto b = MakeMethod(baseline);
+  auto bv = (*b)->Reconstruct(s.capture, ReconOptions{}, nullptr);
+  EXPECT_TRUE(bv.ok());
+  if (bv.ok()) c.baseline = Evaluate(*bv, s.truth);
+  return c;
+}
+
+// Coarse settings for the shape tests (the defaults are tested on the plate).
+SynthesisOptions Coarse() {
+  SynthesisOptions o;
+  o.iterations_per_level = 12;
+  return o;
+}
+
+TEST(SynthesisMethod, TiltedPlateAtTheDefaults) {
+  const Scene s = MakeCapture("builtin:plate", 0.5, 0.3, 30, true);
+  const Comparison c = Compare(s, SynthesisOptions{}, "lct");
+  EXPECT_GT(c.synthesis.truth_pixels, 30);
+  EXPECT_GE(c.synthesis.coverage, 0.9) << c.synthesis.ToJson().dump();
+  EXPECT_GE(c.synthesis.coverage, c.baseline.coverage);
+  EXPECT_LE(c.synthesis.median_abs_depth_error_m, 0.01 * 0.5) << c.synthesis.ToJson().dump();
+  EXPECT_LE(c.synthesis.excess_fraction, c.baseline.excess_fraction) << c.synthesis.ToJson().dump();
+  // The report of a fitted method (DESIGN.md 6) and the defaults derived from the capture.
+  for (const char* key : {"residual", "iterations", "renders", "blobs", "timings_s", "parameters"})
+    EXPECT_TRUE(c.report.contains(key)) << key;
+  EXPECT_LT(c.report["residual"].get<double>(), 0.05);  // the fit explains > 95 % of the deviance
+  EXPECT_NEAR(c.report["parameters"]["sigma0_m"].get<double>(), 0.6 / 16, 1e-9);
+  for (const char* t : {"render", "gradient", "meshing", "solver", "total"})
+    EXPECT_TRUE(c.report["timings_s"].contains(t)) << t;
+}
+
+// Shapes and depths not used while choosing the defaults.
+TEST(SynthesisMethod, SphereConfocal) {
+  const Scene s = MakeCapture("builtin:sphere", 0.42, 0.25, 0, true, 1e6, 2);
+  const Comparison c = Compare(s, SynthesisOptions{}, "lct");  // the rim needs the default iterations
+  EXPECT_GE(c.synthesis.coverage, 0.9) << c.synthesis.ToJson().dump();
+  EXPECT_GE(c.synthesis.coverage, c.baseline.coverage);
+  EXPECT_LE(c.synthesis.median_abs_depth_error_m, 0.01 * 0.42) << c.synthesis.ToJson().dump();
+}
+
+TEST(SynthesisMethod, MannequinConfocal) {
+  const Scene s = MakeCapture("builtin:mannequin", 0.58, 0.5, 15, true, 2e6, 3);
+  const Comparison c = Compare(s, Coarse(), "lct");
+  EXPECT_GE(c.synthesis.coverage, 0.9) << c.synthesis.ToJson().dump();
+  EXPECT_GE(c.synthesis.coverage, c.baseline.coverage);
+  EXPECT_LE(c.synthesis.median_abs_depth_error_m, 0.01 * 0.58) << c.synthesis.ToJson().dump();
+}
+
+TEST(SynthesisMethod, TiltedPlateOneLaserPoint) {
+  const Scene s = MakeCapture("builtin:plate", 0.5, 0.3, 20, false);
+  const Comparison c = Compare(s, Coarse(), "fbp");
+  EXPECT_GE(c.synthesis.coverage, 0.9) << c.synthesis.ToJson().dump();
+  // Not yet the 1 % of the confocal case (docs/synthesis.md), but better than the baseline it starts from.
+  EXPECT_LE(c.synthesis.median_abs_depth_error_m, 0.02 * 0.5) << c.synthesis.ToJson().dump();
+  EXPECT_LE(c.synthesis.median_abs_depth_error_m, c.baseline.median_abs_depth_error_m);
+}
+
+TEST(SynthesisMethod, ResultDoesNotDependOnTheThreadCount) {
+  const Scene s = MakeCapture("builtin:sphere", 0.5, 0.2, 0, true, 5e5, 4);
+  SynthesisOptions o;
+  o.levels = 1;
+  o.iterations_per_level = 4;
+  std::vector<Volume> v;
+  std::vector<double> residual;
+  for (int threads : {1, 2}) {
+    SynthesisMethod m(o);
+    ReconOptions ro;
+    ro.threads = threads;
+    ReconSummary summary;
+    auto r = m.Reconstruct(s.capture, ro, &summary);
+    ASSERT_TRUE(r.ok()) << r.status().ToString();
+    v.push_back(*r);
+    residual.push_back(summary.fit["residual"].get<double>());
+  }
+  EXPECT_EQ(residual[0], residual[1]);
+  EXPECT_EQ(v[0].values, v[1].values);
+}
+
+TEST(SynthesisMethod, WritesThePredictionInTheInputsLayout) {
+  const Scene s = MakeCapture("builtin:sphere", 0.5, 0.2, 0, true, 5e5, 5);
+  SynthesisOptions o;
+  o.levels = 1;
+  o.iterations_per_level = 3;
+  SynthesisMethod m(o);
+  ASSERT_TRUE(m.Reconstruct(s.capture, ReconOptions{}, nullptr).ok());
+  testing::TempDir dir;
+  ASSERT_TRUE(m.WriteExtraOutputs(dir.path()).ok());
+  auto p = ReadCapture(dir.file("predicted.h5"));
+  ASSERT_TRUE(p.ok()) << p.status().ToString();
+  EXPECT_EQ(p->geometry.layout, s.capture.geometry.layout);
+  EXPECT_EQ(p->num_measurements(), s.capture.num_measurements());
+  EXPECT_EQ(p->time.bins, s.capture.time.bins);
+  EXPECT_EQ(p->time.bin_width_s, s.capture.time.bin_width_s);
+  // The prediction holds about the observed counts (the scale is fitted).
+  double obs = 0, pred = 0;
+  for (float x : s.capture.histograms) obs += x;
+  for (float x : p->histograms) pred += x;
+  EXPECT_NEAR(pred / obs, 1.0, 0.05);
+  for (const char* f : {"streaks.png", "level_set.ply", "field.h5"})
+    EXPECT_TRUE(std::filesystem::exists(dir.file(f))) << f;
+}
+
+TEST(SynthesisCli, NoSignalFailsWithExitCodeOneAndNoOutput) {
+  testing::TempDir dir;
+  Capture c = Capture::Zeros(ScanGeometry::ConfocalGrid({8, 8}, 0.5),
+                             TimeAxis{64, PicosecondsToSeconds(32), 0, false});
+  ASSERT_TRUE(WriteCapture(c, dir.file("dark.h5")).ok());
+  const auto r = testing::RunUmbra({"reconstruct", "--method", "synthesis", "--in", dir.file("dark.h5"),
+                                    "--out", dir.file("out"), "--quiet"});
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_NE(r.err.find("no signal"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("dark.h5"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir.file("out")));
+  const auto bad = testing::RunUmbra({"reconstruct", "--method", "synthesis", "--in", dir.file("dark.h5"),
+                                      "--out", dir.file("out"), "--sigma0", "-0.1", "--quiet"});
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_NE(bad.err.find("sigma0"), std::string::npos) << bad.err;
+}
+
+TEST(SynthesisMethod, BadInputGetsAClearError) {
+  Scene s = MakeCapture("builtin:sphere", 0.5, 0.2, 0, true, 5e5, 6);
+  SynthesisMethod m;
+  {
+    Capture dark = s.capture;
+    std::fill(dark.histograms.begin(), dark.histograms.end(), 0.0f);
+    std::fill(dark.raw_counts.begin(), dark.raw_counts.end(), 0u);
+    auto r = m.Reconstruct(dark, ReconOptions{}, nullptr);
+    ASSERT_FALSE(r.ok());
+    EXPECT_NE(r.status().message().find("no signal"), std::string::npos) << r.status().ToString();
+  }
+  {
+    // Background only: counts, but none above what the background explains.
+    Capture flat = s.capture;
+    std::fill(flat.histograms.begin(), flat.histograms.end(), 0.01f);
+    flat.raw_counts.clear();
+    auto r = m.Reconstruct(flat, ReconOptions{}, nullptr);
+    ASSERT_FALSE(r.ok());
+    EXPECT_NE(r.status().message().find("no signal"), std::string::npos) << r.status().ToString();
+  }
+  {
+    ReconOptions gated;
+    gated.gate_m = 100.0;  // beyond the whole time axis
+    auto r = m.Reconstruct(s.capture, gated, nullptr);
+    ASSERT_FALSE(r.ok());
+    EXPECT_NE(r.status().message().find("gate leaves no bins"), std::string::npos) << r.status().ToString();
+  }
+  {
+    Capture bent = s.capture;
+    for (auto& p : bent.geometry.sensor_points) p.z() = 2.0 * p.x() * p.x();  // 16 cm at the edge
+    bent.geometry.laser_points = bent.geometry.sensor_points;
+    auto r = m.Reconstruct(bent, ReconOptions{}, nullptr);
+    ASSERT_FALSE(r.ok());
+    EXPECT_NE(r.status().message().find("planar relay wall"), std::string::npos) << r.status().ToString();
+  }
+}
+
+}  // namespace
+}  // namespace umbra::recon::synthesis
