@@ -60,6 +60,9 @@ struct ReconSummary {
   std::vector<std::string> notes;
   // Top-level report.json keys of fitted methods (DESIGN.md 6: `residual`, `iterations`, ...).
   nlohmann::json fit = nlohmann::json::object();
+  // The volume samples a fitted model, not noisy data (synthesis): surfaces come from it without the noise
+  // floor and isolation tests (recon/surface.h NoiseFreeSurfaceOptions).
+  bool noise_free_volume = false;
 
   void AddTiming(const std::string& stage, double seconds) { timings_s.emplace_back(stage, seconds); }
   double total_s() const;

@@ -52,6 +52,12 @@ std::vector<float> SliceNoiseFloor(const Volume& v, double sigmas, double window
   return floor;
 }
 
+SurfaceOptions NoiseFreeSurfaceOptions(SurfaceOptions options) {
+  options.noise_sigmas = 0;
+  options.min_neighbours = 0;
+  return options;
+}
+
 DepthMap ExtractDepthMap(const Volume& v, const SurfaceOptions& options) {
   DepthMap d;
   d.depth = Image::Zeros(v.nx, v.ny);

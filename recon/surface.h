@@ -38,6 +38,10 @@ struct SurfaceOptions {
   Status Validate() const;
 };
 
+// `options` for a volume without noise (a fitted model sampled, ReconSummary::noise_free_volume): the noise
+// floor and the isolation test are off, since the statistics they rest on describe noise.
+SurfaceOptions NoiseFreeSurfaceOptions(SurfaceOptions options);
+
 struct DepthMap {
   Image depth;                     // z in metres, NaN where there is no surface
   Image intensity;                 // the column maximum (the MIP), same raster

@@ -76,11 +76,13 @@ class ReconstructCommand : public Command {
                 {"l2", recon::synthesis::SynthesisLoss::kL2}},
             CLI::ignore_case));
     sub.add_option("--threshold", surface_.threshold, "depth map: fraction of the volume peak (0.25)");
-    sub.add_option("--noise-sigmas", surface_.noise_sigmas,
-                   "depth map: keep a column where its maximum exceeds its depth slice's median + this many "
-                   "robust sigmas (6; 0: off)");
-    sub.add_option("--min-neighbours", surface_.min_neighbours,
-                   "depth map: of the 8 neighbours, how many need a surface within 2 cm (3; 0: off)");
+    noise_sigmas_ = sub.add_option(
+        "--noise-sigmas", surface_.noise_sigmas,
+        "depth map: keep a column where its maximum exceeds its depth slice's median + this many "
+        "robust sigmas (6; 0: off)");
+    min_neighbours_ =
+        sub.add_option("--min-neighbours", surface_.min_neighbours,
+                       "depth map: of the 8 neighbours, how many need a surface within 2 cm (3; 0: off)");
     sub.add_option("--surface", surface_.mesh,
                    "surface.ply: depth (mesh of the depth map) | isosurface (marching cubes of the volume)")
         ->transform(CLI::CheckedTransformer(
@@ -136,6 +138,11 @@ class ReconstructCommand : public Command {
     report["timings_s"]["reconstruct"] = t_recon;
     report["timings_s"]["total"] = seconds();  // reading and reconstruction; writing the files excluded
     nlohmann::json final_report = report;
+    if (summary.noise_free_volume) {  // unless asked for, no noise statistics on a model's volume
+      const recon::SurfaceOptions noise_free = recon::NoiseFreeSurfaceOptions(surface_);
+      if (noise_sigmas_->count() == 0) surface_.noise_sigmas = noise_free.noise_sigmas;
+      if (min_neighbours_->count() == 0) surface_.min_neighbours = noise_free.min_neighbours;
+    }
     UMBRA_RETURN_IF_ERROR(recon::WriteReconstruction(out_, *volume, surface_, &final_report));
     UMBRA_RETURN_IF_ERROR(method->WriteExtraOutputs(out_));
 
@@ -154,6 +161,8 @@ class ReconstructCommand : public Command {
   std::string method_, in_, out_, volume_;
   bool no_sensor_model_ = false, no_auto_gate_ = false;
   CLI::Option* snr_ = nullptr;
+  CLI::Option* noise_sigmas_ = nullptr;
+  CLI::Option* min_neighbours_ = nullptr;
   recon::ReconOptions options_;
   recon::SurfaceOptions surface_;
   recon::synthesis::SynthesisOptions synthesis_;

@@ -397,6 +397,7 @@ Result<Volume> SynthesisMethod::Reconstruct(const Capture& capture, const ReconO
   const double fit_s = render_s + gradient_s;
 
   summary->method = "synthesis";
+  summary->noise_free_volume = true;
   summary->threads = threads;
   summary->AddTiming("render", render_s);
   summary->AddTiming("gradient", gradient_s);

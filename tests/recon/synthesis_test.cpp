@@ -219,8 +219,10 @@ Scene MakeCapture(const std::string& spec, double depth, double size, double til
   return s;
 }
 
-Evaluation Evaluate(const Volume& v, const Mesh& truth) {
-  const DepthMap d = ExtractDepthMap(v, SurfaceOptions{});
+// The surface as `umbra reconstruct` extracts it: noise-aware for a baseline, as is for the fitted model.
+Evaluation Evaluate(const Volume& v, const Mesh& truth, bool noise_free) {
+  const DepthMap d =
+      ExtractDepthMap(v, noise_free ? NoiseFreeSurfaceOptions(SurfaceOptions{}) : SurfaceOptions{});
   return EvaluateDepth(d.depth, TruthDepthMap(truth, v.x, v.y), v.voxel_size_x() * v.voxel_size_y());
 }
 
@@ -237,12 +239,13 @@ Comparison Compare(const Scene& s, const SynthesisOptions& options, const std::s
   auto v = m.Reconstruct(s.capture, ReconOptions{}, &summary);
   EXPECT_TRUE(v.ok()) << v.status().ToString();
   if (!v.ok()) return c;
-  c.synthesis = Evaluate(*v, s.truth);
+  EXPECT_TRUE(summary.noise_free_volume);
+  c.synthesis = Evaluate(*v, s.truth, /*noise_free=*/true);
   c.report = summary.ToJson();
   auto b = MakeMethod(baseline);
   auto bv = (*b)->Reconstruct(s.capture, ReconOptions{}, nullptr);
   EXPECT_TRUE(bv.ok());
-  if (bv.ok()) c.baseline = Evaluate(*bv, s.truth);
+  if (bv.ok()) c.baseline = Evaluate(*bv, s.truth, /*noise_free=*/false);
   return c;
 }
 
