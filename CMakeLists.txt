@@ -32,6 +32,7 @@ endif()
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(UmbraDependencies)
 include(UmbraTargets)
+include(UmbraPython)
 
 # Dependencies point one way (DESIGN.md section 1): core <- sim <- drivers <- acquisition <- calibration;
 # core <- recon (uses sim's renderer); tools on top.
@@ -42,6 +43,9 @@ add_subdirectory(drivers)
 add_subdirectory(calibration)
 add_subdirectory(recon)
 add_subdirectory(tools)
+if(UMBRA_PYTHON)
+  add_subdirectory(python)
+endif()
 
 if(UMBRA_BUILD_TESTS)
   enable_testing()

@@ -25,43 +25,52 @@ int PreviewFactor(int width) { return std::max(1, (512 + width - 1) / std::max(w
 Status WriteAll(const std::string& dir, const Volume& volume, const SurfaceOptions& surface,
                 nlohmann::json* report) {
   UMBRA_RETURN_IF_ERROR(WriteVolume(volume, dir + "/volume.h5"));
-  const DepthMap depth = ExtractDepthMap(volume, surface);
-  UMBRA_RETURN_IF_ERROR(WriteExr(dir + "/depth.exr", depth.depth));
-  const Mesh mesh = surface.mesh == SurfaceMesh::kDepth
-                        ? MeshFromDepthMap(depth)
-                        : ExtractIsosurface(volume, IsosurfaceOptions{surface.iso_level});
-  UMBRA_RETURN_IF_ERROR(WritePly(mesh, dir + "/surface.ply"));
+  const SurfaceProducts products = MakeSurfaceProducts(volume, surface);
+  UMBRA_RETURN_IF_ERROR(WriteExr(dir + "/depth.exr", products.depth.depth));
+  UMBRA_RETURN_IF_ERROR(WritePly(products.mesh, dir + "/surface.ply"));
   // Previews: depth over the volume's z range with a colour bar; MIP normalised to its peak.
   const int f = PreviewFactor(volume.nx);
-  double zlo = volume.z.front(), zhi = volume.z.back();
-  int valid = 0;
-  double dmin = 1e30, dmax = -1e30;
-  for (float z : depth.depth.pixels)
-    if (!std::isnan(z)) ++valid, dmin = std::min<double>(dmin, z), dmax = std::max<double>(dmax, z);
-  if (valid > 0 && dmax > dmin) zlo = dmin, zhi = dmax;
-  UMBRA_RETURN_IF_ERROR(
-      WritePng(dir + "/depth.png", Enlarge(depth.depth, f), Colormap::kViridis, zlo, zhi, true));
+  UMBRA_RETURN_IF_ERROR(WritePng(dir + "/depth.png", Enlarge(products.depth.depth, f), Colormap::kViridis,
+                                 products.depth_lo_m, products.depth_hi_m, true));
   const float peak = volume.max_value();
-  UMBRA_RETURN_IF_ERROR(WritePng(dir + "/mip.png", Enlarge(depth.intensity, f), Colormap::kInferno, 0.0,
-                                 peak > 0 ? peak : 1.0, false));
-  (*report)["surface"] = {{"mesh", SurfaceMeshName(surface.mesh)},
-                          {"threshold", surface.threshold},
-                          {"subvoxel", surface.subvoxel},
-                          {"surface_pixels", valid},
-                          {"mesh_vertices", mesh.num_vertices()},
-                          {"mesh_faces", mesh.num_faces()},
-                          {"depth_range_m", valid ? nlohmann::json{dmin, dmax} : nlohmann::json(nullptr)}};
-  if (surface.mesh == SurfaceMesh::kIsosurface) (*report)["surface"]["iso_level"] = surface.iso_level;
-  (*report)["volume"] = {{"shape", {volume.nx, volume.ny, volume.nz}},
-                         {"x_m", {volume.x.front(), volume.x.back()}},
-                         {"y_m", {volume.y.front(), volume.y.back()}},
-                         {"z_m", {volume.z.front(), volume.z.back()}},
-                         {"max", peak}};
+  UMBRA_RETURN_IF_ERROR(WritePng(dir + "/mip.png", Enlarge(products.depth.intensity, f), Colormap::kInferno,
+                                 0.0, peak > 0 ? peak : 1.0, false));
+  (*report)["surface"] = products.surface_report;
+  (*report)["volume"] = products.volume_report;
   (*report)["files"] = {"volume.h5", "surface.ply", "depth.exr", "depth.png", "mip.png", "report.json"};
   return WriteJsonFile(dir + "/report.json", *report);
 }
 
 }  // namespace
+
+SurfaceProducts MakeSurfaceProducts(const Volume& volume, const SurfaceOptions& surface) {
+  SurfaceProducts p;
+  p.depth = ExtractDepthMap(volume, surface);
+  p.mesh = surface.mesh == SurfaceMesh::kDepth
+               ? MeshFromDepthMap(p.depth)
+               : ExtractIsosurface(volume, IsosurfaceOptions{surface.iso_level});
+  p.depth_lo_m = volume.z.front();
+  p.depth_hi_m = volume.z.back();
+  int valid = 0;
+  double dmin = 1e30, dmax = -1e30;
+  for (float z : p.depth.depth.pixels)
+    if (!std::isnan(z)) ++valid, dmin = std::min<double>(dmin, z), dmax = std::max<double>(dmax, z);
+  if (valid > 0 && dmax > dmin) p.depth_lo_m = dmin, p.depth_hi_m = dmax;
+  p.surface_report = {{"mesh", SurfaceMeshName(surface.mesh)},
+                      {"threshold", surface.threshold},
+                      {"subvoxel", surface.subvoxel},
+                      {"surface_pixels", valid},
+                      {"mesh_vertices", p.mesh.num_vertices()},
+                      {"mesh_faces", p.mesh.num_faces()},
+                      {"depth_range_m", valid ? nlohmann::json{dmin, dmax} : nlohmann::json(nullptr)}};
+  if (surface.mesh == SurfaceMesh::kIsosurface) p.surface_report["iso_level"] = surface.iso_level;
+  p.volume_report = {{"shape", {volume.nx, volume.ny, volume.nz}},
+                     {"x_m", {volume.x.front(), volume.x.back()}},
+                     {"y_m", {volume.y.front(), volume.y.back()}},
+                     {"z_m", {volume.z.front(), volume.z.back()}},
+                     {"max", volume.max_value()}};
+  return p;
+}
 
 Status WriteReconstruction(const std::string& dir, const Volume& volume, const SurfaceOptions& surface,
                            nlohmann::json* report) {

@@ -14,6 +14,16 @@
 
 namespace umbra::recon {
 
+// What the files hold apart from the volume: the depth map, the surface mesh (of the depth map or the
+// isosurface), the depth range the depth preview spans, and report.json's "surface" and "volume" sections.
+struct SurfaceProducts {
+  DepthMap depth;
+  Mesh mesh;
+  double depth_lo_m = 0, depth_hi_m = 0;
+  nlohmann::json surface_report, volume_report;
+};
+SurfaceProducts MakeSurfaceProducts(const Volume& volume, const SurfaceOptions& surface);
+
 // Writes the outputs; `report` is report.json's content (method, parameters, timings_s, ...), to which the
 // surface statistics and file names are added. Returns the final report through `report`.
 Status WriteReconstruction(const std::string& dir, const Volume& volume, const SurfaceOptions& surface,

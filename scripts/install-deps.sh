@@ -9,6 +9,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libhdf5-dev libmatio-dev nlohmann-json3-dev libcli11-dev libfmt-dev
   libfftw3-dev libtbb-dev libpng-dev zlib1g-dev
+  pybind11-dev python3-dev python3-numpy python3-pytest   # the Python module (python/, tests/python)
 )
 missing=()
 for p in "${packages[@]}"; do

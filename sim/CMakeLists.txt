@@ -7,6 +7,7 @@ umbra_add_library(sim
     rng.cpp
     scenes.cpp
     sensor_simulation.cpp
+    simulate_capture.cpp
     transient_renderer.cpp
   PUBLIC_DEPS umbra_core
   PRIVATE_DEPS embree OpenMP::OpenMP_CXX Ceres::ceres

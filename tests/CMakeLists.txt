@@ -14,7 +14,7 @@ target_compile_definitions(umbra_test_main PRIVATE UMBRA_DEFAULT_BIN="$<TARGET_F
                                                    UMBRA_DEFAULT_SHARED_DATA="${UMBRA_SHARED_DATA}")
 
 # One test binary per module (tests/<module>/*_test.cpp).
-foreach(module core sim drivers acquisition calibration recon tools install)
+foreach(module core sim drivers acquisition calibration recon tools install python)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()

@@ -14,11 +14,8 @@
 #include "core/mesh_io.h"
 #include "core/png_io.h"
 #include "core/units.h"
-#include "core/version.h"
-#include "sim/path_tracer.h"
 #include "sim/scenes.h"
-#include "sim/sensor_simulation.h"
-#include "sim/transient_renderer.h"
+#include "sim/simulate_capture.h"
 #include "tools/command.h"
 #include "tools/progress.h"
 
@@ -155,92 +152,31 @@ class SimulateCommand : public Command {
       UMBRA_ASSIGN_OR_RETURN(sensor, ReadSensorModelFile(sensor_path_));
     }
 
-    UMBRA_ASSIGN_OR_RETURN(Mesh mesh, sim::MakeScene(scene_, scene_options_));
-
-    ScanGeometry geometry;
-    if (laser_grid_.empty()) {
-      geometry = ScanGeometry::ConfocalGrid(grid, wall_size_m_);
-    } else {
-      UMBRA_ASSIGN_OR_RETURN(const GridSize lg, ParseGrid(laser_grid_, "--laser-grid"));
-      geometry = ScanGeometry::LaserSensorGrids(lg, wall_size_m_, grid, wall_size_m_);
+    sim::SimulateOptions options;
+    options.scene = scene_;
+    options.scene_options = scene_options_;
+    options.grid = grid;
+    if (!laser_grid_.empty()) {
+      UMBRA_ASSIGN_OR_RETURN(options.laser_grid, ParseGrid(laser_grid_, "--laser-grid"));
     }
-    geometry.laser_origin = laser_origin;
-    geometry.sensor_origin = sensor_origin;
-    const TimeAxis time{bins_, PicosecondsToSeconds(bin_width_ps_), PicosecondsToSeconds(t_start_ps_),
-                        wall_legs_};
-    Capture capture = Capture::Zeros(geometry, time);
-    if (!sensor.gain.empty() && sensor.gain.size() != static_cast<size_t>(capture.num_measurements()))
-      return InvalidArgumentError(fmt::format("{}: {} gains for {} measurements", sensor_path_,
-                                              sensor.gain.size(), capture.num_measurements()));
-
-    // Render.
-    nlohmann::json render_info;
-    if (bounces_ == 3) {
-      sim::RenderOptions ro;
-      ro.visibility = visibility_;
-      sim::RenderSummary rs;
-      UMBRA_RETURN_IF_ERROR(sim::RenderTransients(mesh, ro, &capture, &rs));
-      render_info = {{"renderer", "fast_three_bounce"},
-                     {"seconds", rs.seconds},
-                     {"elements", rs.elements},
-                     {"visibility", visibility_}};
-    } else {
-      sim::PathTracerOptions po;
-      po.max_bounces = bounces_;
-      po.samples_per_laser_point = samples_;
-      po.seed = seed_;
-      sim::PathTracerSummary ps;
-      UMBRA_RETURN_IF_ERROR(sim::PathTraceTransients(mesh, po, &capture, &ps));
-      render_info = {{"renderer", "path_tracer"},
-                     {"seconds", ps.seconds},
-                     {"bounces", bounces_},
-                     {"samples_per_laser_point", samples_}};
-    }
-    // Scale to the requested photons per scan point (mean over the scan points).
-    double total = 0.0;
-    for (float v : capture.histograms) total += v;
-    const double mean_per_point = total / capture.num_measurements();
-    if (!(mean_per_point > 0.0))
-      return InvalidArgumentError(
-          fmt::format("scene '{}': no light reaches the sensor within the time axis "
-                      "(check --depth, --bins, --bin-width-ps, --t-start-ps)",
-                      scene_));
-    const double scale = photons_ / mean_per_point;
-    for (float& v : capture.histograms) v = static_cast<float>(v * scale);
-
-    sim::SensorSimulationOptions so;
-    so.seed = seed_;
-    so.poisson = !noiseless_;
-    sim::SensorSimulationSummary ss;
-    Status simulated = sim::SimulateSensor(sensor, so, &capture, &ss);
-    if (!simulated.ok()) return sensor_path_.empty() ? simulated : simulated.WithContext(sensor_path_);
-
-    std::ostringstream yaml;
-    yaml << "scene: \"" << scene_ << "\"\n"
-         << "depth_m: " << scene_options_.depth_m << "\nsize_m: " << scene_options_.size_m
-         << "\ntilt_deg: " << scene_options_.tilt_deg << "\noffset_m: [" << scene_options_.offset.x() << ", "
-         << scene_options_.offset.y() << ", " << scene_options_.offset.z() << "]\n"
-         << "brdf: " << BrdfModelName(mesh.material.brdf) << "\ntriangles: " << mesh.num_faces() << "\n";
-    capture.scene_info = yaml.str();
-    capture.provenance = {
-        {"software", std::string("umbra ") + UmbraVersion()},
-        {"command", "simulate"},
-        {"scene", scene_},
-        {"scene_options",
-         {{"depth_m", scene_options_.depth_m},
-          {"size_m", scene_options_.size_m},
-          {"tilt_deg", scene_options_.tilt_deg},
-          {"offset_m", {scene_options_.offset.x(), scene_options_.offset.y(), scene_options_.offset.z()}},
-          {"albedo", scene_options_.albedo},
-          {"brdf", BrdfModelName(mesh.material.brdf)},
-          {"specular", mesh.material.specular}}},
-        {"seed", seed_},
-        {"photons_per_point", photons_},
-        {"intensity_scale", scale},
-        {"noiseless", noiseless_},
-        {"sensor_model_file", sensor_path_},
-        {"render", render_info},
-    };
+    options.wall_size_m = wall_size_m_;
+    options.time =
+        TimeAxis{bins_, PicosecondsToSeconds(bin_width_ps_), PicosecondsToSeconds(t_start_ps_), wall_legs_};
+    options.laser_origin = laser_origin;
+    options.sensor_origin = sensor_origin;
+    options.sensor = sensor;
+    options.sensor_model_file = sensor_path_;
+    options.photons = photons_;
+    options.seed = seed_;
+    options.noiseless = noiseless_;
+    options.visibility = visibility_;
+    options.bounces = bounces_;
+    options.samples = samples_;
+    sim::SimulateSummary summary;
+    UMBRA_ASSIGN_OR_RETURN(const Capture capture, sim::SimulateCapture(options, &summary));
+    const Mesh& mesh = summary.scene;
+    const sim::SensorSimulationSummary& ss = summary.sensor;
+    const nlohmann::json& render_info = summary.render;
 
     // Outputs: the PNG first, then the capture; nothing is left behind on failure.
     const std::string png =

@@ -1,0 +1,135 @@
+#include "sim/simulate_capture.h"
+
+#include <fmt/format.h>
+
+#include <sstream>
+
+#include "core/version.h"
+#include "sim/path_tracer.h"
+#include "sim/transient_renderer.h"
+
+namespace umbra::sim {
+
+Status SimulateOptions::Validate() const {
+  if (scene.empty()) return InvalidArgumentError("simulate: scene: empty (builtin:NAME or a mesh file)");
+  if (grid.nx <= 0 || grid.ny <= 0) return InvalidArgumentError("simulate: grid: expected positive N and M");
+  if (laser_grid && (laser_grid->nx <= 0 || laser_grid->ny <= 0))
+    return InvalidArgumentError("simulate: laser_grid: expected positive N and M");
+  if (!(wall_size_m > 0.0)) return InvalidArgumentError("simulate: wall_size must be positive");
+  if (time.bins <= 0) return InvalidArgumentError("simulate: bins must be positive");
+  if (!(time.bin_width_s > 0.0)) return InvalidArgumentError("simulate: bin width must be positive");
+  if (!(photons > 0.0)) return InvalidArgumentError("simulate: photons must be positive");
+  if (bounces < 3) return InvalidArgumentError("simulate: bounces must be at least 3");
+  if (samples <= 0) return InvalidArgumentError("simulate: samples must be positive");
+  if (!laser_origin.allFinite() || !sensor_origin.allFinite())
+    return InvalidArgumentError("simulate: laser/sensor origin must be finite");
+  return Status::Ok();
+}
+
+namespace {
+
+std::string SceneYaml(const SimulateOptions& o, const Mesh& mesh) {
+  const SceneOptions& s = o.scene_options;
+  std::ostringstream yaml;
+  yaml << "scene: \"" << o.scene << "\"\n"
+       << "depth_m: " << s.depth_m << "\nsize_m: " << s.size_m << "\ntilt_deg: " << s.tilt_deg
+       << "\noffset_m: [" << s.offset.x() << ", " << s.offset.y() << ", " << s.offset.z() << "]\n"
+       << "brdf: " << BrdfModelName(mesh.material.brdf) << "\ntriangles: " << mesh.num_faces() << "\n";
+  return yaml.str();
+}
+
+}  // namespace
+
+Result<Capture> SimulateCapture(const SimulateOptions& options, SimulateSummary* summary) {
+  UMBRA_RETURN_IF_ERROR(options.Validate());
+  const SensorModel sensor =
+      options.sensor ? *options.sensor : (options.noiseless ? SensorModel::Ideal() : SensorModel{});
+  const SceneOptions& so_scene = options.scene_options;
+  UMBRA_ASSIGN_OR_RETURN(Mesh mesh, MakeScene(options.scene, so_scene));
+
+  ScanGeometry geometry = options.laser_grid
+                              ? ScanGeometry::LaserSensorGrids(*options.laser_grid, options.wall_size_m,
+                                                               options.grid, options.wall_size_m)
+                              : ScanGeometry::ConfocalGrid(options.grid, options.wall_size_m);
+  geometry.laser_origin = options.laser_origin;
+  geometry.sensor_origin = options.sensor_origin;
+  Capture capture = Capture::Zeros(geometry, options.time);
+  const std::string sensor_name =
+      options.sensor_model_file.empty() ? "sensor model" : options.sensor_model_file;
+  if (!sensor.gain.empty() && sensor.gain.size() != static_cast<size_t>(capture.num_measurements()))
+    return InvalidArgumentError(fmt::format("{}: {} gains for {} measurements", sensor_name,
+                                            sensor.gain.size(), capture.num_measurements()));
+
+  // Render.
+  nlohmann::json render_info;
+  if (options.bounces == 3) {
+    RenderOptions ro;
+    ro.visibility = options.visibility;
+    RenderSummary rs;
+    UMBRA_RETURN_IF_ERROR(RenderTransients(mesh, ro, &capture, &rs));
+    render_info = {{"renderer", "fast_three_bounce"},
+                   {"seconds", rs.seconds},
+                   {"elements", rs.elements},
+                   {"visibility", options.visibility}};
+  } else {
+    PathTracerOptions po;
+    po.max_bounces = options.bounces;
+    po.samples_per_laser_point = options.samples;
+    po.seed = options.seed;
+    PathTracerSummary ps;
+    UMBRA_RETURN_IF_ERROR(PathTraceTransients(mesh, po, &capture, &ps));
+    render_info = {{"renderer", "path_tracer"},
+                   {"seconds", ps.seconds},
+                   {"bounces", options.bounces},
+                   {"samples_per_laser_point", options.samples}};
+  }
+  // Scale to the requested photons per scan point (mean over the scan points).
+  double total = 0.0;
+  for (float v : capture.histograms) total += v;
+  const double mean_per_point = total / capture.num_measurements();
+  if (!(mean_per_point > 0.0))
+    return InvalidArgumentError(
+        fmt::format("scene '{}': no light reaches the sensor within the time axis "
+                    "(check --depth, --bins, --bin-width-ps, --t-start-ps)",
+                    options.scene));
+  const double scale = options.photons / mean_per_point;
+  for (float& v : capture.histograms) v = static_cast<float>(v * scale);
+
+  SensorSimulationOptions so;
+  so.seed = options.seed;
+  so.poisson = !options.noiseless;
+  SensorSimulationSummary ss;
+  Status simulated = SimulateSensor(sensor, so, &capture, &ss);
+  if (!simulated.ok())
+    return options.sensor_model_file.empty() ? simulated : simulated.WithContext(options.sensor_model_file);
+
+  capture.scene_info = SceneYaml(options, mesh);
+  capture.provenance = {
+      {"software", std::string("umbra ") + UmbraVersion()},
+      {"command", "simulate"},
+      {"scene", options.scene},
+      {"scene_options",
+       {{"depth_m", so_scene.depth_m},
+        {"size_m", so_scene.size_m},
+        {"tilt_deg", so_scene.tilt_deg},
+        {"offset_m", {so_scene.offset.x(), so_scene.offset.y(), so_scene.offset.z()}},
+        {"albedo", so_scene.albedo},
+        {"brdf", BrdfModelName(mesh.material.brdf)},
+        {"specular", mesh.material.specular}}},
+      {"seed", options.seed},
+      {"photons_per_point", options.photons},
+      {"intensity_scale", scale},
+      {"noiseless", options.noiseless},
+      {"sensor_model_file", options.sensor_model_file},
+      {"render", render_info},
+  };
+  if (summary) {
+    summary->scene = std::move(mesh);
+    summary->render = std::move(render_info);
+    summary->intensity_scale = scale;
+    summary->sensor = ss;
+  }
+  return capture;
+}
+
+}  // namespace umbra::sim
