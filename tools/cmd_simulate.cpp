@@ -1,7 +1,8 @@
 // `umbra simulate`: render a capture of a hidden scene (DESIGN.md sections 4 and 6) with the fast
 // three-bounce renderer (or the path tracer for --bounces > 3), scale it to --photons expected detected
 // photons per scan point, apply the sensor model and Poisson noise (unless --noiseless), and write the
-// native HDF5 plus a PNG streak image of one row.
+// native HDF5 plus a PNG streak image of one row. The pipeline is sim::SimulateCapture (shared with the
+// Python module); this file parses the options and writes the outputs.
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>

@@ -11,4 +11,11 @@ test -x "$tmp/prefix/bin/umbra"
 cmake -S "$src" -B "$tmp/consumer" -G Ninja -DCMAKE_PREFIX_PATH="$tmp/prefix" >/dev/null
 cmake --build "$tmp/consumer" >/dev/null
 "$tmp/consumer/consumer" | grep -q "16 measurements x 8 bins"
+# The Python package, when built: installed into the prefix's Python path and importable from there.
+python="${2:-}"
+if [ -n "$python" ]; then
+  (cd "$tmp" && PYTHONPATH="$tmp/prefix/$3" "$python" -c \
+    "import umbra; assert umbra.__file__.startswith('$tmp/prefix/'); assert 'lct' in umbra.methods()")
+  echo "install test: the umbra Python package imports from $3"
+fi
 echo "install test: find_package(Umbra) consumer built and ran"

@@ -1,6 +1,7 @@
 """umbra.reconstruct / Reconstruction / evaluate: the same volume and metrics as the CLI, the (X, Y, Z)
 layout, errors as umbra.Error, and the GIL released while reconstructing."""
 import json
+import sys
 import threading
 import time
 
@@ -89,21 +90,26 @@ def test_reconstruct_errors(capture, run_cli):
 
 
 def test_reconstruct_releases_the_gil(capture):
-    # A reconstruction in a worker thread while the main thread runs Python: with the GIL held for the
-    # whole C++ call, no main-thread step could fall in the second half of the call.
+    # One reconstruction in a worker thread while the main thread runs Python. Were the GIL held for the
+    # whole C++ call, the main thread could run only around its entry and exit (within a switch interval,
+    # 0.5 ms here), never in the middle half of the call.
+    previous = sys.getswitchinterval()
+    sys.setswitchinterval(0.0005)
     window = {}
 
     def work():
         window["start"] = time.perf_counter()
-        for _ in range(3):
-            umbra.reconstruct(capture, method="fbp", voxels=48, threads=1)
+        umbra.reconstruct(capture, method="fbp", voxels=64, threads=1)
         window["end"] = time.perf_counter()
 
     steps = []
-    worker = threading.Thread(target=work)
-    worker.start()
-    while worker.is_alive():
-        steps.append(time.perf_counter())
-    worker.join()
-    middle = window["start"] + 0.5 * (window["end"] - window["start"])
-    assert any(middle < t < window["end"] for t in steps)
+    try:
+        worker = threading.Thread(target=work)
+        worker.start()
+        while worker.is_alive():
+            steps.append(time.perf_counter())
+        worker.join()
+    finally:
+        sys.setswitchinterval(previous)
+    d = window["end"] - window["start"]
+    assert any(window["start"] + 0.25 * d < t < window["end"] - 0.25 * d for t in steps)
