@@ -138,7 +138,7 @@ CapturePtr FromArrays(py::array H, py::object sensor_grid_xyz, py::object laser_
                       double t_start, bool t_accounts_first_and_last_bounces, py::object sensor_grid_normals,
                       py::object laser_grid_normals, py::object sensor_xyz, py::object laser_xyz,
                       py::object raw_counts, py::object sensor_model, std::string scene_info,
-                      py::object provenance) {
+                      py::object provenance, py::object auxiliary) {
   std::vector<py::ssize_t> shape(H.shape(), H.shape() + H.ndim());
   for (py::ssize_t d : shape)
     if (d <= 0) throw UmbraError("H: has an empty dimension");
@@ -168,6 +168,16 @@ CapturePtr FromArrays(py::array H, py::object sensor_grid_xyz, py::object laser_
     c->sensor_model = ValueOrThrow(SensorModelFromJson(PythonToJson(sensor_model), "sensor_model"));
   c->scene_info = std::move(scene_info);
   if (!provenance.is_none()) c->provenance = PythonToJson(provenance);
+  if (!auxiliary.is_none())
+    for (auto [key, value] : auxiliary.cast<py::dict>()) {
+      const auto name = py::str(key).cast<std::string>();
+      auto v = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(value);
+      if (!v) throw UmbraError(fmt::format("auxiliary '{}': expected numbers", name));
+      AuxiliaryArray a;
+      a.shape.assign(v.shape(), v.shape() + v.ndim());
+      a.values.assign(v.data(), v.data() + v.size());
+      c->auxiliary[name] = std::move(a);
+    }
   ThrowIfError(c->Validate());
   return c;
 }
@@ -219,7 +229,7 @@ void BindCapture(py::module_& m) {
           py::arg("laser_grid_normals") = py::none(), py::arg("sensor_xyz") = py::none(),
           py::arg("laser_xyz") = py::none(), py::arg("raw_counts") = py::none(),
           py::arg("sensor_model") = py::none(), py::arg("scene_info") = "",
-          py::arg("provenance") = py::none(),
+          py::arg("provenance") = py::none(), py::arg("auxiliary") = py::none(),
           "A capture from numpy arrays in tal's layout: H (T, Sx, Sy), (T, Si) or (T, Lx, Ly, Sx, Sy); "
           "delta_t and t_start in metres of optical path. Integer H (or raw_counts) are exact counts.")
       .def(
@@ -300,6 +310,18 @@ void BindCapture(py::module_& m) {
             std::copy(c.acquisition_order.begin(), c.acquisition_order.end(), a.mutable_data());
             return a;
           })
+      .def_property_readonly(
+          "auxiliary",
+          [](const Capture& c) {
+            py::dict d;
+            for (const auto& [name, a] : c.auxiliary) {
+              py::array_t<double> v(std::vector<py::ssize_t>(a.shape.begin(), a.shape.end()));
+              std::copy(a.values.begin(), a.values.end(), v.mutable_data());
+              d[py::str(name)] = v;
+            }
+            return d;
+          },
+          "named arrays carried along (e.g. galvo voltages per point), float64 copies")
       .def(
           "summary", [](const Capture& c) { return JsonToPython(SummarizeCapture(c)); },
           "what `umbra info --json` prints about the capture")

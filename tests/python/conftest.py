@@ -1,5 +1,6 @@
-"""Shared fixtures of the Python module's tests: the module (skipped with a message when it was not built),
-the CLI binary and the real recordings (../shared/data; tests skip when absent)."""
+"""Shared fixtures of the Python module's tests: the CLI binary and the real recordings (../shared/data;
+tests skip when absent). Each test file imports umbra with pytest.importorskip, so the suite reports itself
+skipped, with the reason, when the module was not built."""
 import os
 import pathlib
 import subprocess
@@ -7,11 +8,6 @@ import subprocess
 import pytest
 
 REPO = pathlib.Path(__file__).resolve().parents[2]
-
-umbra = pytest.importorskip(
-    "umbra", reason="the umbra Python module is not built (needs pybind11-dev, python3-dev, python3-numpy; "
-    "set PYTHONPATH=build/python)")
-
 
 @pytest.fixture(scope="session")
 def shared_data():

@@ -3,7 +3,7 @@ layout, zero-copy views, errors as umbra.Error."""
 import numpy as np
 import pytest
 
-import umbra
+umbra = pytest.importorskip("umbra", reason="the umbra Python module is not built (PYTHONPATH=build/python)")
 
 T = 16
 
@@ -179,3 +179,31 @@ def test_real_lct_capture(shared_data, run_cli):
     info = run_cli("info", "--json", path).stdout
     import json
     assert json.loads(info)["measurements"] == c.num_measurements == c.summary()["measurements"]
+
+
+def test_auxiliary_arrays_and_provenance_round_trip(tmp_path):
+    volts = np.arange(8.0).reshape(4, 2)
+    c = umbra.Capture.from_arrays(H=random_h((T, 2, 2)), sensor_grid_xyz=grid_points(2, 2),
+                                  laser_grid_xyz=grid_points(2, 2), delta_t=0.01,
+                                  auxiliary={"galvo_voltage_V": volts}, provenance={"lab": "test", "n": 3})
+    c.write(str(tmp_path / "a.h5"))
+    back = umbra.read_capture(str(tmp_path / "a.h5"))
+    np.testing.assert_array_equal(back.auxiliary["galvo_voltage_V"], volts)
+    assert back.provenance == {"lab": "test", "n": 3}
+
+
+def test_real_galvo_nonconfocal_folder(shared_data, run_cli):
+    folder = shared_data / "galvo-nonconfocal"
+    if not (folder / "data_tuan.mat").is_file():
+        pytest.skip(f"{folder} not found")
+    c = umbra.read_capture(str(folder))
+    assert c.layout == "pair_list" and not c.is_confocal
+    assert c.H.shape == (1024, 64, 64)
+    assert c.laser_grid_xyz.shape == c.sensor_grid_xyz.shape == (64, 64, 3)
+    assert c.t_accounts_first_and_last_bounces
+    assert c.auxiliary["galvo_voltage_laser_V"].shape == (4096, 2)
+    assert sorted(c.acquisition_order) == list(range(4096))  # a permutation: the serpentine scan
+    import json
+    cli = json.loads(run_cli("info", "--json", folder).stdout)
+    del cli["file"], cli["format"]
+    assert c.summary() == cli

@@ -5,6 +5,8 @@ import re
 
 import pytest
 
+pytest.importorskip("umbra", reason="the umbra Python module is not built (PYTHONPATH=build/python)")
+
 DOC = pathlib.Path(__file__).resolve().parents[2] / "docs" / "python.md"
 
 

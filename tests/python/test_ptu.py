@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-import umbra
+umbra = pytest.importorskip("umbra", reason="the umbra Python module is not built (PYTHONPATH=build/python)")
 
 
 def ptu_path(shared_data, name):

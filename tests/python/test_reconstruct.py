@@ -8,7 +8,7 @@ import time
 import numpy as np
 import pytest
 
-import umbra
+umbra = pytest.importorskip("umbra", reason="the umbra Python module is not built (PYTHONPATH=build/python)")
 
 SIM = dict(grid=(16, 16), wall_size=1.0, bins=256, bin_width_ps=16.0, depth=0.5, scene_size=0.5)
 

@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-import umbra
+umbra = pytest.importorskip("umbra", reason="the umbra Python module is not built (PYTHONPATH=build/python)")
 
 SMALL = dict(grid=(8, 8), wall_size=1.0, bins=128, bin_width_ps=32.0, depth=0.5, scene_size=0.5)
 
