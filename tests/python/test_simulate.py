@@ -72,3 +72,27 @@ def test_simulate_errors(kwargs, message):
     args.update(kwargs)
     with pytest.raises(umbra.Error, match=message):
         umbra.simulate(**args)
+
+
+def test_sensor_model_file_and_its_errors_match_the_cli(tmp_path, run_cli):
+    good = tmp_path / "sensor.json"
+    good.write_text('{"dark_count_rate_hz": 0.0, "irf": {"model": "gaussian", "sigma_ps": 40.0}}')
+    c = umbra.simulate(scene="builtin:T", sensor=str(good), photons=1e3, seed=2, **SMALL)
+    assert c.sensor_model["irf"]["sigma_ps"] == 40.0
+    assert c.provenance["sensor_model_file"] == str(good)
+    bad = tmp_path / "gains.json"
+    bad.write_text('{"gain": [1.0, 2.0]}')
+    with pytest.raises(umbra.Error) as e:
+        umbra.simulate(scene="builtin:T", sensor=str(bad), **SMALL)
+    assert str(e.value) == f"{bad}: 2 gains for 64 measurements"
+    cli = run_cli("simulate", "--scene", "builtin:T", "--grid", "8x8", "--bins", 128, "--sensor", bad,
+                  "--out", tmp_path / "x.h5", check=False)
+    assert cli.returncode == 1 and cli.stderr.strip() == f"umbra simulate: {e.value}"
+    assert not (tmp_path / "x.h5").exists()
+
+
+def test_a_mesh_file_scene_renders_as_the_builtin_it_came_from(tmp_path):
+    umbra.scene_mesh("builtin:T", depth=0.5, scene_size=0.5).write(str(tmp_path / "t.ply"))
+    from_file = umbra.simulate(scene=str(tmp_path / "t.ply"), noiseless=True, **SMALL)
+    builtin = umbra.simulate(scene="builtin:T", noiseless=True, **SMALL)
+    np.testing.assert_allclose(from_file.H, builtin.H, rtol=1e-4, atol=1e-6 * builtin.H.max())
