@@ -44,8 +44,8 @@ Result<Capture> SimulateCapture(const SimulateOptions& options, SimulateSummary*
   UMBRA_RETURN_IF_ERROR(options.Validate());
   const SensorModel sensor =
       options.sensor ? *options.sensor : (options.noiseless ? SensorModel::Ideal() : SensorModel{});
-  const SceneOptions& so_scene = options.scene_options;
-  UMBRA_ASSIGN_OR_RETURN(Mesh mesh, MakeScene(options.scene, so_scene));
+  const SceneOptions& scene_options = options.scene_options;
+  UMBRA_ASSIGN_OR_RETURN(Mesh mesh, MakeScene(options.scene, scene_options));
 
   ScanGeometry geometry = options.laser_grid
                               ? ScanGeometry::LaserSensorGrids(*options.laser_grid, options.wall_size_m,
@@ -109,11 +109,11 @@ Result<Capture> SimulateCapture(const SimulateOptions& options, SimulateSummary*
       {"command", "simulate"},
       {"scene", options.scene},
       {"scene_options",
-       {{"depth_m", so_scene.depth_m},
-        {"size_m", so_scene.size_m},
-        {"tilt_deg", so_scene.tilt_deg},
-        {"offset_m", {so_scene.offset.x(), so_scene.offset.y(), so_scene.offset.z()}},
-        {"albedo", so_scene.albedo},
+       {{"depth_m", scene_options.depth_m},
+        {"size_m", scene_options.size_m},
+        {"tilt_deg", scene_options.tilt_deg},
+        {"offset_m", {scene_options.offset.x(), scene_options.offset.y(), scene_options.offset.z()}},
+        {"albedo", scene_options.albedo},
         {"brdf", BrdfModelName(mesh.material.brdf)},
         {"specular", mesh.material.specular}}},
       {"seed", options.seed},
