@@ -30,8 +30,11 @@ void SetOption(const std::string& key, py::handle value, recon::ReconOptions* o,
     o->downsample = value.cast<int>();
   } else if (key == "gate") {
     o->gate_m = value.cast<double>();
-  } else if (key == "snr") {
+  } else if (key == "auto_gate") {
+    o->auto_gate = value.cast<bool>();
+  } else if (key == "snr") {  // given: fixed, else measured on the capture (as the CLI)
     o->snr = value.cast<double>();
+    o->snr_from_capture = false;
   } else if (key == "retroreflective") {
     o->retroreflective = value.cast<bool>();
   } else if (key == "log_sigma") {
@@ -46,6 +49,14 @@ void SetOption(const std::string& key, py::handle value, recon::ReconOptions* o,
     o->use_sensor_model = value.cast<bool>();
   } else if (key == "threshold") {
     s->threshold = value.cast<double>();
+  } else if (key == "noise_sigmas") {
+    s->noise_sigmas = value.cast<double>();
+  } else if (key == "noise_window") {
+    s->noise_window_m = value.cast<double>();
+  } else if (key == "min_neighbours") {
+    s->min_neighbours = value.cast<int>();
+  } else if (key == "neighbour_depth") {
+    s->neighbour_depth_m = value.cast<double>();
   } else if (key == "subvoxel") {
     s->subvoxel = value.cast<bool>();
   } else if (key == "surface") {
@@ -60,8 +71,9 @@ void SetOption(const std::string& key, py::handle value, recon::ReconOptions* o,
     s->iso_level = value.cast<double>();
   } else {
     throw UmbraError(fmt::format(
-        "reconstruct: unknown option '{}' (volume, voxels, downsample, gate, snr, retroreflective, "
-        "log_sigma, wavelength, cycles, threads, use_sensor_model, threshold, subvoxel, surface, iso_level)",
+        "reconstruct: unknown option '{}' (volume, voxels, downsample, gate, auto_gate, snr, "
+        "retroreflective, log_sigma, wavelength, cycles, threads, use_sensor_model, threshold, noise_sigmas, "
+        "noise_window, min_neighbours, neighbour_depth, subvoxel, surface, iso_level)",
         key));
   }
 }
@@ -107,6 +119,11 @@ ReconstructionPtr ReadReconstruction(const std::string& dir) {
   const nlohmann::json surface = r->report.value("surface", nlohmann::json::object());
   r->surface_options.threshold = surface.value("threshold", r->surface_options.threshold);
   r->surface_options.subvoxel = surface.value("subvoxel", r->surface_options.subvoxel);
+  r->surface_options.noise_sigmas = surface.value("noise_sigmas", r->surface_options.noise_sigmas);
+  r->surface_options.noise_window_m = surface.value("noise_window_m", r->surface_options.noise_window_m);
+  r->surface_options.min_neighbours = surface.value("min_neighbours", r->surface_options.min_neighbours);
+  r->surface_options.neighbour_depth_m =
+      surface.value("neighbour_depth_m", r->surface_options.neighbour_depth_m);
   r->surface_options.iso_level = surface.value("iso_level", r->surface_options.iso_level);
   if (surface.value("mesh", "depth") == std::string("isosurface"))
     r->surface_options.mesh = recon::SurfaceMesh::kIsosurface;
@@ -173,8 +190,9 @@ void BindReconstruct(py::module_& m) {
 
   m.def("reconstruct", &Reconstruct, py::arg("capture"), py::arg("method") = "lct",
         "Reconstructs a capture (`umbra reconstruct`); options as the CLI flags: volume=(6 numbers), "
-        "voxels, downsample, gate, snr, retroreflective, log_sigma, wavelength, cycles, threads, "
-        "use_sensor_model, threshold, subvoxel, surface ('depth' | 'isosurface'), iso_level");
+        "voxels, downsample, gate, auto_gate, snr (unset: measured), retroreflective, log_sigma, "
+        "wavelength, cycles, threads, use_sensor_model, threshold, noise_sigmas, noise_window, "
+        "min_neighbours, neighbour_depth, subvoxel, surface ('depth' | 'isosurface'), iso_level");
   m.def("read_reconstruction", &ReadReconstruction, py::arg("dir"),
         "Reads the volume and report of a folder `umbra reconstruct` wrote");
   m.def("methods", &recon::MethodNames, "the reconstruction methods of this build");

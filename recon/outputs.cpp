@@ -58,6 +58,13 @@ SurfaceProducts MakeSurfaceProducts(const Volume& volume, const SurfaceOptions& 
   if (valid > 0 && dmax > dmin) p.depth_lo_m = dmin, p.depth_hi_m = dmax;
   p.surface_report = {{"mesh", SurfaceMeshName(surface.mesh)},
                       {"threshold", surface.threshold},
+                      {"noise_sigmas", surface.noise_sigmas},
+                      {"noise_window_m", surface.noise_window_m},
+                      {"columns_below_threshold", p.depth.below_threshold},
+                      {"columns_below_noise_floor", p.depth.below_noise},
+                      {"min_neighbours", surface.min_neighbours},
+                      {"neighbour_depth_m", surface.neighbour_depth_m},
+                      {"columns_isolated", p.depth.isolated},
                       {"subvoxel", surface.subvoxel},
                       {"surface_pixels", valid},
                       {"mesh_vertices", p.mesh.num_vertices()},
