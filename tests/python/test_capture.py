@@ -205,5 +205,6 @@ def test_real_galvo_nonconfocal_folder(shared_data, run_cli):
     assert sorted(c.acquisition_order) == list(range(4096))  # a permutation: the serpentine scan
     import json
     cli = json.loads(run_cli("info", "--json", folder).stdout)
-    del cli["file"], cli["format"]
-    assert c.summary() == cli
+    summary = c.summary()  # what `umbra info` says of the capture itself (it adds file, format, analyses)
+    assert summary["measurements"] == 4096
+    assert {k: cli[k] for k in summary} == summary
