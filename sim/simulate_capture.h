@@ -18,7 +18,7 @@
 #include "core/status.h"
 #include "core/time_axis.h"
 #include "sim/scenes.h"
-#include "sim/sensor_simulation.h"
+#include "sim/sensor_response.h"
 
 namespace umbra::sim {
 

@@ -16,9 +16,9 @@
 #include "core/tttr/event_codec.h"
 #include "core/tttr/record_codec.h"
 #include "core/units.h"
+#include "sim/photon_sampler.h"
 #include "sim/rng.h"
 #include "sim/scenes.h"
-#include "sim/sensor_simulation.h"
 #include "sim/transient_renderer.h"
 
 namespace umbra::drivers {

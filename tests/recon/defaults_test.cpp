@@ -14,7 +14,7 @@
 #include "recon/surface.h"
 #include "recon/time_profile.h"
 #include "sim/scenes.h"
-#include "sim/sensor_simulation.h"
+#include "sim/sensor_response.h"
 #include "sim/transient_renderer.h"
 
 namespace umbra::recon {
