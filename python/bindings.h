@@ -19,6 +19,7 @@ void BindSimulate(py::module_& m);
 void BindReconstruct(py::module_& m);
 void BindEvaluate(py::module_& m);
 void BindPtu(py::module_& m);
+void BindCalibrate(py::module_& m);
 
 // tal's array shapes of a capture (what the native file holds): H is (T, *h_dims), the grids
 // sensor_shape + (3,) and laser_shape + (3,).

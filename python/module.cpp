@@ -1,6 +1,6 @@
-// The `umbra._umbra` extension module: Umbra's capture I/O, simulator, reconstruction, evaluation and PTU
-// reading with numpy arrays in and out (docs/python.md). Umbra's errors raise umbra.Error with the message
-// the CLI prints; long work runs with the GIL released.
+// The `umbra._umbra` extension module: Umbra's capture I/O, simulator, reconstruction, evaluation, PTU
+// reading and calibration with numpy arrays in and out (docs/python.md). Umbra's errors raise umbra.Error
+// with the message the CLI prints; long work runs with the GIL released.
 #include <pybind11/pybind11.h>
 
 #include "core/version.h"
@@ -19,4 +19,5 @@ PYBIND11_MODULE(_umbra, m) {
   BindReconstruct(m);
   BindEvaluate(m);
   BindPtu(m);
+  BindCalibrate(m);
 }
