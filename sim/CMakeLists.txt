@@ -8,6 +8,7 @@ umbra_add_library(sim
     scenes.cpp
     sensor_response.cpp
     photon_sampler.cpp
+    simulate_capture.cpp
     transient_renderer.cpp
   PUBLIC_DEPS umbra_core
   PRIVATE_DEPS embree OpenMP::OpenMP_CXX Ceres::ceres

@@ -1,7 +1,8 @@
 // `umbra simulate`: render a capture of a hidden scene (DESIGN.md sections 4 and 6) with the fast
 // three-bounce renderer (or the path tracer for --bounces > 3), scale it to --photons expected detected
 // photons per scan point, apply the sensor model and Poisson noise (unless --noiseless), and write the
-// native HDF5 plus a PNG streak image of one row.
+// native HDF5 plus a PNG streak image of one row. The pipeline is sim::SimulateCapture (shared with the
+// Python module); this file parses the options and writes the outputs.
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
@@ -15,11 +16,8 @@
 #include "core/mesh_io.h"
 #include "core/png_io.h"
 #include "core/units.h"
-#include "core/version.h"
-#include "sim/path_tracer.h"
 #include "sim/scenes.h"
-#include "sim/sensor_response.h"
-#include "sim/transient_renderer.h"
+#include "sim/simulate_capture.h"
 #include "tools/command.h"
 #include "tools/option_checks.h"
 #include "tools/progress.h"
@@ -167,93 +165,32 @@ class SimulateCommand : public Command {
       UMBRA_ASSIGN_OR_RETURN(sensor, ReadSensorModelFile(sensor_path_));
     }
 
-    UMBRA_ASSIGN_OR_RETURN(Mesh mesh, sim::MakeScene(scene_, scene_options_));
-
-    ScanGeometry geometry;
-    if (laser_grid_.empty()) {
-      geometry = ScanGeometry::ConfocalGrid(grid, wall_size_m_);
-    } else {
-      UMBRA_ASSIGN_OR_RETURN(const GridSize lg, ParseGrid(laser_grid_, "--laser-grid"));
-      geometry = ScanGeometry::LaserSensorGrids(lg, wall_size_m_, grid, wall_size_m_);
+    sim::SimulateOptions options;
+    options.scene = scene_;
+    options.scene_options = scene_options_;
+    options.grid = grid;
+    if (!laser_grid_.empty()) {
+      UMBRA_ASSIGN_OR_RETURN(options.laser_grid, ParseGrid(laser_grid_, "--laser-grid"));
     }
-    geometry.laser_origin = laser_origin;
-    geometry.sensor_origin = sensor_origin;
-    const TimeAxis time{bins_, PicosecondsToSeconds(bin_width_ps_), PicosecondsToSeconds(t_start_ps_),
-                        wall_legs_};
-    UMBRA_RETURN_IF_ERROR(CheckWorkBounds(geometry, sensor));
-    Capture capture = Capture::Zeros(geometry, time);
-    if (!sensor.gain.empty() && sensor.gain.size() != static_cast<size_t>(capture.num_measurements()))
-      return InvalidArgumentError(fmt::format("{}: {} gains for {} measurements", sensor_path_,
-                                              sensor.gain.size(), capture.num_measurements()));
-
-    // Render.
-    nlohmann::json render_info;
-    if (bounces_ == 3) {
-      sim::RenderOptions ro;
-      ro.visibility = visibility_;
-      sim::RenderSummary rs;
-      UMBRA_RETURN_IF_ERROR(sim::RenderTransients(mesh, ro, &capture, &rs));
-      render_info = {{"renderer", "fast_three_bounce"},
-                     {"seconds", rs.seconds},
-                     {"elements", rs.elements},
-                     {"visibility", visibility_}};
-    } else {
-      sim::PathTracerOptions po;
-      po.max_bounces = bounces_;
-      po.samples_per_laser_point = samples_;
-      po.seed = seed_;
-      sim::PathTracerSummary ps;
-      UMBRA_RETURN_IF_ERROR(sim::PathTraceTransients(mesh, po, &capture, &ps));
-      render_info = {{"renderer", "path_tracer"},
-                     {"seconds", ps.seconds},
-                     {"bounces", bounces_},
-                     {"samples_per_laser_point", samples_}};
-    }
-    // Scale to the requested photons per scan point (mean over the scan points).
-    double total = 0.0;
-    for (float v : capture.histograms) total += v;
-    const double mean_per_point = total / capture.num_measurements();
-    if (!(mean_per_point > 0.0))
-      return InvalidArgumentError(
-          fmt::format("scene '{}': no light reaches the sensor within the time axis "
-                      "(check --depth, --bins, --bin-width-ps, --t-start-ps)",
-                      scene_));
-    const double scale = photons_ / mean_per_point;
-    for (float& v : capture.histograms) v = static_cast<float>(v * scale);
-
-    sim::SensorSimulationOptions so;
-    so.seed = seed_;
-    so.poisson = !noiseless_;
-    sim::SensorSimulationSummary ss;
-    Status simulated = sim::SimulateSensor(sensor, so, &capture, &ss);
-    if (!simulated.ok()) return sensor_path_.empty() ? simulated : simulated.WithContext(sensor_path_);
-
-    std::ostringstream yaml;
-    yaml << "scene: \"" << scene_ << "\"\n"
-         << "depth_m: " << scene_options_.depth_m << "\nsize_m: " << scene_options_.size_m
-         << "\ntilt_deg: " << scene_options_.tilt_deg << "\noffset_m: [" << scene_options_.offset.x() << ", "
-         << scene_options_.offset.y() << ", " << scene_options_.offset.z() << "]\n"
-         << "brdf: " << BrdfModelName(mesh.material.brdf) << "\ntriangles: " << mesh.num_faces() << "\n";
-    capture.scene_info = yaml.str();
-    capture.provenance = {
-        {"software", std::string("umbra ") + UmbraVersion()},
-        {"command", "simulate"},
-        {"scene", scene_},
-        {"scene_options",
-         {{"depth_m", scene_options_.depth_m},
-          {"size_m", scene_options_.size_m},
-          {"tilt_deg", scene_options_.tilt_deg},
-          {"offset_m", {scene_options_.offset.x(), scene_options_.offset.y(), scene_options_.offset.z()}},
-          {"albedo", scene_options_.albedo},
-          {"brdf", BrdfModelName(mesh.material.brdf)},
-          {"specular", mesh.material.specular}}},
-        {"seed", seed_},
-        {"photons_per_point", photons_},
-        {"intensity_scale", scale},
-        {"noiseless", noiseless_},
-        {"sensor_model_file", sensor_path_},
-        {"render", render_info},
-    };
+    options.wall_size_m = wall_size_m_;
+    options.time =
+        TimeAxis{bins_, PicosecondsToSeconds(bin_width_ps_), PicosecondsToSeconds(t_start_ps_), wall_legs_};
+    options.laser_origin = laser_origin;
+    options.sensor_origin = sensor_origin;
+    options.sensor = sensor;
+    options.sensor_model_file = sensor_path_;
+    options.photons = photons_;
+    options.seed = seed_;
+    options.noiseless = noiseless_;
+    options.visibility = visibility_;
+    options.bounces = bounces_;
+    options.samples = samples_;
+    UMBRA_RETURN_IF_ERROR(CheckWorkBounds(options, sensor));
+    sim::SimulateSummary summary;
+    UMBRA_ASSIGN_OR_RETURN(const Capture capture, sim::SimulateCapture(options, &summary));
+    const Mesh& mesh = summary.scene;
+    const sim::SensorSimulationSummary& ss = summary.sensor;
+    const nlohmann::json& render_info = summary.render;
 
     // Outputs: the PNG first, then the capture; nothing is left behind on failure.
     const Image streak = StreakImage(capture, row);
@@ -327,11 +264,13 @@ class SimulateCommand : public Command {
   }
 
   // Limits on the work the scan implies, checked before anything is allocated or rendered.
-  Status CheckWorkBounds(const ScanGeometry& geometry, const SensorModel& sensor) const {
+  Status CheckWorkBounds(const sim::SimulateOptions& options, const SensorModel& sensor) const {
     // In doubles: a non-confocal grid pair can hold more measurements than an int counts.
-    const double measurements = geometry.is_confocal() ? static_cast<double>(geometry.sensor_points.size())
-                                                       : static_cast<double>(geometry.laser_points.size()) *
-                                                             geometry.sensor_points.size();
+    const double sensor_points = static_cast<double>(options.grid.nx) * options.grid.ny;
+    const double laser_points = options.laser_grid
+                                    ? static_cast<double>(options.laser_grid->nx) * options.laser_grid->ny
+                                    : sensor_points;
+    const double measurements = options.laser_grid ? laser_points * sensor_points : sensor_points;
     const double values = measurements * bins_;
     constexpr double kMaxValues = static_cast<double>(std::uint64_t{1} << 30);
     if (values > kMaxValues)
@@ -341,12 +280,12 @@ class SimulateCommand : public Command {
                       "smaller --grid or fewer --bins",
                       measurements, bins_, values, kMaxValues));
     if (bounces_ > 3) {
-      const double subpaths = static_cast<double>(samples_) * geometry.laser_points.size();
+      const double subpaths = static_cast<double>(samples_) * laser_points;
       if (subpaths > static_cast<double>(max_subpaths_))
         return InvalidArgumentError(fmt::format(
             "--samples {} x {} laser points is {:.3g} subpaths, more than --max-subpaths {} (raise it for a "
             "long render)",
-            samples_, geometry.laser_points.size(), subpaths, max_subpaths_));
+            samples_, laser_points, subpaths, max_subpaths_));
     }
     // The sensor model folds pile-up and afterpulses over one laser period, held in bins.
     const double period_bins = 1e12 / sensor.laser_repetition_rate_hz / bin_width_ps_;
