@@ -11,6 +11,12 @@ umbra_add_library(recon
     phasor.cpp
     preprocess.cpp
     surface.cpp
+    diagnose/diagnose.cpp
+    diagnose/effect_fit.cpp
+    diagnose/forward_model.cpp
+    diagnose/locate.cpp
+    diagnose/report_files.cpp
+    diagnose/sensor_effects.cpp
   PUBLIC_DEPS umbra_core
-  PRIVATE_DEPS umbra_fftw umbra_sim OpenMP::OpenMP_CXX
+  PRIVATE_DEPS umbra_fftw umbra_sim Ceres::ceres OpenMP::OpenMP_CXX
 )

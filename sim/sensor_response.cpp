@@ -50,9 +50,11 @@ std::vector<double> Afterpulses(std::span<const double> det, double p, double ta
     // y[j] = a y[j-1] + (1 - a) x[j - dead], periodic steady state.
     auto pass = [&](double y0) {
       double y = y0;
+      int from = wrap(-static_cast<long>(dead_bins));  // j - dead_bins, wrapped, advanced without division
       for (int j = 0; j < period_bins; ++j) {
-        y = a * y + (1.0 - a) * source[wrap(static_cast<long>(j) - dead_bins)];
+        y = a * y + (1.0 - a) * source[from];
         response[j] = y;
+        if (++from == period_bins) from = 0;
       }
       return y;
     };

@@ -10,6 +10,7 @@ add_executable(umbra
   cmd_devices.cpp
   cmd_acquire.cpp
   cmd_calibrate.cpp
+  cmd_diagnose.cpp
   ptu_commands.cpp
 )
 target_include_directories(umbra PRIVATE ${PROJECT_SOURCE_DIR})

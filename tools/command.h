@@ -35,6 +35,7 @@ std::unique_ptr<Command> MakeEvaluateCommand();     // cmd_evaluate.cpp
 std::unique_ptr<Command> MakeDevicesCommand();      // cmd_devices.cpp
 std::unique_ptr<Command> MakeAcquireCommand();      // cmd_acquire.cpp
 std::unique_ptr<Command> MakeCalibrateCommand();    // cmd_calibrate.cpp
+std::unique_ptr<Command> MakeDiagnoseCommand();     // cmd_diagnose.cpp
 
 // PTU photon streams (ptu_commands.cpp), used by `info` and `convert`:
 // true when the file starts with PicoQuant's "PQTTTR" magic.

@@ -26,6 +26,8 @@ const std::vector<CommandEntry>& Commands() {
       {"devices", "list devices found (sim always)", MakeDevicesCommand},
       {"acquire", "run a scan", MakeAcquireCommand},
       {"calibrate", "estimate a part of the sensor model from a calibration recording", MakeCalibrateCommand},
+      {"diagnose", "locate the mismatch between a recording and its simulation, name the missing physics",
+       MakeDiagnoseCommand},
   };
   return kCommands;
 }

@@ -3,3 +3,6 @@ target_link_libraries(recon_bench PRIVATE umbra_recon umbra_sim OpenMP::OpenMP_C
 target_compile_definitions(recon_bench PRIVATE UMBRA_DEFAULT_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
 add_executable(evaluate_example evaluate_example.cpp)
 target_link_libraries(evaluate_example PRIVATE umbra_sim umbra_core)
+add_executable(diagnose_bench diagnose_bench.cpp ${PROJECT_SOURCE_DIR}/tests/recon/concealed_capture.cpp)
+target_include_directories(diagnose_bench PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(diagnose_bench PRIVATE umbra_recon umbra_sim OpenMP::OpenMP_CXX)

@@ -6,3 +6,7 @@ if(TARGET umbra_sim)
   list(APPEND recon_test_deps umbra_sim)
 endif()
 umbra_add_test(recon_test SOURCES ${recon_test_sources} DEPS ${recon_test_deps})
+# The mismatch diagnosis (recon/diagnose) on recordings with concealed effects.
+if(TARGET umbra_sim)
+  umbra_add_test(recon_diagnose_test SOURCES diagnose_test.cpp diagnose_cli_test.cpp concealed_capture.cpp DEPS umbra_recon umbra_sim)
+endif()

@@ -1,0 +1,46 @@
+// Wall time of `umbra diagnose`'s library call on a 16 x 16 x 448 confocal capture with a mesh (issue 12:
+// target under 5 minutes): a tilted plate, sampled photon by photon with a concealed temporal blur of 30 ps
+// (tests/recon/concealed_capture.h). Prints the time of each stage, the verdict and the ratio to the target.
+//   diagnose_bench [--effect blur|none]
+#include <omp.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+
+#include "recon/diagnose/diagnose.h"
+#include "tests/recon/concealed_capture.h"
+
+int main(int argc, char** argv) {
+  using namespace umbra;
+  const bool blur = !(argc > 2 && std::strcmp(argv[1], "--effect") == 0 && std::strcmp(argv[2], "none") == 0);
+  testing::ConcealedCase c;
+  c.grid = 16;
+  c.bins = 448;
+  c.extra_sigma_ps = blur ? 30.0 : 0.0;
+  const auto t0 = std::chrono::steady_clock::now();
+  auto cc = testing::MakeConcealedCapture(c);
+  if (!cc.ok()) {
+    std::fprintf(stderr, "diagnose_bench: %s\n", cc.status().message().c_str());
+    return 1;
+  }
+  const auto t1 = std::chrono::steady_clock::now();
+  auto s = recon::diagnose::Diagnose(cc->capture, cc->scene, recon::diagnose::DiagnoseOptions{});
+  const auto t2 = std::chrono::steady_clock::now();
+  if (!s.ok()) {
+    std::fprintf(stderr, "diagnose_bench: %s\n", s.status().message().c_str());
+    return 1;
+  }
+  const double simulate = std::chrono::duration<double>(t1 - t0).count();
+  const double diagnose = std::chrono::duration<double>(t2 - t1).count();
+  std::printf("capture 16x16x448 (%s), %d threads\n", blur ? "concealed temporal_blur 30 ps" : "clean",
+              omp_get_max_threads());
+  std::printf("simulate capture: %.1f s\n", simulate);
+  std::printf("diagnose: %.1f s (target 300 s: %.2fx of it)\n", diagnose, diagnose / 300.0);
+  std::printf("verdict:");
+  for (const std::string& n : s->verdict) std::printf(" %s", n.c_str());
+  std::printf("%s\n", s->verdict.empty() ? " (none)" : "");
+  for (const auto& f : s->effects)
+    std::printf("  %-14s delta_bic %10.1f  %s\n", f.name.c_str(), f.delta_bic, f.accepted ? "accepted" : "");
+  return 0;
+}

@@ -1,0 +1,140 @@
+#include "recon/diagnose/diagnose.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "recon/diagnose/locate.h"
+
+namespace umbra::recon::diagnose {
+
+Status DiagnoseOptions::Validate() const {
+  UMBRA_RETURN_IF_ERROR(accuracy.Validate());
+  UMBRA_RETURN_IF_ERROR(fit.Validate());
+  if (!(bic_threshold >= 0.0)) return InvalidArgumentError("diagnose: bic_threshold must be >= 0");
+  if (!(min_deviance_share >= 0.0 && min_deviance_share < 1.0))
+    return InvalidArgumentError("diagnose: min_deviance_share must be in [0, 1)");
+  if (max_effects < 0) return InvalidArgumentError("diagnose: max_effects must be >= 0");
+  return Status::Ok();
+}
+
+Result<DiagnosisSummary> Diagnose(const Capture& capture, const Mesh& scene, const DiagnoseOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  UMBRA_RETURN_IF_ERROR(options.Validate());
+  UMBRA_RETURN_IF_ERROR(capture.Validate());
+  DiagnosisSummary s;
+  UMBRA_ASSIGN_OR_RETURN(s.data, PrepareForwardData(capture, scene, options.accuracy));
+  const ForwardData& data = s.data;
+  s.measurements = data.measurements;
+  s.bins = data.time.bins;
+  const double log_n = std::log(static_cast<double>(data.counts.size()));
+
+  // Base fit: the scale alone on the capture's sensor model.
+  UMBRA_ASSIGN_OR_RETURN(const FitSummary base, FitEffects(data, {}, {}, options.fit));
+  s.base_deviance = base.deviance;
+  s.base_scale = base.scale;
+  s.predicted_before = PredictAll(data, data.base, base.scale);
+  s.location = LocateMismatch(data, s.predicted_before);
+
+  // Forward selection by BIC.
+  const std::vector<std::unique_ptr<Effect>> all = MakeSensorEffects();
+  std::vector<const Effect*> accepted;
+  std::vector<std::vector<double>> accepted_params;
+  FitSummary current = base;
+  std::vector<EffectFinding> findings(all.size());
+  std::vector<bool> taken(all.size(), false);
+  for (int round = 0; round <= options.max_effects; ++round) {
+    int best = -1;
+    FitSummary best_fit;
+    for (size_t i = 0; i < all.size(); ++i) {
+      if (taken[i]) continue;
+      std::vector<const Effect*> trial = accepted;
+      trial.push_back(all[i].get());
+      std::vector<std::vector<double>> init = current.params;
+      UMBRA_ASSIGN_OR_RETURN(FitSummary fit, FitEffects(data, trial, init, options.fit));
+      EffectFinding& f = findings[i];
+      f.name = all[i]->name();
+      f.parameters = all[i]->parameters(data.context);
+      f.values = fit.params.back();
+      f.deviance_before = current.deviance;
+      f.deviance_after = fit.deviance;
+      f.delta_bic = (fit.deviance - current.deviance) + all[i]->parameter_count(data.context) * log_n;
+      f.round = round;
+      f.sentence = all[i]->Describe(f.values, data.context);
+      const bool significant =
+          f.delta_bic < -options.bic_threshold &&
+          f.deviance_before - f.deviance_after >= options.min_deviance_share * f.deviance_before;
+      if (significant && (best < 0 || f.delta_bic < findings[best].delta_bic)) {
+        best = static_cast<int>(i);
+        best_fit = std::move(fit);
+      }
+    }
+    if (best < 0 || round == options.max_effects) break;
+    taken[best] = true;
+    findings[best].accepted = true;
+    accepted.push_back(all[best].get());
+    s.verdict.push_back(all[best]->name());
+    current = std::move(best_fit);
+  }
+  // The accepted effects fitted together (the last accepted fit already is that refit), and their final
+  // parameters reported.
+  s.final_params = current.params;
+  s.final_scale = current.scale;
+  s.final_deviance = current.deviance;
+  for (size_t a = 0; a < accepted.size(); ++a)
+    for (EffectFinding& f : findings)
+      if (f.name == accepted[a]->name()) {
+        f.values = current.params[a];
+        f.sentence = accepted[a]->Describe(f.values, data.context);
+      }
+  const std::vector<std::vector<double>>& p = current.params;
+  s.predicted_after = PredictAll(data, ApplyEffects(data, accepted, p), current.scale);
+  // Ranked: accepted in acceptance order, then the rest by delta_bic.
+  for (const Effect* e : accepted)
+    for (const EffectFinding& f : findings)
+      if (f.name == e->name()) s.effects.push_back(f);
+  std::vector<EffectFinding> rest;
+  for (const EffectFinding& f : findings)
+    if (!f.accepted && !f.name.empty()) rest.push_back(f);
+  std::sort(rest.begin(), rest.end(), [](auto& a, auto& b) { return a.delta_bic < b.delta_bic; });
+  s.effects.insert(s.effects.end(), rest.begin(), rest.end());
+  s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return s;
+}
+
+nlohmann::json DiagnosisToJson(const DiagnosisSummary& s) {
+  nlohmann::json effects = nlohmann::json::array();
+  for (const EffectFinding& f : s.effects) {
+    nlohmann::json params = nlohmann::json::object();
+    for (size_t j = 0; j < f.parameters.size(); ++j)
+      params[f.parameters[j].name] = {{"value", f.values[j]}, {"unit", f.parameters[j].unit}};
+    const double share =
+        s.base_deviance > 0.0 ? (f.deviance_before - f.deviance_after) / s.base_deviance : 0.0;
+    effects.push_back({{"name", f.name},
+                       {"params", params},
+                       {"deviance_before", f.deviance_before},
+                       {"deviance_after", f.deviance_after},
+                       {"delta_bic", f.delta_bic},
+                       {"accepted", f.accepted},
+                       {"residual_share", share},
+                       {"round", f.round},
+                       {"description", f.sentence}});
+  }
+  const double bins = static_cast<double>(s.measurements) * s.bins;
+  return {{"effects", effects},
+          {"verdict", s.verdict},
+          {"measurements", s.measurements},
+          {"bins", s.bins},
+          {"base",
+           {{"deviance", s.base_deviance},
+            {"deviance_per_bin", s.base_deviance / bins},
+            {"scale", s.base_scale}}},
+          {"final",
+           {{"deviance", s.final_deviance},
+            {"deviance_per_bin", s.final_deviance / bins},
+            {"scale", s.final_scale}}},
+          {"location", s.location},
+          {"timings_s", {{"total", s.seconds}}}};
+}
+
+}  // namespace umbra::recon::diagnose

@@ -1,0 +1,161 @@
+#include "recon/diagnose/effect_fit.h"
+
+#include <ceres/ceres.h>
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace umbra::recon::diagnose {
+
+Status FitOptions::Validate() const {
+  if (max_iterations < 1) return InvalidArgumentError("diagnose: max_iterations must be >= 1");
+  if (threads < 0) return InvalidArgumentError("diagnose: threads must be >= 0");
+  return Status::Ok();
+}
+
+namespace {
+
+// The packed parameter vector: x[0] = log(scale), then every effect's parameters in order.
+struct Packing {
+  std::span<const Effect* const> effects;
+  std::vector<int> offset;  // of each effect in x
+  int size = 1;
+
+  SensorModel Model(const ForwardData& data, const double* x) const {
+    return ApplyEffects(data, effects, Unpack(x));
+  }
+  std::vector<std::vector<double>> Unpack(const double* x) const {
+    std::vector<std::vector<double>> p(effects.size());
+    for (size_t i = 0; i < effects.size(); ++i) {
+      const int end = i + 1 < effects.size() ? offset[i + 1] : size;
+      p[i].assign(x + offset[i], x + end);
+    }
+    return p;
+  }
+};
+
+// Signed deviance residuals of one measurement.
+struct MeasurementResidual {
+  const ForwardData* data;
+  const Packing* packing;
+  int m;
+  bool operator()(double const* const* x, double* residuals) const {
+    const SensorModel model = packing->Model(*data, x[0]);
+    const int n = data->time.bins;
+    std::vector<double> lambda(n);
+    Predict(*data, model, std::exp(x[0][0]), m, lambda);
+    const std::span<const double> k = data->counts_of(m);
+    for (int b = 0; b < n; ++b) residuals[b] = DevianceResidual(k[b], lambda[b]);
+    return true;
+  }
+};
+
+double DevianceAt(const ForwardData& data, const Packing& packing, const std::vector<double>& x) {
+  return TotalDeviance(data, PredictAll(data, packing.Model(data, x.data()), std::exp(x[0])));
+}
+
+// Sets x[0] to the scale that makes the predicted total match the recorded total (two fixed-point steps,
+// exact for a model linear in the scale with no background).
+void MatchTotal(const ForwardData& data, const Packing& packing, std::vector<double>& x) {
+  double recorded = 0.0;
+  for (double k : data.counts) recorded += k;
+  const SensorModel model = packing.Model(data, x.data());
+  for (int step = 0; step < 2; ++step) {
+    const std::vector<double> p = PredictAll(data, model, std::exp(x[0]));
+    double predicted = 0.0, background = 0.0;
+    const double bg = model.background_counts_per_bin + model.DarkCountsPerBin(data.time.bin_width_s);
+    for (double v : p) predicted += v;
+    background = bg * static_cast<double>(p.size());
+    const double signal = predicted - background, wanted = recorded - background;
+    if (signal > 0.0 && wanted > 0.0) x[0] += std::log(wanted / signal);
+  }
+}
+
+}  // namespace
+
+double ClosedFormScale(const ForwardData& data, const SensorModel& model) {
+  const std::vector<double> unit = PredictAll(data, model, 1.0);
+  const double bg = model.background_counts_per_bin + model.DarkCountsPerBin(data.time.bin_width_s);
+  double signal = 0.0, wanted = 0.0;
+  for (size_t i = 0; i < unit.size(); ++i) {
+    signal += unit[i] - bg;
+    wanted += data.counts[i] - bg;
+  }
+  return signal > 0.0 && wanted > 0.0 ? wanted / signal : 1.0;
+}
+
+Result<FitSummary> FitEffects(const ForwardData& data, std::span<const Effect* const> effects,
+                              std::span<const std::vector<double>> initial, const FitOptions& options) {
+  UMBRA_RETURN_IF_ERROR(options.Validate());
+  Packing packing{effects, {}, 1};
+  std::vector<std::vector<EffectParameter>> params(effects.size());
+  for (size_t i = 0; i < effects.size(); ++i) {
+    params[i] = effects[i]->parameters(data.context);
+    packing.offset.push_back(packing.size);
+    packing.size += static_cast<int>(params[i].size());
+  }
+  // Starting point: given initial values, else the best combination of each effect's starts (effects
+  // searched one after the other, each with the scale matched to the recorded total).
+  std::vector<double> x(packing.size, 0.0);
+  x[0] = std::log(ClosedFormScale(data, data.base));
+  for (size_t i = 0; i < effects.size(); ++i)
+    for (size_t j = 0; j < params[i].size(); ++j) x[packing.offset[i] + j] = params[i][j].starts.front();
+  for (size_t i = 0; i < effects.size(); ++i) {
+    if (i < initial.size() && initial[i].size() == params[i].size()) {
+      std::copy(initial[i].begin(), initial[i].end(), x.begin() + packing.offset[i]);
+      continue;
+    }
+    std::vector<size_t> choice(params[i].size(), 0);
+    std::vector<double> best_x = x;
+    double best = std::numeric_limits<double>::infinity();
+    while (true) {
+      std::vector<double> trial = x;
+      for (size_t j = 0; j < choice.size(); ++j)
+        trial[packing.offset[i] + j] = params[i][j].starts[choice[j]];
+      MatchTotal(data, packing, trial);
+      const double d = DevianceAt(data, packing, trial);
+      if (d < best) best = d, best_x = trial;
+      size_t j = 0;
+      while (j < choice.size() && ++choice[j] == params[i][j].starts.size()) choice[j++] = 0;
+      if (j == choice.size()) break;
+    }
+    x = best_x;
+  }
+  MatchTotal(data, packing, x);
+
+  ceres::Problem problem;
+  for (int m = 0; m < data.measurements; ++m) {
+    auto* cost = new ceres::DynamicNumericDiffCostFunction<MeasurementResidual, ceres::FORWARD>(
+        new MeasurementResidual{&data, &packing, m});
+    cost->AddParameterBlock(packing.size);
+    cost->SetNumResiduals(data.time.bins);
+    problem.AddResidualBlock(cost, nullptr, x.data());
+  }
+  for (size_t i = 0; i < effects.size(); ++i)
+    for (size_t j = 0; j < params[i].size(); ++j) {
+      problem.SetParameterLowerBound(x.data(), packing.offset[i] + j, params[i][j].lower);
+      problem.SetParameterUpperBound(x.data(), packing.offset[i] + j, params[i][j].upper);
+    }
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres::DENSE_QR;
+  so.max_num_iterations = options.max_iterations;
+  so.num_threads = options.threads > 0 ? options.threads : omp_get_max_threads();
+  so.function_tolerance = 1e-9;
+  so.parameter_tolerance = 1e-9;
+  so.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, &problem, &summary);
+  if (!summary.IsSolutionUsable()) return InternalError("diagnose: the fit failed: " + summary.message);
+
+  FitSummary s;
+  s.scale = std::exp(x[0]);
+  s.params = packing.Unpack(x.data());
+  s.deviance = DevianceAt(data, packing, x);
+  s.iterations = static_cast<int>(summary.iterations.size());
+  s.converged = summary.termination_type == ceres::CONVERGENCE;
+  return s;
+}
+
+}  // namespace umbra::recon::diagnose

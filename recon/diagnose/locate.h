@@ -1,0 +1,45 @@
+// Where the base model's misfit sits: deviance residuals per (point, bin) aggregated by time relative to
+// each point's first return (before it, its rising edge, just after it, long after it), by row, column,
+// scan order and count rate; and the images a person looks at (residual streak image, residual map,
+// residual against time after the first return).
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "core/image.h"
+#include "core/status.h"
+#include "recon/diagnose/forward_model.h"
+
+namespace umbra::recon::diagnose {
+
+// Per measurement: the first bin where the predicted signal (above its background) reaches 10 % of its
+// peak; -1 where there is no signal.
+std::vector<int> FirstReturnBins(const ForwardData& data, std::span<const double> predicted);
+
+// The four time classes relative to the first return f, with w the rising edge's half width in bins
+// (twice the IRF sigma, at least one bin): before (b < f - w), rising (f - w <= b < f + w), just_after
+// (f + w <= b < f + 10 w), long_after (the rest).
+enum class TimeClass { kBefore, kRising, kJustAfter, kLongAfter };
+int RisingEdgeHalfWidthBins(const ForwardData& data);
+
+// JSON: for each grouping a list of {deviance_per_bin, relative_excess (sum(k - lambda) / sum(lambda))};
+// deviance per bin is about 1 where the model fits (less at very low counts).
+nlohmann::json LocateMismatch(const ForwardData& data, std::span<const double> predicted);
+
+// Signed deviance residuals of grid row `row` (y): one image row per column x, one image column per bin.
+Image ResidualStreak(const ForwardData& data, std::span<const double> predicted, int row);
+// Deviance per bin of each point on the grid (image x = grid x, image y = grid y, top row = last y).
+Image ResidualMap(const ForwardData& data, std::span<const double> predicted);
+// Mean signed deviance residual against bins after the first return, from -before to +after bins.
+std::vector<double> ResidualAfterFirstReturn(const ForwardData& data, std::span<const double> predicted,
+                                             int before, int after);
+
+// PNGs: the streak image and map (cool-warm, symmetric scale), and the profile drawn as a bar plot
+// (bars up/down from a zero line, a grey line at the first return).
+Status WriteResidualPngs(const std::string& dir, const ForwardData& data, std::span<const double> predicted,
+                         const std::string& suffix);
+
+}  // namespace umbra::recon::diagnose

@@ -1,0 +1,162 @@
+// The sensor-side effects: each changes the SensorModel fields that sim/sensor_response.h turns into
+// expected counts, so the diagnosis models them with the simulator's own physics.
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "recon/diagnose/effect.h"
+
+namespace umbra::recon::diagnose {
+namespace {
+
+// Starting values lo, lo + step, ..., hi.
+std::vector<double> Range(double lo, double hi, double step) {
+  std::vector<double> v;
+  for (double x = lo; x <= hi + 1e-9 * step; x += step) v.push_back(x);
+  return v;
+}
+
+// The IRF convolved with a Gaussian of `extra_sigma_ps` (independent jitters add in variance).
+class TemporalBlur final : public Effect {
+ public:
+  std::string name() const override { return "temporal_blur"; }
+  std::vector<EffectParameter> parameters(const EffectContext& c) const override {
+    return {{"extra_sigma_ps",
+             "ps",
+             0.0,
+             40.0 * c.bin_width_ps,
+             {0.5 * c.bin_width_ps, 2.0 * c.bin_width_ps, 5.0 * c.bin_width_ps}}};
+  }
+  void Apply(std::span<const double> p, const EffectContext&, SensorModel* model) const override {
+    const double extra = std::max(p[0], 0.0);
+    Irf& irf = model->irf;
+    if (irf.model != IrfModel::kTable) {
+      irf.sigma_ps = std::sqrt(irf.sigma_ps * irf.sigma_ps + extra * extra);
+      return;
+    }
+    // A measured table: convolve its samples with the Gaussian (support +-4 sigma, kept normalised).
+    const double s = extra / irf.table_step_ps;
+    if (s <= 1e-3) return;
+    const int half = static_cast<int>(std::ceil(4.0 * s));
+    std::vector<double> kernel(2 * half + 1);
+    double sum = 0.0;
+    for (int k = -half; k <= half; ++k) sum += kernel[k + half] = std::exp(-0.5 * k * k / (s * s));
+    std::vector<double> out(irf.table.size() + 2 * half, 0.0);
+    for (size_t i = 0; i < irf.table.size(); ++i)
+      for (int k = 0; k <= 2 * half; ++k) out[i + k] += irf.table[i] * kernel[k] / sum;
+    irf.table = std::move(out);
+    irf.table_start_ps -= half * irf.table_step_ps;
+  }
+  std::string Describe(std::span<const double> p, const EffectContext& c) const override {
+    return fmt::format(
+        "the recording is blurred in time more than the model: an extra Gaussian jitter of {:.1f} ps "
+        "({:.1f} bins) sigma, modelled as a wider IRF",
+        p[0], p[0] / c.bin_width_ps);
+  }
+};
+
+// A delay of every histogram (sync delay, cable length).
+class TimeOffset final : public Effect {
+ public:
+  std::string name() const override { return "time_offset"; }
+  std::vector<EffectParameter> parameters(const EffectContext& c) const override {
+    const double w = c.bin_width_ps;
+    return {{"offset_ps", "ps", -40.0 * w, 40.0 * w, Range(-30.0 * w, 30.0 * w, 1.5 * w)}};
+  }
+  void Apply(std::span<const double> p, const EffectContext& c, SensorModel* model) const override {
+    if (model->time_offset_ps.empty()) model->time_offset_ps.assign(c.measurements, 0.0);
+    for (double& t : model->time_offset_ps) t += p[0];
+  }
+  std::string Describe(std::span<const double> p, const EffectContext& c) const override {
+    return fmt::format("the recording arrives {:.1f} ps ({:.2f} bins) {} than the model: a timing offset",
+                       std::abs(p[0]), std::abs(p[0]) / c.bin_width_ps, p[0] >= 0 ? "later" : "earlier");
+  }
+};
+
+// Constant ambient light or dark counts beyond the modelled ones.
+class Background final : public Effect {
+ public:
+  std::string name() const override { return "background"; }
+  std::vector<EffectParameter> parameters(const EffectContext&) const override {
+    return {{"extra_counts_per_bin", "counts/bin", 0.0, 1e12, {0.0}}};
+  }
+  void Apply(std::span<const double> p, const EffectContext&, SensorModel* model) const override {
+    model->background_counts_per_bin += std::max(p[0], 0.0);
+  }
+  std::string Describe(std::span<const double> p, const EffectContext&) const override {
+    return fmt::format(
+        "the recording holds {:.3g} more counts per bin and point than the model, flat in "
+        "time: unmodelled ambient light or dark counts",
+        p[0]);
+  }
+};
+
+// Afterpulses: each detection triggers another with probability p after an exponential delay tau.
+class Afterpulsing final : public Effect {
+ public:
+  std::string name() const override { return "afterpulsing"; }
+  std::vector<EffectParameter> parameters(const EffectContext&) const override {
+    return {{"probability", "1", 0.0, 0.5, {0.01}}, {"tau_ns", "ns", 0.1, 1000.0, {0.3, 1.0, 3.0, 30.0}}};
+  }
+  void Apply(std::span<const double> p, const EffectContext&, SensorModel* model) const override {
+    model->afterpulsing_probability = std::clamp(p[0], 0.0, 0.999);
+    model->afterpulsing_tau_ns = std::max(p[1], 1e-3);
+  }
+  std::string Describe(std::span<const double> p, const EffectContext&) const override {
+    return fmt::format(
+        "a share of {:.2g} of the detections is followed by an afterpulse, delayed by "
+        "{:.3g} ns on average: modelled as detector afterpulsing",
+        p[0], p[1]);
+  }
+};
+
+// Dead time: detections are lost after each detection (pile-up, Coates 1968, steady pulse train).
+class PileUp final : public Effect {
+ public:
+  std::string name() const override { return "pile_up"; }
+  std::vector<EffectParameter> parameters(const EffectContext&) const override {
+    return {{"dead_time_ns", "ns", 0.001, 1000.0, {0.3, 1.0, 3.0, 10.0, 100.0}}};
+  }
+  void Apply(std::span<const double> p, const EffectContext&, SensorModel* model) const override {
+    model->dead_time_ns = std::max(p[0], 1e-3);
+  }
+  std::string Describe(std::span<const double> p, const EffectContext&) const override {
+    return fmt::format(
+        "strong returns suppress the counts after them: a detector dead time of {:.3g} ns, "
+        "modelled as pile-up",
+        p[0]);
+  }
+};
+
+// Gain changing linearly over the scan (laser power or detector efficiency drift).
+class GainDrift final : public Effect {
+ public:
+  std::string name() const override { return "gain_drift"; }
+  std::vector<EffectParameter> parameters(const EffectContext&) const override {
+    return {{"relative_change", "1", -0.9, 0.9, {0.0}}};
+  }
+  void Apply(std::span<const double> p, const EffectContext& c, SensorModel* model) const override {
+    if (model->gain.empty()) model->gain.assign(c.measurements, 1.0);
+    for (int m = 0; m < c.measurements; ++m) model->gain[m] *= 1.0 + p[0] * (c.scan_position[m] - 0.5);
+  }
+  std::string Describe(std::span<const double> p, const EffectContext&) const override {
+    return fmt::format("the signal {} by {:.1f} % from the first to the last scan point: a gain drift",
+                       p[0] >= 0 ? "grows" : "falls", 100.0 * std::abs(p[0]));
+  }
+};
+
+}  // namespace
+
+std::vector<std::unique_ptr<Effect>> MakeSensorEffects() {
+  std::vector<std::unique_ptr<Effect>> e;
+  e.push_back(std::make_unique<TemporalBlur>());
+  e.push_back(std::make_unique<TimeOffset>());
+  e.push_back(std::make_unique<Background>());
+  e.push_back(std::make_unique<Afterpulsing>());
+  e.push_back(std::make_unique<PileUp>());
+  e.push_back(std::make_unique<GainDrift>());
+  return e;
+}
+
+}  // namespace umbra::recon::diagnose

@@ -1,0 +1,64 @@
+#include "tests/recon/concealed_capture.h"
+
+#include <cmath>
+
+#include "core/units.h"
+#include "sim/photon_sampler.h"
+#include "sim/scenes.h"
+#include "sim/transient_renderer.h"
+
+namespace umbra::testing {
+
+Result<ConcealedCapture> MakeConcealedCapture(const ConcealedCase& c) {
+  ConcealedCapture out;
+  sim::SceneOptions so;
+  so.depth_m = 0.5;
+  so.size_m = 0.5;
+  so.tilt_deg = 25.0;
+  UMBRA_ASSIGN_OR_RETURN(out.scene, sim::MakeScene("builtin:plate", so));
+  const Mesh fine = sim::RefineMesh(out.scene, 0.04);
+
+  Capture& cap = out.capture;
+  cap.geometry = ScanGeometry::ConfocalGrid({c.grid, c.grid}, 1.0);
+  cap.time = TimeAxis{c.bins, PicosecondsToSeconds(c.bin_width_ps), MetresToSeconds(0.8), false};
+  cap.histograms.assign(static_cast<size_t>(cap.num_measurements()) * c.bins, 0.0f);
+  UMBRA_RETURN_IF_ERROR(sim::RenderTransients(fine, sim::RenderOptions{}, &cap));
+  double total = 0.0;
+  for (float v : cap.histograms) total += v;
+  const double scale = c.photons_per_point * cap.num_measurements() / total;
+
+  SensorModel nominal;                      // 25.5 ps sigma Gaussian IRF, 40.9 Hz dark counts
+  nominal.laser_repetition_rate_hz = 40e6;  // a 25 ns period keeps the afterpulse and pile-up sums short
+  nominal.exposure_s = 2.5e-3;              // 1e5 pulses
+  nominal.background_counts_per_bin = 0.5;
+  SensorModel truth = nominal;
+  truth.irf.sigma_ps = std::hypot(nominal.irf.sigma_ps, c.extra_sigma_ps);
+  truth.background_counts_per_bin += c.extra_background;
+  truth.afterpulsing_probability = c.afterpulsing_probability;
+  truth.afterpulsing_tau_ns = c.afterpulsing_tau_ns;
+  truth.dead_time_ns = c.dead_time_ns;
+  const int nm = cap.num_measurements();
+
+  const auto pulses =
+      static_cast<std::int64_t>(std::llround(nominal.laser_repetition_rate_hz * nominal.exposure_s));
+  cap.raw_counts.assign(cap.histograms.size(), 0);
+  for (int m = 0; m < nm; ++m) {
+    std::vector<double> per_pulse(c.bins);
+    for (int b = 0; b < c.bins; ++b) per_pulse[b] = scale * cap.histogram(m)[b] / static_cast<double>(pulses);
+    // SampleHistogram samples measurement 0 of its model: this point's gain and offset go there.
+    SensorModel point = truth;
+    point.time_offset_ps = {c.time_offset_ps};
+    point.gain = {1.0 + c.gain_drift * (static_cast<double>(m) / (nm - 1) - 0.5)};
+    sim::PhotonSamplerOptions po;
+    po.seed = c.seed * 1000003 + static_cast<std::uint64_t>(m);
+    UMBRA_ASSIGN_OR_RETURN(const std::vector<double> h,
+                           sim::SampleHistogram(per_pulse, cap.time, point, pulses, po));
+    for (int b = 0; b < c.bins; ++b)
+      cap.raw_counts[static_cast<size_t>(m) * c.bins + b] = static_cast<std::uint32_t>(h[b]);
+  }
+  cap.HistogramsFromRawCounts();
+  cap.sensor_model = nominal;
+  return out;
+}
+
+}  // namespace umbra::testing

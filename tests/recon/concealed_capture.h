@@ -1,0 +1,39 @@
+// Recordings with a concealed effect for the diagnosis tests and benchmark: a tilted plate rendered on a
+// finer mesh (and with the renderer's default element tolerances) than the diagnosis uses, then sampled
+// photon by photon (sim::SampleHistogram: IRF, background, dark counts, afterpulses, dead time) with a
+// sensor model that holds the effect, while the capture's file carries the nominal model: nothing in the
+// file reveals the effect.
+#pragma once
+
+#include <cstdint>
+
+#include "core/capture.h"
+#include "core/mesh.h"
+#include "core/status.h"
+
+namespace umbra::testing {
+
+struct ConcealedCase {
+  int grid = 8;
+  int bins = 256;
+  double bin_width_ps = 16.0;
+  double photons_per_point = 2e4;  // expected signal photons per point (mean over points)
+  std::uint64_t seed = 1;
+  // The concealed effects (0: absent).
+  double extra_sigma_ps = 0.0;
+  double time_offset_ps = 0.0;
+  double extra_background = 0.0;  // counts per bin
+  double afterpulsing_probability = 0.0;
+  double afterpulsing_tau_ns = 1.0;
+  double dead_time_ns = 0.0;
+  double gain_drift = 0.0;  // relative change from the first to the last point of the scan
+};
+
+struct ConcealedCapture {
+  Capture capture;  // counts from the effect's model, sensor_model = the nominal one
+  Mesh scene;       // the coarse mesh the diagnosis is given
+};
+
+Result<ConcealedCapture> MakeConcealedCapture(const ConcealedCase& c);
+
+}  // namespace umbra::testing

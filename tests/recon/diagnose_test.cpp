@@ -1,0 +1,127 @@
+// The mismatch diagnosis on recordings with one concealed effect each (sampled photon by photon from a
+// finer mesh than the diagnosis renders; the file carries the nominal sensor model), on clean controls and
+// on two effects at once: it must name the effect, recover its parameter within 20 % and accept nothing on
+// the controls.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+#include "recon/diagnose/diagnose.h"
+#include "tests/recon/concealed_capture.h"
+
+namespace umbra::recon::diagnose {
+namespace {
+
+using testing::ConcealedCase;
+
+DiagnosisSummary DiagnoseCase(const ConcealedCase& c) {
+  auto cc = testing::MakeConcealedCapture(c);
+  EXPECT_TRUE(cc.ok()) << cc.status().message();
+  if (!cc.ok()) return {};
+  auto s = Diagnose(cc->capture, cc->scene, DiagnoseOptions{});
+  EXPECT_TRUE(s.ok()) << s.status().message();
+  return s.ok() ? *std::move(s) : DiagnosisSummary{};
+}
+
+std::string Verdict(const DiagnosisSummary& s) {
+  std::string v;
+  for (const std::string& n : s.verdict) v += n + " ";
+  for (const EffectFinding& f : s.effects)
+    v += "\n  " + f.name + " dBIC " + std::to_string(f.delta_bic) + " p0 " +
+         (f.values.empty() ? "" : std::to_string(f.values[0]));
+  return v;
+}
+
+// The fitted value of `effect`'s parameter `index` after the joint refit.
+double Fitted(const DiagnosisSummary& s, const std::string& effect, int index) {
+  for (const EffectFinding& f : s.effects)
+    if (f.name == effect) return f.values[index];
+  return NAN;
+}
+
+class Control : public ::testing::TestWithParam<int> {};
+TEST_P(Control, AcceptsNothingOnACleanRecording) {
+  ConcealedCase c;
+  c.seed = GetParam();
+  const DiagnosisSummary s = DiagnoseCase(c);
+  EXPECT_TRUE(s.verdict.empty()) << Verdict(s);
+  EXPECT_LT(s.base_deviance / (s.measurements * s.bins), 1.2);
+}
+INSTANTIATE_TEST_SUITE_P(Seeds, Control, ::testing::Values(1, 2));
+
+struct OneEffect {
+  std::string name;
+  ConcealedCase data;
+  int parameter = 0;  // which parameter of the effect is checked
+  double truth = 0.0;
+};
+
+void PrintTo(const OneEffect& e, std::ostream* os) { *os << e.name; }
+
+class Concealed : public ::testing::TestWithParam<std::tuple<OneEffect, int>> {};
+TEST_P(Concealed, NamesTheEffectAndRecoversItsParameter) {
+  auto [e, seed] = GetParam();
+  e.data.seed = seed;
+  const DiagnosisSummary s = DiagnoseCase(e.data);
+  ASSERT_EQ(s.verdict.size(), 1u) << Verdict(s);
+  EXPECT_EQ(s.verdict[0], e.name) << Verdict(s);
+  EXPECT_NEAR(Fitted(s, e.name, e.parameter), e.truth, 0.2 * std::abs(e.truth)) << Verdict(s);
+  EXPECT_LT(s.final_deviance, s.base_deviance);
+}
+
+OneEffect Blur() {
+  OneEffect e{"temporal_blur", {}, 0, 30.0};
+  e.data.extra_sigma_ps = 30.0;
+  return e;
+}
+OneEffect Offset() {
+  OneEffect e{"time_offset", {}, 0, 40.0};
+  e.data.time_offset_ps = 40.0;
+  return e;
+}
+OneEffect MoreBackground() {
+  OneEffect e{"background", {}, 0, 1.0};
+  e.data.extra_background = 1.0;
+  return e;
+}
+OneEffect Afterpulses() {
+  OneEffect e{"afterpulsing", {}, 0, 0.05};
+  e.data.afterpulsing_probability = 0.05;
+  e.data.afterpulsing_tau_ns = 1.0;
+  return e;
+}
+OneEffect DeadTime() {
+  OneEffect e{"pile_up", {}, 0, 2.0};
+  e.data.dead_time_ns = 2.0;
+  e.data.photons_per_point = 5e4;
+  return e;
+}
+OneEffect Drift() {
+  OneEffect e{"gain_drift", {}, 0, 0.3};
+  e.data.gain_drift = 0.3;
+  return e;
+}
+
+INSTANTIATE_TEST_SUITE_P(Effects, Concealed,
+                         ::testing::Combine(::testing::Values(Blur(), Offset(), MoreBackground(),
+                                                              Afterpulses(), DeadTime(), Drift()),
+                                            ::testing::Values(1, 2)),
+                         [](const auto& info) {
+                           return std::get<0>(info.param).name + "_seed" +
+                                  std::to_string(std::get<1>(info.param));
+                         });
+
+TEST(ConcealedTwoEffects, NamesBothAndRecoversBoth) {
+  ConcealedCase c;
+  c.extra_sigma_ps = 30.0;
+  c.extra_background = 1.0;
+  c.seed = 3;
+  const DiagnosisSummary s = DiagnoseCase(c);
+  ASSERT_EQ(s.verdict.size(), 2u) << Verdict(s);
+  EXPECT_NEAR(Fitted(s, "temporal_blur", 0), 30.0, 6.0) << Verdict(s);
+  EXPECT_NEAR(Fitted(s, "background", 0), 1.0, 0.2) << Verdict(s);
+}
+
+}  // namespace
+}  // namespace umbra::recon::diagnose
