@@ -1,19 +1,30 @@
 // Wall time of `umbra diagnose`'s library call on a 16 x 16 x 448 confocal capture with a mesh (issue 12:
 // target under 5 minutes): a tilted plate, sampled photon by photon with a concealed temporal blur of 30 ps
 // (tests/recon/concealed_capture.h). Prints the time of each stage, the verdict and the ratio to the target.
-//   diagnose_bench [--effect blur|none]
+//   diagnose_bench [--effect blur|none] [--write DIR]
+// --write DIR also writes the capture (DIR/capture.h5) and the diagnosis' mesh (DIR/plate.ply), for the
+// example in docs/diagnosis.md.
 #include <omp.h>
 
 #include <chrono>
 #include <cstdio>
 #include <cstring>
 
+#include <string>
+
+#include "core/capture_io.h"
+#include "core/mesh_io.h"
 #include "recon/diagnose/diagnose.h"
 #include "tests/recon/concealed_capture.h"
 
 int main(int argc, char** argv) {
   using namespace umbra;
-  const bool blur = !(argc > 2 && std::strcmp(argv[1], "--effect") == 0 && std::strcmp(argv[2], "none") == 0);
+  bool blur = true;
+  std::string write_dir;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    if (std::strcmp(argv[i], "--effect") == 0) blur = std::strcmp(argv[i + 1], "none") != 0;
+    if (std::strcmp(argv[i], "--write") == 0) write_dir = argv[i + 1];
+  }
   testing::ConcealedCase c;
   c.grid = 16;
   c.bins = 448;
@@ -23,6 +34,14 @@ int main(int argc, char** argv) {
   if (!cc.ok()) {
     std::fprintf(stderr, "diagnose_bench: %s\n", cc.status().message().c_str());
     return 1;
+  }
+  if (!write_dir.empty()) {
+    const Status w = WriteCapture(cc->capture, write_dir + "/capture.h5");
+    const Status m = w.ok() ? WritePly(cc->scene, write_dir + "/plate.ply") : w;
+    if (!m.ok()) {
+      std::fprintf(stderr, "diagnose_bench: %s\n", m.message().c_str());
+      return 1;
+    }
   }
   const auto t1 = std::chrono::steady_clock::now();
   auto s = recon::diagnose::Diagnose(cc->capture, cc->scene, recon::diagnose::DiagnoseOptions{});

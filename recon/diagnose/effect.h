@@ -17,7 +17,9 @@ struct EffectParameter {
   std::string name;  // e.g. "extra_sigma_ps"
   std::string unit;  // e.g. "ps"
   double lower = 0.0, upper = 0.0;
-  std::vector<double> starts;  // starting values the fit tries (the best one by deviance is refined)
+  // Starting values the fit tries (the best one by deviance is refined); the first is the neutral one the
+  // other parameters' starts are tried with.
+  std::vector<double> starts;
 };
 
 // What an effect may depend on besides its parameters.
@@ -25,6 +27,7 @@ struct EffectContext {
   double bin_width_ps = 0.0;
   int measurements = 0;
   std::vector<double> scan_position;  // per measurement: its place in the acquisition order, in [0, 1]
+  std::vector<int> row;               // per measurement: its scan-grid row (y index; 0 for point lists)
 };
 
 class Effect {

@@ -96,8 +96,8 @@ Result<FitSummary> FitEffects(const ForwardData& data, std::span<const Effect* c
     packing.offset.push_back(packing.size);
     packing.size += static_cast<int>(params[i].size());
   }
-  // Starting point: given initial values, else the best combination of each effect's starts (effects
-  // searched one after the other, each with the scale matched to the recorded total).
+  // Starting point: given initial values, else the best of each effect's starts (each trial with the scale
+  // matched to the recorded total).
   std::vector<double> x(packing.size, 0.0);
   x[0] = std::log(ClosedFormScale(data, data.base));
   for (size_t i = 0; i < effects.size(); ++i)
@@ -107,21 +107,19 @@ Result<FitSummary> FitEffects(const ForwardData& data, std::span<const Effect* c
       std::copy(initial[i].begin(), initial[i].end(), x.begin() + packing.offset[i]);
       continue;
     }
-    std::vector<size_t> choice(params[i].size(), 0);
-    std::vector<double> best_x = x;
-    double best = std::numeric_limits<double>::infinity();
-    while (true) {
-      std::vector<double> trial = x;
-      for (size_t j = 0; j < choice.size(); ++j)
-        trial[packing.offset[i] + j] = params[i][j].starts[choice[j]];
-      MatchTotal(data, packing, trial);
-      const double d = DevianceAt(data, packing, trial);
-      if (d < best) best = d, best_x = trial;
-      size_t j = 0;
-      while (j < choice.size() && ++choice[j] == params[i][j].starts.size()) choice[j++] = 0;
-      if (j == choice.size()) break;
+    // One parameter after the other over its starts, the others held at the best values so far.
+    for (size_t j = 0; j < params[i].size(); ++j) {
+      std::vector<double> best_x = x;
+      double best = std::numeric_limits<double>::infinity();
+      for (double start : params[i][j].starts) {
+        std::vector<double> trial = x;
+        trial[packing.offset[i] + j] = start;
+        MatchTotal(data, packing, trial);
+        const double d = DevianceAt(data, packing, trial);
+        if (d < best) best = d, best_x = trial;
+      }
+      x = best_x;
     }
-    x = best_x;
   }
   MatchTotal(data, packing, x);
 

@@ -28,7 +28,8 @@ struct FitSummary {
 };
 
 // Fits `effects` on top of data.base. `initial` (per effect, may be empty or shorter) gives starting
-// values; effects without one try every combination of their parameters' starts and begin from the best.
+// values; effects without one try their parameters' starts (one parameter after the other, the others at
+// their best so far) and begin from the best by deviance.
 Result<FitSummary> FitEffects(const ForwardData& data, std::span<const Effect* const> effects,
                               std::span<const std::vector<double>> initial, const FitOptions& options);
 

@@ -41,6 +41,9 @@ Result<ForwardData> PrepareForwardData(const Capture& capture, const Mesh& mesh,
   d.context.bin_width_ps = SecondsToPicoseconds(d.time.bin_width_s);
   d.context.measurements = d.measurements;
   d.context.scan_position.assign(d.measurements, 0.0);
+  d.context.row.assign(d.measurements, 0);
+  if (d.grid_nx > 1)
+    for (int m = 0; m < d.measurements; ++m) d.context.row[m] = m % d.grid_ny;
   const int steps = std::max(d.measurements - 1, 1);
   if (capture.acquisition_order.size() == static_cast<size_t>(d.measurements)) {
     for (int k = 0; k < d.measurements; ++k)

@@ -78,8 +78,8 @@ std::string DiagnosisMarkdown(const DiagnosisSummary& s, const nlohmann::json& i
   for (const EffectFinding& f : s.effects) {
     std::string params;
     for (size_t j = 0; j < f.parameters.size(); ++j)
-      params += fmt::format("{}{} = {:.4g} {}", j ? ", " : "", f.parameters[j].name, f.values[j],
-                            f.parameters[j].unit);
+      params += fmt::format("{}{} = {:.4g}{}", j ? ", " : "", f.parameters[j].name, f.values[j],
+                            f.parameters[j].unit == "1" ? "" : " " + f.parameters[j].unit);
     md += fmt::format("| {} | {} | {:.1f} | {:.1f} | {:.1f} % | {:.1f} | {} |\n", f.name, params,
                       f.deviance_before, f.deviance_after,
                       100.0 * (f.deviance_before - f.deviance_after) / s.base_deviance, f.delta_bic,
@@ -89,9 +89,11 @@ std::string DiagnosisMarkdown(const DiagnosisSummary& s, const nlohmann::json& i
       "\n## Where the base model misfits\n\nDeviance per bin (about 1 where the model fits) and relative "
       "excess of counts (recorded - predicted) / predicted, by time relative to each point's first "
       "return:\n\n| time class | deviance per bin | relative excess |\n| --- | --- | --- |\n";
-  for (const auto& [name, t] : s.location["time_relative_to_first_return"].items())
+  for (const char* name : {"before_first_return", "rising_edge", "just_after", "long_after"}) {
+    const nlohmann::json& t = s.location["time_relative_to_first_return"][name];
     md += fmt::format("| {} | {:.3f} | {:+.4f} |\n", name, t["deviance_per_bin"].get<double>(),
                       t["relative_excess"].get<double>());
+  }
   md += "\nBy row, column, scan order and count rate: see `location` in report.json.\n\n";
   md +=
       "## Images\n\nSigned deviance residuals of the middle row (x down, time right), the deviance per "

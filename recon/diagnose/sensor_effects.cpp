@@ -56,21 +56,33 @@ class TemporalBlur final : public Effect {
   }
 };
 
-// A delay of every histogram (sync delay, cable length).
+// A delay of every histogram (sync delay, cable length) and a lag alternating between scan rows (a galvo
+// serpentine scan whose fast axis reverses each row: odd rows late by lag / 2, even rows early by lag / 2).
 class TimeOffset final : public Effect {
  public:
   std::string name() const override { return "time_offset"; }
   std::vector<EffectParameter> parameters(const EffectContext& c) const override {
     const double w = c.bin_width_ps;
-    return {{"offset_ps", "ps", -40.0 * w, 40.0 * w, Range(-30.0 * w, 30.0 * w, 1.5 * w)}};
+    return {{"offset_ps", "ps", -40.0 * w, 40.0 * w, Range(-30.0 * w, 30.0 * w, 1.5 * w)},
+            {"row_alternation_ps",
+             "ps",
+             -20.0 * w,
+             20.0 * w,
+             {0.0, -1.5 * w, 1.5 * w, -3.0 * w, 3.0 * w, -6.0 * w, 6.0 * w}}};
   }
   void Apply(std::span<const double> p, const EffectContext& c, SensorModel* model) const override {
     if (model->time_offset_ps.empty()) model->time_offset_ps.assign(c.measurements, 0.0);
-    for (double& t : model->time_offset_ps) t += p[0];
+    for (int m = 0; m < c.measurements; ++m)
+      model->time_offset_ps[m] += p[0] + (c.row[m] % 2 == 1 ? 0.5 : -0.5) * p[1];
   }
   std::string Describe(std::span<const double> p, const EffectContext& c) const override {
-    return fmt::format("the recording arrives {:.1f} ps ({:.2f} bins) {} than the model: a timing offset",
-                       std::abs(p[0]), std::abs(p[0]) / c.bin_width_ps, p[0] >= 0 ? "later" : "earlier");
+    std::string s =
+        fmt::format("the recording arrives {:.1f} ps ({:.2f} bins) {} than the model: a timing offset",
+                    std::abs(p[0]), std::abs(p[0]) / c.bin_width_ps, p[0] >= 0 ? "later" : "earlier");
+    if (std::abs(p[1]) >= 0.1 * c.bin_width_ps)
+      s += fmt::format(", and odd scan rows arrive {:.1f} ps {} than even ones (a serpentine lag)",
+                       std::abs(p[1]), p[1] >= 0 ? "later" : "earlier");
+    return s;
   }
 };
 

@@ -22,7 +22,8 @@ struct ConcealedCase {
   // The concealed effects (0: absent).
   double extra_sigma_ps = 0.0;
   double time_offset_ps = 0.0;
-  double extra_background = 0.0;  // counts per bin
+  double row_alternation_ps = 0.0;  // odd grid rows (y) late by half of it, even rows early by half
+  double extra_background = 0.0;    // counts per bin
   double afterpulsing_probability = 0.0;
   double afterpulsing_tau_ns = 1.0;
   double dead_time_ns = 0.0;

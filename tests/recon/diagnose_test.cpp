@@ -80,6 +80,11 @@ OneEffect Offset() {
   e.data.time_offset_ps = 40.0;
   return e;
 }
+OneEffect SerpentineLag() {
+  OneEffect e{"time_offset", {}, 1, 30.0};
+  e.data.row_alternation_ps = 30.0;
+  return e;
+}
 OneEffect MoreBackground() {
   OneEffect e{"background", {}, 0, 1.0};
   e.data.extra_background = 1.0;
@@ -104,12 +109,14 @@ OneEffect Drift() {
 }
 
 INSTANTIATE_TEST_SUITE_P(Effects, Concealed,
-                         ::testing::Combine(::testing::Values(Blur(), Offset(), MoreBackground(),
-                                                              Afterpulses(), DeadTime(), Drift()),
+                         ::testing::Combine(::testing::Values(Blur(), Offset(), SerpentineLag(),
+                                                              MoreBackground(), Afterpulses(), DeadTime(),
+                                                              Drift()),
                                             ::testing::Values(1, 2)),
                          [](const auto& info) {
-                           return std::get<0>(info.param).name + "_seed" +
-                                  std::to_string(std::get<1>(info.param));
+                           const OneEffect& e = std::get<0>(info.param);
+                           return e.name + (e.parameter ? "_parameter" + std::to_string(e.parameter) : "") +
+                                  "_seed" + std::to_string(std::get<1>(info.param));
                          });
 
 TEST(ConcealedTwoEffects, NamesBothAndRecoversBoth) {
