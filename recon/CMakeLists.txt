@@ -15,6 +15,7 @@ umbra_add_library(recon
     diagnose/effect_fit.cpp
     diagnose/forward_model.cpp
     diagnose/locate.cpp
+    diagnose/reduce_capture.cpp
     diagnose/report_files.cpp
     diagnose/sensor_effects.cpp
   PUBLIC_DEPS umbra_core

@@ -9,6 +9,7 @@
 #include "core/capture_io.h"
 #include "core/mesh_io.h"
 #include "recon/diagnose/diagnose.h"
+#include "recon/diagnose/reduce_capture.h"
 #include "recon/diagnose/report_files.h"
 #include "tools/command.h"
 
@@ -32,6 +33,10 @@ class DiagnoseCommand : public Command {
     sub.add_option("--min-deviance-share", options_.min_deviance_share,
                    "... and removes at least this share of the deviance (0.005)");
     sub.add_option("--max-effects", options_.max_effects, "at most this many accepted effects (3)");
+    sub.add_option("--point-step", reduce_.point_step, "diagnose every k-th point of a confocal grid (1)");
+    sub.add_option("--downsample", reduce_.time_downsample, "sum this many time bins first (1)");
+    sub.add_option("--first-bin", reduce_.first_bin,
+                   "drop the bins before this one (input bins), e.g. the direct wall return (0)");
     sub.add_flag("--visibility", options_.accuracy.visibility, "render with self-occlusion (Embree)");
   }
 
@@ -39,12 +44,19 @@ class DiagnoseCommand : public Command {
     const std::string mesh_path = scene_.empty() ? recon_ + "/surface.ply" : scene_;
     if (!recon_.empty() && !std::filesystem::exists(mesh_path))
       return NotFoundError(fmt::format("{}: no surface.ply in the reconstruction folder", recon_));
-    UMBRA_ASSIGN_OR_RETURN(const Capture capture, ReadCapture(in_));
+    UMBRA_ASSIGN_OR_RETURN(const Capture recorded, ReadCapture(in_));
+    auto reduced = recon::diagnose::ReduceCapture(recorded, reduce_);
+    if (!reduced.ok()) return reduced.status().WithContext(in_);
+    const Capture& capture = *reduced;
     UMBRA_ASSIGN_OR_RETURN(const Mesh mesh, ReadMesh(mesh_path));
     if (mesh.num_faces() == 0) return FormatError(fmt::format("{}: the mesh has no faces", mesh_path));
     auto summary = recon::diagnose::Diagnose(capture, mesh, options_);
     if (!summary.ok()) return summary.status().WithContext(in_);
-    const nlohmann::json inputs = {{"capture", in_}, {"scene", mesh_path}};
+    const nlohmann::json inputs = {{"capture", in_},
+                                   {"scene", mesh_path},
+                                   {"point_step", reduce_.point_step},
+                                   {"downsample", reduce_.time_downsample},
+                                   {"first_bin", reduce_.first_bin}};
     UMBRA_RETURN_IF_ERROR(recon::diagnose::WriteDiagnosis(out_, capture, *summary, inputs));
     nlohmann::json brief = {{"out", out_},
                             {"verdict", summary->verdict},
@@ -58,6 +70,7 @@ class DiagnoseCommand : public Command {
  private:
   std::string in_, scene_, recon_, out_;
   recon::diagnose::DiagnoseOptions options_;
+  recon::diagnose::ReduceOptions reduce_;
 };
 
 }  // namespace
