@@ -12,6 +12,13 @@ umbra_add_library(recon
     preprocess.cpp
     surface.cpp
     time_profile.cpp
+    diagnose/diagnose.cpp
+    diagnose/effect_fit.cpp
+    diagnose/forward_model.cpp
+    diagnose/locate.cpp
+    diagnose/reduce_capture.cpp
+    diagnose/report_files.cpp
+    diagnose/sensor_effects.cpp
     synthesis/blob_field.cpp
     synthesis/level_set_mesh.cpp
     synthesis/synthesis_method.cpp
