@@ -91,6 +91,8 @@ ReconstructionPtr Reconstruct(const Capture& capture, const std::string& method_
   ThrowIfError(options.Validate());
   ThrowIfError(r->surface_options.Validate());
   auto method = ValueOrThrow(recon::MakeMethod(method_name));
+  const bool noise_sigmas_given = kwargs.contains("noise_sigmas");
+  const bool min_neighbours_given = kwargs.contains("min_neighbours");
   py::gil_scoped_release release;
   const auto start = std::chrono::steady_clock::now();
   recon::ReconSummary summary;
@@ -98,6 +100,11 @@ ReconstructionPtr Reconstruct(const Capture& capture, const std::string& method_
   if (!volume.ok()) throw UmbraError(volume.status().WithContext(method_name).message());
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   r->volume = std::move(volume).value();
+  if (summary.noise_free_volume) {  // as `umbra reconstruct`: no noise statistics on a model's volume
+    const recon::SurfaceOptions noise_free = recon::NoiseFreeSurfaceOptions(r->surface_options);
+    if (!noise_sigmas_given) r->surface_options.noise_sigmas = noise_free.noise_sigmas;
+    if (!min_neighbours_given) r->surface_options.min_neighbours = noise_free.min_neighbours;
+  }
   r->products = recon::MakeSurfaceProducts(r->volume, r->surface_options);
   // report.json's content as `umbra reconstruct` writes it (without the input path and file list).
   r->report = summary.ToJson();

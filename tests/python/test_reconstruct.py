@@ -75,7 +75,7 @@ def test_evaluate_equals_the_cli(capture, tmp_path, run_cli):
 
 
 def test_reconstruct_errors(capture, run_cli):
-    with pytest.raises(umbra.Error, match=r"unknown method 'nope' \(known: bp, fbp, lct, fk, phasor\)"):
+    with pytest.raises(umbra.Error, match=r"unknown method 'nope' \(known: bp, fbp, lct, fk, phasor, synthesis\)"):
         umbra.reconstruct(capture, method="nope")
     with pytest.raises(umbra.Error, match="unknown option 'voxel'"):
         umbra.reconstruct(capture, method="fbp", voxel=8)
