@@ -4,6 +4,7 @@
 
 #include <sstream>
 
+#include "core/units.h"
 #include "core/version.h"
 #include "sim/path_tracer.h"
 #include "sim/transient_renderer.h"
@@ -23,6 +24,41 @@ Status SimulateOptions::Validate() const {
   if (samples <= 0) return InvalidArgumentError("simulate: samples must be positive");
   if (!laser_origin.allFinite() || !sensor_origin.allFinite())
     return InvalidArgumentError("simulate: laser/sensor origin must be finite");
+  if (max_subpaths < 1)
+    return InvalidArgumentError(fmt::format("--max-subpaths {}: expected a positive count", max_subpaths));
+
+  // In doubles: a non-confocal grid pair can hold more measurements than an int counts.
+  const double sensor_points = static_cast<double>(grid.nx) * grid.ny;
+  const double laser_points =
+      laser_grid ? static_cast<double>(laser_grid->nx) * laser_grid->ny : sensor_points;
+  const double measurements = laser_grid ? laser_points * sensor_points : sensor_points;
+  const double values = measurements * time.bins;
+  constexpr double kMaxValues = static_cast<double>(std::uint64_t{1} << 30);
+  if (values > kMaxValues)
+    return InvalidArgumentError(
+        fmt::format("{:.3g} measurements x {} bins is {:.3g} histogram values, more than the limit of {:g} "
+                    "(4 GiB); use a smaller --grid or fewer --bins",
+                    measurements, time.bins, values, kMaxValues));
+  if (bounces > 3) {
+    const double subpaths = static_cast<double>(samples) * laser_points;
+    if (subpaths > static_cast<double>(max_subpaths))
+      return InvalidArgumentError(fmt::format(
+          "--samples {} x {} laser points is {:.3g} subpaths, more than --max-subpaths {} (raise it for a "
+          "long render)",
+          samples, laser_points, subpaths, max_subpaths));
+  }
+  // The sensor model folds pile-up and afterpulses over one laser period, held in bins.
+  if (sensor) {
+    const double bin_width_ps = SecondsToPicoseconds(time.bin_width_s);
+    const double period_bins = 1e12 / sensor->laser_repetition_rate_hz / bin_width_ps;
+    constexpr double kMaxPeriodBins = 1 << 24;
+    if (!(period_bins <= kMaxPeriodBins))
+      return InvalidArgumentError(fmt::format(
+          "{}: the laser period ({:.6g} Hz) spans {:.3g} bins of {} ps, more than the limit of {:g}; raise "
+          "--bin-width-ps or the repetition rate",
+          sensor_model_file.empty() ? "sensor model" : sensor_model_file, sensor->laser_repetition_rate_hz,
+          period_bins, bin_width_ps, kMaxPeriodBins));
+  }
   return Status::Ok();
 }
 

@@ -40,6 +40,10 @@ struct SimulateOptions {
   bool visibility = false;         // Embree self-occlusion in the fast renderer
   int bounces = 3;                 // 3: fast renderer; more: path tracer
   std::int64_t samples = 1 << 20;  // path tracer: subpaths per laser point
+  // Path tracer: at most this many subpaths in all (samples x laser points); raise it for a long render.
+  std::int64_t max_subpaths = std::int64_t{1} << 32;
+  // Ranges, then the work the scan implies (histogram values, subpaths, the sensor model's period in bins),
+  // checked before anything is allocated or rendered. Messages name the CLI's options.
   Status Validate() const;
 };
 

@@ -185,7 +185,8 @@ class SimulateCommand : public Command {
     options.visibility = visibility_;
     options.bounces = bounces_;
     options.samples = samples_;
-    UMBRA_RETURN_IF_ERROR(CheckWorkBounds(options, sensor));
+    options.max_subpaths = max_subpaths_;
+    UMBRA_RETURN_IF_ERROR(options.Validate());
     sim::SimulateSummary summary;
     UMBRA_ASSIGN_OR_RETURN(const Capture capture, sim::SimulateCapture(options, &summary));
     const Mesh& mesh = summary.scene;
@@ -258,44 +259,6 @@ class SimulateCommand : public Command {
       return InvalidArgumentError(fmt::format("--bounces {}: expected 3..64", bounces_));
     if (samples_ < 1)
       return InvalidArgumentError(fmt::format("--samples {}: expected a positive count", samples_));
-    if (max_subpaths_ < 1)
-      return InvalidArgumentError(fmt::format("--max-subpaths {}: expected a positive count", max_subpaths_));
-    return Status::Ok();
-  }
-
-  // Limits on the work the scan implies, checked before anything is allocated or rendered.
-  Status CheckWorkBounds(const sim::SimulateOptions& options, const SensorModel& sensor) const {
-    // In doubles: a non-confocal grid pair can hold more measurements than an int counts.
-    const double sensor_points = static_cast<double>(options.grid.nx) * options.grid.ny;
-    const double laser_points = options.laser_grid
-                                    ? static_cast<double>(options.laser_grid->nx) * options.laser_grid->ny
-                                    : sensor_points;
-    const double measurements = options.laser_grid ? laser_points * sensor_points : sensor_points;
-    const double values = measurements * bins_;
-    constexpr double kMaxValues = static_cast<double>(std::uint64_t{1} << 30);
-    if (values > kMaxValues)
-      return InvalidArgumentError(
-          fmt::format("{:.3g} measurements x {} bins is {:.3g} histogram values, more than the limit of {:g} "
-                      "(4 GiB); use a "
-                      "smaller --grid or fewer --bins",
-                      measurements, bins_, values, kMaxValues));
-    if (bounces_ > 3) {
-      const double subpaths = static_cast<double>(samples_) * laser_points;
-      if (subpaths > static_cast<double>(max_subpaths_))
-        return InvalidArgumentError(fmt::format(
-            "--samples {} x {} laser points is {:.3g} subpaths, more than --max-subpaths {} (raise it for a "
-            "long render)",
-            samples_, laser_points, subpaths, max_subpaths_));
-    }
-    // The sensor model folds pile-up and afterpulses over one laser period, held in bins.
-    const double period_bins = 1e12 / sensor.laser_repetition_rate_hz / bin_width_ps_;
-    constexpr double kMaxPeriodBins = 1 << 24;
-    if (!(period_bins <= kMaxPeriodBins))
-      return InvalidArgumentError(fmt::format(
-          "{}: the laser period ({:.6g} Hz) spans {:.3g} bins of {} ps, more than the limit of {:g}; raise "
-          "--bin-width-ps or the repetition rate",
-          sensor_path_.empty() ? "sensor model" : sensor_path_, sensor.laser_repetition_rate_hz, period_bins,
-          bin_width_ps_, kMaxPeriodBins));
     return Status::Ok();
   }
 

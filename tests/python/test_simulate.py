@@ -66,6 +66,9 @@ def test_scene_mesh_is_the_simulated_scene(tmp_path, run_cli):
     (dict(brdf="chalk"), "brdf 'chalk'"),
     (dict(depth=50.0), "no light reaches the sensor"),
     (dict(sensor={"dead_time_ns": "long"}), "dead_time_ns"),
+    # Work bounds as the CLI's (issue 18): refused before anything is allocated.
+    (dict(grid=(1024, 1024), confocal=False, laser_grid=(1024, 1024)), "histogram values"),
+    (dict(bounces=4, samples=2**31 - 1), "subpaths"),
 ])
 def test_simulate_errors(kwargs, message):
     args = dict(scene="builtin:T", **SMALL)
