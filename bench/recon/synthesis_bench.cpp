@@ -31,8 +31,11 @@ double CpuSeconds() {
   return u.ru_utime.tv_sec + u.ru_stime.tv_sec + 1e-6 * (u.ru_utime.tv_usec + u.ru_stime.tv_usec);
 }
 
-recon::Evaluation Evaluate(const Volume& v, const Mesh& truth) {
-  const recon::DepthMap d = recon::ExtractDepthMap(v, recon::SurfaceOptions{});
+// The surface as `umbra reconstruct` extracts it: noise-aware for a baseline, as is for a fitted model's
+// noise-free volume (ReconSummary::noise_free_volume).
+recon::Evaluation Evaluate(const Volume& v, const Mesh& truth, bool noise_free) {
+  const recon::SurfaceOptions so;
+  const recon::DepthMap d = recon::ExtractDepthMap(v, noise_free ? recon::NoiseFreeSurfaceOptions(so) : so);
   return recon::EvaluateDepth(d.depth, recon::TruthDepthMap(truth, v.x, v.y),
                               v.voxel_size_x() * v.voxel_size_y());
 }
@@ -145,7 +148,7 @@ int main(int argc, char** argv) {
   recon::ReconSummary bs;
   auto bv = (*bm)->Reconstruct(c, opt, &bs);
   if (!bv.ok()) return 1;
-  Print(base, Evaluate(*bv, *mesh), bs.total_s(), depth);
+  Print(base, Evaluate(*bv, *mesh, bs.noise_free_volume), bs.total_s(), depth);
 
   recon::synthesis::SynthesisMethod m(so);
   recon::ReconSummary s;
@@ -156,7 +159,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "synthesis: %s\n", v.status().ToString().c_str());
     return 1;
   }
-  Print("synthesis", Evaluate(*v, *mesh), s.total_s(), depth);
+  Print("synthesis", Evaluate(*v, *mesh, s.noise_free_volume), s.total_s(), depth);
   {
     // The fitted mesh itself ray-cast from the wall points: a check of the depth map volume.h5 gives.
     const Image md = recon::TruthDepthMap(m.surface(), v->x, v->y);

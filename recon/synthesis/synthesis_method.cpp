@@ -186,29 +186,90 @@ double MedianFrontOffset(const BlobField& field) {
   return off[off.size() / 2];
 }
 
-// The wall-facing band of the level set on `grid`'s voxels: cos(angle of grad f to +z) times a Gaussian
-// of the distance (f - level) / |grad f| in units of the voxel depth.
+// The wall-facing band of the level set on `grid`'s voxels: along each column (x, y), wherever the column
+// enters the surface (f rises through the level going away from the wall: a front face), cos(angle of
+// grad f to +z) times a Gaussian of the distance along z to that crossing, in units of the voxel depth.
+// The distance is taken along the column, not to the nearest surface point, so that a column passing
+// beside the surface's rim gets nothing (the depth map then holds surface exactly where the ray from the
+// wall point meets the fitted surface, as ray casting its mesh does).
 Volume FrontBand(const BlobField& field, const Volume& grid) {
   Volume v = grid;
   std::fill(v.values.begin(), v.values.end(), 0.0f);
   const double dz = std::max(v.voxel_size_z(), 1e-4);
   const Bounds sb = field.SupportBounds();
+  const double z0 = std::max(sb.zmin, v.z.front() - 4 * dz), z1 = std::min(sb.zmax, v.z.back() + 4 * dz);
+  const double step = 0.25 * dz;
 #pragma omp parallel for schedule(dynamic, 1)
   for (int ix = 0; ix < v.nx; ++ix)
-    for (int iy = 0; iy < v.ny; ++iy)
-      for (int iz = 0; iz < v.nz; ++iz) {
-        const Eigen::Vector3d x(v.x[ix], v.y[iy], v.z[iz]);
-        if (x.x() < sb.xmin || x.x() > sb.xmax || x.y() < sb.ymin || x.y() > sb.ymax || x.z() < sb.zmin ||
-            x.z() > sb.zmax)
-          continue;
-        Eigen::Vector3d g;
-        const double f = field.ValueAndGradient(x, &g);
-        const double gn = g.norm();
-        if (!(gn > 0) || g.z() <= 0) continue;
-        const double d = (f - field.level()) / gn / dz;
-        v.at(ix, iy, iz) = static_cast<float>(g.z() / gn * std::exp(-0.5 * d * d));
+    for (int iy = 0; iy < v.ny; ++iy) {
+      const double x = v.x[ix], y = v.y[iy];
+      if (x < sb.xmin || x > sb.xmax || y < sb.ymin || y > sb.ymax || !(z1 > z0)) continue;
+      double prev_z = z0, prev_f = field.Value(Eigen::Vector3d(x, y, z0));
+      for (double z = z0 + step; z <= z1 + 0.5 * step; z += step) {
+        const double f = field.Value(Eigen::Vector3d(x, y, z));
+        if (prev_f <= field.level() && f > field.level()) {
+          double lo = prev_z, hi = z;
+          for (int it = 0; it < 30; ++it) {
+            const double mid = 0.5 * (lo + hi);
+            (field.Value(Eigen::Vector3d(x, y, mid)) > field.level() ? hi : lo) = mid;
+          }
+          const double zc = 0.5 * (lo + hi);
+          Eigen::Vector3d g;
+          field.ValueAndGradient(Eigen::Vector3d(x, y, zc), &g);
+          const double cosine = g.norm() > 0 ? std::max(0.0, g.z() / g.norm()) : 0.0;
+          for (int iz = 0; iz < v.nz; ++iz) {
+            const double d = (v.z[iz] - zc) / dz;
+            if (std::abs(d) > 4) continue;
+            float& out = v.at(ix, iy, iz);
+            out = std::max(out, static_cast<float>((0.5 + 0.5 * cosine) * std::exp(-0.5 * d * d)));
+          }
+        }
+        prev_z = z, prev_f = f;
       }
+    }
   return v;
+}
+
+// Blobs on the rim of the fitted surface (fewer than 6 others within 1.5 seed spacings; an interior blob of
+// the seed grid has 8) that the data do not support: removing one does not raise the objective. The level
+// set of a blob union reaches about one blob radius past its outermost centres, and blobs seeded from a
+// baseline's blur or added from the residual's smear spill past the object's rim; each rim blob is tested
+// once per pass (one render), passes peel the rim until a pass removes nothing. Returns the renders made.
+Result<int> PruneUnsupportedRim(SynthesisObjective* objective, double spacing, int max_passes,
+                                BlobField* field) {
+  int renders = 0;
+  double value = 0;
+  UMBRA_RETURN_IF_ERROR(objective->Evaluate(*field, &value, nullptr));
+  ++renders;
+  for (int pass = 0; pass < max_passes; ++pass) {
+    std::vector<Blob> blobs = field->blobs();
+    std::vector<int> rim;
+    for (size_t i = 0; i < blobs.size(); ++i) {
+      int near = 0;
+      for (size_t j = 0; j < blobs.size(); ++j)
+        near += j != i && (blobs[i].centre - blobs[j].centre).norm() < 1.5 * spacing;
+      if (near < 6) rim.push_back(static_cast<int>(i));
+    }
+    std::vector<bool> removed(blobs.size(), false);
+    int removed_count = 0;
+    for (int i : rim) {
+      if (static_cast<int>(blobs.size()) - removed_count <= 1) break;
+      std::vector<Blob> trial;
+      for (size_t j = 0; j < blobs.size(); ++j)
+        if (!removed[j] && static_cast<int>(j) != i) trial.push_back(blobs[j]);
+      const BlobField candidate(trial, field->sigma0());
+      double v = 0;
+      UMBRA_RETURN_IF_ERROR(objective->Evaluate(candidate, &v, nullptr));
+      ++renders;
+      if (v <= value) removed[i] = true, ++removed_count, value = v;
+    }
+    if (removed_count == 0) break;
+    std::vector<Blob> kept;
+    for (size_t j = 0; j < blobs.size(); ++j)
+      if (!removed[j]) kept.push_back(blobs[j]);
+    *field = BlobField(kept, field->sigma0());
+  }
+  return renders;
 }
 
 }  // namespace
@@ -378,6 +439,13 @@ Result<Volume> SynthesisMethod::Reconstruct(const Capture& capture, const ReconO
     solver_s += rep.seconds - c.render_s - c.gradient_s - c.meshing_s - c.loss_s;
     reports.push_back(rep);
   }
+  timer.Lap();
+  // Rim blobs the data do not support (two passes: the outer rim, then the one it uncovers).
+  const int blobs_before_rim = field_.num_blobs();
+  UMBRA_ASSIGN_OR_RETURN(const int rim_renders,
+                         PruneUnsupportedRim(objective.get(), seed_spacing, 2, &field_));
+  renders += rim_renders;
+  const double rim_s = timer.Lap();
   double value = 0;
   UMBRA_RETURN_IF_ERROR(objective->Evaluate(field_, &value, nullptr, &final_eval));
   ++renders;
@@ -404,6 +472,7 @@ Result<Volume> SynthesisMethod::Reconstruct(const Capture& capture, const ReconO
   summary->AddTiming("meshing", meshing_s);
   summary->AddTiming("loss", loss_s);
   summary->AddTiming("solver", solver_s);
+  summary->AddTiming("rim_prune", rim_s);
   summary->AddTiming("output", timer.Lap());
   summary->AddTiming("total", timer.Total());
   summary->parameters = par.ToJson();
@@ -420,6 +489,8 @@ Result<Volume> SynthesisMethod::Reconstruct(const Capture& capture, const ReconO
                   {"renders", renders},
                   {"gradients", gradients},
                   {"blobs", field_.num_blobs()},
+                  {"rim_pruned", blobs_before_rim - field_.num_blobs()},
+                  {"rim_renders", rim_renders},
                   {"triangles", surface_.num_faces()},
                   {"renders_per_s", fit_s > 0 ? (renders + gradients) / fit_s : 0.0},
                   {"contributions_per_s", fit_s > 0 ? contributions / fit_s : 0.0},

@@ -229,6 +229,7 @@ Evaluation Evaluate(const Volume& v, const Mesh& truth, bool noise_free) {
 // The fit against the baseline it started from, on the same data.
 struct Comparison {
   Evaluation synthesis, baseline;
+  Evaluation synthesis_where_baseline;  // on the pixels where the baseline has a surface
   nlohmann::json report;
 };
 
@@ -245,7 +246,17 @@ Comparison Compare(const Scene& s, const SynthesisOptions& options, const std::s
   auto b = MakeMethod(baseline);
   auto bv = (*b)->Reconstruct(s.capture, ReconOptions{}, nullptr);
   EXPECT_TRUE(bv.ok());
-  if (bv.ok()) c.baseline = Evaluate(*bv, s.truth, /*noise_free=*/false);
+  if (bv.ok()) {
+    c.baseline = Evaluate(*bv, s.truth, /*noise_free=*/false);
+    const DepthMap bd = ExtractDepthMap(*bv, SurfaceOptions{});
+    Image sd = ExtractDepthMap(*v, NoiseFreeSurfaceOptions(SurfaceOptions{})).depth;
+    if (sd.width == bd.depth.width && sd.height == bd.depth.height)
+      for (int r = 0; r < sd.height; ++r)
+        for (int col = 0; col < sd.width; ++col)
+          if (!std::isfinite(bd.depth.at(col, r))) sd.at(col, r) = NAN;
+    c.synthesis_where_baseline =
+        EvaluateDepth(sd, TruthDepthMap(s.truth, v->x, v->y), v->voxel_size_x() * v->voxel_size_y());
+  }
   return c;
 }
 
@@ -294,9 +305,12 @@ TEST(SynthesisMethod, TiltedPlateOneLaserPoint) {
   const Scene s = MakeCapture("builtin:plate", 0.5, 0.3, 20, false);
   const Comparison c = Compare(s, Coarse(), "fbp");
   EXPECT_GE(c.synthesis.coverage, 0.9) << c.synthesis.ToJson().dump();
-  // Not yet the 1 % of the confocal case (docs/synthesis.md), but better than the baseline it starts from.
-  EXPECT_LE(c.synthesis.median_abs_depth_error_m, 0.02 * 0.5) << c.synthesis.ToJson().dump();
-  EXPECT_LE(c.synthesis.median_abs_depth_error_m, c.baseline.median_abs_depth_error_m);
+  EXPECT_LE(c.synthesis.median_abs_depth_error_m, 0.01 * 0.5) << c.synthesis.ToJson().dump();
+  EXPECT_GT(c.synthesis.coverage, c.baseline.coverage);
+  // Better than the baseline it starts from where both have a surface: fbp's noise floor keeps only the
+  // near part of the plate, so its median over its own pixels is over the easier ones.
+  EXPECT_LE(c.synthesis_where_baseline.median_abs_depth_error_m, c.baseline.median_abs_depth_error_m)
+      << c.synthesis_where_baseline.ToJson().dump() << c.baseline.ToJson().dump();
 }
 
 TEST(SynthesisMethod, ResultDoesNotDependOnTheThreadCount) {
