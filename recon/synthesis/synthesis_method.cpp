@@ -233,27 +233,28 @@ Volume FrontBand(const BlobField& field, const Volume& grid) {
 // Blobs on the rim of the fitted surface (fewer than 6 others within 1.5 seed spacings; an interior blob of
 // the seed grid has 8) that the data do not support: removing one does not raise the objective. The level
 // set of a blob union reaches about one blob radius past its outermost centres, and blobs seeded from a
-// baseline's blur or added from the residual's smear spill past the object's rim; each rim blob is tested
-// once per pass (one render), passes peel the rim until a pass removes nothing. Returns the renders made.
+// baseline's blur or added from the residual's smear spill past the object's rim. Each pass tests the rim,
+// outermost (fewest neighbours) first, one render per blob; passes peel the rim until one removes nothing,
+// within `max_renders` (so that the pruning costs a bounded share of the fit). Returns the renders made.
 Result<int> PruneUnsupportedRim(SynthesisObjective* objective, double spacing, int max_passes,
-                                BlobField* field) {
+                                int max_renders, BlobField* field) {
   int renders = 0;
   double value = 0;
   UMBRA_RETURN_IF_ERROR(objective->Evaluate(*field, &value, nullptr));
   ++renders;
   for (int pass = 0; pass < max_passes; ++pass) {
     std::vector<Blob> blobs = field->blobs();
-    std::vector<int> rim;
+    std::vector<int> rim, neighbours(blobs.size(), 0);
     for (size_t i = 0; i < blobs.size(); ++i) {
-      int near = 0;
       for (size_t j = 0; j < blobs.size(); ++j)
-        near += j != i && (blobs[i].centre - blobs[j].centre).norm() < 1.5 * spacing;
-      if (near < 6) rim.push_back(static_cast<int>(i));
+        neighbours[i] += j != i && (blobs[i].centre - blobs[j].centre).norm() < 1.5 * spacing;
+      if (neighbours[i] < 6) rim.push_back(static_cast<int>(i));
     }
+    std::stable_sort(rim.begin(), rim.end(), [&](int a, int b) { return neighbours[a] < neighbours[b]; });
     std::vector<bool> removed(blobs.size(), false);
     int removed_count = 0;
     for (int i : rim) {
-      if (static_cast<int>(blobs.size()) - removed_count <= 1) break;
+      if (static_cast<int>(blobs.size()) - removed_count <= 1 || renders >= max_renders) break;
       std::vector<Blob> trial;
       for (size_t j = 0; j < blobs.size(); ++j)
         if (!removed[j] && static_cast<int>(j) != i) trial.push_back(blobs[j]);
@@ -440,10 +441,12 @@ Result<Volume> SynthesisMethod::Reconstruct(const Capture& capture, const ReconO
     reports.push_back(rep);
   }
   timer.Lap();
-  // Rim blobs the data do not support (two passes: the outer rim, then the one it uncovers).
+  // Rim blobs the data do not support (two passes: the outer rim, then the one it uncovers), within the
+  // loop's own cost in renders (a gradient costs about 5.5): at most about doubling the fit's time.
   const int blobs_before_rim = field_.num_blobs();
   UMBRA_ASSIGN_OR_RETURN(const int rim_renders,
-                         PruneUnsupportedRim(objective.get(), seed_spacing, 2, &field_));
+                         PruneUnsupportedRim(objective.get(), seed_spacing, 2,
+                                             static_cast<int>(renders + 5 * gradients), &field_));
   renders += rim_renders;
   const double rim_s = timer.Lap();
   double value = 0;
@@ -482,19 +485,20 @@ Result<Volume> SynthesisMethod::Reconstruct(const Capture& capture, const ReconO
   summary->parameters["initialisation"] = init;
   nlohmann::json levels = nlohmann::json::array();
   for (const auto& r : reports) levels.push_back(r.ToJson());
-  summary->fit = {{"residual", final_eval.data_term},
-                  {"objective", final_eval.value},
-                  {"scale", final_eval.scale},
-                  {"iterations", iterations},
-                  {"renders", renders},
-                  {"gradients", gradients},
-                  {"blobs", field_.num_blobs()},
-                  {"rim_pruned", blobs_before_rim - field_.num_blobs()},
-                  {"rim_renders", rim_renders},
-                  {"triangles", surface_.num_faces()},
-                  {"renders_per_s", fit_s > 0 ? (renders + gradients) / fit_s : 0.0},
-                  {"contributions_per_s", fit_s > 0 ? contributions / fit_s : 0.0},
-                  {"levels", levels}};
+  summary->fit = {
+      {"residual", final_eval.data_term},
+      {"objective", final_eval.value},
+      {"scale", final_eval.scale},
+      {"iterations", iterations},
+      {"renders", renders},
+      {"gradients", gradients},
+      {"blobs", field_.num_blobs()},
+      {"rim_pruned", blobs_before_rim - field_.num_blobs()},
+      {"rim_renders", rim_renders},
+      {"triangles", surface_.num_faces()},
+      {"renders_per_s", fit_s > 0 ? (renders - rim_renders + gradients) / fit_s : 0.0},  // in the loop
+      {"contributions_per_s", fit_s > 0 ? contributions / fit_s : 0.0},
+      {"levels", levels}};
   summary->used = bsum.used;
   return out;
 }

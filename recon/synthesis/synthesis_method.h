@@ -5,8 +5,11 @@
 //   2. Coarse to fine: levels with summed time bins and a coarser level-set grid first; each level runs
 //      Ceres' L-BFGS (GradientProblem) on SynthesisObjective, then prunes blobs too weak to reach the level
 //      and adds blobs where the residual shows light the model lacks (at the depth of the residual's peak).
-//   3. Output: volume.h5 is the wall-facing band of the final level set (value = cos toward the wall times a
-//      Gaussian of the distance to the surface, so depth.exr and mip.png show the fitted front surface);
+//      After the last level, rim blobs the data do not support (removing one does not raise the objective)
+//      are removed.
+//   3. Output: volume.h5 is the wall-facing band of the final level set (along each column, at every front
+//      crossing, 0.5 + 0.5 cos toward the wall times a Gaussian of the distance along z to the crossing, so
+//      depth.exr is the fitted surface ray-cast from the wall points and mip.png shows it shaded);
 //      WriteExtraOutputs adds level_set.ply (the fitted mesh), field.h5 (the blob field sampled),
 //      predicted.h5 (the rendered histograms, the input's layout) and streaks.png (observed | predicted |
 //      residual for the middle scan row).
