@@ -3,6 +3,7 @@ umbra_add_library(calibration
     bitmap_font.cpp
     calibrate.cpp
     fit_plot.cpp
+    galvo_fit.cpp
     inter_arrival_fit.cpp
     irf_fit.cpp
     recordings.cpp

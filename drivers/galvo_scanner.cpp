@@ -18,9 +18,7 @@ MirrorAngles GalvoGeometry::WallToAngles(const Eigen::Vector3d& p) const {
 }
 
 Eigen::Vector3d GalvoGeometry::AnglesToWall(const MirrorAngles& a) const {
-  const double distance = -mirror_position.z();
-  return mirror_position +
-         distance * Eigen::Vector3d(std::tan(a.x_deg / kDegPerRad), std::tan(a.y_deg / kDegPerRad), 1.0);
+  return RayWallPoint<double>(mirror_position, a.x_deg / kDegPerRad, a.y_deg / kDegPerRad);
 }
 
 Status GalvoGeometry::Validate() const {

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cmath>
 #include <string>
 
 #include "core/status.h"
@@ -25,6 +26,15 @@ struct GalvoLimits {
 // Where the mirror sits in wall coordinates and how angles map to wall points: the beam leaves the mirror
 // at `mirror_position` (z < 0, in front of the wall) along (tan x, tan y, 1); zero angles hit the point
 // straight ahead. Two-axis galvos have a small mirror separation that this model leaves to calibration.
+// The wall point (z = 0) of the ray leaving `mirror` along (tan x, tan y, 1), optical angles in radians;
+// templated on the scalar so that calibration fits this same model (ceres::Jet).
+template <typename T>
+Eigen::Matrix<T, 3, 1> RayWallPoint(const Eigen::Matrix<T, 3, 1>& mirror, const T& x_rad, const T& y_rad) {
+  using std::tan;
+  const T distance = -mirror.z();
+  return Eigen::Matrix<T, 3, 1>(mirror.x() + distance * tan(x_rad), mirror.y() + distance * tan(y_rad), T(0));
+}
+
 struct GalvoGeometry {
   Eigen::Vector3d mirror_position{0.0, 0.0, -1.0};
   MirrorAngles WallToAngles(const Eigen::Vector3d& wall_point) const;

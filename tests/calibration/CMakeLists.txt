@@ -1,6 +1,7 @@
 umbra_add_test(calibration_test
   SOURCES
     calibrate_test.cpp
+    galvo_fit_test.cpp
     irf_fit_test.cpp
     inter_arrival_fit_test.cpp
   DEPS umbra_calibration umbra_acquisition umbra_sim

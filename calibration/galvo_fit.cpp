@@ -1,0 +1,151 @@
+#include "calibration/galvo_fit.h"
+
+#include <ceres/ceres.h>
+#include <fmt/format.h>
+
+#include <cmath>
+#include <limits>
+
+#include "core/units.h"
+#include "drivers/galvo_scanner.h"
+
+namespace umbra::calibration {
+
+namespace {
+
+constexpr double kRadPerDeg = kPi / 180.0;
+constexpr double kMetresPerPs = kSpeedOfLight * 1e-12;
+
+// Parameters: [0] mirror z, [1] gain x, [2] gain y, [3] offset x, [4] offset y, [5] skew, [6] time zero.
+constexpr int kNumParameters = 7;
+
+template <typename T>
+T RoundTrip(const T* p, double mirror_x, double mirror_y, double vx, double vy) {
+  const Eigen::Matrix<T, 3, 1> mirror(T(mirror_x), T(mirror_y), p[0]);
+  const T ax = (p[1] * vx + p[3]) * kRadPerDeg;
+  const T ay = (p[2] * vy + p[4] + p[5] * vx) * kRadPerDeg;
+  const Eigen::Matrix<T, 3, 1> wall = drivers::RayWallPoint<T>(mirror, ax, ay);
+  return T(2.0) * (wall - mirror).norm() / kMetresPerPs + p[6];
+}
+
+struct ReturnResidual {
+  double mirror_x, mirror_y, vx, vy, time_ps;
+  template <typename T>
+  bool operator()(const T* p, T* r) const {
+    r[0] = T(time_ps) - RoundTrip(p, mirror_x, mirror_y, vx, vy);
+    return true;
+  }
+};
+
+std::array<double, kNumParameters> Pack(const GalvoModel& m) {
+  return {m.mirror_position.z(), m.gain_x_deg_per_v, m.gain_y_deg_per_v, m.offset_x_deg,
+          m.offset_y_deg,        m.skew_deg_per_v,   m.time_zero_ps};
+}
+
+GalvoModel Unpack(const double* p, const Eigen::Vector3d& mirror) {
+  GalvoModel m;
+  m.mirror_position = Eigen::Vector3d(mirror.x(), mirror.y(), p[0]);
+  m.gain_x_deg_per_v = p[1], m.gain_y_deg_per_v = p[2];
+  m.offset_x_deg = p[3], m.offset_y_deg = p[4];
+  m.skew_deg_per_v = p[5], m.time_zero_ps = p[6];
+  return m;
+}
+
+}  // namespace
+
+Eigen::Vector3d GalvoModel::WallPoint(double vx, double vy) const {
+  return drivers::RayWallPoint<double>(
+      mirror_position, (gain_x_deg_per_v * vx + offset_x_deg) * kRadPerDeg,
+      (gain_y_deg_per_v * vy + offset_y_deg + skew_deg_per_v * vx) * kRadPerDeg);
+}
+
+double GalvoModel::RoundTripPs(double vx, double vy) const {
+  const auto p = Pack(*this);
+  return RoundTrip(p.data(), mirror_position.x(), mirror_position.y(), vx, vy);
+}
+
+Status GalvoFitOptions::Validate() const {
+  if (!(initial.mirror_position.z() < 0))
+    return InvalidArgumentError(
+        "galvo fit: the initial mirror position must be in front of the wall (z < 0)");
+  if (initial.gain_x_deg_per_v == 0 || initial.gain_y_deg_per_v == 0)
+    return InvalidArgumentError("galvo fit: the initial gains must not be zero");
+  return Status::Ok();
+}
+
+std::string GalvoFitSummary::BriefReport() const {
+  return fmt::format(
+      "mirror z {:.2f} +- {:.2f} mm, gain x {:.5f} +- {:.5f} deg/V, gain y {:.5f} +- {:.5f} deg/V, offset x "
+      "{:.4f} +- {:.4f} deg, offset y {:.4f} +- {:.4f} deg, skew {:.5f} +- {:.5f} deg/V, time zero {:.1f} +- "
+      "{:.1f} ps; {} points, rms residual {:.2f} ps",
+      model.mirror_position.z() * 1e3, uncertainty.mirror_position.z() * 1e3, model.gain_x_deg_per_v,
+      uncertainty.gain_x_deg_per_v, model.gain_y_deg_per_v, uncertainty.gain_y_deg_per_v, model.offset_x_deg,
+      uncertainty.offset_x_deg, model.offset_y_deg, uncertainty.offset_y_deg, model.skew_deg_per_v,
+      uncertainty.skew_deg_per_v, model.time_zero_ps, uncertainty.time_zero_ps, residuals_ps.size(),
+      rms_residual_ps);
+}
+
+Result<GalvoFitSummary> FitGalvo(const std::vector<Eigen::Vector2d>& volts,
+                                 const std::vector<double>& times_ps, const GalvoFitOptions& options) {
+  UMBRA_RETURN_IF_ERROR(options.Validate());
+  const int n = static_cast<int>(volts.size());
+  if (static_cast<int>(times_ps.size()) != n)
+    return InvalidArgumentError(fmt::format("galvo fit: {} commands but {} times", n, times_ps.size()));
+  if (n < 16) return InvalidArgumentError(fmt::format("galvo fit: {} points; at least 16 are needed", n));
+  const Eigen::Vector3d mirror = options.initial.mirror_position;
+  auto p = Pack(options.initial);
+  ceres::Problem problem;
+  for (int m = 0; m < n; ++m)
+    problem.AddResidualBlock(
+        new ceres::AutoDiffCostFunction<ReturnResidual, 1, kNumParameters>(
+            new ReturnResidual{mirror.x(), mirror.y(), volts[m].x(), volts[m].y(), times_ps[m]}),
+        nullptr, p.data());
+  std::vector<int> held;
+  if (!options.fit_skew) held.push_back(5);
+  if (!options.fit_time_zero) held.push_back(6);
+  if (!held.empty()) problem.SetManifold(p.data(), new ceres::SubsetManifold(kNumParameters, held));
+  problem.SetParameterUpperBound(p.data(), 0, -1e-3);
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres::DENSE_QR;
+  so.max_num_iterations = 200;
+  so.function_tolerance = 1e-14;
+  so.parameter_tolerance = 1e-14;
+  ceres::Solver::Summary ss;
+  ceres::Solve(so, &problem, &ss);
+  if (!ss.IsSolutionUsable()) return InternalError("galvo fit did not converge: " + ss.BriefReport());
+
+  GalvoFitSummary s;
+  s.model = Unpack(p.data(), mirror);
+  s.residuals_ps.resize(n);
+  s.wall_points.resize(n);
+  double ss_res = 0;
+  for (int m = 0; m < n; ++m) {
+    s.residuals_ps[m] = times_ps[m] - s.model.RoundTripPs(volts[m].x(), volts[m].y());
+    s.wall_points[m] = s.model.WallPoint(volts[m].x(), volts[m].y());
+    ss_res += s.residuals_ps[m] * s.residuals_ps[m];
+  }
+  s.rms_residual_ps = std::sqrt(ss_res / n);
+  // Uncertainty: the covariance of the least-squares fit scaled by the residual variance (the timing noise
+  // is estimated from the residuals).
+  const int free = kNumParameters - static_cast<int>(held.size());
+  const double noise_var = ss_res / std::max(1, n - free);
+  ceres::Covariance::Options co;
+  co.algorithm_type = ceres::DENSE_SVD;
+  co.null_space_rank = 0;  // a degenerate direction shows as a huge variance, not as none
+  ceres::Covariance covariance(co);
+  // A rank-deficient fit (parameters the times cannot separate) has no finite uncertainty.
+  std::array<double, kNumParameters> sigma;
+  sigma.fill(std::numeric_limits<double>::infinity());
+  for (int k : held) sigma[k] = 0.0;
+  const std::vector<const double*> blocks{p.data()};
+  if (covariance.Compute(blocks, &problem)) {
+    std::array<double, kNumParameters * kNumParameters> c{};
+    covariance.GetCovarianceBlock(p.data(), p.data(), c.data());
+    for (int k = 0; k < kNumParameters; ++k)
+      sigma[k] = std::sqrt(std::max(0.0, c[k * kNumParameters + k] * noise_var));
+  }
+  s.uncertainty = Unpack(sigma.data(), Eigen::Vector3d::Zero());
+  return s;
+}
+
+}  // namespace umbra::calibration

@@ -1,0 +1,89 @@
+// The galvo fit on direct-return times made by the drivers' ray model (GalvoGeometry::AnglesToWall, what
+// the simulated galvo points the beam with) from a known mirror position, gains, offsets and skew, plus
+// Gaussian timing noise: the fitted mapping must land within 1 mm of the true wall points.
+#include "calibration/galvo_fit.h"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "core/units.h"
+#include "drivers/galvo_scanner.h"
+
+namespace umbra::calibration {
+namespace {
+
+struct Recording {
+  std::vector<Eigen::Vector2d> volts;
+  std::vector<double> times_ps;
+  std::vector<Eigen::Vector3d> truth;
+};
+
+// A 32 x 32 scan over +-2 V; the truth through the simulated galvo's geometry.
+Recording Simulate(double noise_ps, double time_zero_ps, unsigned seed) {
+  drivers::GalvoGeometry g;
+  g.mirror_position = Eigen::Vector3d(0.03, -0.02, -1.25);
+  const double gain_x = -3.9, gain_y = 4.1, offset_x = 0.7, offset_y = -0.4, skew = 0.02;
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> noise(0.0, noise_ps);
+  Recording r;
+  for (int i = 0; i < 32; ++i)
+    for (int j = 0; j < 32; ++j) {
+      const double vx = -2.0 + 4.0 * i / 31, vy = -2.0 + 4.0 * j / 31;
+      const Eigen::Vector3d p = g.AnglesToWall({gain_x * vx + offset_x, gain_y * vy + offset_y + skew * vx});
+      r.volts.emplace_back(vx, vy);
+      r.truth.push_back(p);
+      const double round_trip = 2.0 * (p - g.mirror_position).norm();
+      r.times_ps.push_back(SecondsToPicoseconds(MetresToSeconds(round_trip)) + time_zero_ps + noise(rng));
+    }
+  return r;
+}
+
+GalvoFitOptions NominalStart() {
+  GalvoFitOptions o;
+  o.initial.mirror_position = Eigen::Vector3d(0.03, -0.02, -1.0);       // x, y known; distance guessed
+  o.initial.gain_x_deg_per_v = -4.0, o.initial.gain_y_deg_per_v = 4.0;  // the data sheet's scale
+  return o;
+}
+
+double RmsWallErrorMm(const Recording& r, const GalvoFitSummary& s) {
+  double sum = 0;
+  for (size_t m = 0; m < r.truth.size(); ++m) sum += (s.wall_points[m] - r.truth[m]).squaredNorm();
+  return std::sqrt(sum / r.truth.size()) * 1e3;
+}
+
+TEST(GalvoFit, MappingWithinOneMillimetreFromTimesWithKnownTimeZero) {
+  for (unsigned seed : {1u, 2u, 3u}) {
+    const Recording r = Simulate(/*noise_ps=*/5.0, /*time_zero_ps=*/1234.0, seed);
+    GalvoFitOptions o = NominalStart();
+    o.initial.time_zero_ps = 1234.0;  // from the timing calibration
+    auto s = FitGalvo(r.volts, r.times_ps, o);
+    ASSERT_TRUE(s.ok()) << s.status().message();
+    EXPECT_LT(RmsWallErrorMm(r, *s), 1.0) << s->BriefReport();
+    EXPECT_NEAR(s->model.mirror_position.z(), -1.25, 4 * s->uncertainty.mirror_position.z());
+    EXPECT_NEAR(s->model.gain_x_deg_per_v, -3.9, 4 * s->uncertainty.gain_x_deg_per_v);
+    EXPECT_NEAR(s->rms_residual_ps, 5.0, 0.5);
+  }
+}
+
+// With the time zero free, the mirror distance, the gains and the time zero trade off almost exactly (the
+// times fit to the noise with the wrong distance): the fit must say so through its uncertainty.
+TEST(GalvoFit, FreeTimeZeroIsReportedAsPoorlyDetermined) {
+  const Recording r = Simulate(/*noise_ps=*/2.0, /*time_zero_ps=*/-300.0, 7);
+  GalvoFitOptions o = NominalStart();
+  o.fit_time_zero = true;
+  auto s = FitGalvo(r.volts, r.times_ps, o);
+  ASSERT_TRUE(s.ok()) << s.status().message();
+  EXPECT_NEAR(s->rms_residual_ps, 2.0, 0.2);
+  EXPECT_FALSE(s->uncertainty.mirror_position.z() < 0.005) << s->BriefReport();
+  EXPECT_FALSE(s->uncertainty.time_zero_ps < 30.0) << s->BriefReport();
+}
+
+TEST(GalvoFit, TooFewPointsIsAnError) {
+  Recording r = Simulate(1.0, 0.0, 1);
+  r.volts.resize(8), r.times_ps.resize(8);
+  EXPECT_FALSE(FitGalvo(r.volts, r.times_ps, NominalStart()).ok());
+}
+
+}  // namespace
+}  // namespace umbra::calibration
