@@ -4,6 +4,7 @@ umbra_add_library(calibration
     calibrate.cpp
     fit_plot.cpp
     galvo_fit.cpp
+    galvo_recording.cpp
     inter_arrival_fit.cpp
     irf_fit.cpp
     recordings.cpp

@@ -7,6 +7,8 @@
 #include <filesystem>
 #include <tuple>
 
+#include "calibration/galvo_fit.h"
+#include "calibration/galvo_recording.h"
 #include "calibration/inter_arrival_fit.h"
 #include "calibration/irf_fit.h"
 #include "calibration/recordings.h"
@@ -30,16 +32,19 @@ const char* CalibrationKindName(CalibrationKind kind) {
       return "timing";
     case CalibrationKind::kGain:
       return "gain";
+    case CalibrationKind::kGalvo:
+      return "galvo";
   }
   return "unknown";
 }
 
 Result<CalibrationKind> ParseCalibrationKind(const std::string& name) {
-  for (CalibrationKind k : {CalibrationKind::kIrf, CalibrationKind::kDeadTime, CalibrationKind::kAfterpulsing,
-                            CalibrationKind::kDark, CalibrationKind::kTiming, CalibrationKind::kGain})
+  for (CalibrationKind k :
+       {CalibrationKind::kIrf, CalibrationKind::kDeadTime, CalibrationKind::kAfterpulsing,
+        CalibrationKind::kDark, CalibrationKind::kTiming, CalibrationKind::kGain, CalibrationKind::kGalvo})
     if (name == CalibrationKindName(k)) return k;
   return InvalidArgumentError("--kind: unknown calibration kind '" + name +
-                              "' (irf, deadtime, afterpulsing, dark, timing, gain)");
+                              "' (irf, deadtime, afterpulsing, dark, timing, gain, galvo)");
 }
 
 Status CalibrateOptions::Validate() const {
@@ -327,6 +332,98 @@ Result<CalibrationPart> CalibrateGain(const CalibrateOptions& o) {
   return part;
 }
 
+nlohmann::json PointJson(const Eigen::Vector3d& p) { return {p.x(), p.y(), p.z()}; }
+
+// A JSON number, or null where the fit could not determine it.
+nlohmann::json NumberOrNull(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
+
+nlohmann::json GalvoModelJson(const GalvoModel& m) {
+  return {{"mirror_position",
+           {m.mirror_position.x(), m.mirror_position.y(), NumberOrNull(m.mirror_position.z())}},
+          {"gain_x_deg_per_v", NumberOrNull(m.gain_x_deg_per_v)},
+          {"gain_y_deg_per_v", NumberOrNull(m.gain_y_deg_per_v)},
+          {"offset_x_deg", NumberOrNull(m.offset_x_deg)},
+          {"offset_y_deg", NumberOrNull(m.offset_y_deg)},
+          {"skew_deg_per_v", NumberOrNull(m.skew_deg_per_v)},
+          {"time_zero_ps", NumberOrNull(m.time_zero_ps)},
+          {"orientation",
+           {{m.orientation(0, 0), m.orientation(0, 1), m.orientation(0, 2)},
+            {m.orientation(1, 0), m.orientation(1, 1), m.orientation(1, 2)},
+            {m.orientation(2, 0), m.orientation(2, 1), m.orientation(2, 2)}}}};
+}
+
+// Fits one path's command -> wall mapping; `points` (measurement order) receives the fitted wall points.
+Result<GalvoFitSummary> FitGalvoPath(const GalvoCalibrationScans& g, const GalvoPathScan& scan,
+                                     std::vector<Eigen::Vector3d>* points, std::string* report) {
+  GalvoFitOptions o;
+  o.initial.mirror_position = g.galvo_position;
+  // The data sheet's scale (../shared/data/README.md): optical angle = 2 V / scale, scale -0.5 V/deg on X,
+  // +0.5 V/deg on Y. The time axis carries the lab's absolute time zero (record.txt distances), held.
+  o.initial.gain_x_deg_per_v = -4.0, o.initial.gain_y_deg_per_v = 4.0;
+  o.initial.orientation = g.orientation;
+  // Fitted on the timed steps; the mapping then gives every step's wall point.
+  std::vector<Eigen::Vector2d> volts;
+  std::vector<double> times;
+  for (size_t k = 0; k < scan.volts.size(); ++k)
+    if (!std::isnan(scan.times_ps[k])) volts.push_back(scan.volts[k]), times.push_back(scan.times_ps[k]);
+  UMBRA_ASSIGN_OR_RETURN(GalvoFitSummary fit, FitGalvo(volts, times, o));
+  fit.wall_points.resize(scan.volts.size());
+  points->assign(scan.volts.size(), Eigen::Vector3d::Zero());
+  for (size_t k = 0; k < scan.volts.size(); ++k) {
+    fit.wall_points[k] = fit.model.WallPoint(scan.volts[k].x(), scan.volts[k].y());
+    (*points)[scan.measurement[k]] = fit.wall_points[k];
+  }
+  *report = fmt::format("{} ({} of {} steps timed): {}", scan.what, times.size(), scan.volts.size(),
+                        fit.BriefReport());
+  if (!scan.lab_points.empty()) {
+    double sum = 0, sum_z = 0, lab_residual = 0;
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (size_t k = 0; k < scan.volts.size(); ++k) {
+      const Eigen::Vector3d d = fit.wall_points[k] - scan.lab_points[k];
+      sum += d.squaredNorm(), sum_z += d.z() * d.z(), mean += d / scan.volts.size();
+      // How well the lab's points explain the same times (round trip from the same galvo position).
+      if (std::isnan(scan.times_ps[k])) continue;
+      const double r =
+          scan.times_ps[k] -
+          SecondsToPicoseconds(MetresToSeconds(2.0 * (scan.lab_points[k] - g.galvo_position).norm()));
+      lab_residual += r * r / times.size();
+    }
+    const double n = scan.volts.size();
+    *report += fmt::format(
+        "; against the lab's points: rms {:.1f} mm (of which {:.1f} mm along the wall normal), mean offset "
+        "({:.1f}, {:.1f}, {:.1f}) mm; the lab's points explain the times to {:.2f} ps rms",
+        std::sqrt(sum / n) * 1e3, std::sqrt(sum_z / n) * 1e3, mean.x() * 1e3, mean.y() * 1e3, mean.z() * 1e3,
+        std::sqrt(lab_residual));
+  }
+  return fit;
+}
+
+Result<CalibrationPart> CalibrateGalvo(const CalibrateOptions& o) {
+  UMBRA_ASSIGN_OR_RETURN(const GalvoCalibrationScans g, ReadGalvoCalibrationScans(o.input));
+  std::vector<Eigen::Vector3d> laser, sensor;
+  std::string laser_report, detect_report;
+  UMBRA_ASSIGN_OR_RETURN(const GalvoFitSummary lf, FitGalvoPath(g, g.laser, &laser, &laser_report));
+  UMBRA_ASSIGN_OR_RETURN(const GalvoFitSummary df, FitGalvoPath(g, g.detect, &sensor, &detect_report));
+  CalibrationPart part;
+  nlohmann::json lp = nlohmann::json::array(), sp = nlohmann::json::array();
+  for (const auto& p : laser) lp.push_back(PointJson(p));
+  for (const auto& p : sensor) sp.push_back(PointJson(p));
+  part.extra["geometry"] = {{"laser_points", lp},
+                            {"sensor_points", sp},
+                            {"laser_origin", PointJson(g.galvo_position)},
+                            {"sensor_origin", PointJson(g.galvo_position)}};
+  part.extra["galvo"] = {{"laser",
+                          {{"model", GalvoModelJson(lf.model)},
+                           {"uncertainty", GalvoModelJson(lf.uncertainty)},
+                           {"rms_residual_ps", lf.rms_residual_ps}}},
+                         {"detect",
+                          {{"model", GalvoModelJson(df.model)},
+                           {"uncertainty", GalvoModelJson(df.uncertainty)},
+                           {"rms_residual_ps", df.rms_residual_ps}}}};
+  part.report = laser_report + " | " + detect_report;
+  return part;
+}
+
 }  // namespace
 
 Result<CalibrationPart> Calibrate(const CalibrateOptions& options, const SensorModel& current,
@@ -346,6 +443,8 @@ Result<CalibrationPart> Calibrate(const CalibrateOptions& options, const SensorM
       return CalibrateTiming(options, current, irf_calibrated);
     case CalibrationKind::kGain:
       return CalibrateGain(options);
+    case CalibrationKind::kGalvo:
+      return CalibrateGalvo(options);
   }
   return InvalidArgumentError("unknown calibration kind");
 }

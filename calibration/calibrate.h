@@ -8,6 +8,8 @@
 //   timing        time_offset_ps per point (+ time_zero_ps, the wall return's time) from a capture's direct
 //                 returns, with the IRF's shape (of cal.json when calibrated, else fitted to the sum)
 //   gain          gain per point from a flat-field capture (counts relative to their mean)
+//   galvo         top-level `geometry` (wall points per scan point) and `galvo` (the fitted command -> wall
+//                 mappings) from a galvo folder's direct-return scans of the laser and detection paths
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -20,7 +22,7 @@
 
 namespace umbra::calibration {
 
-enum class CalibrationKind { kIrf, kDeadTime, kAfterpulsing, kDark, kTiming, kGain };
+enum class CalibrationKind { kIrf, kDeadTime, kAfterpulsing, kDark, kTiming, kGain, kGalvo };
 
 const char* CalibrationKindName(CalibrationKind kind);
 Result<CalibrationKind> ParseCalibrationKind(const std::string& name);

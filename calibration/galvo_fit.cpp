@@ -20,19 +20,22 @@ constexpr double kMetresPerPs = kSpeedOfLight * 1e-12;
 constexpr int kNumParameters = 7;
 
 template <typename T>
-T RoundTrip(const T* p, double mirror_x, double mirror_y, double vx, double vy) {
+T RoundTrip(const T* p, double mirror_x, double mirror_y, const Eigen::Matrix3d& orientation, double vx,
+            double vy) {
   const Eigen::Matrix<T, 3, 1> mirror(T(mirror_x), T(mirror_y), p[0]);
   const T ax = (p[1] * vx + p[3]) * kRadPerDeg;
   const T ay = (p[2] * vy + p[4] + p[5] * vx) * kRadPerDeg;
-  const Eigen::Matrix<T, 3, 1> wall = drivers::RayWallPoint<T>(mirror, ax, ay);
+  const Eigen::Matrix<T, 3, 1> wall = drivers::RayWallPoint<T>(mirror, ax, ay, orientation);
   return T(2.0) * (wall - mirror).norm() / kMetresPerPs + p[6];
 }
 
 struct ReturnResidual {
-  double mirror_x, mirror_y, vx, vy, time_ps;
+  double mirror_x, mirror_y;
+  Eigen::Matrix3d orientation;
+  double vx, vy, time_ps;
   template <typename T>
   bool operator()(const T* p, T* r) const {
-    r[0] = T(time_ps) - RoundTrip(p, mirror_x, mirror_y, vx, vy);
+    r[0] = T(time_ps) - RoundTrip(p, mirror_x, mirror_y, orientation, vx, vy);
     return true;
   }
 };
@@ -56,18 +59,18 @@ GalvoModel Unpack(const double* p, const Eigen::Vector3d& mirror) {
 Eigen::Vector3d GalvoModel::WallPoint(double vx, double vy) const {
   return drivers::RayWallPoint<double>(
       mirror_position, (gain_x_deg_per_v * vx + offset_x_deg) * kRadPerDeg,
-      (gain_y_deg_per_v * vy + offset_y_deg + skew_deg_per_v * vx) * kRadPerDeg);
+      (gain_y_deg_per_v * vy + offset_y_deg + skew_deg_per_v * vx) * kRadPerDeg, orientation);
 }
 
 double GalvoModel::RoundTripPs(double vx, double vy) const {
   const auto p = Pack(*this);
-  return RoundTrip(p.data(), mirror_position.x(), mirror_position.y(), vx, vy);
+  return RoundTrip(p.data(), mirror_position.x(), mirror_position.y(), orientation, vx, vy);
 }
 
 Status GalvoFitOptions::Validate() const {
-  if (!(initial.mirror_position.z() < 0))
-    return InvalidArgumentError(
-        "galvo fit: the initial mirror position must be in front of the wall (z < 0)");
+  const Eigen::Vector3d axis = initial.orientation.col(2);
+  if (!(initial.mirror_position.z() * axis.z() < 0))
+    return InvalidArgumentError("galvo fit: the galvo must look at the wall (z = 0) from its side");
   if (initial.gain_x_deg_per_v == 0 || initial.gain_y_deg_per_v == 0)
     return InvalidArgumentError("galvo fit: the initial gains must not be zero");
   return Status::Ok();
@@ -97,14 +100,18 @@ Result<GalvoFitSummary> FitGalvo(const std::vector<Eigen::Vector2d>& volts,
   ceres::Problem problem;
   for (int m = 0; m < n; ++m)
     problem.AddResidualBlock(
-        new ceres::AutoDiffCostFunction<ReturnResidual, 1, kNumParameters>(
-            new ReturnResidual{mirror.x(), mirror.y(), volts[m].x(), volts[m].y(), times_ps[m]}),
+        new ceres::AutoDiffCostFunction<ReturnResidual, 1, kNumParameters>(new ReturnResidual{
+            mirror.x(), mirror.y(), options.initial.orientation, volts[m].x(), volts[m].y(), times_ps[m]}),
         nullptr, p.data());
   std::vector<int> held;
   if (!options.fit_skew) held.push_back(5);
   if (!options.fit_time_zero) held.push_back(6);
   if (!held.empty()) problem.SetManifold(p.data(), new ceres::SubsetManifold(kNumParameters, held));
-  problem.SetParameterUpperBound(p.data(), 0, -1e-3);
+  // The mirror stays on its side of the wall.
+  if (mirror.z() < 0)
+    problem.SetParameterUpperBound(p.data(), 0, -1e-3);
+  else
+    problem.SetParameterLowerBound(p.data(), 0, 1e-3);
   ceres::Solver::Options so;
   so.linear_solver_type = ceres::DENSE_QR;
   so.max_num_iterations = 200;
@@ -116,6 +123,7 @@ Result<GalvoFitSummary> FitGalvo(const std::vector<Eigen::Vector2d>& volts,
 
   GalvoFitSummary s;
   s.model = Unpack(p.data(), mirror);
+  s.model.orientation = options.initial.orientation;
   s.residuals_ps.resize(n);
   s.wall_points.resize(n);
   double ss_res = 0;

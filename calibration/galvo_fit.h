@@ -8,11 +8,13 @@
 // What times can and cannot tell: they give distances from the mirror, which do not change when the wall
 // points are rotated about the wall normal through the mirror's foot or shifted along the wall together with
 // the mirror. The mirror's x, y are therefore held at the given values and the galvo's axes aligned with the
-// wall's x, y; the fit estimates the mirror's distance to the wall, the gains, offsets and skew (and the time
-// zero when asked; it is strongly correlated with the distance, so a timing calibration should fix it).
+// wall's x, y (or the given orientation); the fit estimates the mirror's distance to the wall, the gains,
+// offsets and skew (and the time zero when asked; it is strongly correlated with the distance, so a timing
+// calibration should fix it).
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <string>
 #include <vector>
 
@@ -26,6 +28,9 @@ struct GalvoModel {
   double offset_x_deg = 0.0, offset_y_deg = 0.0;
   double skew_deg_per_v = 0.0;  // added to the Y angle per volt of X
   double time_zero_ps = 0.0;    // added to every round trip
+  // The galvo frame in the wall frame (zero angles look along its third column), held: times cannot see
+  // the rotation about the wall normal, and a tilt is nearly the same as the angle offsets.
+  Eigen::Matrix3d orientation = Eigen::Matrix3d::Identity();
 
   Eigen::Vector3d WallPoint(double vx, double vy) const;
   double RoundTripPs(double vx, double vy) const;

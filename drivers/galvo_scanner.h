@@ -26,13 +26,18 @@ struct GalvoLimits {
 // Where the mirror sits in wall coordinates and how angles map to wall points: the beam leaves the mirror
 // at `mirror_position` (z < 0, in front of the wall) along (tan x, tan y, 1); zero angles hit the point
 // straight ahead. Two-axis galvos have a small mirror separation that this model leaves to calibration.
-// The wall point (z = 0) of the ray leaving `mirror` along (tan x, tan y, 1), optical angles in radians;
-// templated on the scalar so that calibration fits this same model (ceres::Jet).
+// The wall point (z = 0) of the ray leaving `mirror` along `orientation` (the galvo frame in the wall frame)
+// times (tan x, tan y, 1), optical angles in radians; identity orientation: zero angles look along +z.
+// Templated on the scalar so that calibration fits this same model (ceres::Jet).
 template <typename T>
-Eigen::Matrix<T, 3, 1> RayWallPoint(const Eigen::Matrix<T, 3, 1>& mirror, const T& x_rad, const T& y_rad) {
+Eigen::Matrix<T, 3, 1> RayWallPoint(const Eigen::Matrix<T, 3, 1>& mirror, const T& x_rad, const T& y_rad,
+                                    const Eigen::Matrix3d& orientation = Eigen::Matrix3d::Identity()) {
   using std::tan;
-  const T distance = -mirror.z();
-  return Eigen::Matrix<T, 3, 1>(mirror.x() + distance * tan(x_rad), mirror.y() + distance * tan(y_rad), T(0));
+  const Eigen::Matrix<T, 3, 1> d =
+      orientation.cast<T>() * Eigen::Matrix<T, 3, 1>(tan(x_rad), tan(y_rad), T(1));
+  Eigen::Matrix<T, 3, 1> p = mirror - (mirror.z() / d.z()) * d;
+  p.z() = T(0);
+  return p;
 }
 
 struct GalvoGeometry {

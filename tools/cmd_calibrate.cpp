@@ -14,7 +14,7 @@ class CalibrateCommand : public Command {
   void Setup(CLI::App& sub) override {
     sub.add_option("--kind", kind_, "what to calibrate")
         ->required()
-        ->check(CLI::IsMember({"irf", "deadtime", "afterpulsing", "dark", "timing", "gain"}));
+        ->check(CLI::IsMember({"irf", "deadtime", "afterpulsing", "dark", "timing", "gain", "galvo"}));
     sub.add_option("--in", options_.input,
                    "recording: irf a jitter .mat, T3 PTU or capture; deadtime/afterpulsing/dark a T2 PTU "
                    "under steady light (dark: laser off); timing a capture; gain a flat-field capture")
@@ -46,6 +46,8 @@ class CalibrateCommand : public Command {
     if (!plot_.empty() && options_.kind == calibration::CalibrationKind::kGain)
       return InvalidArgumentError(
           "--plot: the gain calibration has no fit to draw (it is a ratio of counts)");
+    if (!plot_.empty() && options_.kind == calibration::CalibrationKind::kGalvo)
+      return InvalidArgumentError("--plot: the galvo calibration reports its residuals, it draws no plot");
     UMBRA_ASSIGN_OR_RETURN(const calibration::CalibrationState state,
                            calibration::ReadCalibrationState(output_));
     UMBRA_ASSIGN_OR_RETURN(const calibration::CalibrationPart part,

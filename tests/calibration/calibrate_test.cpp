@@ -204,7 +204,8 @@ TEST(Calibrate, WrongRecordingsSayWhatIsNeeded) {
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("no steady light"), std::string::npos) << r.err;
   r = testing::RunUmbra({"calibrate", "--kind", "galvo", "--in", t3, "--out", dir.file("cal.json")});
-  EXPECT_EQ(r.exit_code, 2) << "galvo is not a kind yet: bad usage";
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("needs the galvo folder"), std::string::npos) << r.err;
   EXPECT_FALSE(std::filesystem::exists(dir.file("cal.json")));
 }
 
