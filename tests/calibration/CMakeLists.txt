@@ -1,5 +1,6 @@
 umbra_add_test(calibration_test
   SOURCES
+    calibrate_galvo_test.cpp
     calibrate_test.cpp
     galvo_fit_test.cpp
     irf_fit_test.cpp
