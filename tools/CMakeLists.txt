@@ -9,6 +9,7 @@ add_executable(umbra
   cmd_evaluate.cpp
   cmd_devices.cpp
   cmd_acquire.cpp
+  calibrated_capture.cpp
   cmd_calibrate.cpp
   cmd_diagnose.cpp
 )

@@ -2,11 +2,14 @@
 //  [--ptu raw.ptu] [--resume]`
 #include <fmt/format.h>
 #include <csignal>
+#include <optional>
 
 #include "acquisition/scan_plan.h"
 #include "acquisition/scan_session.h"
+#include "core/capture_io.h"
 #include "core/file_paths.h"
 #include "drivers/registry.h"
+#include "tools/calibrated_capture.h"
 #include "tools/command.h"
 #include "tools/progress.h"
 
@@ -28,6 +31,9 @@ class AcquireCommand : public Command {
                    "non-confocal plans: the galvo that points the SPAD (sim,role=detect; serial:...)");
     sub.add_option("--out", options_.out_path, "native HDF5 capture to write")->required();
     sub.add_option("--ptu", options_.ptu_path, "also write the raw records to this PTU file");
+    sub.add_option(
+        "--calibration", calibration_path_,
+        "cal.json of `umbra calibrate`: store its sensor model, align the time axis, use its geometry");
     sub.add_flag("--resume", options_.resume, "continue an interrupted scan from its journal");
     sub.add_option("--journal", options_.journal_path, "journal path (default: OUT.journal)");
     sub.add_option("--max-retries", options_.faults.max_retries, "attempts per point after a transient fault")
@@ -57,6 +63,10 @@ class AcquireCommand : public Command {
         {{plan_path_, "--plan"}},
         {{options_.out_path, "--out"}, {options_.ptu_path, "--ptu"}, {options_.journal(), "--journal"}}));
     UMBRA_ASSIGN_OR_RETURN(const acquisition::ScanPlan plan, acquisition::ReadScanPlan(plan_path_));
+    std::optional<CalibrationFile> calibration;
+    if (!calibration_path_.empty()) {
+      UMBRA_ASSIGN_OR_RETURN(calibration, ReadCalibrationFile(calibration_path_));
+    }
     UMBRA_ASSIGN_OR_RETURN(drivers::DeviceContext context, drivers::MakeDeviceContext(tagger_));
     const bool sim_tagger = tagger_.rfind("sim", 0) == 0;
     options_.time_includes_wall_legs = time_origin_.empty() ? !sim_tagger : time_origin_ == "sync";
@@ -92,6 +102,15 @@ class AcquireCommand : public Command {
           StatusCode::kIoError,
           fmt::format("scan stopped after {} of {} points; they are kept in {} (continue with --resume)",
                       summary->steps_done, summary->steps_total, options_.journal()));
+    if (calibration) {
+      // The session wrote the raw capture; it is rewritten (atomically) with the calibration applied.
+      UMBRA_ASSIGN_OR_RETURN(Capture capture, ReadCapture(options_.out_path));
+      const Status applied = ApplyCalibration(*calibration, &capture);
+      if (!applied.ok())
+        return Status(applied.code(), applied.message() + fmt::format(" ({} keeps the uncalibrated capture)",
+                                                                      options_.out_path));
+      UMBRA_RETURN_IF_ERROR(WriteCapture(capture, options_.out_path));
+    }
     PrintSummary({{"out", options_.out_path},
                   {"points", summary->steps_done},
                   {"points_resumed", summary->steps_resumed},
@@ -106,7 +125,7 @@ class AcquireCommand : public Command {
   }
 
  private:
-  std::string scanner_, detect_scanner_, tagger_, plan_path_, time_origin_, mode_ = "t3";
+  std::string scanner_, detect_scanner_, tagger_, plan_path_, time_origin_, mode_ = "t3", calibration_path_;
   drivers::TaggerConfig config_;
   acquisition::ScanSessionOptions options_;
 };

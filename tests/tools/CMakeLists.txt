@@ -1,6 +1,7 @@
 umbra_add_test(tools_test
   SOURCES
     acquire_cli_test.cpp
+    acquire_calibration_cli_test.cpp
     simulate_evaluate_cli_test.cpp
     hostile_paths_cli_test.cpp
     hostile_values_cli_test.cpp
