@@ -59,7 +59,9 @@ TEST(GalvoFit, MappingWithinOneMillimetreFromTimesWithKnownTimeZero) {
     o.initial.time_zero_ps = 1234.0;  // from the timing calibration
     auto s = FitGalvo(r.volts, r.times_ps, o);
     ASSERT_TRUE(s.ok()) << s.status().message();
-    EXPECT_LT(RmsWallErrorMm(r, *s), 1.0) << s->BriefReport();
+    const double rms_mm = RmsWallErrorMm(r, *s);
+    RecordProperty("rms_wall_error_mm_seed_" + std::to_string(seed), std::to_string(rms_mm));
+    EXPECT_LT(rms_mm, 1.0) << s->BriefReport();
     EXPECT_NEAR(s->model.mirror_position.z(), -1.25, 4 * s->uncertainty.mirror_position.z());
     EXPECT_NEAR(s->model.gain_x_deg_per_v, -3.9, 4 * s->uncertainty.gain_x_deg_per_v);
     EXPECT_NEAR(s->rms_residual_ps, 5.0, 0.5);
