@@ -3,6 +3,8 @@ umbra_add_library(calibration
     bitmap_font.cpp
     calibrate.cpp
     fit_plot.cpp
+    galvo_fit.cpp
+    galvo_recording.cpp
     inter_arrival_fit.cpp
     irf_fit.cpp
     recordings.cpp
