@@ -19,6 +19,7 @@ umbra_add_library(recon
     diagnose/reduce_capture.cpp
     diagnose/report_files.cpp
     diagnose/sensor_effects.cpp
+    diagnose/transport_effects.cpp
     synthesis/blob_field.cpp
     synthesis/level_set_mesh.cpp
     synthesis/synthesis_method.cpp

@@ -37,7 +37,8 @@ Result<DiagnosisSummary> Diagnose(const Capture& capture, const Mesh& scene, con
   s.location = LocateMismatch(data, s.predicted_before);
 
   // Forward selection by BIC.
-  const std::vector<std::unique_ptr<Effect>> all = MakeSensorEffects();
+  std::vector<std::unique_ptr<Effect>> all = MakeSensorEffects();
+  for (std::unique_ptr<Effect>& e : MakeTransportEffects()) all.push_back(std::move(e));
   std::vector<const Effect*> accepted;
   std::vector<std::vector<double>> accepted_params;
   FitSummary current = base;
@@ -51,7 +52,11 @@ Result<DiagnosisSummary> Diagnose(const Capture& capture, const Mesh& scene, con
       std::vector<const Effect*> trial = accepted;
       trial.push_back(all[i].get());
       std::vector<std::vector<double>> init = current.params;
-      UMBRA_ASSIGN_OR_RETURN(FitSummary fit, FitEffects(data, trial, init, options.fit));
+      // The accepted transport effects stay where they were fitted during a trial (one render per trial
+      // instead of one per step); the accepted set is refitted jointly below.
+      std::vector<bool> held(trial.size(), false);
+      for (size_t a = 0; a < accepted.size(); ++a) held[a] = accepted[a]->changes_transport();
+      UMBRA_ASSIGN_OR_RETURN(FitSummary fit, FitEffects(data, trial, init, options.fit, held));
       EffectFinding& f = findings[i];
       f.name = all[i]->name();
       f.parameters = all[i]->parameters(data.context);
@@ -76,8 +81,14 @@ Result<DiagnosisSummary> Diagnose(const Capture& capture, const Mesh& scene, con
     s.verdict.push_back(all[best]->name());
     current = std::move(best_fit);
   }
-  // The accepted effects fitted together (the last accepted fit already is that refit), and their final
-  // parameters reported.
+  // The accepted effects fitted together (the last accepted fit already is that refit unless it held a
+  // transport effect), and their final parameters reported.
+  const bool held_any =
+      std::any_of(accepted.begin(), accepted.size() > 1 ? accepted.end() - 1 : accepted.begin(),
+                  [](const Effect* e) { return e->changes_transport(); });
+  if (held_any) {
+    UMBRA_ASSIGN_OR_RETURN(current, FitEffects(data, accepted, current.params, options.fit));
+  }
   s.final_params = current.params;
   s.final_scale = current.scale;
   s.final_deviance = current.deviance;
@@ -88,7 +99,8 @@ Result<DiagnosisSummary> Diagnose(const Capture& capture, const Mesh& scene, con
         f.sentence = accepted[a]->Describe(f.values, data.context);
       }
   const std::vector<std::vector<double>>& p = current.params;
-  s.predicted_after = PredictAll(data, ApplyEffects(data, accepted, p), current.scale);
+  UMBRA_ASSIGN_OR_RETURN(const std::vector<double> transport, TransportWith(data, accepted, p));
+  s.predicted_after = PredictAll(data, ApplyEffects(data, accepted, p), current.scale, transport);
   // Ranked: accepted in acceptance order, then the rest by delta_bic.
   for (const Effect* e : accepted)
     for (const EffectFinding& f : findings)

@@ -2,6 +2,8 @@
 // the base forward model (three-bounce transport + the capture's SensorModel). Sensor-side effects act by
 // changing the SensorModel the expected counts are computed with (sim/sensor_response.h, one physics):
 // a wider IRF, a timing offset, more background, afterpulses, a dead time, a gain drift over the scan.
+// Transport effects change what is rendered (the mesh, its material, the wall points) and say so by
+// changes_transport(); the fit re-renders the scene through sim's transient renderer for their parameters.
 #pragma once
 
 #include <memory>
@@ -9,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "core/mesh.h"
+#include "core/scan_geometry.h"
 #include "core/sensor_model.h"
 
 namespace umbra::recon::diagnose {
@@ -30,6 +34,12 @@ struct EffectContext {
   std::vector<int> row;               // per measurement: its scan-grid row (y index; 0 for point lists)
 };
 
+// What the transport is rendered from: the scene mesh (with its material) and the capture's wall points.
+struct RenderScene {
+  Mesh mesh;
+  ScanGeometry geometry;
+};
+
 class Effect {
  public:
   virtual ~Effect() = default;
@@ -38,9 +48,14 @@ class Effect {
   int parameter_count(const EffectContext& context) const {
     return static_cast<int>(parameters(context).size());
   }
-  // Changes `model` (the base model, or one other effects already changed) by this effect.
-  virtual void Apply(std::span<const double> params, const EffectContext& context,
-                     SensorModel* model) const = 0;
+  // Changes `model` (the base model, or one other effects already changed) by this effect; sensor-side
+  // effects override it.
+  virtual void Apply(std::span<const double> /*params*/, const EffectContext& /*context*/,
+                     SensorModel* /*model*/) const {}
+  // Whether the effect changes the rendered transport (then ApplyToScene does, and the fit re-renders).
+  virtual bool changes_transport() const { return false; }
+  // Changes the scene the transport is rendered from (the nominal one, or one other effects changed).
+  virtual void ApplyToScene(std::span<const double> /*params*/, RenderScene* /*scene*/) const {}
   // One plain sentence saying what the fitted effect means ("the recording is blurred in time ...").
   virtual std::string Describe(std::span<const double> params, const EffectContext& context) const = 0;
 };
@@ -48,5 +63,9 @@ class Effect {
 // The sensor-side effects, in the order they are tried: temporal_blur, time_offset, background,
 // afterpulsing, pile_up, gain_drift (sensor_effects.cpp).
 std::vector<std::unique_ptr<Effect>> MakeSensorEffects();
+
+// The transport effects, in the order they are tried: geometry_error, non_lambertian
+// (transport_effects.cpp).
+std::vector<std::unique_ptr<Effect>> MakeTransportEffects();
 
 }  // namespace umbra::recon::diagnose

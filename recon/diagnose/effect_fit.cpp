@@ -6,6 +6,9 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
+#include <memory>
+#include <mutex>
 
 namespace umbra::recon::diagnose {
 
@@ -17,11 +20,47 @@ Status FitOptions::Validate() const {
 
 namespace {
 
+using Transport = std::shared_ptr<const std::vector<double>>;
+
+std::span<const double> Span(const Transport& t) {
+  return t ? std::span<const double>(*t) : std::span<const double>();
+}
+
+// Re-rendered transports by the parameters of the transport effects: the residual blocks of one Ceres
+// evaluation share a parameter vector, so each vector is rendered once.
+class TransportCache {
+ public:
+  Result<Transport> Get(const ForwardData& data, std::span<const Effect* const> effects,
+                        std::span<const std::vector<double>> params) {
+    std::vector<double> key;
+    for (size_t i = 0; i < effects.size(); ++i)
+      if (effects[i]->changes_transport()) key.insert(key.end(), params[i].begin(), params[i].end());
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (auto it = cache_.find(key); it != cache_.end()) return it->second;
+    UMBRA_ASSIGN_OR_RETURN(std::vector<double> t, TransportWith(data, effects, params));
+    if (cache_.size() >= kMaxEntries) cache_.clear();
+    return cache_[key] = std::make_shared<const std::vector<double>>(std::move(t));
+  }
+
+ private:
+  static constexpr size_t kMaxEntries = 32;
+  std::mutex mutex_;
+  std::map<std::vector<double>, Transport> cache_;
+};
+
 // The packed parameter vector: x[0] = log(scale), then every effect's parameters in order.
 struct Packing {
   std::span<const Effect* const> effects;
   std::vector<int> offset;  // of each effect in x
   int size = 1;
+  bool renders = false;  // some effect changes the transport
+  TransportCache* cache = nullptr;
+
+  // The transport at x (empty: data.transport).
+  Result<Transport> TransportAt(const ForwardData& data, const double* x) const {
+    if (!renders) return Transport{};
+    return cache->Get(data, effects, Unpack(x));
+  }
 
   SensorModel Model(const ForwardData& data, const double* x) const {
     return ApplyEffects(data, effects, Unpack(x));
@@ -43,17 +82,28 @@ struct MeasurementResidual {
   int m;
   bool operator()(double const* const* x, double* residuals) const {
     const SensorModel model = packing->Model(*data, x[0]);
+    const Result<Transport> transport = packing->TransportAt(*data, x[0]);
+    if (!transport.ok()) return false;
     const int n = data->time.bins;
     std::vector<double> lambda(n);
-    Predict(*data, model, std::exp(x[0][0]), m, lambda);
+    Predict(*data, model, std::exp(x[0][0]), m, lambda, Span(*transport));
     const std::span<const double> k = data->counts_of(m);
     for (int b = 0; b < n; ++b) residuals[b] = DevianceResidual(k[b], lambda[b]);
     return true;
   }
 };
 
+std::vector<double> PredictAt(const ForwardData& data, const Packing& packing, const std::vector<double>& x,
+                              const SensorModel& model) {
+  const Result<Transport> t = packing.TransportAt(data, x.data());
+  if (!t.ok()) return std::vector<double>(data.counts.size(), std::numeric_limits<double>::quiet_NaN());
+  return PredictAll(data, model, std::exp(x[0]), Span(*t));
+}
+
+// Deviance at x (infinite where the scene could not be rendered).
 double DevianceAt(const ForwardData& data, const Packing& packing, const std::vector<double>& x) {
-  return TotalDeviance(data, PredictAll(data, packing.Model(data, x.data()), std::exp(x[0])));
+  const double d = TotalDeviance(data, PredictAt(data, packing, x, packing.Model(data, x.data())));
+  return std::isnan(d) ? std::numeric_limits<double>::infinity() : d;
 }
 
 // Sets x[0] to the scale that makes the predicted total match the recorded total (two fixed-point steps,
@@ -63,17 +113,30 @@ void MatchTotal(const ForwardData& data, const Packing& packing, std::vector<dou
   for (double k : data.counts) recorded += k;
   const SensorModel model = packing.Model(data, x.data());
   for (int step = 0; step < 2; ++step) {
-    const std::vector<double> p = PredictAll(data, model, std::exp(x[0]));
+    const std::vector<double> p = PredictAt(data, packing, x, model);
     double predicted = 0.0, background = 0.0;
     const double bg = model.background_counts_per_bin + model.DarkCountsPerBin(data.time.bin_width_s);
     for (double v : p) predicted += v;
     background = bg * static_cast<double>(p.size());
     const double signal = predicted - background, wanted = recorded - background;
-    if (signal > 0.0 && wanted > 0.0) x[0] += std::log(wanted / signal);
+    if (signal > 0.0 && wanted > 0.0 && std::isfinite(signal)) x[0] += std::log(wanted / signal);
   }
 }
 
 }  // namespace
+
+Result<std::vector<double>> TransportWith(const ForwardData& data, std::span<const Effect* const> effects,
+                                          std::span<const std::vector<double>> params) {
+  RenderScene scene = data.scene;
+  bool changed = false;
+  for (size_t i = 0; i < effects.size(); ++i)
+    if (effects[i]->changes_transport()) {
+      effects[i]->ApplyToScene(params[i], &scene);
+      changed = true;
+    }
+  if (!changed) return data.transport;
+  return RenderTransport(scene, data.time, data.accuracy);
+}
 
 double ClosedFormScale(const ForwardData& data, const SensorModel& model) {
   const std::vector<double> unit = PredictAll(data, model, 1.0);
@@ -87,9 +150,18 @@ double ClosedFormScale(const ForwardData& data, const SensorModel& model) {
 }
 
 Result<FitSummary> FitEffects(const ForwardData& data, std::span<const Effect* const> effects,
-                              std::span<const std::vector<double>> initial, const FitOptions& options) {
+                              std::span<const std::vector<double>> initial, const FitOptions& options,
+                              const std::vector<bool>& held) {
   UMBRA_RETURN_IF_ERROR(options.Validate());
+  const auto is_held = [&](size_t i) { return i < held.size() && held[i]; };
+  for (size_t i = 0; i < effects.size(); ++i)
+    if (is_held(i) &&
+        (i >= initial.size() || initial[i].size() != effects[i]->parameters(data.context).size()))
+      return InvalidArgumentError("diagnose: an effect held in a fit needs its initial parameters");
+  TransportCache cache;
   Packing packing{effects, {}, 1};
+  packing.cache = &cache;
+  for (const Effect* e : effects) packing.renders = packing.renders || e->changes_transport();
   std::vector<std::vector<EffectParameter>> params(effects.size());
   for (size_t i = 0; i < effects.size(); ++i) {
     params[i] = effects[i]->parameters(data.context);
@@ -136,6 +208,12 @@ Result<FitSummary> FitEffects(const ForwardData& data, std::span<const Effect* c
       problem.SetParameterLowerBound(x.data(), packing.offset[i] + j, params[i][j].lower);
       problem.SetParameterUpperBound(x.data(), packing.offset[i] + j, params[i][j].upper);
     }
+  std::vector<int> constant;
+  for (size_t i = 0; i < effects.size(); ++i)
+    if (is_held(i))
+      for (size_t j = 0; j < params[i].size(); ++j)
+        constant.push_back(packing.offset[i] + static_cast<int>(j));
+  if (!constant.empty()) problem.SetManifold(x.data(), new ceres::SubsetManifold(packing.size, constant));
   ceres::Solver::Options so;
   so.linear_solver_type = ceres::DENSE_QR;
   so.max_num_iterations = options.max_iterations;

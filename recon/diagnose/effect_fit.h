@@ -1,7 +1,8 @@
 // Maximum-likelihood fit of the forward model with a set of effects: the global scale (photons per unit
 // transport; started from its closed form) and every effect's parameters, minimising the Poisson deviance
 // with Ceres (Levenberg-Marquardt on the signed deviance residuals, numeric derivatives of the sensor
-// response, parameter bounds from the effects).
+// response, parameter bounds from the effects). Transport effects re-render the scene for every parameter
+// vector the fit evaluates (finite differences over their few parameters; one render per vector, cached).
 #pragma once
 
 #include <span>
@@ -29,9 +30,17 @@ struct FitSummary {
 
 // Fits `effects` on top of data.base. `initial` (per effect, may be empty or shorter) gives starting
 // values; effects without one try their parameters' starts (one parameter after the other, the others at
-// their best so far) and begin from the best by deviance.
+// their best so far) and begin from the best by deviance. `held` (per effect, may be empty): effects whose
+// parameters stay at their `initial` values (a transport effect held so that the trial of another one on
+// top of it renders once).
 Result<FitSummary> FitEffects(const ForwardData& data, std::span<const Effect* const> effects,
-                              std::span<const std::vector<double>> initial, const FitOptions& options);
+                              std::span<const std::vector<double>> initial, const FitOptions& options,
+                              const std::vector<bool>& held = {});
+
+// The transport with `effects`' scene changes (effect.h: changes_transport) re-rendered; data.transport
+// when none changes it.
+Result<std::vector<double>> TransportWith(const ForwardData& data, std::span<const Effect* const> effects,
+                                          std::span<const std::vector<double>> params);
 
 // Closed form of the scale for a model linear in it (no pile-up): sum(k - background) / sum(signal).
 double ClosedFormScale(const ForwardData& data, const SensorModel& model);

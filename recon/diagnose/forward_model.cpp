@@ -59,24 +59,34 @@ Result<ForwardData> PrepareForwardData(const Capture& capture, const Mesh& mesh,
   }
   for (double& k : d.counts) k = std::max(k, 0.0);
 
-  Capture render = Capture::Zeros(capture.geometry, capture.time);
-  sim::RenderOptions ro;
-  ro.path_tolerance_bins = accuracy.path_tolerance_bins;
-  ro.size_tolerance = accuracy.size_tolerance;
-  ro.visibility = accuracy.visibility;
-  ro.float_kernel = false;
-  UMBRA_RETURN_IF_ERROR(sim::RenderTransients(mesh, ro, &render));
-  d.transport.assign(render.histograms.begin(), render.histograms.end());
+  d.scene = {mesh, capture.geometry};
+  d.accuracy = accuracy;
+  UMBRA_ASSIGN_OR_RETURN(d.transport, RenderTransport(d.scene, d.time, accuracy));
   if (!(std::accumulate(d.transport.begin(), d.transport.end(), 0.0) > 0.0))
     return InvalidArgumentError("diagnose: the scene sends no light into the capture's time window");
   return d;
 }
 
+Result<std::vector<double>> RenderTransport(const RenderScene& scene, const TimeAxis& time,
+                                            const RenderAccuracy& accuracy) {
+  Capture render = Capture::Zeros(scene.geometry, time);
+  sim::RenderOptions ro;
+  ro.path_tolerance_bins = accuracy.path_tolerance_bins;
+  ro.size_tolerance = accuracy.size_tolerance;
+  ro.visibility = accuracy.visibility;
+  ro.float_kernel = false;
+  UMBRA_RETURN_IF_ERROR(sim::RenderTransients(scene.mesh, ro, &render));
+  return std::vector<double>(render.histograms.begin(), render.histograms.end());
+}
+
 namespace {
 
 void PredictWhole(const ForwardData& data, const SensorModel& model, double scale, int m,
-                  std::span<double> out) {
-  const std::span<const double> t = data.transport_of(m);
+                  std::span<double> out, std::span<const double> transport) {
+  const std::span<const double> t =
+      transport.empty()
+          ? data.transport_of(m)
+          : transport.subspan(static_cast<size_t>(m) * data.time.bins, static_cast<size_t>(data.time.bins));
   std::vector<float> intensity(t.size());
   for (size_t b = 0; b < t.size(); ++b) intensity[b] = static_cast<float>(scale * t[b]);
   sim::ExpectedCounts(model, data.time, m, intensity, /*convolve_irf=*/true, out);
@@ -84,12 +94,13 @@ void PredictWhole(const ForwardData& data, const SensorModel& model, double scal
 
 }  // namespace
 
-void Predict(const ForwardData& data, const SensorModel& model, double scale, int m, std::span<double> out) {
+void Predict(const ForwardData& data, const SensorModel& model, double scale, int m, std::span<double> out,
+             std::span<const double> transport) {
   const double bw_ns = data.context.bin_width_ps * 1e-3;
   const double f = model.dead_time_ns / bw_ns;
   const double lo = std::floor(f), frac = f - lo;
   if (model.dead_time_ns <= 0.0 || frac < 1e-9) {
-    PredictWhole(data, model, scale, m, out);
+    PredictWhole(data, model, scale, m, out, transport);
     return;
   }
   // sim's dead time is ceil(dead / bin) whole bins: blend lo and lo + 1 bins.
@@ -97,8 +108,8 @@ void Predict(const ForwardData& data, const SensorModel& model, double scale, in
   a.dead_time_ns = lo > 0.0 ? (lo - 0.5) * bw_ns : 0.0;
   b.dead_time_ns = (lo + 0.5) * bw_ns;
   std::vector<double> other(out.size());
-  PredictWhole(data, a, scale, m, out);
-  PredictWhole(data, b, scale, m, other);
+  PredictWhole(data, a, scale, m, out, transport);
+  PredictWhole(data, b, scale, m, other, transport);
   for (size_t i = 0; i < out.size(); ++i) out[i] = (1.0 - frac) * out[i] + frac * other[i];
 }
 
@@ -120,11 +131,13 @@ double DevianceResidual(double k, double lambda) {
   return k >= lambda ? r : -r;
 }
 
-std::vector<double> PredictAll(const ForwardData& data, const SensorModel& model, double scale) {
+std::vector<double> PredictAll(const ForwardData& data, const SensorModel& model, double scale,
+                               std::span<const double> transport) {
   std::vector<double> out(data.counts.size());
   const size_t n = data.time.bins;
 #pragma omp parallel for schedule(dynamic, 4)
-  for (int m = 0; m < data.measurements; ++m) Predict(data, model, scale, m, {out.data() + m * n, n});
+  for (int m = 0; m < data.measurements; ++m)
+    Predict(data, model, scale, m, {out.data() + m * n, n}, transport);
   return out;
 }
 

@@ -15,8 +15,19 @@
 
 namespace umbra::recon::diagnose {
 
+struct RenderAccuracy {
+  // Element tolerances of the renderer (sim/transient_renderer.h), finer than its defaults so that the
+  // discretisation error stays well below the Poisson noise.
+  double path_tolerance_bins = 0.1;
+  double size_tolerance = 0.02;
+  bool visibility = false;
+  Status Validate() const;
+};
+
 struct ForwardData {
   TimeAxis time;
+  RenderScene scene;  // the nominal scene the transport was rendered from (transport effects change it)
+  RenderAccuracy accuracy;
   SensorModel base;  // the capture's sensor model (defaults where the file has none)
   EffectContext context;
   int measurements = 0;
@@ -34,23 +45,21 @@ struct ForwardData {
   }
 };
 
-struct RenderAccuracy {
-  // Element tolerances of the renderer (sim/transient_renderer.h), finer than its defaults so that the
-  // discretisation error stays well below the Poisson noise.
-  double path_tolerance_bins = 0.1;
-  double size_tolerance = 0.02;
-  bool visibility = false;
-  Status Validate() const;
-};
-
 // Renders `mesh` on the capture's geometry and time axis and collects the recorded counts (raw counts
 // where present, else the float histograms). Errors name `source`.
 Result<ForwardData> PrepareForwardData(const Capture& capture, const Mesh& mesh,
                                        const RenderAccuracy& accuracy);
 
+// The transport of `scene` on the capture's time axis (unit scale, measurement-major), rendered with
+// `accuracy` as PrepareForwardData does.
+Result<std::vector<double>> RenderTransport(const RenderScene& scene, const TimeAxis& time,
+                                            const RenderAccuracy& accuracy);
+
 // Expected counts of measurement m for `model` and `scale` (sim::ExpectedCounts; a dead time between whole
 // bins is interpolated between its neighbouring whole-bin dead times so the model is continuous in it).
-void Predict(const ForwardData& data, const SensorModel& model, double scale, int m, std::span<double> out);
+// `transport`: measurement-major like data.transport (which is used when it is empty).
+void Predict(const ForwardData& data, const SensorModel& model, double scale, int m, std::span<double> out,
+             std::span<const double> transport = {});
 
 // The base model changed by `effects` with their parameters (in order).
 SensorModel ApplyEffects(const ForwardData& data, std::span<const Effect* const> effects,
@@ -61,7 +70,8 @@ double BinDeviance(double k, double lambda);
 double DevianceResidual(double k, double lambda);
 
 // Predicted counts of every measurement, and their total deviance against the counts.
-std::vector<double> PredictAll(const ForwardData& data, const SensorModel& model, double scale);
+std::vector<double> PredictAll(const ForwardData& data, const SensorModel& model, double scale,
+                               std::span<const double> transport = {});
 double TotalDeviance(const ForwardData& data, std::span<const double> predicted);
 
 }  // namespace umbra::recon::diagnose

@@ -16,13 +16,18 @@ Result<ConcealedCapture> MakeConcealedCapture(const ConcealedCase& c) {
   so.size_m = 0.5;
   so.tilt_deg = 25.0;
   UMBRA_ASSIGN_OR_RETURN(out.scene, sim::MakeScene("builtin:plate", so));
-  const Mesh fine = sim::RefineMesh(out.scene, 0.04);
+  Mesh fine = sim::RefineMesh(out.scene, 0.04);
+  if (c.specular > 0.0) fine.material = {BrdfModel::kBlinnPhong, c.specular, c.shininess};
 
   Capture& cap = out.capture;
   cap.geometry = ScanGeometry::ConfocalGrid({c.grid, c.grid}, 1.0);
   cap.time = TimeAxis{c.bins, PicosecondsToSeconds(c.bin_width_ps), MetresToSeconds(0.8), false};
   cap.histograms.assign(static_cast<size_t>(cap.num_measurements()) * c.bins, 0.0f);
+  const ScanGeometry nominal_geometry = cap.geometry;
+  for (auto* points : {&cap.geometry.laser_points, &cap.geometry.sensor_points})
+    for (Eigen::Vector3d& p : *points) p += Eigen::Vector3d(c.wall_shift_x_m, c.wall_shift_y_m, 0.0);
   UMBRA_RETURN_IF_ERROR(sim::RenderTransients(fine, sim::RenderOptions{}, &cap));
+  cap.geometry = nominal_geometry;
   double total = 0.0;
   for (float v : cap.histograms) total += v;
   const double scale = c.photons_per_point * cap.num_measurements() / total;

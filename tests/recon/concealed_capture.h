@@ -1,8 +1,8 @@
 // Recordings with a concealed effect for the diagnosis tests and benchmark: a tilted plate rendered on a
 // finer mesh (and with the renderer's default element tolerances) than the diagnosis uses, then sampled
 // photon by photon (sim::SampleHistogram: IRF, background, dark counts, afterpulses, dead time) with a
-// sensor model that holds the effect, while the capture's file carries the nominal model: nothing in the
-// file reveals the effect.
+// sensor model that holds the effect, while the capture's file carries the nominal model and wall points
+// and the scene a Lambertian mesh: nothing in the file reveals the effect.
 #pragma once
 
 #include <cstdint>
@@ -28,6 +28,11 @@ struct ConcealedCase {
   double afterpulsing_tau_ns = 1.0;
   double dead_time_ns = 0.0;
   double gain_drift = 0.0;  // relative change from the first to the last point of the scan
+  // Rendered at wall points shifted by this (metres) from the ones the file holds.
+  double wall_shift_x_m = 0.0, wall_shift_y_m = 0.0;
+  // A glossy plate (Blinn-Phong weight and exponent; 0: Lambertian).
+  double specular = 0.0;
+  double shininess = 50.0;
 };
 
 struct ConcealedCapture {

@@ -107,6 +107,30 @@ OneEffect Drift() {
   e.data.gain_drift = 0.3;
   return e;
 }
+// The scan grid rendered 40 mm right and 30 mm down of where the file says it is.
+OneEffect WallShift(int parameter) {
+  OneEffect e{"geometry_error", {}, parameter, parameter == 0 ? 40.0 : -30.0};
+  e.data.wall_shift_x_m = 0.04;
+  e.data.wall_shift_y_m = -0.03;
+  return e;
+}
+// A glossy plate (Blinn-Phong weight 0.4, exponent 30) the diagnosis is given as Lambertian.
+OneEffect Glossy(int parameter) {
+  OneEffect e{"non_lambertian", {}, parameter, parameter == 0 ? 0.4 : 30.0};
+  e.data.specular = 0.4;
+  e.data.shininess = 30.0;
+  return e;
+}
+
+INSTANTIATE_TEST_SUITE_P(Transport, Concealed,
+                         ::testing::Combine(::testing::Values(WallShift(0), WallShift(1), Glossy(0),
+                                                              Glossy(1)),
+                                            ::testing::Values(1, 2)),
+                         [](const auto& info) {
+                           const OneEffect& e = std::get<0>(info.param);
+                           return e.name + "_parameter" + std::to_string(e.parameter) + "_seed" +
+                                  std::to_string(std::get<1>(info.param));
+                         });
 
 INSTANTIATE_TEST_SUITE_P(Effects, Concealed,
                          ::testing::Combine(::testing::Values(Blur(), Offset(), SerpentineLag(),
