@@ -218,8 +218,10 @@ Result<FitSummary> FitEffects(const ForwardData& data, std::span<const Effect* c
   so.linear_solver_type = ceres::DENSE_QR;
   so.max_num_iterations = options.max_iterations;
   so.num_threads = options.threads > 0 ? options.threads : omp_get_max_threads();
-  so.function_tolerance = 1e-9;
-  so.parameter_tolerance = 1e-9;
+  // A fit that re-renders stops once a step changes the deviance by less than 1e-7 of itself (1e-3 at 1e4
+  // bins), far below any BIC difference that decides; the others are cheap enough to polish further.
+  so.function_tolerance = packing.renders ? 1e-7 : 1e-9;
+  so.parameter_tolerance = packing.renders ? 1e-6 : 1e-9;
   so.logging_type = ceres::SILENT;
   ceres::Solver::Summary summary;
   ceres::Solve(so, &problem, &summary);

@@ -16,8 +16,8 @@ class GeometryError final : public Effect {
  public:
   std::string name() const override { return "geometry_error"; }
   std::vector<EffectParameter> parameters(const EffectContext&) const override {
-    return {{"shift_x_mm", "mm", -250.0, 250.0, {0.0, -60.0, -20.0, 20.0, 60.0}},
-            {"shift_y_mm", "mm", -250.0, 250.0, {0.0, -60.0, -20.0, 20.0, 60.0}}};
+    return {{"shift_x_mm", "mm", -250.0, 250.0, {0.0, -50.0, 50.0}},
+            {"shift_y_mm", "mm", -250.0, 250.0, {0.0, -50.0, 50.0}}};
   }
   bool changes_transport() const override { return true; }
   void ApplyToScene(std::span<const double> p, RenderScene* scene) const override {
@@ -39,8 +39,7 @@ class NonLambertian final : public Effect {
  public:
   std::string name() const override { return "non_lambertian"; }
   std::vector<EffectParameter> parameters(const EffectContext&) const override {
-    return {{"specular", "", 0.0, 1.0, {0.0, 0.1, 0.3, 0.6}},
-            {"shininess", "", 1.0, 1000.0, {20.0, 5.0, 80.0}}};
+    return {{"specular", "", 0.0, 1.0, {0.0, 0.2, 0.5}}, {"shininess", "", 1.0, 1000.0, {20.0, 5.0, 80.0}}};
   }
   bool changes_transport() const override { return true; }
   void ApplyToScene(std::span<const double> p, RenderScene* scene) const override {

@@ -27,9 +27,10 @@ DiagnosisSummary DiagnoseCase(const ConcealedCase& c) {
 std::string Verdict(const DiagnosisSummary& s) {
   std::string v;
   for (const std::string& n : s.verdict) v += n + " ";
-  for (const EffectFinding& f : s.effects)
-    v += "\n  " + f.name + " dBIC " + std::to_string(f.delta_bic) + " p0 " +
-         (f.values.empty() ? "" : std::to_string(f.values[0]));
+  for (const EffectFinding& f : s.effects) {
+    v += "\n  " + f.name + " dBIC " + std::to_string(f.delta_bic) + " params";
+    for (double p : f.values) v += " " + std::to_string(p);
+  }
   return v;
 }
 
@@ -107,31 +108,6 @@ OneEffect Drift() {
   e.data.gain_drift = 0.3;
   return e;
 }
-// The scan grid rendered 40 mm right and 30 mm down of where the file says it is.
-OneEffect WallShift(int parameter) {
-  OneEffect e{"geometry_error", {}, parameter, parameter == 0 ? 40.0 : -30.0};
-  e.data.wall_shift_x_m = 0.04;
-  e.data.wall_shift_y_m = -0.03;
-  return e;
-}
-// A glossy plate (Blinn-Phong weight 0.4, exponent 30) the diagnosis is given as Lambertian.
-OneEffect Glossy(int parameter) {
-  OneEffect e{"non_lambertian", {}, parameter, parameter == 0 ? 0.4 : 30.0};
-  e.data.specular = 0.4;
-  e.data.shininess = 30.0;
-  return e;
-}
-
-INSTANTIATE_TEST_SUITE_P(Transport, Concealed,
-                         ::testing::Combine(::testing::Values(WallShift(0), WallShift(1), Glossy(0),
-                                                              Glossy(1)),
-                                            ::testing::Values(1, 2)),
-                         [](const auto& info) {
-                           const OneEffect& e = std::get<0>(info.param);
-                           return e.name + "_parameter" + std::to_string(e.parameter) + "_seed" +
-                                  std::to_string(std::get<1>(info.param));
-                         });
-
 INSTANTIATE_TEST_SUITE_P(Effects, Concealed,
                          ::testing::Combine(::testing::Values(Blur(), Offset(), SerpentineLag(),
                                                               MoreBackground(), Afterpulses(), DeadTime(),
@@ -154,5 +130,36 @@ TEST(ConcealedTwoEffects, NamesBothAndRecoversBoth) {
   EXPECT_NEAR(Fitted(s, "background", 0), 1.0, 0.2) << Verdict(s);
 }
 
+// Transport effects (re-rendered): one recording per seed, both parameters checked.
+class ConcealedTransport : public ::testing::TestWithParam<int> {};
+
+// The scan grid rendered 40 mm right and 30 mm down of where the file says it is.
+TEST_P(ConcealedTransport, RecoversAShiftOfTheWallPoints) {
+  ConcealedCase c;
+  c.seed = GetParam();
+  c.wall_shift_x_m = 0.04;
+  c.wall_shift_y_m = -0.03;
+  const DiagnosisSummary s = DiagnoseCase(c);
+  ASSERT_EQ(s.verdict.size(), 1u) << Verdict(s);
+  EXPECT_EQ(s.verdict[0], "geometry_error") << Verdict(s);
+  EXPECT_NEAR(Fitted(s, "geometry_error", 0), 40.0, 8.0) << Verdict(s);
+  EXPECT_NEAR(Fitted(s, "geometry_error", 1), -30.0, 6.0) << Verdict(s);
+  EXPECT_LT(s.final_deviance, s.base_deviance);
+}
+
+// A glossy plate (Blinn-Phong weight 0.4, exponent 30) the diagnosis is given as Lambertian.
+TEST_P(ConcealedTransport, RecoversAGlossyLobe) {
+  ConcealedCase c;
+  c.seed = GetParam();
+  c.specular = 0.4;
+  c.shininess = 30.0;
+  const DiagnosisSummary s = DiagnoseCase(c);
+  ASSERT_EQ(s.verdict.size(), 1u) << Verdict(s);
+  EXPECT_EQ(s.verdict[0], "non_lambertian") << Verdict(s);
+  EXPECT_NEAR(Fitted(s, "non_lambertian", 0), 0.4, 0.08) << Verdict(s);
+  EXPECT_NEAR(Fitted(s, "non_lambertian", 1), 30.0, 6.0) << Verdict(s);
+  EXPECT_LT(s.final_deviance, s.base_deviance);
+}
+INSTANTIATE_TEST_SUITE_P(Seeds, ConcealedTransport, ::testing::Values(1, 2));
 }  // namespace
 }  // namespace umbra::recon::diagnose
