@@ -1,4 +1,4 @@
-#include "acquisition/file_byte_source.h"
+#include "acquisition/internal/file_byte_source.h"
 #include "core/file_paths.h"
 
 #include <fcntl.h>

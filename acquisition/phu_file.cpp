@@ -5,7 +5,7 @@
 #include <fmt/format.h>
 #include <cstring>
 
-#include "acquisition/file_byte_source.h"
+#include "acquisition/internal/file_byte_source.h"
 #include "core/atomic_file.h"
 
 namespace umbra::acquisition {

@@ -12,7 +12,7 @@
 #include <cstring>
 #include <filesystem>
 
-#include "acquisition/file_byte_source.h"
+#include "acquisition/internal/file_byte_source.h"
 #include "core/file_head.h"
 #include "core/version.h"
 

@@ -8,9 +8,10 @@ install(TARGETS ${umbra_libs} umbra_fftw EXPORT UmbraTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(TARGETS umbra RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# Headers under a module's internal/ folders are private to the module (docs/architecture.md) and stay out.
 foreach(dir core sim drivers acquisition calibration recon)
   install(DIRECTORY ${dir}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/umbra/${dir}
-          FILES_MATCHING PATTERN "*.h")
+          FILES_MATCHING PATTERN "*.h" PATTERN "internal" EXCLUDE)
 endforeach()
 install(EXPORT UmbraTargets NAMESPACE Umbra:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/Umbra)
 configure_package_config_file(cmake/UmbraConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/UmbraConfig.cmake

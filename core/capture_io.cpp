@@ -11,8 +11,8 @@
 #include <limits>
 
 #include "core/atomic_file.h"
-#include "core/capture_readers.h"
-#include "core/hdf5_file.h"
+#include "core/internal/capture_readers.h"
+#include "core/internal/hdf5_file.h"
 #include "core/mat_file.h"
 
 namespace umbra {

@@ -14,7 +14,7 @@
 #include <filesystem>
 #include <limits>
 
-#include "core/capture_readers.h"
+#include "core/internal/capture_readers.h"
 #include "core/mat_file.h"
 #include "core/units.h"
 

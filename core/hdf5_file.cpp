@@ -1,4 +1,4 @@
-#include "core/hdf5_file.h"
+#include "core/internal/hdf5_file.h"
 #include "core/file_paths.h"
 
 #include <fmt/format.h>

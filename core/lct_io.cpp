@@ -7,7 +7,7 @@
 // -> x increasing) and dim2 -> y with y pointing up, i.e. dim2 index j -> y index N2-1-j.
 #include <fmt/format.h>
 
-#include "core/capture_readers.h"
+#include "core/internal/capture_readers.h"
 #include "core/mat_file.h"
 #include "core/units.h"
 

@@ -11,8 +11,8 @@
 #include <memory>
 #include <mutex>
 
-#include "core/hdf5_file.h"
-#include "core/mat_v5_layout.h"
+#include "core/internal/hdf5_file.h"
+#include "core/internal/mat_v5_layout.h"
 
 namespace umbra {
 

@@ -1,4 +1,4 @@
-#include "core/mat_v5_layout.h"
+#include "core/internal/mat_v5_layout.h"
 
 #include <fmt/format.h>
 #include <zlib.h>
@@ -7,7 +7,7 @@
 #include <cstring>
 #include <string_view>
 
-#include "core/hdf5_file.h"
+#include "core/internal/hdf5_file.h"
 
 namespace umbra {
 

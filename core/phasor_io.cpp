@@ -13,7 +13,7 @@
 #include <cmath>
 #include <limits>
 
-#include "core/capture_readers.h"
+#include "core/internal/capture_readers.h"
 #include "core/mat_file.h"
 
 namespace umbra::internal {

@@ -7,7 +7,7 @@
 #include <limits>
 #include <nlohmann/json.hpp>
 
-#include "core/capture_readers.h"
+#include "core/internal/capture_readers.h"
 #include "core/units.h"
 
 namespace umbra::internal {

@@ -4,7 +4,7 @@
 
 #include "core/atomic_file.h"
 #include "core/file_paths.h"
-#include "core/hdf5_file.h"
+#include "core/internal/hdf5_file.h"
 
 namespace umbra {
 

@@ -12,7 +12,7 @@
 
 #include <cmath>
 
-#include "core/capture_readers.h"
+#include "core/internal/capture_readers.h"
 
 namespace umbra::internal {
 

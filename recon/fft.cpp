@@ -1,4 +1,4 @@
-#include "recon/fft.h"
+#include "recon/internal/fft.h"
 
 #include <fftw3.h>
 

@@ -4,12 +4,12 @@
 
 #include <cmath>
 
-#include "recon/backprojection.h"
-#include "recon/fk.h"
-#include "recon/lct.h"
-#include "recon/phasor.h"
+#include "recon/internal/backprojection.h"
+#include "recon/internal/fk.h"
+#include "recon/internal/lct.h"
+#include "recon/internal/phasor.h"
+#include "recon/internal/timer.h"
 #include "recon/synthesis/synthesis_method.h"
-#include "recon/timer.h"
 
 namespace umbra::recon {
 

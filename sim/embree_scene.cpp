@@ -1,4 +1,4 @@
-#include "sim/embree_scene.h"
+#include "sim/internal/embree_scene.h"
 
 #include <cmath>
 #include <limits>

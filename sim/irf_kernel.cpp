@@ -1,4 +1,4 @@
-#include "sim/irf_kernel.h"
+#include "sim/internal/irf_kernel.h"
 
 #include <cmath>
 

@@ -1,4 +1,4 @@
-#include "sim/render_kernel.h"
+#include "sim/internal/render_kernel.h"
 
 namespace umbra::sim {
 namespace {

@@ -11,7 +11,7 @@
 
 #include "core/thread_count.h"
 #include "core/units.h"
-#include "sim/irf_kernel.h"
+#include "sim/internal/irf_kernel.h"
 #include "sim/rng.h"
 
 namespace umbra::sim {

@@ -13,8 +13,8 @@
 #include "core/png_io.h"
 #include "core/thread_count.h"
 #include "core/volume_io.h"
+#include "recon/internal/timer.h"
 #include "recon/surface.h"
-#include "recon/timer.h"
 
 namespace umbra::recon::synthesis {
 namespace {

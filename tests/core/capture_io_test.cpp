@@ -11,7 +11,7 @@
 #include <fstream>
 
 #include "core/capture_io.h"
-#include "core/hdf5_file.h"
+#include "core/internal/hdf5_file.h"
 #include "core/mat_file.h"
 #include "core/units.h"
 #include "tests/support/test_support.h"

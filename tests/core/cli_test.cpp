@@ -6,7 +6,7 @@
 #include <regex>
 
 #include "core/capture_io.h"
-#include "core/hdf5_file.h"
+#include "core/internal/hdf5_file.h"
 #include "core/mesh_io.h"
 #include "core/version.h"
 #include "core/volume_io.h"

@@ -1,5 +1,5 @@
 // core/hdf5_file.h: errors name the file and the dataset, without HDF5's own diagnostics.
-#include "core/hdf5_file.h"
+#include "core/internal/hdf5_file.h"
 
 #include <gtest/gtest.h>
 

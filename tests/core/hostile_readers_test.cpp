@@ -9,7 +9,7 @@
 #include <cstring>
 #include <filesystem>
 
-#include "core/hdf5_file.h"
+#include "core/internal/hdf5_file.h"
 #include "core/mat_file.h"
 #include "tests/support/test_support.h"
 

@@ -5,7 +5,7 @@
 
 #include <filesystem>
 
-#include "core/hdf5_file.h"
+#include "core/internal/hdf5_file.h"
 #include "tests/core/io_test_util.h"
 #include "tests/support/test_support.h"
 

@@ -9,7 +9,7 @@
 #include <numbers>
 #include <span>
 
-#include "recon/lct.h"
+#include "recon/internal/lct.h"
 #include "recon/method.h"
 #include "recon/preprocess.h"
 #include "recon/surface.h"

@@ -1,5 +1,5 @@
 // recon/fft.h: FFTW plans are reused across calls of equal size; the padded transform equals the full one.
-#include "recon/fft.h"
+#include "recon/internal/fft.h"
 
 #include <gtest/gtest.h>
 

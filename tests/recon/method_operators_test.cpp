@@ -4,10 +4,10 @@
 
 #include <cmath>
 
-#include "recon/backprojection.h"
-#include "recon/lct.h"
+#include "recon/internal/backprojection.h"
+#include "recon/internal/lct.h"
+#include "recon/internal/phasor.h"
 #include "recon/method.h"
-#include "recon/phasor.h"
 
 namespace umbra::recon {
 namespace {

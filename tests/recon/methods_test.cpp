@@ -6,8 +6,8 @@
 #include <cmath>
 #include <map>
 
-#include "recon/backprojection.h"
 #include "recon/evaluate.h"
+#include "recon/internal/backprojection.h"
 #include "recon/method.h"
 #include "recon/preprocess.h"
 #include "recon/surface.h"

@@ -4,7 +4,7 @@
 #include <cmath>
 
 #include "core/units.h"
-#include "sim/render_kernel.h"
+#include "sim/internal/render_kernel.h"
 #include "sim/scenes.h"
 #include "sim/transient_renderer.h"
 #include "tests/sim/sim_test_util.h"

@@ -9,7 +9,7 @@
 #include <string>
 
 #include "acquisition/scan_plan.h"
-#include "core/mat_v5_layout.h"
+#include "core/internal/mat_v5_layout.h"
 #include "core/mesh_io.h"
 #include "core/sensor_model.h"
 

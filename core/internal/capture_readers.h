@@ -7,7 +7,7 @@
 
 #include "core/capture.h"
 #include "core/capture_io.h"
-#include "core/hdf5_file.h"
+#include "core/internal/hdf5_file.h"
 #include "core/status.h"
 
 namespace umbra::internal {

@@ -13,7 +13,7 @@
 #include <memory>
 #include <vector>
 
-#include "recon/fft.h"
+#include "recon/internal/fft.h"
 #include "recon/method.h"
 #include "recon/preprocess.h"
 

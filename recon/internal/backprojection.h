@@ -10,7 +10,7 @@
 #include <memory>
 
 #include "core/volume.h"
-#include "recon/lct.h"
+#include "recon/internal/lct.h"
 #include "recon/method.h"
 #include "recon/preprocess.h"
 
