@@ -50,6 +50,11 @@ MeasurementPair ScanGeometry::pair(int m) const {
   return {0, 0};
 }
 
+double ScanGeometry::WallLegsLength(int measurement) const {
+  const MeasurementPair p = pair(measurement);
+  return (laser_points[p.laser] - laser_origin).norm() + (sensor_points[p.sensor] - sensor_origin).norm();
+}
+
 double GridCentre(int i, int n, double size_m) { return -0.5 * size_m + (i + 0.5) * size_m / n; }
 
 std::vector<Eigen::Vector3d> PlanarGridPoints(GridSize grid, double wall_size_m) {

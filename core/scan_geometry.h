@@ -52,6 +52,9 @@ struct ScanGeometry {
   int num_measurements() const;
   MeasurementPair pair(int measurement) const;
   bool is_confocal() const { return layout == ScanLayout::kConfocalGrid; }
+  // The two wall legs of a measurement (metres): laser origin to its laser point plus sensor point to the
+  // sensor origin, the path a time axis with `includes_wall_legs` counts beyond the hidden scene.
+  double WallLegsLength(int measurement) const;
 
   // A planar confocal grid on z = 0: `--grid NxM --wall-size S` puts point centres at
   // -S/2 + (i + 0.5) S/N along x (and M along y), cell centres like pixels (DESIGN.md section 6).

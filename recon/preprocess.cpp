@@ -89,11 +89,7 @@ Result<PreparedCapture> Prepare(const Capture& capture, const ReconOptions& opti
   if (capture.time.includes_wall_legs) {
     const double dp = capture.time.bin_width_m();
     std::vector<double> legs(n);
-    for (int m = 0; m < n; ++m) {
-      const MeasurementPair pr = capture.geometry.pair(m);
-      legs[m] = (capture.geometry.laser_points[pr.laser] - capture.geometry.laser_origin).norm() +
-                (capture.geometry.sensor_points[pr.sensor] - capture.geometry.sensor_origin).norm();
-    }
+    for (int m = 0; m < n; ++m) legs[m] = capture.geometry.WallLegsLength(m);
     const double min_legs = *std::min_element(legs.begin(), legs.end());
 #pragma omp parallel for schedule(static) firstprivate(tmp)
     for (int m = 0; m < n; ++m) {

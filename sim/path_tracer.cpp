@@ -9,8 +9,8 @@
 
 #include "core/thread_count.h"
 #include "core/units.h"
-#include "sim/embree_scene.h"
-#include "sim/render_kernel.h"
+#include "sim/internal/embree_scene.h"
+#include "sim/internal/render_kernel.h"
 #include "sim/rng.h"
 #include "sim/sensor_response.h"
 
@@ -99,13 +99,11 @@ Status PathTraceTransients(const Mesh& mesh, const PathTracerOptions& options, C
     const std::vector<int>& ms = by_laser[li];
     if (ms.empty()) continue;
     const Eigen::Vector3d l = g.laser_points[li], nl = g.laser_normals[li];
-    const double laser_leg = time.includes_wall_legs ? (l - g.laser_origin).norm() : 0.0;
     const int nms = static_cast<int>(ms.size());
     std::vector<double> offsets(nms);  // (legs - path start) in bins, per measurement of this laser
     for (int k = 0; k < nms; ++k) {
-      const Eigen::Vector3d s = g.sensor_points[g.pair(ms[k]).sensor];
-      const double sensor_leg = time.includes_wall_legs ? (s - g.sensor_origin).norm() : 0.0;
-      offsets[k] = (laser_leg + sensor_leg - time.path_start_m()) * inv_bw;
+      const double legs = time.includes_wall_legs ? g.WallLegsLength(ms[k]) : 0.0;
+      offsets[k] = (legs - time.path_start_m()) * inv_bw;
     }
     for (std::int64_t wave = 0; wave < blocks; wave += kWave) {
       const int in_wave = static_cast<int>(std::min<std::int64_t>(kWave, blocks - wave));

@@ -10,9 +10,9 @@
 
 #include "core/thread_count.h"
 #include "core/units.h"
-#include "sim/embree_scene.h"
-#include "sim/irf_kernel.h"
-#include "sim/render_kernel.h"
+#include "sim/internal/embree_scene.h"
+#include "sim/internal/irf_kernel.h"
+#include "sim/internal/render_kernel.h"
 
 namespace umbra::sim {
 
@@ -50,8 +50,7 @@ std::vector<MeasurementPoint> MeasurementPoints(const ScanGeometry& g, const Tim
     mp.nl = g.laser_normals[p.laser];
     mp.ns = g.sensor_normals[p.sensor];
     mp.confocal = (mp.l - mp.s).squaredNorm() == 0.0;
-    double legs = 0.0;
-    if (time.includes_wall_legs) legs = (mp.l - g.laser_origin).norm() + (mp.s - g.sensor_origin).norm();
+    const double legs = time.includes_wall_legs ? g.WallLegsLength(m) : 0.0;
     mp.bin_offset = (legs - time.path_start_m()) / bw;
     mp.inv_bin_width = 1.0 / bw;
   }

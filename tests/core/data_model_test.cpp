@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "core/atomic_file.h"
 #include "core/capture.h"
 #include "core/mesh.h"
@@ -41,6 +43,19 @@ TEST(ScanGeometry, NonConfocalPairsEnumerateLaserMajor) {
   EXPECT_EQ(g.pair(10).laser, 1);
   EXPECT_EQ(g.pair(10).sensor, 1);
   EXPECT_TRUE(g.Validate().ok());
+}
+
+TEST(ScanGeometry, WallLegsJoinEachOriginToItsOwnWallPoint) {
+  // Laser grid 2x2 over 0.5 m (points at +-0.125), sensor grid 3x3 over 1 m (points at -1/3, 0, 1/3).
+  ScanGeometry g = ScanGeometry::LaserSensorGrids({2, 2}, 0.5, {3, 3}, 1.0);
+  g.laser_origin = Eigen::Vector3d(0.125, 0.125, -1.0);
+  g.sensor_origin = Eigen::Vector3d(0.0, 0.0, -2.0);
+  // Measurement 10: laser 1 at (-0.125, 0.125, 0), sensor 1 at (-1/3, 0, 0).
+  const double laser_leg = std::hypot(0.25, 1.0);
+  const double sensor_leg = std::hypot(1.0 / 3.0, 2.0);
+  EXPECT_NEAR(g.WallLegsLength(10), laser_leg + sensor_leg, 1e-12);
+  // Measurement 4: sensor 4 is the grid centre, straight above the sensor origin.
+  EXPECT_NEAR(g.WallLegsLength(4), std::hypot(0.25, 0.25, 1.0) + 2.0, 1e-12);
 }
 
 TEST(ScanGeometry, ValidateCatchesBadNormals) {
