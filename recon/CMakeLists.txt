@@ -7,6 +7,7 @@ umbra_add_library(recon
     lct.cpp
     marching_cubes.cpp
     method.cpp
+    method_run.cpp
     outputs.cpp
     phasor.cpp
     preprocess.cpp

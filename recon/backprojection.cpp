@@ -1,11 +1,10 @@
-#include "recon/backprojection.h"
+#include "recon/internal/backprojection.h"
 
 #include <cmath>
 #include <vector>
 
-#include "core/thread_count.h"
-#include "recon/ellipsoid_sum.h"
-#include "recon/timer.h"
+#include "recon/internal/ellipsoid_sum.h"
+#include "recon/internal/method_run.h"
 
 namespace umbra::recon {
 
@@ -79,13 +78,11 @@ Volume ResampleZ(const Volume& in, const std::vector<double>& z) {
 
 Result<Volume> BackprojectionMethod::Reconstruct(const Capture& capture, const ReconOptions& options,
                                                  ReconSummary* summary) {
-  StageTimer timer;
-  UMBRA_ASSIGN_OR_RETURN(PreparedCapture prep, Prepare(capture, options));
-  const int threads = ResolveThreadCount(options.threads);
-  const Bounds bounds = options.volume ? *options.volume : DefaultBounds(prep);
+  UMBRA_ASSIGN_OR_RETURN(MethodRun run, MethodRun::Start(capture, options));
+  auto& [timer, prep, threads] = run;
+  const Bounds bounds = run.bounds(options);
   const int n = options.voxels > 0 ? options.voxels : 64;
-  Result<ConfocalCube> cube = InvalidArgumentError("not confocal");
-  if (prep.geometry.layout == ScanLayout::kConfocalGrid) cube = ToConfocalCube(prep, /*bins_pow2=*/true);
+  const Result<ConfocalCube> cube = run.ConfocalCubeIfGrid(/*bins_pow2=*/true);
   if (summary) summary->AddTiming("preprocess", timer.Lap());
 
   Volume vol;
@@ -117,10 +114,7 @@ Result<Volume> BackprojectionMethod::Reconstruct(const Capture& capture, const R
   }
   if (summary) {
     summary->AddTiming(filtered_ ? "filter_and_resample" : "resample", timer.Lap());
-    summary->method = name();
-    summary->threads = threads;
-    summary->AddTiming("total", timer.Total());
-    summary->used = prep.used;
+    run.Close(name(), summary);
     if (cube.ok()) summary->used["cube"] = cube->used;
     summary->parameters = params;
     if (filtered_) summary->parameters["log_sigma_voxels"] = options.log_sigma_voxels;

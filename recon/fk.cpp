@@ -1,12 +1,11 @@
-#include "recon/fk.h"
+#include "recon/internal/fk.h"
 
 #include <cmath>
 
-#include "core/thread_count.h"
-#include "recon/fft.h"
-#include "recon/lct.h"
+#include "recon/internal/fft.h"
+#include "recon/internal/lct.h"
+#include "recon/internal/method_run.h"
 #include "recon/preprocess.h"
-#include "recon/timer.h"
 
 namespace umbra::recon {
 
@@ -22,10 +21,10 @@ FkMethod::~FkMethod() = default;
 
 Result<Volume> FkMethod::Reconstruct(const Capture& capture, const ReconOptions& options,
                                      ReconSummary* summary) {
-  StageTimer timer;
-  UMBRA_ASSIGN_OR_RETURN(PreparedCapture prep, Prepare(capture, options));
-  UMBRA_ASSIGN_OR_RETURN(ConfocalCube cube, ToConfocalCube(prep, /*bins_pow2=*/false));
-  const int threads = ResolveThreadCount(options.threads);
+  UMBRA_ASSIGN_OR_RETURN(MethodRun run, MethodRun::Start(capture, options));
+  UMBRA_ASSIGN_OR_RETURN(ConfocalCube cube, ToConfocalCube(run.prep, /*bins_pow2=*/false));
+  const int threads = run.threads;
+  StageTimer& timer = run.timer;
   const double t_prep = timer.Lap();
 
   const int nx = cube.nx, ny = cube.ny, m = cube.bins;
@@ -90,7 +89,7 @@ Result<Volume> FkMethod::Reconstruct(const Capture& capture, const ReconOptions&
   const double t_ifft = timer.Lap();
 
   int ix0, iy0, iz0;
-  Volume vol = CubeVolume(cube, options.volume ? options.volume : DefaultBounds(prep), &ix0, &iy0, &iz0);
+  Volume vol = CubeVolume(cube, run.bounds(options), &ix0, &iy0, &iz0);
   const float scale = 1.0f / static_cast<float>(FftPlan::RealSize(dims));
 #pragma omp parallel for collapse(2) schedule(static) num_threads(threads)
   for (int ix = 0; ix < vol.nx; ++ix)
@@ -100,15 +99,12 @@ Result<Volume> FkMethod::Reconstruct(const Capture& capture, const ReconOptions&
     }
 
   if (summary) {
-    summary->method = name();
-    summary->threads = threads;
     summary->AddTiming("preprocess", t_prep);
     summary->AddTiming("setup", t_setup);
     summary->AddTiming("fft", t_fft);
     summary->AddTiming("stolt", t_stolt);
     summary->AddTiming("ifft", t_ifft);
-    summary->AddTiming("total", timer.Total());
-    summary->used = prep.used;
+    run.Close(name(), summary);
     summary->used["cube"] = cube.used;
     summary->parameters = {
         {"padded_size", dims}, {"interpolation", "linear in kz"}, {"plans_reused", reused}};

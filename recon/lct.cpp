@@ -1,11 +1,10 @@
-#include "recon/lct.h"
+#include "recon/internal/lct.h"
 
 #include <algorithm>
 #include <cmath>
 #include <map>
 
-#include "core/thread_count.h"
-#include "recon/timer.h"
+#include "recon/internal/method_run.h"
 
 namespace umbra::recon {
 
@@ -135,22 +134,17 @@ LctMethod::~LctMethod() = default;
 
 Result<Volume> LctMethod::Reconstruct(const Capture& capture, const ReconOptions& options,
                                       ReconSummary* summary) {
-  StageTimer timer;
-  UMBRA_ASSIGN_OR_RETURN(PreparedCapture prep, Prepare(capture, options));
-  UMBRA_ASSIGN_OR_RETURN(ConfocalCube cube, ToConfocalCube(prep, /*bins_pow2=*/true));
-  const int threads = ResolveThreadCount(options.threads);
-  if (summary) summary->AddTiming("preprocess", timer.Lap());
+  UMBRA_ASSIGN_OR_RETURN(MethodRun run, MethodRun::Start(capture, options));
+  UMBRA_ASSIGN_OR_RETURN(ConfocalCube cube, ToConfocalCube(run.prep, /*bins_pow2=*/true));
+  if (summary) summary->AddTiming("preprocess", run.timer.Lap());
   // Defaults from the capture: the signal's depth window, the Wiener SNR of its signal and noise.
   ReconOptions o = options;
-  if (!o.volume) o.volume = DefaultBounds(prep);
-  if (o.snr_from_capture) o.snr = LctSnrFromCapture(prep, &snr_plan_);
-  if (summary) summary->AddTiming("snr", timer.Lap());
-  UMBRA_ASSIGN_OR_RETURN(Volume vol, ReconstructCube(cube, o, threads, summary));
+  o.volume = run.bounds(options);
+  if (o.snr_from_capture) o.snr = LctSnrFromCapture(run.prep, &snr_plan_);
+  if (summary) summary->AddTiming("snr", run.timer.Lap());
+  UMBRA_ASSIGN_OR_RETURN(Volume vol, ReconstructCube(cube, o, run.threads, summary));
   if (summary) {
-    summary->method = name();
-    summary->threads = threads;
-    summary->AddTiming("total", timer.Total());
-    summary->used = prep.used;
+    run.Close(name(), summary);
     summary->used["cube"] = cube.used;
     summary->parameters["snr_source"] = o.snr_from_capture ? "capture" : "option";
   }

@@ -1,16 +1,15 @@
-#include "recon/phasor.h"
+#include "recon/internal/phasor.h"
 
 #include <fmt/format.h>
 
 #include <cmath>
 #include <memory>
 
-#include "core/thread_count.h"
 #include "core/units.h"
-#include "recon/ellipsoid_sum.h"
-#include "recon/fft.h"
-#include "recon/lct.h"
-#include "recon/timer.h"
+#include "recon/internal/ellipsoid_sum.h"
+#include "recon/internal/fft.h"
+#include "recon/internal/lct.h"
+#include "recon/internal/method_run.h"
 
 namespace umbra::recon {
 
@@ -178,16 +177,14 @@ std::vector<std::complex<float>> PhasorFilter(const float* histogram, int bins, 
 
 Result<Volume> PhasorMethod::Reconstruct(const Capture& capture, const ReconOptions& options,
                                          ReconSummary* summary) {
-  StageTimer timer;
-  UMBRA_ASSIGN_OR_RETURN(PreparedCapture prep, Prepare(capture, options));
-  const int threads = ResolveThreadCount(options.threads);
-  const Bounds bounds = options.volume ? *options.volume : DefaultBounds(prep);
+  UMBRA_ASSIGN_OR_RETURN(MethodRun run, MethodRun::Start(capture, options));
+  auto& [timer, prep, threads] = run;
+  const Bounds bounds = run.bounds(options);
   const int nz = options.voxels > 0 ? options.voxels : 64;
   nlohmann::json used = prep.used;
 
   // Confocal regular grids take the fast propagator.
-  Result<ConfocalCube> cube = InvalidArgumentError("not confocal");
-  if (prep.geometry.layout == ScanLayout::kConfocalGrid) cube = ToConfocalCube(prep, false);
+  const Result<ConfocalCube> cube = run.ConfocalCubeIfGrid(/*bins_pow2=*/false);
   const double t_prep = timer.Lap();
 
   double spacing;
@@ -220,11 +217,9 @@ Result<Volume> PhasorMethod::Reconstruct(const Capture& capture, const ReconOpti
   }
   const double t_rsd = timer.Lap();
   if (summary) {
-    summary->method = name();
-    summary->threads = threads;
     summary->AddTiming("preprocess", t_prep);
     summary->AddTiming("propagation", t_rsd);
-    summary->AddTiming("total", timer.Total());
+    run.Close(name(), summary);
     summary->used = used;
     summary->parameters = {{"wavelength_m", pulse.wavelength_m},
                            {"wavelength_source", options.wavelength_m > 0 ? "option" : "4x the wall spacing"},
