@@ -2,8 +2,13 @@ umbra_add_test(core_test
   SOURCES
     data_model_test.cpp
     sensor_model_test.cpp
-    capture_io_test.cpp
-    cli_test.cpp
+    tal_io_test.cpp
+    zaragoza_io_test.cpp
+    phasor_io_test.cpp
+    lct_io_test.cpp
+    galvo_io_test.cpp
+    capture_bad_input_test.cpp
+    capture_test_files.cpp
     exr_io_test.cpp
     hdf5_file_test.cpp
     json_io_test.cpp
