@@ -17,6 +17,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using testing::FullCapture;
+using testing::TempDir;
 using testing::WriteLctV73;
 using testing::WritePhasorV5;
 using testing::WriteZaragoza;

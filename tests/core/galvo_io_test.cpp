@@ -10,6 +10,7 @@ namespace umbra {
 namespace {
 
 using testing::ExpectSameCapture;
+using testing::TempDir;
 
 TEST(RealGalvo, FolderIsAPairListInSerpentineOrderWithExactCounts) {
   UMBRA_REQUIRE_SHARED_DATA("galvo-nonconfocal/data_tuan.mat");

@@ -9,6 +9,7 @@
 namespace umbra {
 namespace {
 
+using testing::TempDir;
 using testing::WriteLctV73;
 
 TEST(LctRead, V73ThroughHdf5MapsDim1ToXAndDim2ToYDown) {

@@ -9,6 +9,7 @@
 namespace umbra {
 namespace {
 
+using testing::TempDir;
 using testing::WritePhasorV5;
 
 TEST(PhasorRead, MetresAndCentimetresAreDetected) {

@@ -18,6 +18,7 @@ namespace {
 using testing::ExpectSameCapture;
 using testing::ExpectSameGeometry;
 using testing::FullCapture;
+using testing::TempDir;
 
 class NativeRoundTrip : public ::testing::TestWithParam<ScanLayout> {};
 

@@ -11,6 +11,7 @@ namespace umbra {
 namespace {
 
 namespace fs = std::filesystem;
+using testing::TempDir;
 using testing::WriteZaragoza;
 
 TEST(ZaragozaRead, BothAxisOrdersGiveTheSameCapture) {
