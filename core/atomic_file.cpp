@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <fmt/format.h>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -60,6 +61,50 @@ Status WriteBytesAtomically(const std::string& path, const std::string& bytes) {
     if (!out) return IoError(path + ": write failed");
     return Status::Ok();
   });
+}
+
+Status WriteFolderAtomically(const std::string& dir, const std::function<Status(const std::string&)>& write) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path target = fs::absolute(dir, ec);
+  if (fs::exists(target, ec) && !fs::is_directory(target, ec))
+    return InvalidArgumentError(fmt::format("{}: exists and is not a folder", dir));
+  const fs::path parent = target.parent_path();
+  // The topmost folder this call creates, removed again on failure so nothing is left behind.
+  fs::path created;
+  for (fs::path p = target; !p.empty() && !fs::exists(p, ec); p = p.parent_path()) {
+    created = p;
+    if (p == p.parent_path()) break;
+  }
+  auto fail = [&](Status s) {
+    std::error_code ignored;
+    if (!created.empty()) fs::remove_all(created, ignored);
+    return s;
+  };
+  if (!parent.empty() && !fs::exists(parent, ec)) fs::create_directories(parent, ec);
+  if (ec) return fail(IoError(fmt::format("{}: cannot create the parent folder: {}", dir, ec.message())));
+  const fs::path staging = parent / fmt::format(".{}.staging-{}", target.filename().string(), ::getpid());
+  fs::remove_all(staging, ec);
+  if (!fs::create_directory(staging, ec) || ec)
+    return fail(
+        IoError(fmt::format("{}: cannot create the staging folder: {}", staging.string(), ec.message())));
+  Status st = write(staging.string());
+  if (st.ok()) {
+    fs::create_directories(target, ec);
+    if (ec) st = IoError(fmt::format("{}: cannot create the folder: {}", dir, ec.message()));
+  }
+  if (st.ok()) {
+    for (const auto& entry : fs::directory_iterator(staging)) {
+      fs::rename(entry.path(), target / entry.path().filename(), ec);
+      if (ec) {
+        st = IoError(
+            fmt::format("{}: cannot move {} in: {}", dir, entry.path().filename().string(), ec.message()));
+        break;
+      }
+    }
+  }
+  fs::remove_all(staging, ec);
+  return st.ok() ? st : fail(st);
 }
 
 }  // namespace umbra

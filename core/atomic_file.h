@@ -18,4 +18,10 @@ Status WriteFileAtomically(const std::string& path, const std::function<Status(c
 // The same for a byte buffer.
 Status WriteBytesAtomically(const std::string& path, const std::string& bytes);
 
+// A folder of outputs that appear together or not at all: calls `write(staging_folder)` on a hidden staging
+// folder beside `dir` (`.NAME.staging-PID`), then moves every file it wrote into `dir` (created if needed).
+// On failure the staging folder and every folder this call created are removed. A `dir` that exists and is
+// not a folder is refused.
+Status WriteFolderAtomically(const std::string& dir, const std::function<Status(const std::string&)>& write);
+
 }  // namespace umbra

@@ -1,12 +1,10 @@
 #include "recon/outputs.h"
 
 #include <fmt/format.h>
-#include <unistd.h>
 
 #include <cmath>
-#include <filesystem>
-#include <system_error>
 
+#include "core/atomic_file.h"
 #include "core/exr_io.h"
 #include "core/json_io.h"
 #include "core/mesh_io.h"
@@ -15,7 +13,6 @@
 #include "recon/marching_cubes.h"
 
 namespace umbra::recon {
-namespace fs = std::filesystem;
 
 namespace {
 
@@ -89,46 +86,8 @@ Status WriteReconstruction(const std::string& dir, const Volume& volume, const S
                            nlohmann::json* report) {
   UMBRA_RETURN_IF_ERROR(volume.Validate());
   UMBRA_RETURN_IF_ERROR(surface.Validate());
-  std::error_code ec;
-  const fs::path target = fs::absolute(dir, ec);
-  if (fs::exists(target, ec) && !fs::is_directory(target, ec))
-    return InvalidArgumentError(fmt::format("{}: exists and is not a folder", dir));
-  const fs::path parent = target.parent_path();
-  // The topmost folder this call creates, removed again on failure so nothing is left behind.
-  fs::path created;
-  for (fs::path p = target; !p.empty() && !fs::exists(p, ec); p = p.parent_path()) {
-    created = p;
-    if (p == p.parent_path()) break;
-  }
-  auto fail = [&](Status s) {
-    std::error_code ignored;
-    if (!created.empty()) fs::remove_all(created, ignored);
-    return s;
-  };
-  if (!parent.empty() && !fs::exists(parent, ec)) fs::create_directories(parent, ec);
-  if (ec) return fail(IoError(fmt::format("{}: cannot create the parent folder: {}", dir, ec.message())));
-  const fs::path staging = parent / fmt::format(".{}.staging-{}", target.filename().string(), ::getpid());
-  fs::remove_all(staging, ec);
-  if (!fs::create_directory(staging, ec) || ec)
-    return fail(
-        IoError(fmt::format("{}: cannot create the staging folder: {}", staging.string(), ec.message())));
-  Status st = WriteAll(staging.string(), volume, surface, report);
-  if (st.ok()) {
-    fs::create_directories(target, ec);
-    if (ec) st = IoError(fmt::format("{}: cannot create the folder: {}", dir, ec.message()));
-  }
-  if (st.ok()) {
-    for (const auto& entry : fs::directory_iterator(staging)) {
-      fs::rename(entry.path(), target / entry.path().filename(), ec);
-      if (ec) {
-        st = IoError(
-            fmt::format("{}: cannot move {} in: {}", dir, entry.path().filename().string(), ec.message()));
-        break;
-      }
-    }
-  }
-  fs::remove_all(staging, ec);
-  return st.ok() ? st : fail(st);
+  return WriteFolderAtomically(
+      dir, [&](const std::string& staging) { return WriteAll(staging, volume, surface, report); });
 }
 
 Result<ReconstructionFiles> ReadReconstruction(const std::string& dir) {

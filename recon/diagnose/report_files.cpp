@@ -1,9 +1,6 @@
 #include "recon/diagnose/report_files.h"
 
 #include <fmt/format.h>
-#include <unistd.h>
-
-#include <filesystem>
 
 #include "core/atomic_file.h"
 #include "core/capture_io.h"
@@ -11,7 +8,6 @@
 #include "recon/diagnose/locate.h"
 
 namespace umbra::recon::diagnose {
-namespace fs = std::filesystem;
 namespace {
 
 Status WritePredicted(const std::string& path, const Capture& capture, const std::vector<double>& predicted) {
@@ -108,34 +104,8 @@ std::string DiagnosisMarkdown(const DiagnosisSummary& s, const nlohmann::json& i
 
 Status WriteDiagnosis(const std::string& dir, const Capture& capture, const DiagnosisSummary& summary,
                       const nlohmann::json& inputs) {
-  std::error_code ec;
-  const fs::path target = fs::absolute(dir, ec);
-  if (fs::exists(target, ec) && !fs::is_directory(target, ec))
-    return InvalidArgumentError(fmt::format("{}: exists and is not a folder", dir));
-  const fs::path parent = target.parent_path();
-  if (!parent.empty() && !fs::exists(parent, ec)) fs::create_directories(parent, ec);
-  if (ec) return IoError(fmt::format("{}: cannot create the parent folder: {}", dir, ec.message()));
-  const fs::path staging = parent / fmt::format(".{}.staging-{}", target.filename().string(), ::getpid());
-  fs::remove_all(staging, ec);
-  if (!fs::create_directory(staging, ec) || ec)
-    return IoError(fmt::format("{}: cannot create the staging folder: {}", staging.string(), ec.message()));
-  Status st = WriteAll(staging.string(), capture, summary, inputs);
-  if (st.ok()) {
-    fs::create_directories(target, ec);
-    if (ec) st = IoError(fmt::format("{}: cannot create the folder: {}", dir, ec.message()));
-  }
-  if (st.ok()) {
-    for (const auto& entry : fs::directory_iterator(staging)) {
-      fs::rename(entry.path(), target / entry.path().filename(), ec);
-      if (ec) {
-        st = IoError(
-            fmt::format("{}: cannot move {} in: {}", dir, entry.path().filename().string(), ec.message()));
-        break;
-      }
-    }
-  }
-  fs::remove_all(staging, ec);
-  return st;
+  return WriteFolderAtomically(
+      dir, [&](const std::string& staging) { return WriteAll(staging, capture, summary, inputs); });
 }
 
 }  // namespace umbra::recon::diagnose
