@@ -161,10 +161,7 @@ Result<CalibrationPart> CalibrateIrf(const CalibrateOptions& o) {
 // wall).
 double WallReturnPs(const Capture& c, int m) {
   if (!c.time.includes_wall_legs) return 0.0;
-  const MeasurementPair p = c.geometry.pair(m);
-  const double legs = (c.geometry.laser_points[p.laser] - c.geometry.laser_origin).norm() +
-                      (c.geometry.sensor_points[p.sensor] - c.geometry.sensor_origin).norm();
-  return SecondsToPicoseconds(MetresToSeconds(legs));
+  return SecondsToPicoseconds(MetresToSeconds(c.geometry.WallLegsLength(m)));
 }
 
 std::vector<double> HistogramOf(const Capture& c, int m) {

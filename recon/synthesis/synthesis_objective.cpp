@@ -85,12 +85,7 @@ Result<std::unique_ptr<SynthesisObjective>> SynthesisObjective::Make(
   double total = 0;
   size_t used = 0;
   for (int m = 0; m < nm; ++m) {
-    double legs = 0;
-    if (obs.time.includes_wall_legs) {
-      const MeasurementPair pr = g.pair(m);
-      legs = (g.laser_points[pr.laser] - g.laser_origin).norm() +
-             (g.sensor_points[pr.sensor] - g.sensor_origin).norm();
-    }
+    const double legs = obs.time.includes_wall_legs ? g.WallLegsLength(m) : 0.0;
     for (int b = 0; b < obs.time.bins; ++b) {
       const size_t i = static_cast<size_t>(m) * obs.time.bins + b;
       double& v = o->y_[i];
