@@ -1,19 +1,11 @@
 #include "recon/marching_cubes.h"
 
+#include "recon/internal/marching_cubes_walk.h"
+
 namespace umbra::recon {
 namespace {
 
 constexpr int kNoEdge = -1;
-
-// Corners joined by edge e: the k-th corner (k = 0..3 in order) with bit `axis` clear, and that corner
-// with the bit set.
-std::array<int, 2> EdgeCorners(int e) {
-  const int axis = e / 4, k = e % 4;
-  int found = 0;
-  for (int c = 0; c < 8; ++c)
-    if (!(c & (1 << axis)) && found++ == k) return {c, c | (1 << axis)};
-  return {0, 0};
-}
 
 int EdgeOf(int a, int b) {
   for (int e = 0; e < 12; ++e) {
@@ -86,36 +78,16 @@ const std::array<std::vector<std::array<int, 3>>, 256>& MarchingCubesTable() {
 
 Mesh MarchingCubes(const Volume& v, float iso) {
   Mesh mesh;
-  if (v.nx < 2 || v.ny < 2 || v.nz < 2) return mesh;
-  const auto& table = MarchingCubesTable();
-  std::array<std::array<int, 2>, 12> edge_corners;
-  for (int e = 0; e < 12; ++e) edge_corners[e] = EdgeCorners(e);
-  // Vertex index per (lower voxel, axis) of a grid edge, -1 until made.
-  std::vector<int> vertex_of(v.values.size() * 3, -1);
-  auto vertex = [&](int ix, int iy, int iz, int e) {
-    const auto [a, b] = edge_corners[e];
-    const int ax = ix + (a & 1), ay = iy + ((a >> 1) & 1), az = iz + ((a >> 2) & 1);
-    const int axis = e / 4;
-    int& id = vertex_of[v.index(ax, ay, az) * 3 + axis];
-    if (id >= 0) return id;
-    const int bx = ix + (b & 1), by = iy + ((b >> 1) & 1), bz = iz + ((b >> 2) & 1);
-    const float fa = v.at(ax, ay, az), fb = v.at(bx, by, bz);
+  auto above = [&](int ix, int iy, int iz) { return v.at(ix, iy, iz) > iso; };
+  auto make_vertex = [&](const Eigen::Vector3i& a, const Eigen::Vector3i& b, int) {
+    const float fa = v.at(a.x(), a.y(), a.z()), fb = v.at(b.x(), b.y(), b.z());
     const double t = (iso - fa) / static_cast<double>(fb - fa);
-    id = mesh.num_vertices();
-    mesh.vertices.emplace_back(v.x[ax] + t * (v.x[bx] - v.x[ax]), v.y[ay] + t * (v.y[by] - v.y[ay]),
-                               v.z[az] + t * (v.z[bz] - v.z[az]));
-    return id;
+    mesh.vertices.emplace_back(v.x[a.x()] + t * (v.x[b.x()] - v.x[a.x()]),
+                               v.y[a.y()] + t * (v.y[b.y()] - v.y[a.y()]),
+                               v.z[a.z()] + t * (v.z[b.z()] - v.z[a.z()]));
+    return mesh.num_vertices() - 1;
   };
-  for (int ix = 0; ix + 1 < v.nx; ++ix)
-    for (int iy = 0; iy + 1 < v.ny; ++iy)
-      for (int iz = 0; iz + 1 < v.nz; ++iz) {
-        int mask = 0;
-        for (int c = 0; c < 8; ++c)
-          if (v.at(ix + (c & 1), iy + ((c >> 1) & 1), iz + ((c >> 2) & 1)) > iso) mask |= 1 << c;
-        for (const auto& tri : table[mask])
-          mesh.faces.emplace_back(vertex(ix, iy, iz, tri[0]), vertex(ix, iy, iz, tri[1]),
-                                  vertex(ix, iy, iz, tri[2]));
-      }
+  MarchCells(v.nx, v.ny, v.nz, above, make_vertex, &mesh.faces);
   return mesh;
 }
 

@@ -5,20 +5,10 @@
 #include <array>
 #include <cmath>
 
-#include "recon/marching_cubes.h"
+#include "recon/internal/marching_cubes_walk.h"
 
 namespace umbra::recon::synthesis {
 namespace {
-
-// The two corners of cube edge e (numbering of MarchingCubesTable: edge 4 * axis + k joins the k-th corner
-// with bit `axis` clear to its neighbour along `axis`).
-std::array<int, 2> EdgeCorners(int e) {
-  const int axis = e / 4, k = e % 4;
-  int found = 0;
-  for (int c = 0; c < 8; ++c)
-    if (!(c & (1 << axis)) && found++ == k) return {c, c | (1 << axis)};
-  return {0, 0};
-}
 
 // The point of the edge from `a` (length h along `axis`) where f = level, bracketed by fa - level and
 // fb - level of opposite signs: Newton steps, bisection when a step leaves the bracket.
@@ -79,40 +69,21 @@ LevelSetMesh MeshLevelSet(const BlobField& field, const LevelSetMeshOptions& opt
   for (size_t i = 0; i < values.size(); ++i) v.values[i] = static_cast<float>(values[i]);
 
   const double level = field.level();
-  const auto& table = MarchingCubesTable();
-  std::array<std::array<int, 2>, 12> edge_corners;
-  for (int e = 0; e < 12; ++e) edge_corners[e] = EdgeCorners(e);
   Mesh all;
   std::vector<std::int8_t> axis_of;
   std::vector<Eigen::Vector3d> grad_of;
-  std::vector<int> vertex_of(values.size() * 3, -1);  // per (lower node, axis) of a grid edge
-  auto vertex = [&](int ix, int iy, int iz, int e) {
-    const auto [ca, cb] = edge_corners[e];
-    const int ax = ix + (ca & 1), ay = iy + ((ca >> 1) & 1), az = iz + ((ca >> 2) & 1);
-    const int axis = e / 4;
-    int& id = vertex_of[v.index(ax, ay, az) * 3 + axis];
-    if (id >= 0) return id;
-    const int bx = ix + (cb & 1), by = iy + ((cb >> 1) & 1), bz = iz + ((cb >> 2) & 1);
+  auto above = [&](int ix, int iy, int iz) { return values[v.index(ix, iy, iz)] > level; };
+  auto make_vertex = [&](const Eigen::Vector3i& a, const Eigen::Vector3i& b, int axis) {
     Eigen::Vector3d g;
     const Eigen::Vector3d x =
-        EdgeRoot(field, lo + h * Eigen::Vector3d(ax, ay, az), axis, h, values[v.index(ax, ay, az)],
-                 values[v.index(bx, by, bz)], options.root_iterations, &g);
-    id = all.num_vertices();
+        EdgeRoot(field, lo + h * a.cast<double>(), axis, h, values[v.index(a.x(), a.y(), a.z())],
+                 values[v.index(b.x(), b.y(), b.z())], options.root_iterations, &g);
     all.vertices.push_back(x);
     axis_of.push_back(static_cast<std::int8_t>(axis));
     grad_of.push_back(g);
-    return id;
+    return all.num_vertices() - 1;
   };
-  for (int ix = 0; ix + 1 < nx; ++ix)
-    for (int iy = 0; iy + 1 < ny; ++iy)
-      for (int iz = 0; iz + 1 < nz; ++iz) {
-        int mask = 0;
-        for (int c = 0; c < 8; ++c)
-          if (values[v.index(ix + (c & 1), iy + ((c >> 1) & 1), iz + ((c >> 2) & 1))] > level) mask |= 1 << c;
-        for (const auto& tri : table[mask])
-          all.faces.emplace_back(vertex(ix, iy, iz, tri[0]), vertex(ix, iy, iz, tri[1]),
-                                 vertex(ix, iy, iz, tri[2]));
-      }
+  MarchCells(nx, ny, nz, above, make_vertex, &all.faces);
   out.faces_before_culling = all.num_faces();
 
   // Cull faces that face away from every wall point: the plane test n.(p - x) over the corners of the wall
