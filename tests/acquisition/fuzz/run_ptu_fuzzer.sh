@@ -9,28 +9,14 @@ src=$1
 work=$2
 seconds=$3
 data=${4:-}
-cxx=$(command -v clang++ || command -v clang++-14 || true)
-if [ -z "$cxx" ]; then
-  echo "clang++ not found: cannot build the libFuzzer target" >&2
-  exit 77
-fi
-launcher=$(command -v ccache || true)
-mkdir -p "$work/obj" "$work/corpus"
-sources="core/status.cpp core/atomic_file.cpp core/file_head.cpp core/file_paths.cpp core/version.cpp core/tttr/record_format.cpp core/tttr/record_codec.cpp
-  core/tttr/event_codec.cpp acquisition/ptu_header.cpp acquisition/ptu_file.cpp acquisition/file_byte_source.cpp
-  acquisition/phu_file.cpp acquisition/point_options.cpp acquisition/t3_histogrammer.cpp
-  acquisition/t2_histogrammer.cpp tests/acquisition/fuzz/ptu_fuzz_target.cpp tests/acquisition/fuzz/ptu_fuzzer.cpp"
-flags="-std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined -I$src"
-flags="$flags -DUMBRA_VERSION=\"${UMBRA_VERSION:-unknown}\""
-objects=""
-for s in $sources; do
-  o="$work/obj/$(echo "$s" | tr / _).o"
-  if [ ! -f "$o" ] || [ "$src/$s" -nt "$o" ] || [ -n "$(find "$src/core" "$src/acquisition" "$src/tests/acquisition/fuzz" -name '*.h' -newer "$o" 2>/dev/null | head -1)" ]; then
-    $launcher "$cxx" $flags -c "$src/$s" -o "$o"
-  fi
-  objects="$objects $o"
-done
-"$cxx" -fsanitize=fuzzer,address,undefined $objects -lfmt -o "$work/ptu_fuzzer"
+. "$src/tests/acquisition/fuzz/build_fuzzer.sh"
+build_fuzzer "$src" "$work" "$work/ptu_fuzzer" \
+  "core/status.cpp core/atomic_file.cpp core/file_head.cpp core/file_paths.cpp core/version.cpp
+  core/tttr/record_format.cpp core/tttr/record_codec.cpp core/tttr/event_codec.cpp acquisition/ptu_header.cpp
+  acquisition/ptu_file.cpp acquisition/file_byte_source.cpp acquisition/phu_file.cpp acquisition/point_options.cpp
+  acquisition/t3_histogrammer.cpp acquisition/t2_histogrammer.cpp tests/acquisition/fuzz/ptu_fuzz_target.cpp
+  tests/acquisition/fuzz/ptu_fuzzer.cpp" \
+  "-DUMBRA_VERSION=\"${UMBRA_VERSION:-unknown}\"" "-lfmt"
 
 # Seeds: the headers and first records of the real recordings (their record counts then disagree with
 # the size, which the fuzzer learns to fix), plus whole small prefixes.

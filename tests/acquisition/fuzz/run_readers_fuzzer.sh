@@ -7,27 +7,12 @@ set -eu
 src=$1
 work=$2
 seconds=$3
-cxx=$(command -v clang++ || command -v clang++-14 || true)
-if [ -z "$cxx" ]; then
-  echo "clang++ not found: cannot build the libFuzzer target" >&2
-  exit 77
-fi
-launcher=$(command -v ccache || true)
-mkdir -p "$work/obj" "$work/corpus"
-sources="core/status.cpp core/atomic_file.cpp core/file_paths.cpp core/json_fields.cpp core/mesh.cpp core/mesh_io.cpp
+. "$src/tests/acquisition/fuzz/build_fuzzer.sh"
+build_fuzzer "$src" "$work" "$work/readers_fuzzer" \
+  "core/status.cpp core/atomic_file.cpp core/file_paths.cpp core/json_fields.cpp core/mesh.cpp core/mesh_io.cpp
   core/sensor_model.cpp core/scan_geometry.cpp core/time_axis.cpp core/mat_v5_layout.cpp acquisition/scan_plan.cpp
-  tests/acquisition/fuzz/readers_fuzz_target.cpp tests/acquisition/fuzz/readers_fuzzer.cpp"
-flags="-std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined -I$src
-  -I/usr/include/eigen3 -I/usr/include/hdf5/serial"
-objects=""
-for s in $sources; do
-  o="$work/obj/$(echo "$s" | tr / _).o"
-  if [ ! -f "$o" ] || [ "$src/$s" -nt "$o" ] || [ -n "$(find "$src/core" "$src/acquisition" "$src/tests/acquisition/fuzz" -name '*.h' -newer "$o" 2>/dev/null | head -1)" ]; then
-    $launcher "$cxx" $flags -c "$src/$s" -o "$o"
-  fi
-  objects="$objects $o"
-done
-"$cxx" -fsanitize=fuzzer,address,undefined $objects -lfmt -lz -o "$work/readers_fuzzer"
+  tests/acquisition/fuzz/readers_fuzz_target.cpp tests/acquisition/fuzz/readers_fuzzer.cpp" \
+  "-I/usr/include/eigen3 -I/usr/include/hdf5/serial" "-lfmt -lz"
 
 # Seeds: the first byte picks the reader (0 PLY, 1 OBJ, 2 sensor model, 3 scan plan, 4 .mat layout).
 printf '\000ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 1\n1 0 1\n0 1 1\n3 0 1 2\n' \
