@@ -51,6 +51,8 @@ Status CalibrateOptions::Validate() const {
   if (input.empty()) return InvalidArgumentError("--in: a recording is needed");
   if (channel < -1) return InvalidArgumentError("--channel must be >= 0");
   if (!(max_reduced_chi2 > 0)) return InvalidArgumentError("--max-reduced-chi2 must be positive");
+  if (!(galvo_mirror_separation_m >= 0 && galvo_mirror_separation_m < 0.5))
+    return InvalidArgumentError("--mirror-separation-mm must be in [0, 500)");
   return Status::Ok();
 }
 
@@ -343,6 +345,8 @@ nlohmann::json GalvoModelJson(const GalvoModel& m) {
           {"offset_y_deg", NumberOrNull(m.offset_y_deg)},
           {"skew_deg_per_v", NumberOrNull(m.skew_deg_per_v)},
           {"time_zero_ps", NumberOrNull(m.time_zero_ps)},
+          {"mirror_separation_m", NumberOrNull(m.mirror_separation_m)},
+          {"tilt_deg", NumberOrNull(m.tilt_deg)},
           {"orientation",
            {{m.orientation(0, 0), m.orientation(0, 1), m.orientation(0, 2)},
             {m.orientation(1, 0), m.orientation(1, 1), m.orientation(1, 2)},
@@ -351,13 +355,19 @@ nlohmann::json GalvoModelJson(const GalvoModel& m) {
 
 // Fits one path's command -> wall mapping; `points` (measurement order) receives the fitted wall points.
 Result<GalvoFitSummary> FitGalvoPath(const GalvoCalibrationScans& g, const GalvoPathScan& scan,
-                                     std::vector<Eigen::Vector3d>* points, std::string* report) {
+                                     const CalibrateOptions& options, std::vector<Eigen::Vector3d>* points,
+                                     std::string* report) {
   GalvoFitOptions o;
   o.initial.mirror_position = g.galvo_position;
   // The data sheet's scale (../shared/data/README.md): optical angle = 2 V / scale, scale -0.5 V/deg on X,
   // +0.5 V/deg on Y. The time axis carries the lab's absolute time zero (record.txt distances), held.
   o.initial.gain_x_deg_per_v = -4.0, o.initial.gain_y_deg_per_v = 4.0;
   o.initial.orientation = g.orientation;
+  // The times cannot separate the mirror separation from the distance, nor the tilt from the X offset
+  // (docs/calibration.md): both held at the given values unless asked.
+  o.initial.mirror_separation_m = options.galvo_mirror_separation_m;
+  o.fit_separation = false;
+  o.fit_tilt = options.galvo_fit_tilt;
   // Fitted on the timed steps; the mapping then gives every step's wall point.
   std::vector<Eigen::Vector2d> volts;
   std::vector<double> times;
@@ -399,8 +409,8 @@ Result<CalibrationPart> CalibrateGalvo(const CalibrateOptions& o) {
   UMBRA_ASSIGN_OR_RETURN(const GalvoCalibrationScans g, ReadGalvoCalibrationScans(o.input));
   std::vector<Eigen::Vector3d> laser, sensor;
   std::string laser_report, detect_report;
-  UMBRA_ASSIGN_OR_RETURN(const GalvoFitSummary lf, FitGalvoPath(g, g.laser, &laser, &laser_report));
-  UMBRA_ASSIGN_OR_RETURN(const GalvoFitSummary df, FitGalvoPath(g, g.detect, &sensor, &detect_report));
+  UMBRA_ASSIGN_OR_RETURN(const GalvoFitSummary lf, FitGalvoPath(g, g.laser, o, &laser, &laser_report));
+  UMBRA_ASSIGN_OR_RETURN(const GalvoFitSummary df, FitGalvoPath(g, g.detect, o, &sensor, &detect_report));
   CalibrationPart part;
   nlohmann::json lp = nlohmann::json::array(), sp = nlohmann::json::array();
   for (const auto& p : laser) lp.push_back(PointJson(p));

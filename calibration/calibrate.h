@@ -30,9 +30,11 @@ Result<CalibrationKind> ParseCalibrationKind(const std::string& name);
 struct CalibrateOptions {
   CalibrationKind kind = CalibrationKind::kIrf;
   std::string input;
-  IrfModel irf_model = IrfModel::kEmg;  // kind irf
-  int channel = -1;                     // T2 kinds: -1 = the channel with the most photons
-  double max_reduced_chi2 = 3.0;        // T2 kinds: the steady-light check (InterArrivalFitOptions)
+  IrfModel irf_model = IrfModel::kEmg;     // kind irf
+  int channel = -1;                        // T2 kinds: -1 = the channel with the most photons
+  double max_reduced_chi2 = 3.0;           // T2 kinds: the steady-light check (InterArrivalFitOptions)
+  double galvo_mirror_separation_m = 0.0;  // galvo: X to Y mirror (the data sheet's), held
+  bool galvo_fit_tilt = false;             // galvo: fit the wall's tilt about the galvo's y axis
   Status Validate() const;
 };
 

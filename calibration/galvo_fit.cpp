@@ -16,17 +16,34 @@ namespace {
 constexpr double kRadPerDeg = kPi / 180.0;
 constexpr double kMetresPerPs = kSpeedOfLight * 1e-12;
 
-// Parameters: [0] mirror z, [1] gain x, [2] gain y, [3] offset x, [4] offset y, [5] skew, [6] time zero.
-constexpr int kNumParameters = 7;
+// Parameters: [0] mirror z, [1] gain x, [2] gain y, [3] offset x, [4] offset y, [5] skew, [6] time zero,
+// [7] mirror separation (m), [8] tilt about the galvo's y axis (deg).
+constexpr int kNumParameters = 9;
+
+// The galvo frame tilted about its own y axis: orientation R_y(tilt).
+template <typename T>
+Eigen::Matrix<T, 3, 3> Tilted(const Eigen::Matrix3d& orientation, const T& tilt_deg) {
+  using std::cos;
+  using std::sin;
+  const T b = tilt_deg * kRadPerDeg;
+  Eigen::Matrix<T, 3, 3> ry;
+  ry << cos(b), T(0), sin(b), T(0), T(1), T(0), -sin(b), T(0), cos(b);
+  return orientation.cast<T>() * ry;
+}
+
+template <typename T>
+drivers::GalvoRay<T> Trace(const T* p, double mirror_x, double mirror_y, const Eigen::Matrix3d& orientation,
+                           double vx, double vy) {
+  const Eigen::Matrix<T, 3, 1> mirror(T(mirror_x), T(mirror_y), p[0]);
+  const T ax = (p[1] * vx + p[3]) * kRadPerDeg;
+  const T ay = (p[2] * vy + p[4] + p[5] * vx) * kRadPerDeg;
+  return drivers::TraceGalvoRay<T>(mirror, ax, ay, p[7], Tilted(orientation, p[8]));
+}
 
 template <typename T>
 T RoundTrip(const T* p, double mirror_x, double mirror_y, const Eigen::Matrix3d& orientation, double vx,
             double vy) {
-  const Eigen::Matrix<T, 3, 1> mirror(T(mirror_x), T(mirror_y), p[0]);
-  const T ax = (p[1] * vx + p[3]) * kRadPerDeg;
-  const T ay = (p[2] * vy + p[4] + p[5] * vx) * kRadPerDeg;
-  const Eigen::Matrix<T, 3, 1> wall = drivers::RayWallPoint<T>(mirror, ax, ay, orientation);
-  return T(2.0) * (wall - mirror).norm() / kMetresPerPs + p[6];
+  return T(2.0) * Trace(p, mirror_x, mirror_y, orientation, vx, vy).path_m / kMetresPerPs + p[6];
 }
 
 struct ReturnResidual {
@@ -41,25 +58,38 @@ struct ReturnResidual {
 };
 
 std::array<double, kNumParameters> Pack(const GalvoModel& m) {
-  return {m.mirror_position.z(), m.gain_x_deg_per_v, m.gain_y_deg_per_v, m.offset_x_deg,
-          m.offset_y_deg,        m.skew_deg_per_v,   m.time_zero_ps};
+  return {m.mirror_position.z(), m.gain_x_deg_per_v, m.gain_y_deg_per_v,    m.offset_x_deg, m.offset_y_deg,
+          m.skew_deg_per_v,      m.time_zero_ps,     m.mirror_separation_m, m.tilt_deg};
 }
 
-GalvoModel Unpack(const double* p, const Eigen::Vector3d& mirror) {
+GalvoModel Unpack(const double* p, const Eigen::Vector3d& mirror, const Eigen::Matrix3d& orientation) {
   GalvoModel m;
   m.mirror_position = Eigen::Vector3d(mirror.x(), mirror.y(), p[0]);
   m.gain_x_deg_per_v = p[1], m.gain_y_deg_per_v = p[2];
   m.offset_x_deg = p[3], m.offset_y_deg = p[4];
   m.skew_deg_per_v = p[5], m.time_zero_ps = p[6];
+  m.mirror_separation_m = p[7];
+  m.orientation = orientation;
+  m.tilt_deg = p[8];
   return m;
 }
 
 }  // namespace
 
+drivers::GalvoGeometry GalvoModel::Geometry() const {
+  drivers::GalvoGeometry g;
+  g.mirror_position = mirror_position;
+  g.mirror_separation_m = mirror_separation_m;
+  g.orientation = Tilted(orientation, tilt_deg);
+  return g;
+}
+
+drivers::MirrorAngles GalvoModel::Angles(double vx, double vy) const {
+  return {gain_x_deg_per_v * vx + offset_x_deg, gain_y_deg_per_v * vy + offset_y_deg + skew_deg_per_v * vx};
+}
+
 Eigen::Vector3d GalvoModel::WallPoint(double vx, double vy) const {
-  return drivers::RayWallPoint<double>(
-      mirror_position, (gain_x_deg_per_v * vx + offset_x_deg) * kRadPerDeg,
-      (gain_y_deg_per_v * vy + offset_y_deg + skew_deg_per_v * vx) * kRadPerDeg, orientation);
+  return Geometry().AnglesToWall(Angles(vx, vy));
 }
 
 double GalvoModel::RoundTripPs(double vx, double vy) const {
@@ -80,12 +110,14 @@ std::string GalvoFitSummary::BriefReport() const {
   return fmt::format(
       "mirror z {:.2f} +- {:.2f} mm, gain x {:.5f} +- {:.5f} deg/V, gain y {:.5f} +- {:.5f} deg/V, offset x "
       "{:.4f} +- {:.4f} deg, offset y {:.4f} +- {:.4f} deg, skew {:.5f} +- {:.5f} deg/V, time zero {:.1f} +- "
-      "{:.1f} ps; {} points, rms residual {:.2f} ps",
+      "{:.1f} ps, mirror separation {:.2f} +- {:.2f} mm, tilt {:.3f} +- {:.3f} deg; {} "
+      "points, rms residual {:.2f} ps",
       model.mirror_position.z() * 1e3, uncertainty.mirror_position.z() * 1e3, model.gain_x_deg_per_v,
       uncertainty.gain_x_deg_per_v, model.gain_y_deg_per_v, uncertainty.gain_y_deg_per_v, model.offset_x_deg,
       uncertainty.offset_x_deg, model.offset_y_deg, uncertainty.offset_y_deg, model.skew_deg_per_v,
-      uncertainty.skew_deg_per_v, model.time_zero_ps, uncertainty.time_zero_ps, residuals_ps.size(),
-      rms_residual_ps);
+      uncertainty.skew_deg_per_v, model.time_zero_ps, uncertainty.time_zero_ps,
+      model.mirror_separation_m * 1e3, uncertainty.mirror_separation_m * 1e3, model.tilt_deg,
+      uncertainty.tilt_deg, residuals_ps.size(), rms_residual_ps);
 }
 
 Result<GalvoFitSummary> FitGalvo(const std::vector<Eigen::Vector2d>& volts,
@@ -106,12 +138,15 @@ Result<GalvoFitSummary> FitGalvo(const std::vector<Eigen::Vector2d>& volts,
   std::vector<int> held;
   if (!options.fit_skew) held.push_back(5);
   if (!options.fit_time_zero) held.push_back(6);
+  if (!options.fit_separation) held.push_back(7);
+  if (!options.fit_tilt) held.push_back(8);
   if (!held.empty()) problem.SetManifold(p.data(), new ceres::SubsetManifold(kNumParameters, held));
   // The mirror stays on its side of the wall.
   if (mirror.z() < 0)
     problem.SetParameterUpperBound(p.data(), 0, -1e-3);
   else
     problem.SetParameterLowerBound(p.data(), 0, 1e-3);
+  problem.SetParameterLowerBound(p.data(), 7, 0.0);
   ceres::Solver::Options so;
   so.linear_solver_type = ceres::DENSE_QR;
   so.max_num_iterations = 200;
@@ -122,8 +157,7 @@ Result<GalvoFitSummary> FitGalvo(const std::vector<Eigen::Vector2d>& volts,
   if (!ss.IsSolutionUsable()) return InternalError("galvo fit did not converge: " + ss.BriefReport());
 
   GalvoFitSummary s;
-  s.model = Unpack(p.data(), mirror);
-  s.model.orientation = options.initial.orientation;
+  s.model = Unpack(p.data(), mirror, options.initial.orientation);
   s.residuals_ps.resize(n);
   s.wall_points.resize(n);
   double ss_res = 0;
@@ -152,7 +186,7 @@ Result<GalvoFitSummary> FitGalvo(const std::vector<Eigen::Vector2d>& volts,
     for (int k = 0; k < kNumParameters; ++k)
       sigma[k] = std::sqrt(std::max(0.0, c[k * kNumParameters + k] * noise_var));
   }
-  s.uncertainty = Unpack(sigma.data(), Eigen::Vector3d::Zero());
+  s.uncertainty = Unpack(sigma.data(), Eigen::Vector3d::Zero(), Eigen::Matrix3d::Zero());
   return s;
 }
 

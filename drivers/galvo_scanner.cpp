@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <Eigen/LU>
 #include <cmath>
 
 #include "core/units.h"
@@ -12,19 +13,32 @@ namespace {
 constexpr double kDegPerRad = 180.0 / kPi;
 }
 
+// The inverse of TraceGalvoRay in closed form: in the galvo frame q = p - y_mirror = (e tan x, 0, 0) + s
+// (tan x / cos y, tan y, 1), so tan y = q_y / q_z and tan x = q_x / (e + q_z / cos y).
 MirrorAngles GalvoGeometry::WallToAngles(const Eigen::Vector3d& p) const {
-  const Eigen::Vector3d d = p - mirror_position;
-  return {std::atan2(d.x(), d.z()) * kDegPerRad, std::atan2(d.y(), d.z()) * kDegPerRad};
+  const Eigen::Vector3d q = orientation.transpose() * (p - mirror_position);
+  const double y = std::atan2(q.y(), q.z());
+  const double x = std::atan2(q.x(), mirror_separation_m + q.z() / std::cos(y));
+  return {x * kDegPerRad, y * kDegPerRad};
 }
 
 Eigen::Vector3d GalvoGeometry::AnglesToWall(const MirrorAngles& a) const {
-  return RayWallPoint<double>(mirror_position, a.x_deg / kDegPerRad, a.y_deg / kDegPerRad);
+  return TraceGalvoRay<double>(mirror_position, a.x_deg / kDegPerRad, a.y_deg / kDegPerRad,
+                               mirror_separation_m, orientation)
+      .wall_point;
 }
 
 Status GalvoGeometry::Validate() const {
-  if (!(mirror_position.z() < 0.0))
+  if (!(orientation.transpose() * orientation).isApprox(Eigen::Matrix3d::Identity(), 1e-9) ||
+      orientation.determinant() < 0)
+    return InvalidArgumentError("galvo geometry: the orientation must be a rotation");
+  if (!(mirror_position.z() * orientation(2, 2) < 0.0))
     return InvalidArgumentError(fmt::format(
-        "galvo geometry: mirror z = {} m must be in front of the wall (z < 0)", mirror_position.z()));
+        "galvo geometry: the mirror (z = {} m) must face the wall z = 0 from the side it looks at",
+        mirror_position.z()));
+  if (!(mirror_separation_m >= 0.0))
+    return InvalidArgumentError(
+        fmt::format("galvo geometry: mirror separation {} m must not be negative", mirror_separation_m));
   return Status::Ok();
 }
 

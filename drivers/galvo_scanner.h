@@ -23,25 +23,42 @@ struct GalvoLimits {
   }
 };
 
-// Where the mirror sits in wall coordinates and how angles map to wall points: the beam leaves the mirror
-// at `mirror_position` (z < 0, in front of the wall) along (tan x, tan y, 1); zero angles hit the point
-// straight ahead. Two-axis galvos have a small mirror separation that this model leaves to calibration.
-// The wall point (z = 0) of the ray leaving `mirror` along `orientation` (the galvo frame in the wall frame)
-// times (tan x, tan y, 1), optical angles in radians; identity orientation: zero angles look along +z.
-// Templated on the scalar so that calibration fits this same model (ceres::Jet).
+// The ray model of a two-mirror galvo (Marshall & Stutz, Handbook of Optical and Laser Scanning, ch. 11):
+// the beam turns first at the X mirror, travels the mirror separation e to the Y mirror, whose rotation axis
+// is parallel to the galvo frame's x and passes through `y_mirror`, and leaves it towards the wall. In the
+// galvo frame (the X mirror at (0, 0, -e), optical angles x, y in radians) the beam meets the Y mirror at
+// (e tan x, 0, 0) and leaves along (tan x / cos y, tan y, 1), so a plane at distance D is hit at
+// ((D / cos y + e) tan x, D tan y): the pincushion of real galvo pairs; e = 0 is one common pivot.
+// `orientation` is the galvo frame in the wall frame (zero angles look along its third column); the wall is
+// z = 0. `path_m` is the beam's length from the X mirror to the wall (e / cos x + the leg from the Y
+// mirror), what a direct return's round trip measures. Templated on the scalar so that calibration fits
+// this same model (ceres::Jet).
 template <typename T>
-Eigen::Matrix<T, 3, 1> RayWallPoint(const Eigen::Matrix<T, 3, 1>& mirror, const T& x_rad, const T& y_rad,
-                                    const Eigen::Matrix3d& orientation = Eigen::Matrix3d::Identity()) {
+struct GalvoRay {
+  Eigen::Matrix<T, 3, 1> wall_point;
+  T path_m;
+};
+
+template <typename T>
+GalvoRay<T> TraceGalvoRay(const Eigen::Matrix<T, 3, 1>& y_mirror, const T& x_rad, const T& y_rad,
+                          const T& separation_m, const Eigen::Matrix<T, 3, 3>& orientation) {
+  using std::cos;
   using std::tan;
-  const Eigen::Matrix<T, 3, 1> d =
-      orientation.cast<T>() * Eigen::Matrix<T, 3, 1>(tan(x_rad), tan(y_rad), T(1));
-  Eigen::Matrix<T, 3, 1> p = mirror - (mirror.z() / d.z()) * d;
-  p.z() = T(0);
-  return p;
+  const T tx = tan(x_rad);
+  const Eigen::Matrix<T, 3, 1> origin = y_mirror + orientation.col(0) * (separation_m * tx);
+  const Eigen::Matrix<T, 3, 1> d = orientation * Eigen::Matrix<T, 3, 1>(tx / cos(y_rad), tan(y_rad), T(1));
+  GalvoRay<T> ray;
+  ray.wall_point = origin - (origin.z() / d.z()) * d;
+  ray.wall_point.z() = T(0);
+  ray.path_m = separation_m / cos(x_rad) + (ray.wall_point - origin).norm();
+  return ray;
 }
 
+// Where the galvo sits in wall coordinates and how optical angles map to wall points (TraceGalvoRay).
 struct GalvoGeometry {
-  Eigen::Vector3d mirror_position{0.0, 0.0, -1.0};
+  Eigen::Vector3d mirror_position{0.0, 0.0, -1.0};  // the Y mirror's axis point, where the beam leaves
+  double mirror_separation_m = 0.0;                 // X mirror to Y mirror along the beam
+  Eigen::Matrix3d orientation = Eigen::Matrix3d::Identity();  // galvo frame in the wall frame
   MirrorAngles WallToAngles(const Eigen::Vector3d& wall_point) const;
   Eigen::Vector3d AnglesToWall(const MirrorAngles& angles) const;
   Status Validate() const;

@@ -29,10 +29,16 @@ class CalibrateCommand : public Command {
            "--max-reduced-chi2", options_.max_reduced_chi2,
            "T2 kinds: largest reduced chi^2 of the inter-arrival fit accepted as steady light (default 3)")
         ->check(CLI::PositiveNumber);
+    sub.add_option("--mirror-separation-mm", separation_mm_,
+                   "galvo: distance of the X and Y mirrors (the galvo's data sheet; held, default 0)")
+        ->check(CLI::NonNegativeNumber);
+    sub.add_flag("--fit-tilt", options_.galvo_fit_tilt,
+                 "galvo: also fit the wall's tilt about the galvo's y axis (nearly an X offset)");
   }
 
   Status Run(const CommonFlags& flags) override {
     UMBRA_ASSIGN_OR_RETURN(options_.kind, calibration::ParseCalibrationKind(kind_));
+    options_.galvo_mirror_separation_m = separation_mm_ * 1e-3;
     options_.irf_model = irf_model_ == "gaussian" ? IrfModel::kGaussian
                          : irf_model_ == "table"  ? IrfModel::kTable
                          : irf_model_ == "emg2"   ? IrfModel::kEmg2
@@ -69,6 +75,7 @@ class CalibrateCommand : public Command {
 
  private:
   std::string kind_, output_, plot_, irf_model_ = "emg";
+  double separation_mm_ = 0.0;
   calibration::CalibrateOptions options_;
 };
 

@@ -28,8 +28,9 @@ TEST(CalibrateGalvo, RealFolderBothPathsIntoCalJson) {
     const nlohmann::json& g = (*j)["galvo"][path];
     // transformation.mat puts the galvo 2.168 m in front of the wall.
     EXPECT_NEAR(g["model"]["mirror_position"][2].get<double>(), 2.168, 0.03) << path;
-    // The direct returns are fitted to about a bin (32 ps).
-    EXPECT_LT(g["rms_residual_ps"].get<double>(), 40.0) << path;
+    // The two-mirror ray fits the direct returns to about a third of a bin (the single-pivot ray of
+    // before left 28 to 32 ps).
+    EXPECT_LT(g["rms_residual_ps"].get<double>(), 15.0) << path;
     EXPECT_NEAR(std::abs(g["model"]["gain_x_deg_per_v"].get<double>()), 4.0, 0.6) << path;
   }
   EXPECT_TRUE((*j)["calibrations"].contains("galvo"));

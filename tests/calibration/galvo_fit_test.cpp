@@ -1,6 +1,7 @@
-// The galvo fit on direct-return times made by the drivers' ray model (GalvoGeometry::AnglesToWall, what
-// the simulated galvo points the beam with) from a known mirror position, gains, offsets and skew, plus
-// Gaussian timing noise: the fitted mapping must land within 1 mm of the true wall points.
+// The galvo fit on direct-return times made by the drivers' two-mirror ray model (GalvoGeometry, what the
+// simulated galvo points the beam with) from a known mirror position, separation, wall tilt, gains, offsets
+// and skew, plus Gaussian timing noise: the fitted mapping must land within 1 mm of the true wall points.
+// (bench/calibration/calibration_eval gives the same figure on photon-level histograms.)
 #include "calibration/galvo_fit.h"
 
 #include <gtest/gtest.h>
@@ -19,21 +20,33 @@ struct Recording {
   std::vector<Eigen::Vector3d> truth;
 };
 
+// The truth: a galvo pair 12 mm apart, 1.25 m from a wall tilted by 0.8 deg.
+GalvoModel Truth() {
+  GalvoModel t;
+  t.mirror_position = Eigen::Vector3d(0.03, -0.02, -1.25);
+  t.mirror_separation_m = 0.012;
+  t.tilt_deg = 0.8;
+  t.gain_x_deg_per_v = -3.9, t.gain_y_deg_per_v = 4.1;
+  t.offset_x_deg = 0.7, t.offset_y_deg = -0.4, t.skew_deg_per_v = 0.02;
+  return t;
+}
+
 // A 32 x 32 scan over +-2 V; the truth through the simulated galvo's geometry.
 Recording Simulate(double noise_ps, double time_zero_ps, unsigned seed) {
-  drivers::GalvoGeometry g;
-  g.mirror_position = Eigen::Vector3d(0.03, -0.02, -1.25);
-  const double gain_x = -3.9, gain_y = 4.1, offset_x = 0.7, offset_y = -0.4, skew = 0.02;
+  const GalvoModel truth = Truth();
+  const drivers::GalvoGeometry g = truth.Geometry();
   std::mt19937 rng(seed);
   std::normal_distribution<double> noise(0.0, noise_ps);
   Recording r;
   for (int i = 0; i < 32; ++i)
     for (int j = 0; j < 32; ++j) {
       const double vx = -2.0 + 4.0 * i / 31, vy = -2.0 + 4.0 * j / 31;
-      const Eigen::Vector3d p = g.AnglesToWall({gain_x * vx + offset_x, gain_y * vy + offset_y + skew * vx});
+      const drivers::MirrorAngles a = truth.Angles(vx, vy);
+      const drivers::GalvoRay<double> ray = drivers::TraceGalvoRay<double>(
+          g.mirror_position, a.x_deg * kPi / 180, a.y_deg * kPi / 180, g.mirror_separation_m, g.orientation);
       r.volts.emplace_back(vx, vy);
-      r.truth.push_back(p);
-      const double round_trip = 2.0 * (p - g.mirror_position).norm();
+      r.truth.push_back(g.AnglesToWall(a));
+      const double round_trip = 2.0 * ray.path_m;
       r.times_ps.push_back(SecondsToPicoseconds(MetresToSeconds(round_trip)) + time_zero_ps + noise(rng));
     }
   return r;
@@ -42,6 +55,8 @@ Recording Simulate(double noise_ps, double time_zero_ps, unsigned seed) {
 GalvoFitOptions NominalStart() {
   GalvoFitOptions o;
   o.initial.mirror_position = Eigen::Vector3d(0.03, -0.02, -1.0);       // x, y known; distance guessed
+  o.initial.mirror_separation_m = 0.012;                                // the data sheet's, held
+  o.fit_separation = false, o.fit_tilt = false;                         // the tilt goes into offset x
   o.initial.gain_x_deg_per_v = -4.0, o.initial.gain_y_deg_per_v = 4.0;  // the data sheet's scale
   return o;
 }
@@ -64,6 +79,7 @@ TEST(GalvoFit, MappingWithinOneMillimetreFromTimesWithKnownTimeZero) {
     EXPECT_LT(rms_mm, 1.0) << s->BriefReport();
     EXPECT_NEAR(s->model.mirror_position.z(), -1.25, 4 * s->uncertainty.mirror_position.z());
     EXPECT_NEAR(s->model.gain_x_deg_per_v, -3.9, 4 * s->uncertainty.gain_x_deg_per_v);
+    EXPECT_NEAR(s->model.mirror_separation_m, 0.012, 4 * s->uncertainty.mirror_separation_m);
     EXPECT_NEAR(s->rms_residual_ps, 5.0, 0.5);
   }
 }
@@ -79,6 +95,19 @@ TEST(GalvoFit, FreeTimeZeroIsReportedAsPoorlyDetermined) {
   EXPECT_NEAR(s->rms_residual_ps, 2.0, 0.2);
   EXPECT_FALSE(s->uncertainty.mirror_position.z() < 0.005) << s->BriefReport();
   EXPECT_FALSE(s->uncertainty.time_zero_ps < 30.0) << s->BriefReport();
+}
+
+// The separation trades with the distance (only the X mirror's position is seen) and the tilt about the
+// galvo's y axis with the X offset: freed, the fit must report both as undetermined.
+TEST(GalvoFit, FreeSeparationAndTiltAreReportedAsPoorlyDetermined) {
+  const Recording r = Simulate(/*noise_ps=*/5.0, /*time_zero_ps=*/0.0, 3);
+  GalvoFitOptions o = NominalStart();
+  o.fit_separation = true, o.fit_tilt = true;
+  auto s = FitGalvo(r.volts, r.times_ps, o);
+  ASSERT_TRUE(s.ok()) << s.status().message();
+  EXPECT_NEAR(s->rms_residual_ps, 5.0, 0.5);
+  EXPECT_FALSE(s->uncertainty.mirror_separation_m < 0.1) << s->BriefReport();
+  EXPECT_FALSE(s->uncertainty.tilt_deg < 1.0) << s->BriefReport();
 }
 
 TEST(GalvoFit, TooFewPointsIsAnError) {

@@ -2,7 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <cmath>
+
+#include "core/units.h"
 
 namespace umbra::drivers {
 namespace {
@@ -103,6 +106,21 @@ TEST(GalvoGeometry, AnglesAndWallPointsRoundTrip) {
   EXPECT_DOUBLE_EQ(straight.x_deg, 0.0);
   EXPECT_DOUBLE_EQ(straight.y_deg, 0.0);
   EXPECT_NEAR(g.WallToAngles({1.55, -0.1, 0.0}).x_deg, 45.0, 1e-12);
+  // Two mirrors 10 mm apart in a tilted frame: still the exact inverse, and the pincushion of a real pair
+  // (x = (D / cos y + e) tan x, Marshall & Stutz) where the frame is the wall's.
+  GalvoGeometry pair;
+  pair.mirror_position = {0.05, -0.1, -1.5};
+  pair.mirror_separation_m = 0.01;
+  for (const Eigen::Vector3d& p : {Eigen::Vector3d(0.4, 0.3, 0), Eigen::Vector3d(-0.7, 0.1, 0)})
+    EXPECT_TRUE(pair.AnglesToWall(pair.WallToAngles(p)).isApprox(p, 1e-12)) << p.transpose();
+  const double x = 10.0 * kPi / 180, y = -4.0 * kPi / 180;
+  const Eigen::Vector3d hit = pair.AnglesToWall({10.0, -4.0});
+  EXPECT_NEAR(hit.x() - 0.05, (1.5 / std::cos(y) + 0.01) * std::tan(x), 1e-12);
+  EXPECT_NEAR(hit.y() + 0.1, 1.5 * std::tan(y), 1e-12);
+  pair.orientation = Eigen::AngleAxisd(0.05, Eigen::Vector3d(1, 2, 0).normalized()).toRotationMatrix();
+  const Eigen::Vector3d q(0.4, 0.3, 0);
+  EXPECT_TRUE(pair.AnglesToWall(pair.WallToAngles(q)).isApprox(q, 1e-12));
+  EXPECT_TRUE(pair.Validate().ok());
   GalvoGeometry behind;
   behind.mirror_position = {0, 0, 0.5};
   EXPECT_FALSE(behind.Validate().ok());
