@@ -51,17 +51,8 @@ Result<GalvoPathScan> ReadPath(const std::filesystem::path& folder, const std::s
   std::vector<double> h(bins);
   for (int k = 0; k < kSteps; ++k) {
     for (size_t b = 0; b < bins; ++b) h[b] = counts.values[k + rows * b];
-    const int peak = static_cast<int>(std::max_element(h.begin(), h.end()) - h.begin());
-    std::vector<double> sorted = h;
-    std::nth_element(sorted.begin(), sorted.begin() + bins / 2, sorted.end());
-    const double floor = sorted[bins / 2];
-    double sum = 0, moment = 0;
-    for (int b = std::max(0, peak - 2); b <= std::min<int>(bins - 1, peak + 2); ++b) {
-      const double c = std::max(0.0, h[b] - floor);
-      sum += c, moment += c * (b + 0.5);
-    }
-    s.times_ps.push_back(sum >= kMinCounts ? (kStartBins + moment / sum) * kBinWidthPs
-                                           : std::numeric_limits<double>::quiet_NaN());
+    const double centroid = DirectReturnCentroidBins(h);
+    s.times_ps.push_back(std::isnan(centroid) ? centroid : (kStartBins + centroid) * kBinWidthPs);
     s.volts.emplace_back(volts.at(0, k), volts.at(1, k));
     s.measurement.push_back(MeasurementOfStep(k));
   }
@@ -85,6 +76,21 @@ Result<GalvoPathScan> ReadPath(const std::filesystem::path& folder, const std::s
 }
 
 }  // namespace
+
+double DirectReturnCentroidBins(std::span<const double> h) {
+  const int bins = static_cast<int>(h.size());
+  if (bins == 0) return std::numeric_limits<double>::quiet_NaN();
+  const int peak = static_cast<int>(std::max_element(h.begin(), h.end()) - h.begin());
+  std::vector<double> sorted(h.begin(), h.end());
+  std::nth_element(sorted.begin(), sorted.begin() + bins / 2, sorted.end());
+  const double floor = sorted[bins / 2];
+  double sum = 0, moment = 0;
+  for (int b = std::max(0, peak - 2); b <= std::min(bins - 1, peak + 2); ++b) {
+    const double c = std::max(0.0, h[b] - floor);
+    sum += c, moment += c * (b + 0.5);
+  }
+  return sum >= kMinCounts ? moment / sum : std::numeric_limits<double>::quiet_NaN();
+}
 
 Result<GalvoCalibrationScans> ReadGalvoCalibrationScans(const std::string& folder_path) {
   const std::filesystem::path folder(folder_path);

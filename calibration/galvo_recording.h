@@ -8,6 +8,7 @@
 
 #include <Eigen/Core>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -31,8 +32,11 @@ struct GalvoCalibrationScans {
   double bin_width_ps = 32.0;
 };
 
-// Each step's direct-return time: the centroid of the counts above the median within 2 bins of the maximum
-// (bin b is centred at (b + 0.5) bins of the axis), plus the axis' start; NaN where fewer than 10 counts.
+// A direct return's time in bins from the axis' start: the centroid of the counts above the median within
+// 2 bins of the maximum (bin b is centred at b + 0.5); NaN where fewer than 10 counts are there.
+double DirectReturnCentroidBins(std::span<const double> histogram);
+
+// Each step's direct-return time: its DirectReturnCentroidBins plus the axis' start.
 Result<GalvoCalibrationScans> ReadGalvoCalibrationScans(const std::string& folder);
 
 }  // namespace umbra::calibration

@@ -2,16 +2,21 @@
 // simulated tagger) of realistic settings, over many seeds: the figures of issue 11 (docs/calibration.md).
 // Prints, per figure, the median and worst relative (or absolute) error against the truth and how often the
 // reported 1-sigma uncertainty covers the truth (about 68 % expected).
-//   calibration_eval [seeds=40]
+//   calibration_eval [seeds=40] [galvo_seeds=10]
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "calibration/galvo_fit.h"
+#include "calibration/galvo_recording.h"
 #include "calibration/inter_arrival_fit.h"
 #include "calibration/irf_fit.h"
+#include "core/units.h"
 #include "sim/photon_sampler.h"
 
 namespace {
@@ -22,18 +27,23 @@ struct Figure {
   std::string name, target;
   double limit;
   std::vector<double> errors;
-  int covered = 0;
+  int covered = 0, with_sigma = 0;
   void Add(double error, double estimate, double truth, double sigma) {
-    errors.push_back(std::abs(error));
+    Add(error);
+    ++with_sigma;
     if (std::abs(estimate - truth) <= sigma) ++covered;
   }
+  void Add(double error) { errors.push_back(std::abs(error)); }  // a figure without an uncertainty
   void Print() const {
+    if (errors.empty()) return;
     std::vector<double> e = errors;
     std::sort(e.begin(), e.end());
     const double worst = e.back(), median = e[e.size() / 2];
-    std::printf("%-34s %-22s median %-9.4g worst %-9.4g %s  1-sigma coverage %2d/%zu = %.0f %%\n",
-                name.c_str(), target.c_str(), median, worst, worst <= limit ? "ok  " : "FAIL", covered,
-                e.size(), 100.0 * covered / e.size());
+    std::printf("%-38s %-24s median %-9.4g worst %-9.4g %s", name.c_str(), target.c_str(), median, worst,
+                worst <= limit ? "ok  " : "FAIL");
+    if (with_sigma > 0)
+      std::printf("  1-sigma coverage %2d/%d = %.0f %%", covered, with_sigma, 100.0 * covered / with_sigma);
+    std::printf("\n");
   }
 };
 
@@ -50,10 +60,100 @@ SensorModel Detector() {
   return m;
 }
 
+// The galvo of the evaluation: a pair 12 mm apart (the data sheet's, held), 1.25 m from the wall, the wall
+// tilted by 0.8 deg (the fit folds it into the X offset), gains near the data sheet's 4 deg/V.
+calibration::GalvoModel GalvoTruth() {
+  calibration::GalvoModel t;
+  t.mirror_position = Eigen::Vector3d(0.03, -0.02, -1.25);
+  t.mirror_separation_m = 0.012;
+  t.tilt_deg = 0.8;
+  t.gain_x_deg_per_v = -3.9, t.gain_y_deg_per_v = 4.1;
+  t.offset_x_deg = 0.7, t.offset_y_deg = -0.4, t.skew_deg_per_v = 0.02;
+  return t;
+}
+
+// One direct return recorded photon by photon: the round trip `round_trip_ps` (sub-bin exact: the photons
+// enter on a 1 ps axis, split linearly between two bins), `pulses` pulses of `photons_per_pulse`,
+// histogrammed in the lab's 32 ps bins from `start_ps`, timed by the galvo kind's centroid estimator.
+double RecordedReturnPs(const SensorModel& detector, double round_trip_ps, double photons_per_pulse,
+                        std::int64_t pulses, std::uint64_t seed) {
+  constexpr double kStartPs = 7500.0, kFinePs = 1.0, kCoarsePs = 32.0;
+  constexpr int kFine = 3200, kCoarse = 100;
+  TimeAxis fine;
+  fine.bins = kFine, fine.bin_width_s = kFinePs * 1e-12, fine.start_s = kStartPs * 1e-12;
+  std::vector<double> signal(kFine, 0.0);
+  // Bin k holds arrivals uniform over [k, k + 1) ps: a delta at x is split between the bins centred around
+  // it.
+  const double x = (round_trip_ps - kStartPs) / kFinePs - 0.5;
+  const int k = static_cast<int>(std::floor(x));
+  signal[k] += photons_per_pulse * (1.0 - (x - k));
+  signal[k + 1] += photons_per_pulse * (x - k);
+  sim::PhotonSamplerOptions o;
+  o.seed = seed;
+  auto sampler = sim::PhotonSampler::Create(signal, fine, detector, 0, o);
+  if (!sampler.ok()) return std::numeric_limits<double>::quiet_NaN();
+  std::vector<sim::PhotonEvent> events;
+  sampler->Next(pulses, &events);
+  std::vector<double> h(kCoarse, 0.0);
+  for (const sim::PhotonEvent& e : events) {
+    const double b = std::floor((e.time_ps - kStartPs) / kCoarsePs);
+    if (b >= 0 && b < kCoarse) h[static_cast<size_t>(b)] += 1.0;
+  }
+  return kStartPs + calibration::DirectReturnCentroidBins(h) * kCoarsePs;
+}
+
+struct GalvoEvaluation {
+  double rms_mm = 0, worst_mm = 0;
+  calibration::GalvoFitSummary fit;
+};
+
+// A 16 x 16 calibration scan over +-2 V, 10^5 pulses of 1 % photons per step (about 10^3 counts); the time
+// zero from one reference return at a known distance timed the same way (as record.txt's distance checks);
+// the fit started from the data sheet's 4 deg/V and a 1.0 m distance.
+std::optional<GalvoEvaluation> EvaluateGalvo(const SensorModel& detector, int seed) {
+  const calibration::GalvoModel truth = GalvoTruth();
+  const drivers::GalvoGeometry g = truth.Geometry();
+  const auto round_trip_ps = [&](double vx, double vy) { return truth.RoundTripPs(vx, vy); };
+  // The reference: a known 8400 ps round trip recorded with 10^6 pulses.
+  const double reference_ps = 8400.0 + 7.3 * seed;
+  const double time_zero_ps =
+      RecordedReturnPs(detector, reference_ps, 0.01, 1'000'000, 9000 + seed) - reference_ps;
+  std::vector<Eigen::Vector2d> volts;
+  std::vector<double> times;
+  std::vector<Eigen::Vector3d> points;
+  for (int i = 0; i < 16; ++i)
+    for (int j = 0; j < 16; ++j) {
+      const double vx = -2.0 + 4.0 * i / 15, vy = -2.0 + 4.0 * j / 15;
+      const double t =
+          RecordedReturnPs(detector, round_trip_ps(vx, vy), 0.01, 100'000, 100'000ull * seed + 16 * i + j);
+      if (std::isnan(t)) continue;
+      volts.emplace_back(vx, vy), times.push_back(t);
+      points.push_back(g.AnglesToWall(truth.Angles(vx, vy)));
+    }
+  calibration::GalvoFitOptions o;
+  o.initial.mirror_position = Eigen::Vector3d(0.03, -0.02, -1.0);
+  o.initial.mirror_separation_m = 0.012;
+  o.initial.gain_x_deg_per_v = -4.0, o.initial.gain_y_deg_per_v = 4.0;
+  o.initial.time_zero_ps = time_zero_ps;
+  o.fit_separation = false, o.fit_tilt = false;
+  auto fit = calibration::FitGalvo(volts, times, o);
+  if (!fit.ok()) return std::nullopt;
+  GalvoEvaluation e;
+  double sum = 0;
+  for (size_t m = 0; m < points.size(); ++m) {
+    const double d = (fit->wall_points[m] - points[m]).norm() * 1e3;
+    sum += d * d, e.worst_mm = std::max(e.worst_mm, d);
+  }
+  e.rms_mm = std::sqrt(sum / points.size());
+  e.fit = *fit;
+  return e;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   const int seeds = argc > 1 ? std::atoi(argv[1]) : 40;
+  const int galvo_seeds = argc > 2 ? std::atoi(argv[2]) : 10;
   Figure fwhm{"IRF FWHM (EMG, 1 % per pulse, 0.1 s)", "within 3 % relative", 0.03, {}};
   Figure fwhm2{"IRF FWHM (two EMGs, same)", "within 3 % relative", 0.03, {}};
   Figure zero{"time zero (fixed shape, 4 ps bins)", "within 1 ps (1/4 bin)", 1.0, {}};
@@ -61,6 +161,10 @@ int main(int argc, char** argv) {
   Figure dead{"dead time (1 MHz steady, 0.5 s)", "within 5 % relative", 0.05, {}};
   Figure after{"afterpulsing probability (same)", "within 10 % relative", 0.10, {}};
   Figure dark{"dark count rate (laser off, 2 s)", "within 5 % relative", 0.05, {}};
+  Figure galvo{"galvo mapping rms (16x16, 1e3 counts)", "within 1 mm", 1.0, {}};
+  Figure galvo_worst{"galvo mapping, worst point", "(1 mm, read per point)", 1.0, {}};
+  Figure galvo_distance{"galvo mirror distance (mm)", "(no target; coverage)", 1e9, {}};
+  Figure galvo_gain{"galvo gain x (relative)", "(no target; coverage)", 1e9, {}};
   const SensorModel truth = Detector();
   const double true_fwhm = truth.irf.fwhm_ps();
   for (int seed = 0; seed < seeds; ++seed) {
@@ -146,10 +250,27 @@ int main(int argc, char** argv) {
     if (!d.ok()) return std::fprintf(stderr, "%s\n", d.status().message().c_str()), 1;
     dark.Add(d->rate_hz / off.dark_count_rate_hz - 1, d->rate_hz, off.dark_count_rate_hz, d->rate_sigma_hz);
   }
+  for (int seed = 0; seed < galvo_seeds; ++seed) {
+    const auto e = EvaluateGalvo(truth, seed);
+    if (!e) return std::fprintf(stderr, "galvo fit failed (seed %d)\n", seed), 1;
+    const calibration::GalvoModel t = GalvoTruth();
+    galvo.Add(e->rms_mm);
+    galvo_worst.Add(e->worst_mm);
+    galvo_distance.Add((e->fit.model.mirror_position.z() - t.mirror_position.z()) * 1e3,
+                       e->fit.model.mirror_position.z(), t.mirror_position.z(),
+                       e->fit.uncertainty.mirror_position.z());
+    galvo_gain.Add(e->fit.model.gain_x_deg_per_v / t.gain_x_deg_per_v - 1, e->fit.model.gain_x_deg_per_v,
+                   t.gain_x_deg_per_v, e->fit.uncertainty.gain_x_deg_per_v);
+  }
   std::printf(
       "calibration accuracy over %d seeds (truth: EMG sigma 20 ps tau 40 ps = FWHM %.2f ps, dead time "
       "40 ns, afterpulsing 3 %% tau 50 ns, 10 MHz)\n",
       seeds, true_fwhm);
   for (const Figure* f : {&fwhm, &fwhm2, &zero, &zero16, &dead, &after, &dark}) f->Print();
+  if (galvo_seeds > 0) {
+    std::printf("galvo over %d seeds (16 x 16 steps, 32 ps bins, two mirrors 12 mm apart, tilt 0.8 deg):\n",
+                galvo_seeds);
+    for (const Figure* f : {&galvo, &galvo_worst, &galvo_distance, &galvo_gain}) f->Print();
+  }
   return 0;
 }
