@@ -188,7 +188,11 @@ std::pair<int, int> PeakAndWidth(const std::vector<double>& h) {
 
 Result<CalibrationPart> CalibrateTiming(const CalibrateOptions& o, const SensorModel& current,
                                         bool irf_calibrated) {
-  UMBRA_ASSIGN_OR_RETURN(const Capture c, ReadCapture(o.input));
+  UMBRA_ASSIGN_OR_RETURN(Capture c, ReadCapture(o.input));
+  if (!o.wall_geometry.is_null()) {
+    UMBRA_ASSIGN_OR_RETURN(
+        c.geometry, GeometryWithCalibration(c.geometry, o.wall_geometry, "the calibration's galvo geometry"));
+  }
   const int nm = c.num_measurements(), n = c.time.bins;
   const double bin_ps = SecondsToPicoseconds(c.time.bin_width_s);
   const double start_ps = SecondsToPicoseconds(c.time.start_s);
@@ -466,7 +470,42 @@ Result<CalibrationState> ReadCalibrationState(const std::string& path) {
     UMBRA_ASSIGN_OR_RETURN(s.model, SensorModelFromJson(j.at("sensor_model"), path));
   }
   if (j.contains("calibrations") && j.at("calibrations").is_object()) s.calibrations = j.at("calibrations");
+  if (j.contains("geometry")) s.geometry = j.at("geometry");
   return s;
+}
+
+Result<std::vector<Eigen::Vector3d>> WallPointsFromJson(const nlohmann::json& j, const std::string& what,
+                                                        size_t count) {
+  if (!j.is_array() || j.size() != count)
+    return InvalidArgumentError(
+        fmt::format("{} has {} points for a capture of {}", what, j.is_array() ? j.size() : 0, count));
+  std::vector<Eigen::Vector3d> points;
+  for (const auto& p : j) {
+    if (!p.is_array() || p.size() != 3 || !p[0].is_number() || !p[1].is_number() || !p[2].is_number())
+      return InvalidArgumentError(what + ": every point must be [x, y, z] in metres");
+    points.emplace_back(p[0].get<double>(), p[1].get<double>(), p[2].get<double>());
+  }
+  return points;
+}
+
+Result<ScanGeometry> GeometryWithCalibration(const ScanGeometry& geometry, const nlohmann::json& g,
+                                             const std::string& file) {
+  ScanGeometry out = geometry;
+  UMBRA_ASSIGN_OR_RETURN(out.laser_points,
+                         WallPointsFromJson(g.value("laser_points", nlohmann::json()),
+                                            file + ": geometry.laser_points", geometry.laser_points.size()));
+  if (!geometry.sensor_points.empty() && g.contains("sensor_points")) {
+    UMBRA_ASSIGN_OR_RETURN(out.sensor_points,
+                           WallPointsFromJson(g["sensor_points"], file + ": geometry.sensor_points",
+                                              geometry.sensor_points.size()));
+  }
+  for (const char* key : {"laser_origin", "sensor_origin"})
+    if (g.contains(key)) {
+      UMBRA_ASSIGN_OR_RETURN(const auto origin, WallPointsFromJson(nlohmann::json::array({g[key]}),
+                                                                   file + ": geometry." + key, 1));
+      (std::string(key) == "laser_origin" ? out.laser_origin : out.sensor_origin) = origin[0];
+    }
+  return out;
 }
 
 Status MergeCalibration(const std::string& path, CalibrationKind kind, const std::string& input,

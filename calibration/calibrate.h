@@ -15,8 +15,12 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <vector>
+
+#include <Eigen/Core>
 
 #include "calibration/fit_plot.h"
+#include "core/scan_geometry.h"
 #include "core/sensor_model.h"
 #include "core/status.h"
 
@@ -35,6 +39,9 @@ struct CalibrateOptions {
   double max_reduced_chi2 = 3.0;           // T2 kinds: the steady-light check (InterArrivalFitOptions)
   double galvo_mirror_separation_m = 0.0;  // galvo: X to Y mirror (the data sheet's), held
   bool galvo_fit_tilt = false;             // galvo: fit the wall's tilt about the galvo's y axis
+  // timing: cal.json's `geometry` (the galvo kind's wall points; null: none), whose wall legs are used
+  // instead of the capture's points.
+  nlohmann::json wall_geometry;
   Status Validate() const;
 };
 
@@ -61,7 +68,17 @@ Status MergeCalibration(const std::string& path, CalibrationKind kind, const std
 struct CalibrationState {
   SensorModel model;
   nlohmann::json calibrations = nlohmann::json::object();
+  nlohmann::json geometry;  // the galvo kind's (null when absent)
 };
 Result<CalibrationState> ReadCalibrationState(const std::string& path);
+
+// `count` wall points [x, y, z] (metres) of a cal.json `geometry` key; `what` names the key in errors.
+Result<std::vector<Eigen::Vector3d>> WallPointsFromJson(const nlohmann::json& points, const std::string& what,
+                                                        size_t count);
+
+// A capture's geometry with cal.json's `geometry` (laser, sensor points and origins) put in; errors name
+// `file` and the key whose size does not match.
+Result<ScanGeometry> GeometryWithCalibration(const ScanGeometry& geometry, const nlohmann::json& calibrated,
+                                             const std::string& file);
 
 }  // namespace umbra::calibration

@@ -2,28 +2,11 @@
 
 #include <fmt/format.h>
 
+#include "calibration/calibrate.h"
 #include "core/json_io.h"
 #include "core/units.h"
 
 namespace umbra::tools {
-
-namespace {
-
-Result<std::vector<Eigen::Vector3d>> PointsOf(const nlohmann::json& j, const std::string& what,
-                                              size_t expected) {
-  if (!j.is_array() || j.size() != expected)
-    return InvalidArgumentError(
-        fmt::format("{} has {} points for a capture of {}", what, j.is_array() ? j.size() : 0, expected));
-  std::vector<Eigen::Vector3d> points;
-  for (const auto& p : j) {
-    if (!p.is_array() || p.size() != 3 || !p[0].is_number() || !p[1].is_number() || !p[2].is_number())
-      return InvalidArgumentError(what + ": every point must be [x, y, z] in metres");
-    points.emplace_back(p[0].get<double>(), p[1].get<double>(), p[2].get<double>());
-  }
-  return points;
-}
-
-}  // namespace
 
 Result<CalibrationFile> ReadCalibrationFile(const std::string& path) {
   CalibrationFile cal;
@@ -45,23 +28,8 @@ Status ApplyCalibration(const CalibrationFile& cal, Capture* capture) {
                                               name, values->size(), points));
   ScanGeometry geometry = capture->geometry;
   if (cal.json.contains("geometry")) {
-    const nlohmann::json& g = cal.json["geometry"];
-    auto laser = PointsOf(g.value("laser_points", nlohmann::json()), cal.path + ": geometry.laser_points",
-                          geometry.laser_points.size());
-    if (!laser.ok()) return laser.status();
-    geometry.laser_points = *laser;
-    if (!geometry.sensor_points.empty() && g.contains("sensor_points")) {
-      auto sensor =
-          PointsOf(g["sensor_points"], cal.path + ": geometry.sensor_points", geometry.sensor_points.size());
-      if (!sensor.ok()) return sensor.status();
-      geometry.sensor_points = *sensor;
-    }
-    for (const char* key : {"laser_origin", "sensor_origin"})
-      if (g.contains(key)) {
-        auto origin = PointsOf(nlohmann::json::array({g[key]}), cal.path + ": geometry." + key, 1);
-        if (!origin.ok()) return origin.status();
-        (std::string(key) == "laser_origin" ? geometry.laser_origin : geometry.sensor_origin) = (*origin)[0];
-      }
+    UMBRA_ASSIGN_OR_RETURN(geometry,
+                           calibration::GeometryWithCalibration(geometry, cal.json["geometry"], cal.path));
   }
   TimeAxis time = capture->time;
   double shift_ps = 0;

@@ -56,6 +56,8 @@ class CalibrateCommand : public Command {
       return InvalidArgumentError("--plot: the galvo calibration reports its residuals, it draws no plot");
     UMBRA_ASSIGN_OR_RETURN(const calibration::CalibrationState state,
                            calibration::ReadCalibrationState(output_));
+    // The timing kind measures the wall legs with the galvo kind's wall points where cal.json has them.
+    if (options_.kind == calibration::CalibrationKind::kTiming) options_.wall_geometry = state.geometry;
     UMBRA_ASSIGN_OR_RETURN(const calibration::CalibrationPart part,
                            calibration::Calibrate(options_, state.model, state.calibrations.contains("irf")));
     if (!plot_.empty() && part.plot) UMBRA_RETURN_IF_ERROR(calibration::WriteFitPlot(plot_, *part.plot));

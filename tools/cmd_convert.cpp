@@ -3,12 +3,14 @@
 #include <fmt/format.h>
 
 #include <filesystem>
+#include <optional>
 
 #include "acquisition/ptu_capture.h"
 #include "acquisition/ptu_file.h"
 #include "core/capture_io.h"
 #include "core/capture_summary.h"
 #include "core/file_paths.h"
+#include "tools/calibrated_capture.h"
 #include "tools/command.h"
 #include "tools/option_checks.h"
 
@@ -33,7 +35,8 @@ class ConvertCommand : public Command {
     sub.add_option(
         "--calibration", calibration_,
         "cal.json of `umbra calibrate`: its sensor model travels with the capture (raw counts kept; "
-        "reconstruction applies it)");
+        "reconstruction applies it), the time axis is aligned to the wall (time_zero_ps) and the wall "
+        "points come from the galvo fit (geometry)");
     sub.add_flag("--tal-only", write_options_.tal_only,
                  "write only tal's datasets (no /umbra group) so tal's Python reader opens the file; drops "
                  "Umbra's extras (docs/formats.md)");
@@ -48,6 +51,11 @@ class ConvertCommand : public Command {
     std::error_code ec;
     if (!out_dir.empty() && !std::filesystem::is_directory(out_dir, ec))
       return NotFoundError(output_ + ": folder '" + out_dir.string() + "' does not exist");
+    // The calibration is read first: a bad file costs no conversion.
+    std::optional<CalibrationFile> calibration;
+    if (!calibration_.empty()) {
+      UMBRA_ASSIGN_OR_RETURN(calibration, ReadCalibrationFile(calibration_));
+    }
     Capture capture;
     std::string format;
     if (acquisition::IsPtuFile(input_)) {
@@ -62,7 +70,7 @@ class ConvertCommand : public Command {
       UMBRA_ASSIGN_OR_RETURN(format, DetectCaptureFormat(input_));
       UMBRA_ASSIGN_OR_RETURN(capture, ReadCapture(input_, read_options_));
     }
-    if (!calibration_.empty()) UMBRA_RETURN_IF_ERROR(AttachCalibration(calibration_, &capture));
+    if (calibration) UMBRA_RETURN_IF_ERROR(ApplyCalibration(*calibration, &capture));
     UMBRA_RETURN_IF_ERROR(WriteCapture(capture, output_, write_options_));
     nlohmann::json summary = {{"input", input_},
                               {"input_format", format},
@@ -76,19 +84,6 @@ class ConvertCommand : public Command {
   }
 
  private:
-  // The calibration's sensor model, its per-point parts checked against the capture's points.
-  static Status AttachCalibration(const std::string& path, Capture* capture) {
-    UMBRA_ASSIGN_OR_RETURN(const SensorModel model, ReadSensorModelFile(path));
-    const size_t points = static_cast<size_t>(capture->num_measurements());
-    for (const auto& [name, values] :
-         {std::pair{"gain", &model.gain}, {"time_offset_ps", &model.time_offset_ps}})
-      if (!values->empty() && values->size() != points)
-        return InvalidArgumentError(fmt::format("{}: {} has {} values for a capture of {} points", path, name,
-                                                values->size(), points));
-    capture->sensor_model = model;
-    return Status::Ok();
-  }
-
   std::string input_, output_, plan_, calibration_;
   CaptureReadOptions read_options_;
   WriteCaptureOptions write_options_;

@@ -3,10 +3,12 @@
 // close to the lab's wall points (docs/calibration.md gives the figures and why they differ).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
+#include "core/capture_io.h"
 #include "core/json_io.h"
 #include "tests/support/test_support.h"
 
@@ -34,6 +36,22 @@ TEST(CalibrateGalvo, RealFolderBothPathsIntoCalJson) {
     EXPECT_NEAR(std::abs(g["model"]["gain_x_deg_per_v"].get<double>()), 4.0, 0.6) << path;
   }
   EXPECT_TRUE((*j)["calibrations"].contains("galvo"));
+  // `convert --calibration` puts the fitted wall points into the capture, raw counts kept.
+  r = testing::RunUmbra({"convert", testing::SharedDataPath("galvo-nonconfocal"), dir.file("calibrated.h5"),
+                         "--calibration", cal});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  auto lab = ReadCapture(testing::SharedDataPath("galvo-nonconfocal"));
+  auto calibrated = ReadCapture(dir.file("calibrated.h5"));
+  ASSERT_TRUE(lab.ok() && calibrated.ok());
+  EXPECT_EQ(calibrated->raw_counts, lab->raw_counts);
+  double moved = 0;
+  for (int m = 0; m < 4096; ++m) {
+    const auto& p = (*j)["geometry"]["laser_points"][m];
+    const Eigen::Vector3d fitted(p[0].get<double>(), p[1].get<double>(), p[2].get<double>());
+    EXPECT_LT((calibrated->geometry.laser_points[m] - fitted).norm(), 1e-6) << m;
+    moved = std::max(moved, (calibrated->geometry.laser_points[m] - lab->geometry.laser_points[m]).norm());
+  }
+  EXPECT_GT(moved, 0.01);  // the fit differs from the lab's points by centimetres (docs/calibration.md)
   // A folder without the scans: one error naming what is missing, nothing written.
   r = testing::RunUmbra(
       {"calibrate", "--kind", "galvo", "--in", dir.path(), "--out", dir.file("other.json")});

@@ -12,6 +12,7 @@
 #include "core/capture_io.h"
 #include "core/json_io.h"
 #include "core/tttr/event_codec.h"
+#include "core/units.h"
 #include "sim/photon_sampler.h"
 #include "tests/support/test_support.h"
 
@@ -159,6 +160,14 @@ TEST(Calibrate, TimingAndGainOfASimulatedScan) {
   EXPECT_EQ(calibrated->sensor_model->time_offset_ps.size(), 16u);
   EXPECT_EQ(calibrated->sensor_model->gain, g);
   EXPECT_EQ(calibrated->histograms, c.histograms);
+  // The time axis is moved by the mean time zero (the wall returns land at t = 0 on average) and the mean
+  // leaves the per-point offsets, so that axis + offset still put each return where it was measured.
+  double mean_zero = 0;
+  for (double z : zeros) mean_zero += z / 16;
+  EXPECT_NEAR(SecondsToPicoseconds(calibrated->time.start_s), -mean_zero, 1e-6);
+  const auto offsets_fit = timing->sensor_model["time_offset_ps"].get<std::vector<double>>();
+  for (int p = 0; p < 16; ++p)
+    EXPECT_NEAR(calibrated->sensor_model->time_offset_ps[p], offsets_fit[p] - mean_zero, 1e-9) << p;
   // A calibration of another scan (4 points) does not fit this one.
   CalibrationPart other;
   other.sensor_model["gain"] = std::vector<double>(4, 1.0);
