@@ -65,17 +65,24 @@ Result<PhotonSampler> PhotonSampler::Create(std::span<const double> expected_per
   if (s.bin_start_ps_ < 0.0 || s.bin_start_ps_ + time.bins * s.bin_width_ps_ > s.period_ps_ * (1 + 1e-9))
     return InvalidArgumentError("photon sampler: the histogram window must lie within one laser period");
 
-  // Signal (with IRF, offset, gain) + background per pulse.
+  // Signal (with IRF, offset, gain) per pulse in the window's bins.
   std::vector<double> lambda(expected_per_pulse.begin(), expected_per_pulse.end());
   if (options.apply_irf) ConvolveIrf(model.irf, time, std::span<double>(lambda));
   ShiftHistogram(lambda, model.time_offset_ps_at(measurement) / s.bin_width_ps_);
-  const double pulses_per_exposure = model.laser_repetition_rate_hz * model.exposure_s;
   double total = 0.0;
   for (double& v : lambda) {
-    v = std::max(0.0, v * model.gain_at(measurement) + model.background_counts_per_bin / pulses_per_exposure);
+    v = std::max(0.0, v * model.gain_at(measurement));
     total += v;
   }
-  const double dark = model.dark_count_rate_hz / model.laser_repetition_rate_hz;
+  // Dark counts and the ambient background (background_counts_per_bin of every bin of the period, not only
+  // the window's) arrive all round the laser period: counts outside a window shorter than the period still
+  // leave the detector dead inside it, as the stationary pile-up model (sensor_response.h) has them.
+  const double pulses_per_exposure = model.laser_repetition_rate_hz * model.exposure_s;
+  const double background_per_pulse =
+      pulses_per_exposure > 0.0
+          ? model.background_counts_per_bin / pulses_per_exposure * (s.period_ps_ / s.bin_width_ps_)
+          : 0.0;
+  const double dark = model.dark_count_rate_hz / model.laser_repetition_rate_hz + background_per_pulse;
   s.photons_per_pulse_ = total + dark;
   s.gap_scale_ = s.photons_per_pulse_ > 0.0 ? 0x1.0p24 / s.photons_per_pulse_ : 0.0;
   s.afterpulse_rate_ = -std::log1p(-model.afterpulsing_probability);

@@ -35,8 +35,8 @@ struct PhotonSamplerOptions {
 struct PhotonSamplerStats {
   std::int64_t pulses = 0;
   std::int64_t detections = 0;  // events emitted
-  std::int64_t signal = 0;      // of which signal + background photons (afterpulses: `afterpulses`)
-  std::int64_t dark = 0;
+  std::int64_t signal = 0;      // of which signal photons (afterpulses: `afterpulses`)
+  std::int64_t dark = 0;        // of which dark counts and ambient background (all round the period)
   std::int64_t afterpulses = 0;
   std::int64_t lost_to_dead_time = 0;
 };

@@ -134,6 +134,27 @@ TEST(PhotonSampler, ExpectedCountsMatchTheSamplerForAShortDeadTime) {
   EXPECT_LT(paralysable / sampled, 0.98) << paralysable << " " << sampled;
 }
 
+// Ambient background arrives all round the laser period, as dark counts do: in a 2 ns window of a 100 ns
+// period, the background outside the window leaves a 40 ns dead time dead at the window's start in about 4 %
+// of the pulses. The sampler and the stationary model (ExpectedCounts) agree on it.
+TEST(PhotonSampler, BackgroundOutsideAShortWindowCausesDeadTimeAsInTheStationaryModel) {
+  SensorModel m = SensorModel::Ideal();
+  m.dead_time_ns = 40;
+  m.exposure_s = 1.0;                                                                         // 1e7 pulses
+  const TimeAxis axis{40, PicosecondsToSeconds(50.0), PicosecondsToSeconds(10000.0), false};  // 10-12 ns
+  const double pulses = m.laser_repetition_rate_hz * m.exposure_s;
+  m.background_counts_per_bin = 5e-5 * pulses;  // 0.1 photons per period, 0.002 in the window
+  std::vector<double> per_pulse(40, 0.0);
+  for (int b = 0; b < 40; ++b) per_pulse[b] = 0.01 * std::exp(-0.5 * std::pow((b - 20) / 3.0, 2)) / 7.52;
+  const ExpectedAndSampled r = ExpectAndSample(m, axis, per_pulse, 21);
+  const double sampled = Sum(r.sampled), stationary = Sum(r.expected);
+  double photons = 0;  // what a detector without dead time would count in the window
+  for (int b = 0; b < 40; ++b) photons += (per_pulse[b] + 5e-5) * pulses;
+  EXPECT_NEAR(stationary / sampled, 1.0, 3 / std::sqrt(sampled)) << sampled << " " << stationary;
+  EXPECT_LT(sampled / photons, 0.97) << "the outside background must make the detector dead in the window";
+  EXPECT_GT(sampled / photons, 0.94);
+}
+
 TEST(PhotonSampler, DeadTimeCarriesAcrossPulses) {
   SensorModel m = SensorModel::Ideal();
   m.laser_repetition_rate_hz = 1e9;  // 1 ns period, a 3.2 ns window would not fit: use 8 bins
