@@ -1,5 +1,6 @@
 umbra_add_library(calibration
   SOURCES
+    afterpulse_tail_fit.cpp
     bitmap_font.cpp
     calibrate.cpp
     fit_plot.cpp

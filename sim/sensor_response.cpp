@@ -24,13 +24,8 @@ Status SensorSimulationOptions::Validate() const {
 // ---------------------------------------------------------------------------------------------------------
 // Expected counts.
 
-namespace {
-
-// Afterpulses (with cascades) of the detections `det` in the histogram window, folded into the laser period:
-// each detection at t triggers one with probability p at t + dead + Exp(tau) (after the detector recovers).
-// The window starts at bin `window_start` of a period of `period_bins` bins.
 std::vector<double> Afterpulses(std::span<const double> det, double p, double tau_bins, int dead_bins,
-                                int period_bins, int window_start) {
+                                int period_bins, int window_start, bool cascade) {
   const int n = static_cast<int>(det.size());
   std::vector<double> total(n, 0.0);
   if (p <= 0.0 || period_bins <= 0) return total;
@@ -43,7 +38,7 @@ std::vector<double> Afterpulses(std::span<const double> det, double p, double ta
   for (int b = 0; b < n; ++b) source[wrap(window_start + b)] += det[b];
   double det_sum = 0.0;
   for (double v : det) det_sum += v;
-  for (int generation = 0; generation < 64; ++generation) {
+  for (int generation = 0; generation < (cascade ? 64 : 1); ++generation) {
     // response = p * K (circularly) applied to source, K the exponential kernel delayed by dead_bins:
     // y[j] = a y[j-1] + (1 - a) x[j - dead], periodic steady state.
     auto pass = [&](double y0) {
@@ -69,6 +64,8 @@ std::vector<double> Afterpulses(std::span<const double> det, double p, double ta
   }
   return total;
 }
+
+namespace {
 
 // The stationary detection probabilities q_b = arrive_b (1 - dead_b) of a non-paralysable detector on the
 // periodic axis (see StationaryDetectionProbability), swept around the period until they repeat; bins

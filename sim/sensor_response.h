@@ -58,6 +58,14 @@ void ConvolveIrf(const Irf& irf, const TimeAxis& time, std::span<float> histogra
 // The same for one histogram in double.
 void ConvolveIrf(const Irf& irf, const TimeAxis& time, std::span<double> histogram);
 
+// Afterpulses of the detections `det` in the histogram window, folded into the laser period: each detection
+// at t triggers one with probability p at t + dead + Exp(tau) (after the detector recovers), tau and dead in
+// bins, the window starting at bin `window_start` of a period of `period_bins` bins. With `cascade` the
+// afterpulses trigger their own (the expected afterpulses of primary detections); without, `det` already
+// holds every detection (a measured histogram) and one generation is their expected afterpulses.
+std::vector<double> Afterpulses(std::span<const double> det, double p, double tau_bins, int dead_bins,
+                                int period_bins, int window_start, bool cascade = true);
+
 // Coates (1968) pile-up: detection probabilities per pulse from the expected photons per pulse and bin, for
 // a dead time of `dead_bins` bins (>= bins: at most one detection per pulse).
 std::vector<double> CoatesDetectionProbability(std::span<const double> photons_per_pulse, int dead_bins);

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "calibration/afterpulse_tail_fit.h"
 #include "calibration/galvo_fit.h"
 #include "calibration/galvo_recording.h"
 #include "calibration/inter_arrival_fit.h"
@@ -161,6 +162,7 @@ int main(int argc, char** argv) {
   Figure dead{"dead time (1 MHz steady, 0.5 s)", "within 5 % relative", 0.05, {}};
   Figure after{"afterpulsing probability (same)", "within 10 % relative", 0.10, {}};
   Figure dark{"dark count rate (laser off, 2 s)", "within 5 % relative", 0.05, {}};
+  Figure tail{"afterpulsing from a T3 tail (5 %, 2 s)", "within 10 % relative", 0.10, {}};
   Figure galvo{"galvo mapping rms (16x16, 1e3 counts)", "within 1 mm", 1.0, {}};
   Figure galvo_worst{"galvo mapping, worst point", "(1 mm, read per point)", 1.0, {}};
   Figure galvo_distance{"galvo mirror distance (mm)", "(no target; coverage)", 1e9, {}};
@@ -249,6 +251,28 @@ int main(int argc, char** argv) {
         calibration::InterArrivalHistogram::FromTimes(*dark_times, 2000.0, 200'000), {}, "sim dark");
     if (!d.ok()) return std::fprintf(stderr, "%s\n", d.status().message().c_str()), 1;
     dark.Add(d->rate_hz / off.dark_count_rate_hz - 1, d->rate_hz, off.dark_count_rate_hz, d->rate_sigma_hz);
+
+    // Afterpulsing from the tail after a strong peak: T3 microtimes over the whole period (100 ps bins),
+    // 5 % photons per pulse for 2 s.
+    {
+      TimeAxis period;
+      period.bins = 1000, period.bin_width_s = 100e-12, period.start_s = 0.0;
+      std::vector<double> peak(period.bins, 0.0);
+      peak[100] = 0.05;
+      SensorModel exposed = truth;
+      const std::int64_t tail_pulses = 20'000'000;
+      exposed.exposure_s = tail_pulses / truth.laser_repetition_rate_hz;
+      options.seed = 6000 + seed;
+      auto ht = sim::SampleHistogram(peak, period, exposed, tail_pulses, options);
+      if (!ht.ok()) return 1;
+      calibration::AfterpulseTailFitOptions to;
+      to.dead_time_ns = truth.dead_time_ns;
+      to.period_ps = 1e12 / truth.laser_repetition_rate_hz;
+      auto t = calibration::FitAfterpulseTail(*ht, 100.0, to, "sim T3");
+      if (!t.ok()) return std::fprintf(stderr, "%s\n", t.status().message().c_str()), 1;
+      tail.Add(t->probability / truth.afterpulsing_probability - 1, t->probability,
+               truth.afterpulsing_probability, t->probability_sigma);
+    }
   }
   for (int seed = 0; seed < galvo_seeds; ++seed) {
     const auto e = EvaluateGalvo(truth, seed);
@@ -266,7 +290,7 @@ int main(int argc, char** argv) {
       "calibration accuracy over %d seeds (truth: EMG sigma 20 ps tau 40 ps = FWHM %.2f ps, dead time "
       "40 ns, afterpulsing 3 %% tau 50 ns, 10 MHz)\n",
       seeds, true_fwhm);
-  for (const Figure* f : {&fwhm, &fwhm2, &zero, &zero16, &dead, &after, &dark}) f->Print();
+  for (const Figure* f : {&fwhm, &fwhm2, &zero, &zero16, &dead, &after, &dark, &tail}) f->Print();
   if (galvo_seeds > 0) {
     std::printf("galvo over %d seeds (16 x 16 steps, 32 ps bins, two mirrors 12 mm apart, tilt 0.8 deg):\n",
                 galvo_seeds);

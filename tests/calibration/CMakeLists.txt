@@ -1,5 +1,6 @@
 umbra_add_test(calibration_test
   SOURCES
+    afterpulse_tail_fit_test.cpp
     calibrate_galvo_test.cpp
     calibrate_test.cpp
     galvo_fit_test.cpp
