@@ -18,10 +18,14 @@ struct TailProblem {
   std::vector<int> bins;  // the fitted bins (outside the peak)
   int dead_bins = 0;
   int period_bins = 0;
+  std::vector<double> live;  // 1 - D_b
 
-  // K_tau * d in every bin.
+  // (1 - D_b) (K_tau * d)_b in every bin.
   std::vector<double> Kernel(double tau_bins) const {
-    return sim::Afterpulses(counts, 1.0, tau_bins, dead_bins, period_bins, 0, /*cascade=*/false);
+    std::vector<double> k =
+        sim::Afterpulses(counts, 1.0, tau_bins, dead_bins, period_bins, 0, /*cascade=*/false);
+    for (size_t b = 0; b < k.size(); ++b) k[b] *= live[b];
+    return k;
   }
 };
 
@@ -32,7 +36,7 @@ struct LinearFit {
 double LogLikelihood(const TailProblem& t, const std::vector<double>& a, double background, double p) {
   double l = 0.0;
   for (int b : t.bins) {
-    const double mu = background + p * a[b];
+    const double mu = background * t.live[b] + p * a[b];
     l += (t.counts[b] > 0 ? t.counts[b] * std::log(mu) : 0.0) - mu;
   }
   return l;
@@ -49,8 +53,8 @@ LinearFit FitLinear(const TailProblem& t, const std::vector<double>& a) {
     Eigen::Vector2d g = Eigen::Vector2d::Zero();
     Eigen::Matrix2d h = Eigen::Matrix2d::Zero();
     for (int b : t.bins) {
-      const double mu = f.background + f.probability * a[b];
-      const Eigen::Vector2d d(1.0, a[b]);
+      const double mu = f.background * t.live[b] + f.probability * a[b];
+      const Eigen::Vector2d d(t.live[b], a[b]);
       g += (t.counts[b] / mu - 1.0) * d;
       h += (std::max(t.counts[b], 0.5) / (mu * mu)) * d * d.transpose();
     }
@@ -78,7 +82,9 @@ Status AfterpulseTailFitOptions::Validate() const {
     return InvalidArgumentError(
         "afterpulsing from a T3 tail needs the dead time (calibrate --kind deadtime into the same cal.json "
         "first): the afterpulses start a dead time after the peak");
-  if (!(period_ps > 0)) return InvalidArgumentError("afterpulse tail fit: the laser period must be positive");
+  if (!(period_ps > 0) || !(pulses > 0))
+    return InvalidArgumentError(
+        "afterpulse tail fit: the laser period and the number of pulses must be positive");
   if (!(min_peak_counts > 0) || !(max_sigma > 0))
     return InvalidArgumentError("afterpulse tail fit: min_peak_counts and max_sigma must be positive");
   return Status::Ok();
@@ -136,6 +142,19 @@ Result<AfterpulseTailFitSummary> FitAfterpulseTail(std::span<const double> count
   t.dead_bins = static_cast<int>(std::llround(options.dead_time_ns * 1e3 / bin_width_ps));
   for (int b = 0; b < n; ++b)
     if (!in_peak[b]) t.bins.push_back(b);
+  // D_b: the detections per pulse in the dead time before bin b (wrapped over the period), the bin a whole
+  // dead time back counting half (its detections' dead time ends inside bin b).
+  t.live.assign(n, 1.0);
+  {
+    double window = 0.0;  // detections in bins (b - dead_bins, b)
+    for (int k = 1; k < std::min(t.dead_bins, n); ++k) window += counts[((-k) % n + n) % n];
+    for (int b = 0; b < n; ++b) {
+      const double edge = 0.5 * counts[((b - t.dead_bins) % n + n) % n];
+      t.live[b] = std::max(0.0, 1.0 - (window + edge) / options.pulses);
+      window += counts[b];
+      if (t.dead_bins > 1 && t.dead_bins <= n) window -= counts[((b + 1 - t.dead_bins) % n + n) % n];
+    }
+  }
   if (static_cast<int>(t.bins.size()) < 16)
     return InvalidArgumentError(source + ": the peak fills the period; no tail is left to fit");
 
@@ -172,8 +191,8 @@ Result<AfterpulseTailFitSummary> FitAfterpulseTail(std::span<const double> count
   s.model_counts.assign(counts.begin(), counts.end());
   double deviance = 0.0;
   for (int b : t.bins) {
-    const double mu = fit.background + fit.probability * kernel[b];
-    const Eigen::Vector3d d(1.0, kernel[b], fit.probability * (up[b] - down[b]) / (2 * dt));
+    const double mu = fit.background * t.live[b] + fit.probability * kernel[b];
+    const Eigen::Vector3d d(t.live[b], kernel[b], fit.probability * (up[b] - down[b]) / (2 * dt));
     info += d * d.transpose() / mu;
     s.model_counts[b] = mu;
     const double y = counts[b];

@@ -268,6 +268,7 @@ int main(int argc, char** argv) {
       calibration::AfterpulseTailFitOptions to;
       to.dead_time_ns = truth.dead_time_ns;
       to.period_ps = 1e12 / truth.laser_repetition_rate_hz;
+      to.pulses = static_cast<double>(tail_pulses);
       auto t = calibration::FitAfterpulseTail(*ht, 100.0, to, "sim T3");
       if (!t.ok()) return std::fprintf(stderr, "%s\n", t.status().message().c_str()), 1;
       tail.Add(t->probability / truth.afterpulsing_probability - 1, t->probability,

@@ -36,8 +36,9 @@ std::vector<double> T3Histogram(const SensorModel& m, double per_pulse, std::int
   return h.ok() ? *h : std::vector<double>(kBins, 0.0);
 }
 
-AfterpulseTailFitOptions Options() {
+AfterpulseTailFitOptions Options(double pulses) {
   AfterpulseTailFitOptions o;
+  o.pulses = pulses;
   o.dead_time_ns = 40;
   o.period_ps = 1e5;
   return o;
@@ -47,7 +48,7 @@ TEST(AfterpulseTailFit, ProbabilityAndDelayFromTheTailAfterAStrongPeak) {
   // 5 % photons per pulse for 2 s: 1e6 peak counts, about 3e4 afterpulses in the tail.
   for (unsigned seed : {1u, 2u, 3u}) {
     const std::vector<double> h = T3Histogram(Detector(0.03), 0.05, 20'000'000, seed);
-    auto s = FitAfterpulseTail(h, 100.0, Options(), "sim T3");
+    auto s = FitAfterpulseTail(h, 100.0, Options(2e7), "sim T3");
     ASSERT_TRUE(s.ok()) << s.status().message();
     EXPECT_NEAR(s->probability, 0.03, 0.003) << s->BriefReport();  // within 10 %
     EXPECT_NEAR(s->probability, 0.03, 4 * s->probability_sigma) << s->BriefReport();
@@ -56,7 +57,7 @@ TEST(AfterpulseTailFit, ProbabilityAndDelayFromTheTailAfterAStrongPeak) {
   }
   // No afterpulsing: p consistent with zero.
   const std::vector<double> h = T3Histogram(Detector(0.0), 0.05, 5'000'000, 4);
-  auto s = FitAfterpulseTail(h, 100.0, Options(), "sim T3");
+  auto s = FitAfterpulseTail(h, 100.0, Options(5e6), "sim T3");
   ASSERT_TRUE(s.ok()) << s.status().message();
   EXPECT_LT(s->probability, 3 * s->probability_sigma + 1e-4) << s->BriefReport();
 }
@@ -64,16 +65,16 @@ TEST(AfterpulseTailFit, ProbabilityAndDelayFromTheTailAfterAStrongPeak) {
 TEST(AfterpulseTailFit, RecordingsThatCannotSupportItSayWhatIsNeeded) {
   // A weak peak (0.1 % for 0.1 s: 1000 counts).
   const std::vector<double> weak = T3Histogram(Detector(0.03), 0.001, 1'000'000, 5);
-  auto s = FitAfterpulseTail(weak, 100.0, Options(), "weak.ptu");
+  auto s = FitAfterpulseTail(weak, 100.0, Options(1e6), "weak.ptu");
   ASSERT_FALSE(s.ok());
   EXPECT_NE(s.status().message().find("strong peak"), std::string::npos) << s.status().message();
   // A window shorter than the period.
   const std::vector<double> cut(weak.begin(), weak.begin() + 500);
-  s = FitAfterpulseTail(cut, 100.0, Options(), "cut.ptu");
+  s = FitAfterpulseTail(cut, 100.0, Options(1e6), "cut.ptu");
   ASSERT_FALSE(s.ok());
   EXPECT_NE(s.status().message().find("whole period"), std::string::npos) << s.status().message();
   // No dead time known.
-  AfterpulseTailFitOptions o = Options();
+  AfterpulseTailFitOptions o = Options(1e6);
   o.dead_time_ns = 0;
   EXPECT_NE(FitAfterpulseTail(weak, 100.0, o, "x").status().message().find("--kind deadtime"),
             std::string::npos);
