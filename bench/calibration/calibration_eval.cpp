@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <limits>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -35,6 +36,22 @@ struct Figure {
     if (std::abs(estimate - truth) <= sigma) ++covered;
   }
   void Add(double error) { errors.push_back(std::abs(error)); }  // a figure without an uncertainty
+  // The seed of the largest error, its error in its own standard deviations and a note on it.
+  int worst_seed = -1;
+  double worst_z = 0.0;
+  std::string worst_note;
+  // After Add: `z` the last error in its own standard deviations.
+  int beyond_3_sigma = 0;
+  void Track(int seed, double z, const std::string& note) {
+    if (std::abs(z) > 3) ++beyond_3_sigma;
+    if (errors.back() >= *std::max_element(errors.begin(), errors.end()))
+      worst_seed = seed, worst_z = std::abs(z), worst_note = note;
+  }
+  void PrintWorst() const {
+    if (worst_seed >= 0)
+      std::printf("  worst seed of '%s': seed %d, %.2f sigma off; %s; %d of %zu seeds beyond 3 sigma\n",
+                  name.c_str(), worst_seed, worst_z, worst_note.c_str(), beyond_3_sigma, errors.size());
+  }
   void Print() const {
     if (errors.empty()) return;
     std::vector<double> e = errors;
@@ -150,6 +167,33 @@ std::optional<GalvoEvaluation> EvaluateGalvo(const SensorModel& detector, int se
   return e;
 }
 
+// Poisson deviance of `counts` against a fit's expected counts (over the bins the fit covers).
+double Deviance(std::span<const double> counts, std::span<const double> model) {
+  double d = 0.0;
+  for (size_t k = 0; k < counts.size() && k < model.size(); ++k)
+    if (model[k] > 0)
+      d +=
+          2.0 * ((counts[k] > 0 ? counts[k] * std::log(counts[k] / model[k]) : 0.0) - (counts[k] - model[k]));
+  return d;
+}
+
+// Is a fit's miss a local minimum? The deviance of the free fit against that of the true shape (offset,
+// counts and background refitted): the fit below the truth means the data themselves favour its shape.
+std::string AgainstTruth(std::span<const double> t, std::span<const double> counts,
+                         const calibration::IrfFitSummary& fit, const Irf& truth) {
+  calibration::IrfFitOptions at_truth;
+  at_truth.fix_shape = true;
+  at_truth.shape = truth;
+  auto f = calibration::FitIrf(t, counts, at_truth);
+  if (!f.ok()) return "the truth's refit failed: " + f.status().message();
+  const double free = Deviance(counts, fit.model_counts), fixed = Deviance(counts, f->model_counts);
+  char line[200];
+  std::snprintf(line, sizeof line, "deviance of the fit %.2f, at the true shape %.2f (%s)", free, fixed,
+                free <= fixed + 1e-6 ? "the data favour the fit: noise, no local minimum"
+                                     : "the truth fits better: a local minimum");
+  return line;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -206,6 +250,7 @@ int main(int argc, char** argv) {
       if (!f2.ok()) return std::fprintf(stderr, "%s\n", f2.status().message().c_str()), 1;
       const double truth2 = two.irf.fwhm_ps();
       fwhm2.Add(f2->fwhm_ps / truth2 - 1, f2->fwhm_ps, truth2, f2->fwhm_sigma_ps);
+      fwhm2.Track(seed, (f2->fwhm_ps - truth2) / f2->fwhm_sigma_ps, AgainstTruth(t, *h2, *f2, two.irf));
     }
     calibration::IrfFitOptions fixed;
     fixed.fix_shape = true;
@@ -213,6 +258,21 @@ int main(int argc, char** argv) {
     auto t0 = calibration::FitIrf(t, *h, fixed);
     if (!t0.ok()) return std::fprintf(stderr, "%s\n", t0.status().message().c_str()), 1;
     zero.Add(t0->irf.offset_ps - centre, t0->irf.offset_ps, centre, t0->uncertainty.offset_ps);
+    {
+      // The deviance at the true time zero (the fit's counts and background): above the fit's, the data
+      // themselves put the return there.
+      Irf at = t0->irf;
+      at.offset_ps = centre;
+      std::vector<double> model(t0->model_counts.size());
+      for (size_t k = 0; k < model.size(); ++k)
+        model[k] = t0->model_counts[k] > 0
+                       ? calibration::IrfModelCounts(at, t[k], 4.0, t0->total_counts, t0->background)
+                       : 0.0;
+      char note[200];
+      std::snprintf(note, sizeof note, "deviance of the fit %.2f, at the true time zero %.2f",
+                    Deviance(*h, t0->model_counts), Deviance(*h, model));
+      zero.Track(seed, (t0->irf.offset_ps - centre) / t0->uncertainty.offset_ps, note);
+    }
     // The same direct return in 16 ps bins (the LCT processing's bins): the return at bin 25's centre.
     {
       TimeAxis coarse = time;
@@ -292,6 +352,7 @@ int main(int argc, char** argv) {
       "40 ns, afterpulsing 3 %% tau 50 ns, 10 MHz)\n",
       seeds, true_fwhm);
   for (const Figure* f : {&fwhm, &fwhm2, &zero, &zero16, &dead, &after, &dark, &tail}) f->Print();
+  for (const Figure* f : {&fwhm2, &zero}) f->PrintWorst();
   if (galvo_seeds > 0) {
     std::printf("galvo over %d seeds (16 x 16 steps, 32 ps bins, two mirrors 12 mm apart, tilt 0.8 deg):\n",
                 galvo_seeds);
