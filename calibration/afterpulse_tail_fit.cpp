@@ -208,6 +208,12 @@ Result<AfterpulseTailFitSummary> FitAfterpulseTail(std::span<const double> count
   s.peak_counts = peak_counts;
   s.fitted_bins = static_cast<int>(t.bins.size());
   s.reduced_chi2 = deviance / std::max(1, s.fitted_bins - 3);
+  if (!(s.reduced_chi2 <= options.max_reduced_chi2))
+    return InvalidArgumentError(fmt::format(
+        "{}: the counts after the peak are not a flat background plus afterpulses (reduced chi^2 {:.2f} > "
+        "{:.2f}: a decay of the sample, a changing source?); afterpulsing from the tail needs a T3 recording "
+        "of a direct reflection (a strong, short peak) ({})",
+        source, s.reduced_chi2, options.max_reduced_chi2, s.BriefReport()));
   if (!(s.probability_sigma <= options.max_sigma))
     return InvalidArgumentError(fmt::format(
         "{}: the tail after the peak determines the afterpulsing probability only to +- {:.4f} (more than "

@@ -22,11 +22,12 @@
 namespace umbra::calibration {
 
 struct AfterpulseTailFitOptions {
-  double dead_time_ns = 0.0;     // from `--kind deadtime` (afterpulses start a dead time after the peak)
-  double period_ps = 0.0;        // the laser period the histogram covers
-  double pulses = 0.0;           // laser pulses (syncs) the histogram was recorded over
-  double min_peak_counts = 1e4;  // fewer in the peak: too few afterpulses to see
-  double max_sigma = 0.005;      // a p less certain than this (absolute) is refused as not measurable
+  double dead_time_ns = 0.0;      // from `--kind deadtime` (afterpulses start a dead time after the peak)
+  double period_ps = 0.0;         // the laser period the histogram covers
+  double pulses = 0.0;            // laser pulses (syncs) the histogram was recorded over
+  double min_peak_counts = 1e4;   // fewer in the peak: too few afterpulses to see
+  double max_sigma = 0.005;       // a p less certain than this (absolute) is refused as not measurable
+  double max_reduced_chi2 = 3.0;  // above: the tail is not background + afterpulses (a decay, a drift)
   Status Validate() const;
 };
 

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <tuple>
 
+#include "calibration/afterpulse_tail_fit.h"
 #include "calibration/galvo_fit.h"
 #include "calibration/galvo_recording.h"
 #include "calibration/inter_arrival_fit.h"
@@ -102,6 +103,33 @@ FitPlot InterArrivalPlot(const InterArrivalHistogram& h, const InterArrivalFitSu
     p.model.push_back(m);
   }
   return p;
+}
+
+// Afterpulsing from the tail after the strong peak of a T3 recording; the dead time comes from cal.json.
+Result<CalibrationPart> CalibrateAfterpulsingFromTail(const CalibrateOptions& o, const SensorModel& current) {
+  UMBRA_ASSIGN_OR_RETURN(const PeriodHistogram h, ReadT3PeriodHistogram(o.input, o.channel));
+  AfterpulseTailFitOptions fit_options;
+  fit_options.dead_time_ns = current.dead_time_ns;
+  fit_options.period_ps = h.period_ps;
+  fit_options.pulses = h.pulses;
+  fit_options.max_reduced_chi2 = o.max_reduced_chi2;
+  UMBRA_ASSIGN_OR_RETURN(const AfterpulseTailFitSummary fit,
+                         FitAfterpulseTail(h.counts, h.bin_width_ps, fit_options, o.input));
+  CalibrationPart part;
+  part.sensor_model["afterpulsing_probability"] = fit.probability;
+  part.sensor_model["afterpulsing_tau_ns"] = fit.tau_ns;
+  part.uncertainty["afterpulsing_probability"] = fit.probability_sigma;
+  part.uncertainty["afterpulsing_tau_ns"] = fit.tau_sigma_ns;
+  part.report = fmt::format("channel {}, T3 tail after the peak: {}", h.channel, fit.BriefReport());
+  std::vector<double> t(h.counts.size());
+  for (size_t k = 0; k < t.size(); ++k) t[k] = (k + 0.5) * h.bin_width_ps;
+  part.plot = FitPlot{fmt::format("afterpulsing from the T3 tail, channel {}", h.channel),
+                      "time (ps)",
+                      "counts per bin",
+                      t,
+                      h.counts,
+                      fit.model_counts};
+  return part;
 }
 
 Result<CalibrationPart> CalibrateFromGaps(const CalibrateOptions& o) {
@@ -448,6 +476,8 @@ Result<CalibrationPart> Calibrate(const CalibrateOptions& options, const SensorM
       return CalibrateIrf(options);
     case CalibrationKind::kDeadTime:
     case CalibrationKind::kAfterpulsing:
+      if (IsT3Recording(options.input)) return CalibrateAfterpulsingFromTail(options, current);
+      return CalibrateFromGaps(options);
     case CalibrationKind::kDark:
       return CalibrateFromGaps(options);
     case CalibrationKind::kTiming:

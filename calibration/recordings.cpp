@@ -85,6 +85,33 @@ Result<DetectionTimes> ReadT2DetectionTimes(const std::string& path, int channel
   return d;
 }
 
+bool IsT3Recording(const std::string& path) {
+  if (!IsPtu(path)) return false;
+  auto reader = acquisition::PtuReader::Open(path);
+  return reader.ok() && (*reader)->info().is_t3();
+}
+
+Result<PeriodHistogram> ReadT3PeriodHistogram(const std::string& path, int channel) {
+  UMBRA_ASSIGN_OR_RETURN(auto reader, acquisition::PtuReader::Open(path));
+  if (!reader->info().is_t3())
+    return InvalidArgumentError(path + ": a T2 recording, where a T3 one is needed");
+  PeriodHistogram h;
+  UMBRA_ASSIGN_OR_RETURN(h.channel, PickChannel(*reader, channel));
+  h.bin_width_ps = reader->info().resolution_s * 1e12;
+  h.period_ps = reader->info().global_resolution_s * 1e12;
+  if (!(h.bin_width_ps > 0) || !(h.period_ps >= h.bin_width_ps))
+    return FormatError(path + ": the header's resolutions do not give a sync period");
+  h.counts.assign(static_cast<size_t>(std::ceil(h.period_ps / h.bin_width_ps - 1e-9)), 0.0);
+  std::uint64_t last_sync = 0;
+  UMBRA_RETURN_IF_ERROR(ForEachPhoton(*reader, [&](const tttr::Event& e) {
+    if (e.channel != h.channel) return;
+    if (e.dtime < h.counts.size()) h.counts[e.dtime] += 1.0;
+    last_sync = std::max<std::uint64_t>(last_sync, e.time);
+  }));
+  h.pulses = static_cast<double>(last_sync + 1);
+  return h;
+}
+
 MeasuredHistogram CutAroundPeak(const MeasuredHistogram& h, double before, double after) {
   const size_t n = h.counts.size();
   if (n < 3) return h;

@@ -20,6 +20,18 @@ struct DetectionTimes {
 // The detections of `channel` (-1: the channel with the most photons) of a T2 PTU file.
 Result<DetectionTimes> ReadT2DetectionTimes(const std::string& path, int channel);
 
+// True for a PTU file holding T3 records.
+bool IsT3Recording(const std::string& path);
+
+// The microtime histogram of one channel (-1: the busiest) of a T3 PTU over the whole laser period (the
+// sync period, T3's global resolution), and the laser pulses it spans (the last photon's sync count + 1).
+struct PeriodHistogram {
+  std::vector<double> counts;  // ceil(period / resolution) bins; microtimes beyond the period are dropped
+  double bin_width_ps = 0, period_ps = 0, pulses = 0;
+  int channel = 0;
+};
+Result<PeriodHistogram> ReadT3PeriodHistogram(const std::string& path, int channel);
+
 // A histogram on a regular grid: bin k centred at times_ps[k].
 struct MeasuredHistogram {
   std::vector<double> times_ps, counts;

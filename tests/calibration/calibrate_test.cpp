@@ -77,6 +77,60 @@ TEST(Calibrate, DeadTimeThenAfterpulsingMergeIntoOneFile) {
   EXPECT_NEAR(state->model.dead_time_ns, 40.0, 0.5);
 }
 
+// A HydraHarp V2 T3 file (100 ps microtimes over the 100 ns period) of a strong peak, 5 % per pulse at
+// 10 ns, made photon by photon.
+void WriteStrongPeakT3Ptu(const std::string& path, const SensorModel& m, std::int64_t pulses,
+                          std::uint64_t seed) {
+  const TimeAxis period{1000, 100e-12, 0.0, false};
+  std::vector<double> peak(1000, 0.0);
+  peak[100] = 0.05;
+  sim::PhotonSamplerOptions o;
+  o.seed = seed;
+  SensorModel exposed = m;
+  exposed.exposure_s = pulses / m.laser_repetition_rate_hz;
+  auto sampler = sim::PhotonSampler::Create(peak, period, exposed, 0, o);
+  ASSERT_TRUE(sampler.ok()) << sampler.status().message();
+  std::vector<sim::PhotonEvent> events;
+  sampler->Next(pulses, &events);
+  const tttr::RecordFormat format = *tttr::FindRecordFormat(tttr::kHydraHarpV2T3);
+  tttr::EventEncoder encoder(format);
+  std::vector<std::uint32_t> records;
+  for (const sim::PhotonEvent& p : events) {
+    tttr::Event e;
+    e.kind = tttr::RecordKind::kPhoton;
+    e.channel = 1;
+    e.time = static_cast<std::uint64_t>(p.pulse);
+    e.dtime = static_cast<std::uint16_t>(std::floor(p.time_ps / 100.0));
+    ASSERT_TRUE(encoder.Append(e, &records).ok());
+  }
+  ASSERT_TRUE(
+      acquisition::WritePtuFile(path, acquisition::MakePtuHeader(format, 1e-7, 100e-12, 10e6), records).ok());
+}
+
+// `--kind afterpulsing` on a T3 recording: the tail after its strong peak, with cal.json's dead time; without
+// a dead time in cal.json, the error says to calibrate it first.
+TEST(Calibrate, AfterpulsingFromTheTailOfAT3Recording) {
+  testing::TempDir dir;
+  WriteStrongPeakT3Ptu(dir.file("peak.ptu"), Detector(), 20'000'000, 31);
+  const std::string cal = dir.file("cal.json");
+  auto r =
+      testing::RunUmbra({"calibrate", "--kind", "afterpulsing", "--in", dir.file("peak.ptu"), "--out", cal});
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("--kind deadtime"), std::string::npos) << r.err;
+  CalibrationPart dead;
+  dead.sensor_model["dead_time_ns"] = 40.0;
+  ASSERT_TRUE(MergeCalibration(cal, CalibrationKind::kDeadTime, "bench", dead).ok());
+  r = testing::RunUmbra({"calibrate", "--kind", "afterpulsing", "--in", dir.file("peak.ptu"), "--out", cal,
+                         "--plot", dir.file("tail.png")});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  auto j = ReadJsonFile(cal);
+  ASSERT_TRUE(j.ok());
+  const double p = (*j)["sensor_model"]["afterpulsing_probability"].get<double>();
+  EXPECT_NEAR(p, 0.03, 4 * (*j)["uncertainty"]["afterpulsing_probability"].get<double>());
+  EXPECT_NEAR(p, 0.03, 0.003);
+  EXPECT_GT(std::filesystem::file_size(dir.file("tail.png")), 1000u);
+}
+
 TEST(Calibrate, DarkCountsFromALaserOffRecording) {
   testing::TempDir dir;
   SensorModel truth = Detector();
