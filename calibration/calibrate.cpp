@@ -474,10 +474,10 @@ Result<CalibrationPart> Calibrate(const CalibrateOptions& options, const SensorM
   switch (options.kind) {
     case CalibrationKind::kIrf:
       return CalibrateIrf(options);
-    case CalibrationKind::kDeadTime:
     case CalibrationKind::kAfterpulsing:
       if (IsT3Recording(options.input)) return CalibrateAfterpulsingFromTail(options, current);
       return CalibrateFromGaps(options);
+    case CalibrationKind::kDeadTime:
     case CalibrationKind::kDark:
       return CalibrateFromGaps(options);
     case CalibrationKind::kTiming:
