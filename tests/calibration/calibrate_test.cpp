@@ -193,6 +193,15 @@ TEST(Calibrate, TimingAndGainOfASimulatedScan) {
     mean_error += (zeros[p] - 4.0 - offsets[p]) / 16;
   }
   EXPECT_LT(std::abs(mean_error), 4.0) << timing->report;
+  // With cal.json's galvo geometry the wall legs come from its points, which must match the capture's.
+  o.wall_geometry = {
+      {"laser_points", nlohmann::json::array({{0, 0, 0}, {0.1, 0, 0}, {0, 0.1, 0}, {0.1, 0.1, 0}})}};
+  auto mismatched = Calibrate(o, SensorModel{}, false);
+  ASSERT_FALSE(mismatched.ok());
+  EXPECT_NE(mismatched.status().message().find("geometry.laser_points has 4 points for a capture of 16"),
+            std::string::npos)
+      << mismatched.status().message();
+  o.wall_geometry = nullptr;
   o.kind = CalibrationKind::kGain;
   auto gain = Calibrate(o, SensorModel{}, false);
   ASSERT_TRUE(gain.ok()) << gain.status().message();
