@@ -4,7 +4,6 @@
 // and kernels cached), the thread count, and the ratio to the target of issue 4.
 //   recon_bench [path/to/data_exit_sign.mat] [--threads N]
 #include <omp.h>
-#include <sys/resource.h>
 
 #include <algorithm>
 #include <chrono>
@@ -14,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "bench/cpu_seconds.h"
 #include "core/capture_io.h"
 #include "core/thread_count.h"
 #include "recon/method.h"
@@ -24,12 +24,7 @@ namespace {
 
 using namespace umbra;
 
-// CPU seconds of this process (all threads): less sensitive than wall time to other load on the machine.
-double CpuSeconds() {
-  rusage u{};
-  getrusage(RUSAGE_SELF, &u);
-  return u.ru_utime.tv_sec + u.ru_stime.tv_sec + 1e-6 * (u.ru_utime.tv_usec + u.ru_stime.tv_usec);
-}
+using bench::CpuSeconds;
 
 Capture Downsample4(const Capture& c) {
   Capture d = c;
