@@ -1,21 +1,30 @@
 // Analysis-by-synthesis on simulated 16 x 16 x 256 captures (issue 10): wall time at the default settings,
 // renders per second inside the loop, where the time goes (render, gradient, meshing, solver), and the
 // quality against the ground truth beside the lct / bp baseline on the same data.
+// --glossy: the scene is Blinn-Phong with specular weight KS (shininess 50) and synthesis renders with the
+// same BRDF; --path-traced: the data come from the path tracer with up to BOUNCES bounces (interreflections
+// the model lacks); --albedo scales the scene's albedo.
 //   synthesis_bench [--scene builtin:plate|builtin:sphere|builtin:mannequin|PLY] [--depth M] [--size M]
 //                   [--tilt DEG] [--nonconfocal] [--photons N | --rel-noise R] [--seed S] [--threads N]
-//                   [--levels L] [--iterations N] [--sigma0 M] [--eta E] [--l2] [--grid N] [--bins N]
+//                   [--levels L] [--iterations N] [--sigma0 M] [--eta E] [--grow-passes N] [--true-area]
+//                   [--l2] [--grid N] [--bins N]
+//                   [--glossy KS] [--albedo A] [--path-traced BOUNCES]
+//                   [--masks]  (print the coverage maps: depth error in mm, o missed, + excess)
 #include <omp.h>
-#include <sys/resource.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <string>
 
+#include "bench/cpu_seconds.h"
 #include "recon/evaluate.h"
 #include "recon/method.h"
 #include "recon/surface.h"
 #include "recon/synthesis/synthesis_method.h"
+#include "sim/path_tracer.h"
 #include "sim/scenes.h"
 #include "sim/sensor_response.h"
 #include "sim/transient_renderer.h"
@@ -24,12 +33,7 @@ namespace {
 
 using namespace umbra;
 
-// CPU seconds of this process (all threads): with other load on the machine, wall time overstates the cost.
-double CpuSeconds() {
-  rusage u{};
-  getrusage(RUSAGE_SELF, &u);
-  return u.ru_utime.tv_sec + u.ru_stime.tv_sec + 1e-6 * (u.ru_utime.tv_usec + u.ru_stime.tv_usec);
-}
+using bench::CpuSeconds;
 
 // The surface as `umbra reconstruct` extracts it: noise-aware for a baseline, as is for a fitted model's
 // noise-free volume (ReconSummary::noise_free_volume).
@@ -38,6 +42,22 @@ recon::Evaluation Evaluate(const Volume& v, const Mesh& truth, bool noise_free) 
   const recon::DepthMap d = recon::ExtractDepthMap(v, noise_free ? recon::NoiseFreeSurfaceOptions(so) : so);
   return recon::EvaluateDepth(d.depth, recon::TruthDepthMap(truth, v.x, v.y),
                               v.voxel_size_x() * v.voxel_size_y());
+}
+
+// The coverage map seen from the wall (column 0 at the largest x): '#' surface where the truth has it
+// (with the depth error in mm when --masks), 'o' truth missed, '+' excess, '.' neither.
+void PrintMask(const Image& recon_depth, const Image& truth_depth) {
+  for (int r = 0; r < truth_depth.height; ++r) {
+    std::printf("    ");
+    for (int c = 0; c < truth_depth.width; ++c) {
+      const bool t = std::isfinite(truth_depth.at(c, r)), s = std::isfinite(recon_depth.at(c, r));
+      if (t && s)
+        std::printf(" %3.0f", std::min(999.0, 1e3 * std::abs(recon_depth.at(c, r) - truth_depth.at(c, r))));
+      else
+        std::printf("   %c", t ? 'o' : s ? '+' : '.');
+    }
+    std::printf("\n");
+  }
 }
 
 void Print(const char* name, const recon::Evaluation& e, double seconds, double depth) {
@@ -51,10 +71,12 @@ void Print(const char* name, const recon::Evaluation& e, double seconds, double 
 int main(int argc, char** argv) {
   std::string scene = "builtin:plate";
   double depth = 0.5, size = 0.3, tilt = 0, photons = 2e6, rel_noise = 0;
-  bool confocal = true;
+  bool confocal = true, masks = false;
   int threads = 0, grid = 16, bins = 256;
   std::uint64_t seed = 1;
   recon::synthesis::SynthesisOptions so;
+  sim::SceneOptions sc;
+  int path_traced_bounces = 0;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&]() -> const char* {
@@ -72,6 +94,16 @@ int main(int argc, char** argv) {
       size = std::atof(next());
     else if (a == "--tilt")
       tilt = std::atof(next());
+    else if (a == "--glossy") {
+      sc.material.brdf = BrdfModel::kBlinnPhong;
+      sc.material.specular = std::atof(next());
+      so.material = sc.material;
+    } else if (a == "--albedo")
+      sc.albedo = std::atof(next());
+    else if (a == "--path-traced")
+      path_traced_bounces = std::atoi(next());
+    else if (a == "--masks")
+      masks = true;
     else if (a == "--nonconfocal")
       confocal = false;
     else if (a == "--photons")
@@ -86,6 +118,10 @@ int main(int argc, char** argv) {
       so.levels = std::atoi(next());
     else if (a == "--iterations")
       so.iterations_per_level = std::atoi(next());
+    else if (a == "--true-area")
+      so.projected_area = false;
+    else if (a == "--grow-passes")
+      so.rim_growth_passes = std::atoi(next());
     else if (a == "--sigma0")
       so.sigma0_m = std::atof(next());
     else if (a == "--eta")
@@ -105,7 +141,6 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
-  sim::SceneOptions sc;
   sc.depth_m = depth;
   sc.size_m = size;
   sc.tilt_deg = tilt;
@@ -120,7 +155,14 @@ int main(int argc, char** argv) {
   c.time = TimeAxis{bins, PicosecondsToSeconds(32.0 * 256 / bins), 0.0, false};
   sim::RenderOptions ro;
   ro.threads = threads;
-  if (Status st = sim::RenderTransients(*mesh, ro, &c); !st.ok()) {
+  sim::PathTracerOptions pto;
+  pto.max_bounces = path_traced_bounces;
+  pto.samples_per_laser_point = 1 << 16;
+  pto.threads = threads;
+  pto.seed = seed;
+  if (Status st = path_traced_bounces > 0 ? sim::PathTraceTransients(*mesh, pto, &c)
+                                          : sim::RenderTransients(*mesh, ro, &c);
+      !st.ok()) {
     std::fprintf(stderr, "%s\n", st.ToString().c_str());
     return 1;
   }
@@ -139,16 +181,27 @@ int main(int argc, char** argv) {
 
   recon::ReconOptions opt;
   opt.threads = threads;
+  std::string model = sc.material.brdf == BrdfModel::kBlinnPhong
+                          ? "Blinn-Phong ks " + std::to_string(sc.material.specular).substr(0, 4)
+                          : "Lambertian";
+  if (path_traced_bounces > 0) model += ", path traced (" + std::to_string(path_traced_bounces) + " bounces)";
   std::printf(
-      "%s at %.2f m, %.2f m, tilt %.0f deg, %s %dx%dx%d, %.3g photons (relative L2 noise %.3f), %d threads\n",
-      scene.c_str(), depth, size, tilt, confocal ? "confocal" : "one laser", grid, grid, bins, photons, noise,
-      threads > 0 ? threads : omp_get_max_threads());
+      "%s at %.2f m, %.2f m, tilt %.0f deg, albedo %.2f, %s, %s %dx%dx%d, %.3g photons (relative L2 noise "
+      "%.3f), %d threads\n",
+      scene.c_str(), depth, size, tilt, sc.albedo, model.c_str(), confocal ? "confocal" : "one laser", grid,
+      grid, bins, photons, noise, threads > 0 ? threads : omp_get_max_threads());
   const char* base = confocal ? "lct" : "fbp";
   auto bm = recon::MakeMethod(base);
   recon::ReconSummary bs;
   auto bv = (*bm)->Reconstruct(c, opt, &bs);
   if (!bv.ok()) return 1;
   Print(base, Evaluate(*bv, *mesh, bs.noise_free_volume), bs.total_s(), depth);
+  const Image truth_depth = recon::TruthDepthMap(*mesh, bv->x, bv->y);
+  auto depth_map = [](const Volume& v, bool noise_free) {
+    const recon::SurfaceOptions so;
+    return recon::ExtractDepthMap(v, noise_free ? recon::NoiseFreeSurfaceOptions(so) : so).depth;
+  };
+  if (masks) PrintMask(depth_map(*bv, bs.noise_free_volume), truth_depth);
 
   recon::synthesis::SynthesisMethod m(so);
   recon::ReconSummary s;
@@ -160,6 +213,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   Print("synthesis", Evaluate(*v, *mesh, s.noise_free_volume), s.total_s(), depth);
+  if (masks) PrintMask(depth_map(*v, s.noise_free_volume), truth_depth);
   {
     // The fitted mesh itself ray-cast from the wall points: a check of the depth map volume.h5 gives.
     const Image md = recon::TruthDepthMap(m.surface(), v->x, v->y);
@@ -181,10 +235,12 @@ int main(int argc, char** argv) {
   std::printf("\n");
   for (const auto& l : j["levels"])
     std::printf(
-        "  level %d: downsample %d, spacing %.4f m, blobs %d (-%d +%d), %d iterations, cost %.4f -> %.4f, "
+        "  level %d: downsample %d, spacing %.4f m, blobs %d (-%d +%d, rim +%d), %d iterations, cost %.4f -> "
+        "%.4f, "
         "%.2f s\n",
         l["level"].get<int>(), l["time_downsample"].get<int>(), l["mesh_spacing_m"].get<double>(),
-        l["blobs"].get<int>(), l["pruned"].get<int>(), l["added"].get<int>(), l["iterations"].get<int>(),
-        l["cost_initial"].get<double>(), l["cost_final"].get<double>(), l["seconds"].get<double>());
+        l["blobs"].get<int>(), l["pruned"].get<int>(), l["added"].get<int>(), l["grown"].get<int>(),
+        l["iterations"].get<int>(), l["cost_initial"].get<double>(), l["cost_final"].get<double>(),
+        l["seconds"].get<double>());
   return 0;
 }

@@ -132,7 +132,7 @@ void ChainVertexGradient(const BlobField& field, const LevelSetMesh& mesh,
   }
 }
 
-double MeshArea(const Mesh& mesh, std::vector<Eigen::Vector3d>* dA) {
+double MeshArea(const Mesh& mesh, std::vector<Eigen::Vector3d>* dA, const Eigen::Vector3d* projection) {
   if (dA) dA->assign(mesh.vertices.size(), Eigen::Vector3d::Zero());
   double area = 0;
   for (const Eigen::Vector3i& f : mesh.faces) {
@@ -140,12 +140,13 @@ double MeshArea(const Mesh& mesh, std::vector<Eigen::Vector3d>* dA) {
     const Eigen::Vector3d& b = mesh.vertices[f[1]];
     const Eigen::Vector3d& c = mesh.vertices[f[2]];
     const Eigen::Vector3d n = (b - a).cross(c - a);
-    const double len = n.norm();
+    // The area gradient at a vertex is half the unit normal crossed with the opposite edge; the projected
+    // area |n . d| / 2 has d sign(n . d) in place of the unit normal (n . d = a . (b x d) + ...).
+    const double len = projection ? std::abs(n.dot(*projection)) : n.norm();
     area += 0.5 * len;
     if (!dA || len == 0) continue;
-    // d(|n|/2)/da = 0.5 (n/|n|) x (c - b) etc.: the gradient of a triangle's area at a vertex is half the
-    // unit normal crossed with the opposite edge.
-    const Eigen::Vector3d u = n / len;
+    const Eigen::Vector3d u = projection ? Eigen::Vector3d(*projection * (n.dot(*projection) > 0 ? 1 : -1))
+                                         : Eigen::Vector3d(n / len);
     (*dA)[f[0]] += 0.5 * u.cross(c - b);
     (*dA)[f[1]] += 0.5 * u.cross(a - c);
     (*dA)[f[2]] += 0.5 * u.cross(b - a);

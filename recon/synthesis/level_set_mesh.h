@@ -47,7 +47,9 @@ LevelSetMesh MeshLevelSet(const BlobField& field, const LevelSetMeshOptions& opt
 void ChainVertexGradient(const BlobField& field, const LevelSetMesh& mesh,
                          const std::vector<Eigen::Vector3d>& dL_dvertices, double* grad);
 
-// Total area of the mesh and (when non-null) its gradient with respect to every vertex.
-double MeshArea(const Mesh& mesh, std::vector<Eigen::Vector3d>* dA_dvertices);
+// Total area of the mesh and (when non-null) its gradient with respect to every vertex; with `projection`
+// (a unit vector d) the area projected along d instead, sum_faces |n_f . d| / 2.
+double MeshArea(const Mesh& mesh, std::vector<Eigen::Vector3d>* dA_dvertices,
+                const Eigen::Vector3d* projection = nullptr);
 
 }  // namespace umbra::recon::synthesis

@@ -59,6 +59,24 @@ class BlobCost final : public ceres::FirstOrderFunction {
   double sigma0_;
 };
 
+// Stops L-BFGS once the fit has stopped improving significantly: `patience` consecutive iterations that
+// each lowered the normalised objective by less than `min_decrease` (one unit of Poisson deviance over D0:
+// a likelihood ratio of e^0.5, below what a single parameter fitted to noise gains, chi^2_1's mean).
+class StopWhenInsignificant final : public ceres::IterationCallback {
+ public:
+  StopWhenInsignificant(double min_decrease, int patience)
+      : min_decrease_(min_decrease), patience_(patience) {}
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary& s) override {
+    if (s.iteration == 0) return ceres::SOLVER_CONTINUE;
+    small_ = s.cost_change < min_decrease_ ? small_ + 1 : 0;
+    return small_ >= patience_ ? ceres::SOLVER_TERMINATE_SUCCESSFULLY : ceres::SOLVER_CONTINUE;
+  }
+
+ private:
+  double min_decrease_;
+  int patience_, small_ = 0;
+};
+
 // Depth along +z of the first point of the column (x, y) where the field reaches its level, searched over
 // [z0, z1]; NaN when it does not.
 double FrontDepth(const BlobField& field, double x, double y, double z0, double z1, double step) {
@@ -94,7 +112,8 @@ void PlaceFronts(std::vector<Blob>* blobs, const std::vector<double>& target, do
 }
 
 struct LevelReport {
-  int level = 0, time_downsample = 1, blobs_in = 0, blobs_pruned = 0, blobs_added = 0, iterations = 0;
+  int level = 0, time_downsample = 1, blobs_in = 0, blobs_pruned = 0, blobs_added = 0, blobs_grown = 0;
+  int iterations = 0;
   double mesh_spacing_m = 0, cost_initial = 0, cost_final = 0, seconds = 0;
   std::string termination;
   nlohmann::json ToJson() const {
@@ -104,6 +123,7 @@ struct LevelReport {
             {"blobs", blobs_in},
             {"pruned", blobs_pruned},
             {"added", blobs_added},
+            {"grown", blobs_grown},
             {"iterations", iterations},
             {"cost_initial", cost_initial},
             {"cost_final", cost_final},
@@ -273,12 +293,82 @@ Result<int> PruneUnsupportedRim(SynthesisObjective* objective, double spacing, i
   return renders;
 }
 
+// Blobs added beyond the rim where the data ask for them (the "add" of the coarse to fine, tested by the
+// objective itself): the residual seen through a baseline misses weak rim light (a sphere's flanks, at 60
+// degrees to the wall, reflect a quarter of a facing patch's light), and seeds exist only where the baseline
+// had surface. Each empty site of the seed lattice next to a rim blob (fewer than 8 neighbours) is tried
+// with a copy of that blob moved there, at its depth and at the depth the line through the opposite
+// neighbour extrapolates (curved surfaces recede at the rim); the better is kept when it lowers the
+// objective. One render per trial, within `max_renders`. Returns the renders made.
+Result<int> GrowRim(SynthesisObjective* objective, double spacing, int max_passes, int max_renders,
+                    BlobField* field) {
+  int renders = 0;
+  double value = 0;
+  UMBRA_RETURN_IF_ERROR(objective->Evaluate(*field, &value, nullptr));
+  ++renders;
+  auto lateral = [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) { return (a - b).head<2>().norm(); };
+  for (int pass = 0; pass < max_passes; ++pass) {
+    std::vector<Blob> blobs = field->blobs();
+    const size_t before = blobs.size();
+    auto occupied = [&](const Eigen::Vector3d& p) {
+      for (const Blob& b : blobs)
+        if (lateral(b.centre, p) < 0.75 * spacing) return true;
+      return false;
+    };
+    std::vector<Blob> sites;  // rim blobs' copies at the empty sites next to them
+    std::vector<double> extrapolated_z;
+    for (size_t i = 0; i < before; ++i) {
+      int neighbours = 0;
+      for (size_t j = 0; j < before; ++j)
+        neighbours += j != i && lateral(blobs[i].centre, blobs[j].centre) < 1.5 * spacing;
+      if (neighbours >= 8) continue;
+      for (int dx = -1; dx <= 1; ++dx)
+        for (int dy = -1; dy <= 1; ++dy) {
+          if (dx == 0 && dy == 0) continue;
+          const Eigen::Vector3d step(dx * spacing, dy * spacing, 0);
+          Blob site = blobs[i];
+          site.centre += step;
+          bool taken = occupied(site.centre);
+          for (const Blob& o : sites) taken = taken || lateral(o.centre, site.centre) < 0.75 * spacing;
+          if (taken) continue;
+          double z = site.centre.z();
+          for (size_t j = 0; j < before; ++j)
+            if (lateral(blobs[j].centre, blobs[i].centre - step) < 0.25 * spacing)
+              z = 2 * blobs[i].centre.z() - blobs[j].centre.z();
+          sites.push_back(site);
+          extrapolated_z.push_back(z);
+        }
+    }
+    for (size_t k = 0; k < sites.size() && renders + 2 <= max_renders; ++k) {
+      if (occupied(sites[k].centre)) continue;
+      double best = value;
+      Blob chosen;
+      for (const double z : {sites[k].centre.z(), extrapolated_z[k]}) {
+        Blob trial_blob = sites[k];
+        trial_blob.centre.z() = z;
+        std::vector<Blob> trial = blobs;
+        trial.push_back(trial_blob);
+        double v = 0;
+        UMBRA_RETURN_IF_ERROR(objective->Evaluate(BlobField(trial, field->sigma0()), &v, nullptr));
+        ++renders;
+        if (v < best) best = v, chosen = trial_blob;
+        if (extrapolated_z[k] == sites[k].centre.z()) break;
+      }
+      if (best < value) blobs.push_back(chosen), value = best;
+    }
+    if (blobs.size() == before) break;
+    *field = BlobField(blobs, field->sigma0());
+  }
+  return renders;
+}
+
 }  // namespace
 
 Status SynthesisOptions::Validate() const {
   if (sigma0_m < 0) return InvalidArgumentError("synthesis: sigma0 must be > 0 (or 0 for the default)");
   if (levels < 1 || levels > 4) return InvalidArgumentError("synthesis: levels must be in 1..4");
   if (iterations_per_level < 0) return InvalidArgumentError("synthesis: iterations must be >= 0");
+  if (rim_growth_passes < 0) return InvalidArgumentError("synthesis: rim growth passes must be >= 0");
   if (max_blobs < 1) return InvalidArgumentError("synthesis: max_blobs must be >= 1");
   return Status::Ok();
 }
@@ -316,6 +406,8 @@ Result<Volume> SynthesisMethod::Reconstruct(const Capture& capture, const ReconO
 
   SynthesisObjectiveOptions oo;
   oo.loss = options_.loss;
+  oo.projected_area = options_.projected_area;
+  oo.material = options_.material;
   oo.threads = threads;
   oo.use_sensor_model = options.use_sensor_model;
   oo.gate_m = options.gate_m;
@@ -402,6 +494,8 @@ Result<Volume> SynthesisMethod::Reconstruct(const Capture& capture, const ReconO
     so.gradient_tolerance = 1e-9;
     so.parameter_tolerance = 1e-7;
     so.logging_type = ceres::SILENT;
+    StopWhenInsignificant converged(1.0 / objective->no_surface_deviance(), 3);
+    so.callbacks.push_back(&converged);
     ceres::GradientProblemSolver::Summary ss;
     const double t_level = timer.Total();
     ceres::Solve(so, problem, p.data(), &ss);
@@ -432,6 +526,13 @@ Result<Volume> SynthesisMethod::Reconstruct(const Capture& capture, const ReconO
       kept.insert(kept.end(), added.begin(), added.end());
       if (kept.empty()) return InvalidArgumentError("synthesis: every blob was pruned (no surface fits)");
       field_ = BlobField(kept, par.sigma0_m);
+      // Beyond the rim, within the level's own cost in renders (a gradient costs about 5.5).
+      const ObjectiveCounters& c = objective->counters();
+      const int before = field_.num_blobs();
+      UMBRA_RETURN_IF_ERROR(GrowRim(objective.get(), seed_spacing, options_.rim_growth_passes,
+                                    static_cast<int>(c.renders + 5 * c.gradients), &field_)
+                                .status());
+      rep.blobs_grown = field_.num_blobs() - before;
     }
     const ObjectiveCounters& c = objective->counters();
     render_s += c.render_s, gradient_s += c.gradient_s, meshing_s += c.meshing_s, loss_s += c.loss_s;

@@ -3,8 +3,10 @@
 //   1. Initialise blobs on the surface of a baseline reconstruction (lct for confocal planar grids, bp
 //      otherwise): one blob per depth-map pixel, moved back so that the level set's front lies on it.
 //   2. Coarse to fine: levels with summed time bins and a coarser level-set grid first; each level runs
-//      Ceres' L-BFGS (GradientProblem) on SynthesisObjective, then prunes blobs too weak to reach the level
-//      and adds blobs where the residual shows light the model lacks (at the depth of the residual's peak).
+//      Ceres' L-BFGS (GradientProblem) on SynthesisObjective until three iterations in a row gain less than
+//      one unit of deviance (or the iteration cap), then prunes blobs too weak to reach the level, adds
+//      blobs where the residual shows light the model lacks (at the depth of the residual's peak) and
+//      grows the rim: blobs on empty lattice sites next to rim blobs, kept where they lower the objective.
 //      After the last level, rim blobs the data do not support (removing one does not raise the objective)
 //      are removed.
 //   3. Output: volume.h5 is the wall-facing band of the final level set (along each column, at every front
@@ -30,9 +32,14 @@ struct SynthesisOptions {
   double sigma0_m = 0.0;
   double eta = -1.0;  // < 0: derived
   SynthesisLoss loss = SynthesisLoss::kPoisson;
-  int levels = 2;                 // coarse-to-fine levels (the last at full time resolution)
-  int iterations_per_level = 30;  // L-BFGS iterations per level
+  bool projected_area = true;  // regularise the area projected on the wall (SynthesisObjectiveOptions)
+  Material material;           // BRDF the fitted surface is rendered with (SynthesisObjectiveOptions)
+  int levels = 2;              // coarse-to-fine levels (the last at full time resolution)
+  // L-BFGS iterations per level at most; a level stops earlier once three iterations in a row gained less
+  // than one unit of deviance each.
+  int iterations_per_level = 100;
   int max_blobs = 400;
+  int rim_growth_passes = 1;     // passes of blob additions beyond the rim between levels (0: none)
   double init_threshold = 0.25;  // depth-map threshold (fraction of the baseline's peak) for the seeds
   std::string initialisation;    // baseline method for the initial blobs; empty: lct when confocal, else fbp
   Status Validate() const;

@@ -213,6 +213,7 @@ Status SynthesisObjective::Evaluate(const BlobField& field, double* value, std::
   counters_.meshing_s += Since(t0);
   if (lsm.mesh.faces.empty())
     return InvalidArgumentError("synthesis: the blob field's level set is empty (no surface)");
+  lsm.mesh.material = options_.material;
 
   t0 = std::chrono::steady_clock::now();
   sim::RenderSummary rs;
@@ -233,7 +234,9 @@ Status SynthesisObjective::Evaluate(const BlobField& field, double* value, std::
   std::vector<double> dD_da;
   const double data = Deviance(a, s, gradient ? &dD_da : nullptr);
   std::vector<Eigen::Vector3d> dA;
-  const double area = MeshArea(lsm.mesh, gradient ? &dA : nullptr);
+  const Eigen::Vector3d wall_normal = Eigen::Vector3d::UnitZ();
+  const double area =
+      MeshArea(lsm.mesh, gradient ? &dA : nullptr, options_.projected_area ? &wall_normal : nullptr);
   const double reg = options_.eta * area / wall_area_;
   *value = data + reg;
   counters_.loss_s += Since(t0);

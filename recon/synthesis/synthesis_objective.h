@@ -29,7 +29,13 @@ const char* SynthesisLossName(SynthesisLoss loss);
 
 struct SynthesisObjectiveOptions {
   SynthesisLoss loss = SynthesisLoss::kPoisson;
-  double eta = 1e-3;           // weight of the area regulariser
+  double eta = 1e-3;  // weight of the area regulariser
+  // Regularise the area projected on the wall plane (sum |n_z| dA) rather than the true area: a patch's
+  // three-bounce light scales with its cosine toward the wall, so a grazing patch (a sphere's rim) is
+  // nearly free, as the data can barely tell it; the footprint and folds are still penalised.
+  bool projected_area = true;
+  Material
+      material;  // BRDF the fitted surface is rendered with (Lambertian unless the scene is known glossy)
   double mesh_spacing = 0.01;  // level-set grid spacing (metres)
   int time_downsample = 1;     // sum this many bins of the capture (coarse-to-fine levels)
   double gate_m = 0.0;         // bins whose optical path (wall legs removed) ends below this are left out

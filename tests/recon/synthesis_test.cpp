@@ -145,26 +145,39 @@ TEST(SynthesisObjective, GradientMatchesFiniteDifferencesL2) {
 namespace umbra::recon::synthesis {
 namespace {
 
-// The chain rule alone (no renderer): the level-set mesh's area against finite differences.
+// The chain rule alone (no renderer): the level-set mesh's area, and its area projected on the wall plane
+// (the regulariser's default), against finite differences.
 TEST(LevelSetMesh, AreaGradientChainMatchesFiniteDifferences) {
   const BlobField field = FourBlobs();
   LevelSetMeshOptions o;
   o.spacing = 0.02;
   const std::vector<double> theta = field.Parameters();
-  auto area = [&](const std::vector<double>& t) {
-    return MeshArea(MeshLevelSet(BlobField::FromParameters(t.data(), 4, field.sigma0()), o).mesh, nullptr);
-  };
-  const LevelSetMesh m = MeshLevelSet(field, o);
-  std::vector<Eigen::Vector3d> dA;
-  MeshArea(m.mesh, &dA);
-  std::vector<double> grad(theta.size(), 0.0);
-  ChainVertexGradient(field, m, dA, grad.data());
-  for (size_t i = 0; i < theta.size(); ++i) {
-    const double h = 1e-6;
-    std::vector<double> p = theta, q = theta;
-    p[i] += h, q[i] -= h;
-    const double fd = (area(p) - area(q)) / (2 * h);
-    EXPECT_NEAR(grad[i], fd, 1e-5 * (1 + std::abs(fd))) << "parameter " << i;
+  const Eigen::Vector3d z = Eigen::Vector3d::UnitZ();
+  for (const Eigen::Vector3d* projection : {static_cast<const Eigen::Vector3d*>(nullptr), &z}) {
+    auto area = [&](const std::vector<double>& t) {
+      return MeshArea(MeshLevelSet(BlobField::FromParameters(t.data(), 4, field.sigma0()), o).mesh, nullptr,
+                      projection);
+    };
+    const LevelSetMesh m = MeshLevelSet(field, o);
+    std::vector<Eigen::Vector3d> dA;
+    const double a = MeshArea(m.mesh, &dA, projection);
+    // The closed level set projects twice over its footprint, less than its area.
+    if (projection) {
+      EXPECT_LT(a, MeshArea(m.mesh, nullptr));
+    }
+    std::vector<double> grad(theta.size(), 0.0);
+    ChainVertexGradient(field, m, dA, grad.data());
+    double max_g = 0;
+    for (double g : grad) max_g = std::max(max_g, std::abs(g));
+    ASSERT_GT(max_g, 0);
+    for (size_t i = 0; i < theta.size(); ++i) {
+      const double h = 1e-6;
+      std::vector<double> p = theta, q = theta;
+      p[i] += h, q[i] -= h;
+      const double fd = (area(p) - area(q)) / (2 * h);
+      EXPECT_NEAR(grad[i], fd, 1e-5 * (1 + std::abs(fd)))
+          << "parameter " << i << (projection ? " projected" : "");
+    }
   }
 }
 
@@ -288,9 +301,7 @@ TEST(SynthesisMethod, TiltedPlateAtTheDefaults) {
 TEST(SynthesisMethod, SphereConfocal) {
   const Scene s = MakeCapture("builtin:sphere", 0.42, 0.25, 0, true, 1e6, 2);
   const Comparison c = Compare(s, SynthesisOptions{}, "lct");  // the rim needs the default iterations
-  // Issue 10 asks 0.9; the fit does not reach the sphere's grazing rim yet (the area term pulls it in: 0.875
-  // here, 0.97 with --eta 1e-5; docs/synthesis.md "What is not done"). This bound guards what works today.
-  EXPECT_GE(c.synthesis.coverage, 0.85) << c.synthesis.ToJson().dump();
+  EXPECT_GE(c.synthesis.coverage, 0.9) << c.synthesis.ToJson().dump();
   EXPECT_GE(c.synthesis.coverage, c.baseline.coverage);
   EXPECT_LE(c.synthesis.median_abs_depth_error_m, 0.01 * 0.42) << c.synthesis.ToJson().dump();
 }
