@@ -3,7 +3,7 @@
 # figures 3.14-3.17): the simulated mannequin at 0.5 m, confocal, at lower spatial resolution (16x16 -> 4x4
 # -> 2x2), lower temporal resolution (256 -> 32 -> 8 bins over the same 8.2 ns) and Poisson noise of
 # relative L2 norm 15 %, 26 %, 47 %, 82 %, 150 %; then a glossy mannequin (Blinn-Phong, specular weight 0.5,
-# shininess 50; synthesis renders with the same BRDF) and a concave bowl (0.3 m across at 0.5 m) at 30 % and
+# shininess 50; synthesis renders with the same BRDF, 10 iterations per level) and a concave bowl (0.3 m across at 0.5 m) at 30 % and
 # 100 % albedo, path traced with up to 5 bounces (interreflections in the data, not in the model). One line
 # per method and case: coverage, median absolute depth error, excess, or the error (docs/synthesis.md).
 #   bench/recon/synthesis_degradation.sh BUILD_DIR
@@ -21,5 +21,5 @@ bowl() {
 for g in 16 4 2; do run --grid "$g"; done
 for b in 32 8; do run --bins "$b"; done
 for r in 0.15 0.26 0.47 0.82 1.5; do run --rel-noise "$r"; done
-run --glossy 0.5
+run --glossy 0.5 --iterations 10  # the glossy gradient (dual numbers) is ~10x the Lambertian adjoint's cost
 for a in 0.3 1.0; do bowl --albedo "$a"; done

@@ -526,11 +526,14 @@ Result<Volume> SynthesisMethod::Reconstruct(const Capture& capture, const ReconO
       kept.insert(kept.end(), added.begin(), added.end());
       if (kept.empty()) return InvalidArgumentError("synthesis: every blob was pruned (no surface fits)");
       field_ = BlobField(kept, par.sigma0_m);
-      // Beyond the rim, within the level's own cost in renders (a gradient costs about 5.5).
+      // Beyond the rim, within the level's own cost in renders (a gradient costs about 5.5), by steps of
+      // at least sigma0 (the lateral resolution of the scan): a finer seed lattice (fbp's voxels) would grow
+      // rings thinner than the data resolve.
       const ObjectiveCounters& c = objective->counters();
       const int before = field_.num_blobs();
-      UMBRA_RETURN_IF_ERROR(GrowRim(objective.get(), seed_spacing, options_.rim_growth_passes,
-                                    static_cast<int>(c.renders + 5 * c.gradients), &field_)
+      UMBRA_RETURN_IF_ERROR(GrowRim(objective.get(), std::max(seed_spacing, par.sigma0_m),
+                                    options_.rim_growth_passes, static_cast<int>(c.renders + 5 * c.gradients),
+                                    &field_)
                                 .status());
       rep.blobs_grown = field_.num_blobs() - before;
     }
