@@ -32,6 +32,9 @@ umbra_add_library(core
     sensor_model.cpp
     status.cpp
     tal_io.cpp
+    tal_layout.cpp
+    umbra_legacy_io.cpp
+    umbra_metadata.cpp
     thread_count.cpp
     time_axis.cpp
     version.cpp

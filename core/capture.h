@@ -18,8 +18,8 @@
 
 namespace umbra {
 
-// A named numeric array carried along with a capture (e.g. galvo voltages per point), written under
-// /umbra/auxiliary/NAME in the native file.
+// A named numeric array carried along with a capture (e.g. galvo voltages per point), written as
+// the root attribute umbra_auxiliary:NAME in the native file.
 struct AuxiliaryArray {
   std::vector<size_t> shape;  // C order
   std::vector<double> values;

@@ -13,6 +13,7 @@
 #include "core/atomic_file.h"
 #include "core/internal/capture_readers.h"
 #include "core/internal/hdf5_file.h"
+#include "core/internal/umbra_metadata.h"
 #include "core/mat_file.h"
 
 namespace umbra {
@@ -81,7 +82,9 @@ Result<std::string> DetectCaptureFormat(const std::string& path) {
   if (head.rfind("MATLAB", 0) == 0) return DetectMatFormat(path);
   if (IsMatV73(path) || head.rfind("\x89HDF", 0) == 0) {
     UMBRA_ASSIGN_OR_RETURN(h5::File f, h5::File::OpenReadOnly(path));
-    if (f.Has("H")) return std::string(f.Has("umbra") ? "native" : "tal");
+    if (f.Has("H"))  // native: Umbra's root attributes (format 2) or /umbra group (format 1)
+      return std::string(f.HasAttribute("/", internal::kUmbraAttribute) || f.IsGroup("umbra") ? "native"
+                                                                                              : "tal");
     // MATLAB v7.3 files are HDF5 too (normally behind a 512-byte "MATLAB 7.3" header).
     if (f.Has("rect_data")) return std::string("lct_mat");
     if (f.IsGroup("dataset")) return std::string("phasor_mat");

@@ -31,15 +31,16 @@ Result<std::string> DetectCaptureFormat(const std::string& path);
 // `path` is that folder or one of its files). For the "no output may be an input" check.
 std::vector<std::string> CaptureInputFiles(const std::string& path);
 
-// Writes the native file: tal layout plus Umbra's /umbra group; atomic. Round trips are bit-exact.
+// Writes the native file: tal's datasets only (tal's reader opens it) with Umbra's own data in root-group
+// attributes; H once, chunked and compressed; atomic. Round trips are bit-exact.
 Status WriteCapture(const Capture& c, const std::string& path);
 
 struct WriteCaptureOptions {
-  // Only tal's own top-level datasets, no /umbra group: tal's Python reader (tal/io/capture_data.py)
-  // rejects any key it does not know. `H` holds the exact integer counts when the capture has raw counts
-  // equal to its histograms, else the float32 histograms. Dropped: the raw counts when they differ from the
-  // histograms, the sensor model, provenance, acquisition order, auxiliary arrays and the exact seconds of
-  // the time axis (read back from tal's metres); the layout is what tal's rules infer (docs/formats.md).
+  // tal's datasets without Umbra's attributes (a file as tal itself writes it). `H` holds the exact integer
+  // counts when the capture has raw counts equal to its histograms, else the float32 histograms. Dropped: the
+  // raw counts when they differ from the histograms, the sensor model, provenance, acquisition order,
+  // auxiliary arrays and the exact seconds of the time axis (read back from tal's metres); the layout is what
+  // tal's rules infer (docs/formats.md).
   bool tal_only = false;
 };
 Status WriteCapture(const Capture& c, const std::string& path, const WriteCaptureOptions& options);

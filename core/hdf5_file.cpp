@@ -246,7 +246,10 @@ Result<File> File::OpenReadOnly(const std::string& path) {
 Result<File> File::Create(const std::string& path) {
   SilenceErrors();
   Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
-  if (!fapl.valid() || H5Pset_fapl_core(fapl.get(), size_t{1} << 20, /*backing_store=*/0) < 0)
+  // The 1.8 file format (readable by every HDF5 since 2008, h5py included) for its dense attribute storage:
+  // attributes beyond 64 KiB (Umbra's metadata on the root group, docs/formats.md).
+  if (!fapl.valid() || H5Pset_fapl_core(fapl.get(), size_t{1} << 20, /*backing_store=*/0) < 0 ||
+      H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_V18, H5F_LIBVER_V18) < 0)
     return InternalError(path + ": cannot set up HDF5's in-memory driver");
   Handle f(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()), H5Fclose);
   if (!f.valid()) return IoError(path + ": cannot create the HDF5 file");
@@ -280,6 +283,49 @@ Status WriteAllBytes(const std::string& path, const std::vector<unsigned char>& 
   return Status::Ok();
 }
 
+// Bob Jenkins' lookup3 hashlittle(), HDF5's metadata checksum (HDF5 file format spec, "Checksums").
+std::uint32_t Lookup3(const unsigned char* k, size_t length) {
+  auto rot = [](std::uint32_t x, int r) { return (x << r) | (x >> (32 - r)); };
+  auto word = [](const unsigned char* p) {
+    return std::uint32_t(p[0]) | std::uint32_t(p[1]) << 8 | std::uint32_t(p[2]) << 16 |
+           std::uint32_t(p[3]) << 24;
+  };
+  std::uint32_t a, b, c;
+  a = b = c = 0xdeadbeef + static_cast<std::uint32_t>(length);
+  for (; length > 12; length -= 12, k += 12) {
+    a += word(k), b += word(k + 4), c += word(k + 8);
+    a -= c, a ^= rot(c, 4), c += b;
+    b -= a, b ^= rot(a, 6), a += c;
+    c -= b, c ^= rot(b, 8), b += a;
+    a -= c, a ^= rot(c, 16), c += b;
+    b -= a, b ^= rot(a, 19), a += c;
+    c -= b, c ^= rot(b, 4), b += a;
+  }
+  if (length == 0) return c;
+  unsigned char tail[12] = {};
+  std::memcpy(tail, k, length);
+  a += word(tail), b += word(tail + 4), c += word(tail + 8);
+  c ^= b, c -= rot(b, 14);
+  a ^= c, a -= rot(c, 11);
+  b ^= a, b -= rot(a, 25);
+  c ^= b, c -= rot(b, 16);
+  a ^= c, a -= rot(c, 4);
+  b ^= a, b -= rot(a, 14);
+  c ^= b, c -= rot(b, 24);
+  return c;
+}
+
+// HDF5 1.10's H5Fget_file_image clears the superblock's "open for writing" flag in the image of a version
+// 2+ superblock (the 1.8 format) but keeps the checksum of the flagged one, so the image would not open:
+// the checksum is recomputed here (superblock v2: 12 bytes, four addresses, then the checksum).
+void FixSuperblockChecksum(std::vector<unsigned char>& image) {
+  if (image.size() < 12 || image[8] < 2) return;
+  const size_t at = 12 + 4 * static_cast<size_t>(image[9]);
+  if (image.size() < at + 4) return;
+  const std::uint32_t sum = Lookup3(image.data(), at);
+  for (int i = 0; i < 4; ++i) image[at + i] = static_cast<unsigned char>(sum >> (8 * i));
+}
+
 }  // namespace
 
 Status File::Close() {
@@ -294,6 +340,7 @@ Status File::Close() {
   if (size > 0) {
     image.resize(static_cast<size_t>(size));
     if (H5Fget_file_image(file_.get(), image.data(), image.size()) != size) image.clear();
+    FixSuperblockChecksum(image);
   }
   file_.reset();
   if (image.empty()) return InternalError(path_ + ": HDF5 could not produce the file's contents");
@@ -499,17 +546,124 @@ Status File::EnsureParentGroups(const std::string& name) {
   return Status::Ok();
 }
 
-Result<Handle> File::CreateDataset(const std::string& name, hid_t type, const std::vector<hsize_t>& shape) {
+Result<Handle> File::CreateDataset(const std::string& name, hid_t type, const std::vector<hsize_t>& shape,
+                                   hid_t dcpl) {
   UMBRA_RETURN_IF_ERROR(EnsureParentGroups(name));
   Handle space(shape.empty() ? H5Screate(H5S_SCALAR)
                              : H5Screate_simple(static_cast<int>(shape.size()), shape.data(), nullptr),
                H5Sclose);
   if (!space.valid()) return IoError(fmt::format("{}: dataset '{}': bad shape", path_, name));
-  Handle d(H5Dcreate2(id(), name.c_str(), type, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
-           H5Dclose);
+  Handle d(H5Dcreate2(id(), name.c_str(), type, space.get(), H5P_DEFAULT, dcpl, H5P_DEFAULT), H5Dclose);
   if (!d.valid()) return IoError(fmt::format("{}: cannot create dataset '{}'", path_, name));
   return d;
 }
+
+namespace {
+
+// Chunks of whole trailing dimensions, the leading ones halved until a chunk is at most 1 MiB: a time-first
+// H is chunked along time, each chunk every measurement over a run of bins.
+std::vector<hsize_t> ChunkShape(const std::vector<hsize_t>& shape, size_t element_size) {
+  constexpr hsize_t kMaxChunkBytes = hsize_t{1} << 20;
+  std::vector<hsize_t> chunk = shape;
+  auto bytes = [&] {
+    hsize_t b = element_size;
+    for (hsize_t c : chunk) b *= c;
+    return b;
+  };
+  for (size_t i = 0; i < chunk.size() && bytes() > kMaxChunkBytes; ++i)
+    while (chunk[i] > 1 && bytes() > kMaxChunkBytes) chunk[i] = (chunk[i] + 1) / 2;
+  return chunk;
+}
+
+}  // namespace
+
+template <typename T>
+Status File::WriteCompressed(const std::string& name, const std::vector<hsize_t>& shape, const T* data) {
+  size_t n = 1;
+  for (hsize_t s : shape) n *= s;
+  if (shape.empty() || n == 0 || H5Zfilter_avail(H5Z_FILTER_DEFLATE) <= 0) return Write(name, shape, data);
+  Handle dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+  const std::vector<hsize_t> chunk = ChunkShape(shape, sizeof(T));
+  if (!dcpl.valid() || H5Pset_chunk(dcpl.get(), static_cast<int>(chunk.size()), chunk.data()) < 0 ||
+      H5Pset_shuffle(dcpl.get()) < 0 || H5Pset_deflate(dcpl.get(), kDeflateLevel) < 0)
+    return InternalError(fmt::format("{}: dataset '{}': cannot set up compression", path_, name));
+  UMBRA_ASSIGN_OR_RETURN(Handle d, CreateDataset(name, NativeType<T>(), shape, dcpl.get()));
+  if (H5Dwrite(d.get(), NativeType<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0)
+    return IoError(fmt::format("{}: cannot write dataset '{}' (disk full?)", path_, name));
+  return Status::Ok();
+}
+
+template Status File::WriteCompressed(const std::string&, const std::vector<hsize_t>&, const float*);
+template Status File::WriteCompressed(const std::string&, const std::vector<hsize_t>&, const std::uint32_t*);
+
+bool File::HasAttribute(const std::string& object, const std::string& attribute) const {
+  if (object != "/" && !Has(object)) return false;
+  return H5Aexists_by_name(id(), object.c_str(), attribute.c_str(), H5P_DEFAULT) > 0;
+}
+
+template <typename T>
+Status File::WriteAttribute(const std::string& object, const std::string& attribute,
+                            const std::vector<hsize_t>& shape, const std::vector<T>& values) {
+  Handle space(shape.empty() ? H5Screate(H5S_SCALAR)
+                             : H5Screate_simple(static_cast<int>(shape.size()), shape.data(), nullptr),
+               H5Sclose);
+  Handle a(H5Acreate_by_name(id(), object.c_str(), attribute.c_str(), NativeType<T>(), space.get(),
+                             H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+           H5Aclose);
+  if (!space.valid() || !a.valid() ||
+      (!values.empty() && H5Awrite(a.get(), NativeType<T>(), values.data()) < 0))
+    return IoError(fmt::format("{}: cannot write attribute '{}' of '{}'", path_, attribute, object));
+  return Status::Ok();
+}
+
+template Status File::WriteAttribute(const std::string&, const std::string&, const std::vector<hsize_t>&,
+                                     const std::vector<double>&);
+template Status File::WriteAttribute(const std::string&, const std::string&, const std::vector<hsize_t>&,
+                                     const std::vector<std::int32_t>&);
+template Status File::WriteAttribute(const std::string&, const std::string&, const std::vector<hsize_t>&,
+                                     const std::vector<std::uint32_t>&);
+
+// As Read, for an attribute: numbers only, at most kMaxDatasetElements, and exactly the bytes its type and
+// shape declare stored (attributes are never compressed).
+template <typename T>
+Result<std::vector<T>> File::ReadAttribute(const std::string& object, const std::string& attribute,
+                                           std::vector<hsize_t>* shape, bool integers) const {
+  const std::string where = fmt::format("{}: attribute '{}' of '{}'", path_, attribute, object);
+  if (!HasAttribute(object, attribute)) return NotFoundError(where + " is missing");
+  Handle a(H5Aopen_by_name(id(), object.c_str(), attribute.c_str(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+  if (!a.valid()) return FormatError(where + ": cannot open");
+  Handle type(H5Aget_type(a.get()), H5Tclose);
+  Handle space(H5Aget_space(a.get()), H5Sclose);
+  if (!type.valid() || !space.valid()) return FormatError(where + ": cannot read its shape or type");
+  const H5T_class_t tc = H5Tget_class(type.get());
+  if (tc != H5T_INTEGER && (integers || tc != H5T_FLOAT))
+    return FormatError(fmt::format("{}: expected {}, got a {} attribute", where,
+                                   integers ? "integers" : "numbers", ClassName(tc)));
+  const int rank = H5Sget_simple_extent_ndims(space.get());
+  if (rank < 0) return FormatError(where + ": cannot read its shape");
+  std::vector<hsize_t> dims(static_cast<size_t>(rank));
+  if (rank > 0) H5Sget_simple_extent_dims(space.get(), dims.data(), nullptr);
+  std::uint64_t n = H5Sget_simple_extent_type(space.get()) == H5S_NULL ? 0 : 1;
+  for (hsize_t d : dims) {
+    if (d != 0 && n > kMaxDatasetElements / d)
+      return FormatError(fmt::format("{}: declares more than {} elements", where, kMaxDatasetElements));
+    n *= d;
+  }
+  if (n * H5Tget_size(type.get()) != H5Aget_storage_size(a.get()))
+    return FormatError(where + ": its stored size does not match its shape (damaged)");
+  if (shape) *shape = dims;
+  std::vector<T> out(static_cast<size_t>(n));
+  if (n > 0 && H5Aread(a.get(), NativeType<T>(), out.data()) < 0)
+    return FormatError(where + ": cannot read the numbers");
+  return out;
+}
+
+template Result<std::vector<double>> File::ReadAttribute(const std::string&, const std::string&,
+                                                         std::vector<hsize_t>*, bool) const;
+template Result<std::vector<std::int32_t>> File::ReadAttribute(const std::string&, const std::string&,
+                                                               std::vector<hsize_t>*, bool) const;
+template Result<std::vector<std::int64_t>> File::ReadAttribute(const std::string&, const std::string&,
+                                                               std::vector<hsize_t>*, bool) const;
 
 template <typename T>
 Status File::Write(const std::string& name, const std::vector<hsize_t>& shape, const T* data) {

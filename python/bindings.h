@@ -21,13 +21,6 @@ void BindEvaluate(py::module_& m);
 void BindPtu(py::module_& m);
 void BindCalibrate(py::module_& m);
 
-// tal's array shapes of a capture (what the native file holds): H is (T, *h_dims), the grids
-// sensor_shape + (3,) and laser_shape + (3,).
-struct TalShape {
-  std::vector<py::ssize_t> h_dims, sensor_shape, laser_shape;
-};
-TalShape TalShapeOf(const Capture& c);
-
 // What umbra.reconstruct returns: the volume, the surface options it was processed with, the depth map and
 // mesh (as the files of `umbra reconstruct` hold them) and report.json's content.
 struct Reconstruction {

@@ -10,6 +10,7 @@
 
 #include "core/capture_io.h"
 #include "core/capture_summary.h"
+#include "core/tal_layout.h"
 #include "python/bindings.h"
 #include "python/convert.h"
 
@@ -34,66 +35,27 @@ py::array_t<T> TimeFirstView(std::vector<T>& data, int bins, const std::vector<p
   return py::array_t<T>(shape, strides, data.data(), owner);
 }
 
-// numpy.allclose with its default tolerances (tal's confocal test).
-bool AllClose(const std::vector<Eigen::Vector3d>& a, const std::vector<Eigen::Vector3d>& b) {
-  if (a.size() != b.size()) return false;
-  for (size_t i = 0; i < a.size(); ++i)
-    for (int k = 0; k < 3; ++k)
-      if (std::abs(a[i][k] - b[i][k]) > 1e-8 + 1e-5 * std::abs(b[i][k])) return false;
-  return true;
-}
-
-GridSize Grid2(const std::vector<py::ssize_t>& shape, size_t first) {
-  return GridSize{static_cast<int>(shape[first]), static_cast<int>(shape[first + 1])};
-}
-
-// tal's layout rules (tal_io.cpp's reader) for arrays given in memory.
+// tal's layout rules (core/tal_layout.h) for arrays given in memory: H's rank gives its H_format.
 ScanGeometry GeometryFromArrays(const std::vector<py::ssize_t>& h_shape, py::handle sensor_xyz,
                                 py::handle laser_xyz) {
-  ScanGeometry g;
-  g.sensor_points = PointsFromArray(sensor_xyz, "sensor_grid_xyz");
-  g.laser_points = PointsFromArray(laser_xyz, "laser_grid_xyz");
-  const size_t rank = h_shape.size(), ns = g.sensor_points.size(), nl = g.laser_points.size();
-  size_t measurements = 1;
-  for (size_t i = 1; i < rank; ++i) measurements *= h_shape[i];
-  auto need = [](const char* name, size_t have, size_t want, const char* what) {
-    if (have != want)
-      throw UmbraError(fmt::format("{}: holds {} points but H has {} {} positions", name, have, want, what));
+  const auto error = [](const std::string& array, const std::string& problem) {
+    return InvalidArgumentError(array + ": " + problem);
   };
-  auto paired_layout = [&](ScanLayout single) {
-    if (nl == 1) return single;
-    if (AllClose(g.laser_points, g.sensor_points)) return ScanLayout::kConfocalGrid;
-    if (nl == ns) return ScanLayout::kPairList;
-    throw UmbraError(
-        fmt::format("laser_grid_xyz: {} laser points do not pair with {} sensor points", nl, ns));
-  };
-  if (rank == 3) {  // T_Sx_Sy
-    need("sensor_grid_xyz", ns, measurements, "sensor");
-    g.sensor_grid = Grid2(h_shape, 1);
-    g.layout = paired_layout(ScanLayout::kSingleLaserGrid);
-    g.laser_grid = g.layout == ScanLayout::kSingleLaserGrid ? GridSize{1, 1} : g.sensor_grid;
-  } else if (rank == 5) {  // T_Lx_Ly_Sx_Sy
-    g.layout = ScanLayout::kLaserSensorGrids;
-    g.laser_grid = Grid2(h_shape, 1);
-    g.sensor_grid = Grid2(h_shape, 3);
-    need("sensor_grid_xyz", ns, g.sensor_grid.count(), "sensor");
-    need("laser_grid_xyz", nl, g.laser_grid.count(), "laser");
-  } else if (rank == 2) {  // T_Si: one laser with a sensor list, or (laser_i, sensor_i) pairs
-    need("sensor_grid_xyz", ns, measurements, "sensor");
-    if (nl != 1 && nl != ns)
-      throw UmbraError(
-          fmt::format("laser_grid_xyz: {} laser points do not pair with {} sensor points", nl, ns));
-    g.layout = nl == 1 ? ScanLayout::kSensorList : ScanLayout::kPairList;
-    g.sensor_grid = {static_cast<int>(ns), 1};
-    // No laser grid for pairs: the native writer keeps them a (T, Si) list.
-    g.laser_grid = nl == 1 ? GridSize{1, 1} : GridSize{0, 0};
-  } else {
-    throw UmbraError(
-        fmt::format("H: expected rank 2 (T, Si), 3 (T, Sx, Sy) or 5 (T, Lx, Ly, Sx, Sy), got rank {}", rank));
-  }
-  g.sensor_normals.assign(ns, Eigen::Vector3d::UnitZ());
-  g.laser_normals.assign(nl, Eigen::Vector3d::UnitZ());
-  return g;
+  return ValueOrThrow(GeometryFromTal(TalHFormatOfRank(h_shape.size()),
+                                      std::vector<size_t>(h_shape.begin() + 1, h_shape.end()),
+                                      PointsFromArray(sensor_xyz, "sensor_grid_xyz"),
+                                      PointsFromArray(laser_xyz, "laser_grid_xyz"), std::nullopt, error));
+}
+
+// tal's array shapes of a capture (what the native file holds): H is (T, *h_dims), the grids
+// sensor_shape + (3,) and laser_shape + (3,).
+struct ArrayShapes {
+  std::vector<py::ssize_t> h_dims, sensor_shape, laser_shape;
+};
+ArrayShapes TalShapeOf(const Capture& c) {
+  const TalShape s = umbra::TalShapeOf(c.geometry);
+  auto dims = [](const std::vector<size_t>& d) { return std::vector<py::ssize_t>(d.begin(), d.end()); };
+  return {dims(s.h_dims), dims(s.sensor_shape), dims(s.laser_shape)};
 }
 
 std::vector<Eigen::Vector3d> Normals(py::handle array, const std::string& what, size_t count) {
@@ -183,41 +145,6 @@ CapturePtr FromArrays(py::array H, py::object sensor_grid_xyz, py::object laser_
 }
 
 }  // namespace
-
-TalShape TalShapeOf(const Capture& c) {
-  const ScanGeometry& g = c.geometry;
-  auto dims = [](GridSize s) { return std::vector<py::ssize_t>{s.nx, s.ny}; };
-  const auto ns = static_cast<py::ssize_t>(g.sensor_points.size());
-  const auto nl = static_cast<py::ssize_t>(g.laser_points.size());
-  TalShape s;
-  switch (g.layout) {
-    case ScanLayout::kConfocalGrid:
-      s.sensor_shape = s.laser_shape = dims(g.sensor_grid);
-      break;
-    case ScanLayout::kSingleLaserGrid:
-      s.sensor_shape = dims(g.sensor_grid);
-      s.laser_shape = {1, 1};
-      break;
-    case ScanLayout::kLaserSensorGrids:
-      s.laser_shape = dims(g.laser_grid);
-      s.sensor_shape = dims(g.sensor_grid);
-      s.h_dims = s.laser_shape;
-      break;
-    case ScanLayout::kSensorList:
-      s.sensor_shape = {ns};
-      s.laser_shape = {1};
-      break;
-    case ScanLayout::kPairList:
-      // As the native writer: a pair list that fills a grid keeps its grid shape.
-      if (g.sensor_grid.count() == ns && g.laser_grid == g.sensor_grid && ns > 0)
-        s.sensor_shape = s.laser_shape = dims(g.sensor_grid);
-      else
-        s.sensor_shape = {ns}, s.laser_shape = {nl};
-      break;
-  }
-  s.h_dims.insert(s.h_dims.end(), s.sensor_shape.begin(), s.sensor_shape.end());
-  return s;
-}
 
 void BindCapture(py::module_& m) {
   py::class_<Capture, CapturePtr>(m, "Capture",

@@ -11,6 +11,7 @@ packages=(
   libfftw3-dev libtbb-dev libpng-dev zlib1g-dev
   pybind11-dev python3-dev python3-numpy python3-pytest   # the Python module (python/, tests/python)
   python3-matplotlib                                       # the docs/python.md example, run by tests/python
+  python3-h5py python3-yaml                                # tests/python: the native file through tal's reader rules
 )
 missing=()
 for p in "${packages[@]}"; do

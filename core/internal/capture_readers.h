@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <string>
+#include <vector>
 
 #include "core/capture.h"
 #include "core/capture_io.h"
@@ -14,7 +15,7 @@ namespace umbra::internal {
 
 // Native / tal layout (tal_io.cpp).
 Result<Capture> ReadTalCapture(const h5::File& file);
-// tal_only: tal's datasets alone (WriteCaptureOptions::tal_only), else with the /umbra group.
+// tal_only: tal's datasets alone (WriteCaptureOptions::tal_only), else with Umbra's root attributes.
 Status WriteTalCapture(const Capture& c, h5::File& file, bool tal_only);
 
 // Zaragoza NLOS dataset HDF5 (zaragoza_io.cpp).
@@ -42,9 +43,24 @@ void ForEachTiled(size_t rows, size_t cols, F&& f) {
         for (size_t c = c0; c < std::min(cols, c0 + kTile); ++c) f(r, c);
 }
 
+// Time-first (T, M) arrays on disk <-> measurement-major (m * bins + t) in memory.
+template <typename T>
+std::vector<T> TimeFirst(const std::vector<T>& measurement_major, size_t measurements, size_t bins) {
+  std::vector<T> out(measurement_major.size());
+  ForEachTiled(measurements, bins,
+               [&](size_t m, size_t t) { out[t * measurements + m] = measurement_major[m * bins + t]; });
+  return out;
+}
+template <typename T>
+std::vector<T> MeasurementMajor(const std::vector<T>& time_first, size_t measurements, size_t bins) {
+  std::vector<T> out(time_first.size());
+  ForEachTiled(bins, measurements,
+               [&](size_t t, size_t m) { out[m * bins + t] = time_first[t * measurements + m]; });
+  return out;
+}
+
 // Raw counts from integer-valued numbers: sets c.raw_counts when every value is a non-negative integer
 // below 2^32 (histograms are then their float copies); otherwise only the float histograms.
 void SetCountsOrHistograms(Capture& c, const std::vector<double>& measurement_major);
-std::string CaptureFormatVersion();
 
 }  // namespace umbra::internal

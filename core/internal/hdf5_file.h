@@ -59,6 +59,8 @@ inline constexpr std::uint64_t kMaxDatasetElements = std::uint64_t{1} << 30;
 // A compressed dataset may declare at most this many bytes per stored byte (deflate tops out near 1032:1);
 // more is a decompression bomb.
 inline constexpr std::uint64_t kMaxCompressionRatio = 1100;
+// WriteCompressed's deflate level (1-9): docs/formats.md compares the sizes and read times.
+inline constexpr int kDeflateLevel = 4;
 
 // What a dataset holds, without reading it.
 struct DatasetInfo {
@@ -117,6 +119,15 @@ class File {
   Status Write(const std::string& name, const std::vector<hsize_t>& shape, const std::vector<T>& data) {
     return Write(name, shape, data.data());
   }
+  // Chunked, byte-shuffled and deflated (docs/formats.md: sizes and read times); uncompressed where HDF5
+  // lacks deflate.
+  template <typename T>
+  Status WriteCompressed(const std::string& name, const std::vector<hsize_t>& shape, const T* data);
+  template <typename T>
+  Status WriteCompressed(const std::string& name, const std::vector<hsize_t>& shape,
+                         const std::vector<T>& data) {
+    return WriteCompressed(name, shape, data.data());
+  }
   Status WriteScalar(const std::string& name, double value);
   // A variable-length UTF-8 string scalar, as h5py writes a Python str.
   Status WriteString(const std::string& name, const std::string& value);
@@ -127,6 +138,16 @@ class File {
   Status WriteBool(const std::string& name, bool value);
   Status WriteStringAttribute(const std::string& object, const std::string& attribute,
                               const std::string& value);
+  // A numeric attribute of `shape` (empty: scalar) on `object` ("/" for the root group).
+  template <typename T>
+  Status WriteAttribute(const std::string& object, const std::string& attribute,
+                        const std::vector<hsize_t>& shape, const std::vector<T>& values);
+  bool HasAttribute(const std::string& object, const std::string& attribute) const;
+  // A numeric attribute converted to T, with the size checks of Read; `shape` gets its dimensions.
+  // `integers`: refuse anything but an integer type (counts, indices).
+  template <typename T>
+  Result<std::vector<T>> ReadAttribute(const std::string& object, const std::string& attribute,
+                                       std::vector<hsize_t>* shape = nullptr, bool integers = false) const;
 
   // "FILE: dataset 'NAME': PROBLEM".
   Status Error(const std::string& name, const std::string& problem) const;
@@ -135,7 +156,8 @@ class File {
   File(std::string path, Handle file) : path_(std::move(path)), file_(std::move(file)) {}
   Result<Handle> OpenDataset(const std::string& name) const;
   Status EnsureParentGroups(const std::string& name);
-  Result<Handle> CreateDataset(const std::string& name, hid_t type, const std::vector<hsize_t>& shape);
+  Result<Handle> CreateDataset(const std::string& name, hid_t type, const std::vector<hsize_t>& shape,
+                               hid_t dcpl = H5P_DEFAULT);
   Status CheckDeclaredSize(const std::string& name, const DatasetInfo& info) const;
   Status ReadRaw(const std::string& name, hid_t mem_type, void* buffer, size_t expected_elements) const;
 

@@ -23,3 +23,5 @@ umbra_add_test(core_test
     mutation_replay_test.cpp
   DEPS umbra_core HDF5::HDF5 PkgConfig::MATIO OpenEXR::OpenEXR PNG::PNG ZLIB::ZLIB
 )
+# Small files checked in for the readers (e.g. native files of an older format).
+target_compile_definitions(core_test PRIVATE UMBRA_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")

@@ -10,13 +10,16 @@
 #include "core/capture_io.h"
 #include "core/mat_file.h"
 #include "tests/core/capture_test_files.h"
+#include "tests/support/native_file_edit.h"
 #include "tests/support/test_support.h"
 
 namespace umbra {
 namespace {
 
 namespace fs = std::filesystem;
+using testing::EditUmbraJson;
 using testing::FullCapture;
+using testing::ReplaceRootAttribute;
 using testing::TempDir;
 using testing::WriteLctV73;
 using testing::WritePhasorV5;
@@ -134,11 +137,40 @@ TEST(CaptureBadInput, WrongTypesShapesAndMissingFields) {
       {"grid not 3-vectors", replace_with_floats("sensor_grid_xyz", {3, 2, 2}), "'sensor_grid_xyz'"},
       {"grid wrong count", replace_with_floats("sensor_grid_xyz", {2, 2, 3}), "'sensor_grid_xyz'"},
       {"normals wrong count", replace_with_floats("laser_grid_normals", {5, 3}), "'laser_grid_normals'"},
-      {"raw counts float", replace_with_floats("umbra/raw_counts", {7, 3, 2}), "'umbra/raw_counts'"},
-      {"raw counts shape", replace_with_floats("umbra/raw_counts", {7, 6}), "'umbra/raw_counts'"},
-      {"layout unknown", [](hid_t f) { H5Ldelete(f, "umbra/geometry/layout", H5P_DEFAULT); }, ""},
+      {"raw counts float",
+       [](hid_t f) {
+         ReplaceRootAttribute<double>(f, "umbra_raw_counts", {7, 3, 2}, std::vector<double>(42, 1.0),
+                                      H5T_NATIVE_DOUBLE);
+       },
+       "'umbra_raw_counts'"},
+      {"raw counts shape",
+       [](hid_t f) {
+         ReplaceRootAttribute<std::uint32_t>(f, "umbra_raw_counts", {7, 6}, std::vector<std::uint32_t>(42, 1),
+                                             H5T_NATIVE_UINT32);
+       },
+       "'umbra_raw_counts'"},
+      {"acquisition order float",
+       [](hid_t f) {
+         ReplaceRootAttribute<double>(f, "umbra_acquisition_order", {6}, std::vector<double>(6, 0.5),
+                                      H5T_NATIVE_DOUBLE);
+       },
+       "'umbra_acquisition_order'"},
+      {"layout unknown",
+       [](hid_t f) { EditUmbraJson(f, [](nlohmann::json& j) { j["geometry"].erase("layout"); }); }, ""},
       {"scene_info number", replace_with_floats("scene_info", {}), "'scene_info'"},
-      {"sensor model not json", replace_with_string("umbra/sensor_model"), "'umbra/sensor_model'"},
+      {"sensor model not an object",
+       [](hid_t f) { EditUmbraJson(f, [](nlohmann::json& j) { j["sensor_model"] = "abc"; }); },
+       "sensor_model"},
+      {"umbra not json", [](hid_t f) { EditUmbraJson(f, nullptr, "{abc"); }, "'umbra'"},
+      {"newer format", [](hid_t f) { EditUmbraJson(f, [](nlohmann::json& j) { j["format_version"] = 3; }); },
+       "format_version 3"},
+      {"grid not two integers",
+       [](hid_t f) { EditUmbraJson(f, [](nlohmann::json& j) {
+                       j["geometry"]["laser_grid"] = {3, 2.5};
+                     }); },
+       "geometry.laser_grid"},
+      {"auxiliary missing", [](hid_t f) { H5Adelete(f, "umbra_auxiliary:voltages"); },
+       "'umbra_auxiliary:voltages'"},
   };
   for (const Case& k : cases) {
     SCOPED_TRACE(k.name);

@@ -1,10 +1,12 @@
-// The native file (tal plus /umbra): bit-exact round trips per layout, the tal layout on disk as h5py sees
-// it, files as tal writes them, and tal-only writing.
+// The native file (tal's datasets, Umbra's data in root attributes): bit-exact round trips per layout, the
+// tal layout on disk as h5py sees it, only tal's top-level keys, H once and compressed, format 1 files (the
+// /umbra group) still read, files as tal writes them, and tal-only writing.
 #include <gtest/gtest.h>
 #include <hdf5.h>
 
 #include <algorithm>
 #include <cmath>
+#include <nlohmann/json.hpp>
 
 #include "core/capture_io.h"
 #include "core/internal/hdf5_file.h"
@@ -95,7 +97,15 @@ TEST(TalLayout, DatasetsShapesEnumsAndMetres) {
   EXPECT_EQ(DatasetShape(f, "H"), (std::vector<hsize_t>{7, 2, 2, 3, 2}));
   EXPECT_EQ(DatasetShape(f, "sensor_grid_xyz"), (std::vector<hsize_t>{3, 2, 3}));
   EXPECT_EQ(DatasetShape(f, "laser_grid_normals"), (std::vector<hsize_t>{2, 2, 3}));
-  EXPECT_EQ(DatasetShape(f, "umbra/raw_counts"), (std::vector<hsize_t>{7, 2, 2, 3, 2}));
+  // The raw counts differ from these histograms: an attribute of H's shape.
+  hid_t raw = H5Aopen_by_name(f, "/", "umbra_raw_counts", H5P_DEFAULT, H5P_DEFAULT);
+  ASSERT_GE(raw, 0);
+  hid_t raw_space = H5Aget_space(raw);
+  std::vector<hsize_t> raw_dims(5);
+  EXPECT_EQ(H5Sget_simple_extent_dims(raw_space, raw_dims.data(), nullptr), 5);
+  EXPECT_EQ(raw_dims, (std::vector<hsize_t>{7, 2, 2, 3, 2}));
+  H5Sclose(raw_space);
+  H5Aclose(raw);
   // H is time-first: H[t][lx][ly][sx][sy] = histogram of measurement (lx*ly_n + ly) * 6 + sx * 2 + sy.
   std::vector<float> h(7 * 24);
   hid_t d = H5Dopen2(f, "H", H5P_DEFAULT);
@@ -319,12 +329,112 @@ TEST(TalOnlyFile, CountsEqualToTheHistogramsAreWrittenAsIntegerH) {
   EXPECT_EQ(back->raw_counts, c.raw_counts);
 }
 
-TEST(TalOnlyFile, DefaultStillWritesTheUmbraGroup) {
+TEST(NativeFile, HoldsOnlyTalsTopLevelKeysWithUmbrasDataInAttributes) {
   TempDir dir;
-  ASSERT_TRUE(WriteCapture(FullCapture(ScanLayout::kConfocalGrid), dir.file("n.h5"), {}).ok());
-  const auto keys = TopLevelKeys(dir.file("n.h5"));
-  EXPECT_NE(std::find(keys.begin(), keys.end(), "umbra"), keys.end());
-  EXPECT_EQ(*DetectCaptureFormat(dir.file("n.h5")), "native");
+  for (ScanLayout layout : {ScanLayout::kConfocalGrid, ScanLayout::kSensorList, ScanLayout::kPairList}) {
+    const std::string path = dir.file(std::string(ScanLayoutName(layout)) + ".h5");
+    ASSERT_TRUE(WriteCapture(FullCapture(layout), path).ok());
+    for (const std::string& key : TopLevelKeys(path))
+      EXPECT_NE(std::find(kTalKeys.begin(), kTalKeys.end(), key), kTalKeys.end()) << key << " in " << path;
+    EXPECT_EQ(*DetectCaptureFormat(path), "native");
+    auto f = h5::File::OpenReadOnly(path);
+    auto text = f->ReadStringAttribute("/", "umbra");
+    ASSERT_TRUE(text.ok()) << text.status().ToString();
+    const auto j = nlohmann::json::parse(*text);
+    EXPECT_EQ(j["format_version"], 2);
+    EXPECT_EQ(j["geometry"]["layout"], ScanLayoutName(layout));
+    EXPECT_EQ(j["sensor_model"]["dead_time_ns"], 77.5);
+    EXPECT_TRUE(f->HasAttribute("/", "umbra_acquisition_order"));
+    EXPECT_TRUE(f->HasAttribute("/", "umbra_auxiliary:voltages"));
+  }
+}
+
+// H's dataset creation properties: chunked, with the shuffle and deflate filters.
+std::vector<H5Z_filter_t> Filters(const std::string& path, const char* dataset) {
+  hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  hid_t d = H5Dopen2(f, dataset, H5P_DEFAULT);
+  hid_t plist = H5Dget_create_plist(d);
+  std::vector<H5Z_filter_t> filters;
+  EXPECT_EQ(H5Pget_layout(plist), H5D_CHUNKED);
+  for (int i = 0; i < H5Pget_nfilters(plist); ++i) {
+    unsigned flags = 0;
+    size_t n = 0;
+    filters.push_back(H5Pget_filter2(plist, i, &flags, &n, nullptr, 0, nullptr, nullptr));
+  }
+  H5Pclose(plist);
+  H5Dclose(d);
+  H5Fclose(f);
+  return filters;
+}
+
+TEST(NativeFile, CountsAreStoredOnceAsCompressedIntegerH) {
+  TempDir dir;
+  Capture c = FullCapture(ScanLayout::kConfocalGrid);
+  c.HistogramsFromRawCounts();  // histograms = counts: H alone holds them
+  const std::string path = dir.file("c.h5");
+  ASSERT_TRUE(WriteCapture(c, path).ok());
+  auto f = h5::File::OpenReadOnly(path);
+  EXPECT_EQ(f->Info("H")->type_class, H5T_INTEGER);
+  EXPECT_FALSE(f->HasAttribute("/", "umbra_raw_counts"));
+  EXPECT_EQ(Filters(path, "H"), (std::vector<H5Z_filter_t>{H5Z_FILTER_SHUFFLE, H5Z_FILTER_DEFLATE}));
+  auto back = ReadCapture(path);
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  ExpectSameCapture(c, *back);
+}
+
+TEST(NativeFile, ExpectedCountsAreFloatH) {
+  TempDir dir;
+  Capture c = FullCapture(ScanLayout::kSingleLaserGrid);
+  c.raw_counts.clear();
+  ASSERT_TRUE(WriteCapture(c, dir.file("c.h5")).ok());
+  auto f = h5::File::OpenReadOnly(dir.file("c.h5"));
+  EXPECT_EQ(f->Info("H")->type_class, H5T_FLOAT);
+  EXPECT_FALSE(f->HasAttribute("/", "umbra_raw_counts"));
+}
+
+// An all-zero capture compresses best; it must stay within the readers' decompression-bomb limit.
+TEST(NativeFile, AllZeroCaptureReadsBackWithinTheExpansionLimit) {
+  TempDir dir;
+  Capture c = Capture::Zeros(ScanGeometry::ConfocalGrid({64, 64}, 1.0), TimeAxis{1024, 16e-12, 0.0, false});
+  c.raw_counts.assign(c.histograms.size(), 0);
+  ASSERT_TRUE(WriteCapture(c, dir.file("z.h5")).ok());
+  auto back = ReadCapture(dir.file("z.h5"));
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  EXPECT_EQ(back->raw_counts, c.raw_counts);
+}
+
+// Format 1 (Umbra before the tal-compatible file): written by that writer from FullCapture, checked in.
+class LegacyNativeFile : public ::testing::TestWithParam<std::pair<ScanLayout, const char*>> {};
+
+TEST_P(LegacyNativeFile, StillReadsBitExact) {
+  const std::string path = std::string(UMBRA_TEST_DATA_DIR) + "/" + GetParam().second;
+  auto back = ReadCapture(path);
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  ExpectSameCapture(FullCapture(GetParam().first), *back);
+  EXPECT_EQ(*DetectCaptureFormat(path), "native");
+}
+
+INSTANTIATE_TEST_SUITE_P(Fixtures, LegacyNativeFile,
+                         ::testing::Values(std::pair{ScanLayout::kConfocalGrid,
+                                                     "legacy_native_v1_confocal.h5"},
+                                           std::pair{ScanLayout::kPairList, "legacy_native_v1_pairs.h5"}));
+
+// A (T, Si) pair list as tal writes it reads as a list and is written back as one.
+TEST(TalRead, PairListStaysAList) {
+  TempDir dir;
+  WriteTalStyle(dir.file("pairs.h5"), 3, {4, 6}, {6}, {6}, false);
+  auto c = ReadCapture(dir.file("pairs.h5"));
+  ASSERT_TRUE(c.ok()) << c.status().ToString();
+  EXPECT_EQ(c->geometry.layout, ScanLayout::kPairList);
+  ASSERT_TRUE(WriteCapture(*c, dir.file("back.h5")).ok());
+  hid_t f = H5Fopen(dir.file("back.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  EXPECT_EQ(EnumMemberName(f, "H_format"), "T_Si");
+  EXPECT_EQ(DatasetShape(f, "H"), (std::vector<hsize_t>{4, 6}));
+  EXPECT_EQ(DatasetShape(f, "laser_grid_xyz"), (std::vector<hsize_t>{6, 3}));
+  H5Fclose(f);
+  auto again = ReadCapture(dir.file("back.h5"));
+  ASSERT_TRUE(again.ok());
+  ExpectSameCapture(*c, *again);
 }
 
 }  // namespace
