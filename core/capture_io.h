@@ -45,4 +45,10 @@ struct WriteCaptureOptions {
 };
 Status WriteCapture(const Capture& c, const std::string& path, const WriteCaptureOptions& options);
 
+// O'Toole et al. 2018's LCT .mat, as ReadCapture reads it (lct_mat): `rect_data` [N1][N2][T] (uint32 exact
+// counts, else double histograms; zlib-compressed MATLAB v5) and `width`. Only what the format can say fits:
+// a confocal square planar grid on z = 0 centred on the origin, a time axis from 0 without the wall legs;
+// the bin width is not in it (readers take 4 ps; `--bin-width-ps` otherwise), nor anything else. Atomic.
+Status WriteLctMat(const Capture& c, const std::string& path);
+
 }  // namespace umbra

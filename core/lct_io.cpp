@@ -6,7 +6,11 @@
 // vertical y axis, image row 1 (dim2 index 1) at the top. Umbra therefore maps MATLAB dim1 -> x (index i
 // -> x increasing) and dim2 -> y with y pointing up, i.e. dim2 index j -> y index N2-1-j.
 #include <fmt/format.h>
+#include <matio.h>
 
+#include <cmath>
+
+#include "core/atomic_file.h"
 #include "core/internal/capture_readers.h"
 #include "core/mat_file.h"
 #include "core/units.h"
@@ -62,3 +66,56 @@ Result<Capture> ReadLctCapture(const std::string& path, const CaptureReadOptions
 }
 
 }  // namespace umbra::internal
+
+namespace umbra {
+
+Status WriteLctMat(const Capture& c, const std::string& path) {
+  UMBRA_RETURN_IF_ERROR(c.Validate());
+  const ScanGeometry& g = c.geometry;
+  const int n1 = g.sensor_grid.nx, n2 = g.sensor_grid.ny;
+  auto refuse = [&](const std::string& why) {
+    return InvalidArgumentError(fmt::format("{}: the LCT .mat holds only {}", path, why));
+  };
+  if (!g.is_confocal()) return refuse("confocal grids");
+  // The reader's wall: ConfocalGrid(grid, 2 * width), cell centres over [-width, width] on both axes.
+  const double side = n1 > 1   ? (g.sensor_points.back().x() - g.sensor_points.front().x()) * n1 / (n1 - 1)
+                      : n2 > 1 ? (g.sensor_points.back().y() - g.sensor_points.front().y()) * n2 / (n2 - 1)
+                               : 0.0;
+  if (!(side > 0)) return refuse("grids of more than one point");
+  const std::vector<Eigen::Vector3d> planar = PlanarGridPoints(g.sensor_grid, side);
+  for (size_t i = 0; i < planar.size(); ++i)
+    if ((planar[i] - g.sensor_points[i]).norm() > 1e-9 * side)
+      return refuse("square planar grids on z = 0 centred on the origin (as `umbra simulate --grid` makes)");
+  if (c.time.start_s != 0.0 || c.time.includes_wall_legs)
+    return refuse("time axes starting at 0 without the wall legs (rectified captures)");
+  const size_t bins = static_cast<size_t>(c.time.bins), pixels = static_cast<size_t>(n1) * n2;
+  // The reader's map inverted: rect_data(ix, j, t) (column-major) = measurement ix * n2 + (n2 - 1 - j).
+  const bool counts = c.has_raw_counts();
+  std::vector<std::uint32_t> raw(counts ? pixels * bins : 0);
+  std::vector<double> real(counts ? 0 : pixels * bins);
+  internal::ForEachTiled(bins, pixels, [&](size_t t, size_t p) {
+    const size_t ix = p % n1, j = p / n1, m = ix * n2 + (n2 - 1 - j);
+    if (counts)
+      raw[p + pixels * t] = c.raw_counts[m * bins + t];
+    else
+      real[p + pixels * t] = c.histograms[m * bins + t];
+  });
+  return WriteFileAtomically(path, [&](const std::string& tmp) -> Status {
+    mat_t* mat = Mat_CreateVer(tmp.c_str(), nullptr, MAT_FT_MAT5);
+    if (!mat) return IoError(tmp + ": cannot create the .mat file");
+    size_t dims[3] = {static_cast<size_t>(n1), static_cast<size_t>(n2), bins}, one[2] = {1, 1};
+    double width = side / 2.0;
+    matvar_t* data = counts ? Mat_VarCreate("rect_data", MAT_C_UINT32, MAT_T_UINT32, 3, dims, raw.data(), 0)
+                            : Mat_VarCreate("rect_data", MAT_C_DOUBLE, MAT_T_DOUBLE, 3, dims, real.data(), 0);
+    matvar_t* w = Mat_VarCreate("width", MAT_C_DOUBLE, MAT_T_DOUBLE, 2, one, &width, 0);
+    const bool ok = data && w && Mat_VarWrite(mat, data, MAT_COMPRESSION_ZLIB) == 0 &&
+                    Mat_VarWrite(mat, w, MAT_COMPRESSION_NONE) == 0;
+    Mat_VarFree(data);
+    Mat_VarFree(w);
+    const bool closed = Mat_Close(mat) == 0;
+    if (!ok || !closed) return IoError(path + ": cannot write the .mat file (disk full?)");
+    return Status::Ok();
+  });
+}
+
+}  // namespace umbra

@@ -9,6 +9,7 @@ pybind11_add_module(_umbra MODULE NO_EXTRAS
   evaluate.cpp
   ptu.cpp
   calibrate.cpp
+  diagnose.cpp
 )
 target_include_directories(_umbra PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_options(_umbra PRIVATE -Wall -Wextra -Wno-unused-parameter)

@@ -20,6 +20,7 @@ void BindReconstruct(py::module_& m);
 void BindEvaluate(py::module_& m);
 void BindPtu(py::module_& m);
 void BindCalibrate(py::module_& m);
+void BindDiagnose(py::module_& m);
 
 // What umbra.reconstruct returns: the volume, the surface options it was processed with, the depth map and
 // mesh (as the files of `umbra reconstruct` hold them) and report.json's content.

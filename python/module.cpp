@@ -20,4 +20,5 @@ PYBIND11_MODULE(_umbra, m) {
   BindEvaluate(m);
   BindPtu(m);
   BindCalibrate(m);
+  BindDiagnose(m);
 }

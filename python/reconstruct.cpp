@@ -12,11 +12,43 @@
 #include "python/convert.h"
 #include "recon/method.h"
 #include "recon/surface.h"
+#include "recon/synthesis/synthesis_method.h"
 
 namespace umbra::python {
 namespace {
 
 using ReconstructionPtr = std::shared_ptr<Reconstruction>;
+
+// method="synthesis"'s options: `umbra reconstruct --sigma0 --eta --loss` and the rest of SynthesisOptions.
+// False when `key` is none of them.
+bool SetSynthesisOption(const std::string& key, py::handle value, recon::synthesis::SynthesisOptions* o) {
+  if (key == "sigma0") {
+    o->sigma0_m = value.cast<double>();
+  } else if (key == "eta") {
+    o->eta = value.cast<double>();
+  } else if (key == "loss") {
+    const auto name = value.cast<std::string>();
+    if (name == "poisson")
+      o->loss = recon::synthesis::SynthesisLoss::kPoisson;
+    else if (name == "l2")
+      o->loss = recon::synthesis::SynthesisLoss::kL2;
+    else
+      throw UmbraError(fmt::format("loss '{}': expected poisson or l2", name));
+  } else if (key == "levels") {
+    o->levels = value.cast<int>();
+  } else if (key == "iterations") {
+    o->iterations_per_level = value.cast<int>();
+  } else if (key == "max_blobs") {
+    o->max_blobs = value.cast<int>();
+  } else if (key == "init_threshold") {
+    o->init_threshold = value.cast<double>();
+  } else if (key == "initialisation") {
+    o->initialisation = value.cast<std::string>();
+  } else {
+    return false;
+  }
+  return true;
+}
 
 // The keyword options `umbra reconstruct` has as flags (underscores for dashes).
 void SetOption(const std::string& key, py::handle value, recon::ReconOptions* o, recon::SurfaceOptions* s) {
@@ -73,24 +105,39 @@ void SetOption(const std::string& key, py::handle value, recon::ReconOptions* o,
     throw UmbraError(fmt::format(
         "reconstruct: unknown option '{}' (volume, voxels, downsample, gate, auto_gate, snr, "
         "retroreflective, log_sigma, wavelength, cycles, threads, use_sensor_model, threshold, noise_sigmas, "
-        "noise_window, min_neighbours, neighbour_depth, subvoxel, surface, iso_level)",
+        "noise_window, min_neighbours, neighbour_depth, subvoxel, surface, iso_level; synthesis: sigma0, eta, "
+        "loss, levels, iterations, max_blobs, init_threshold, initialisation)",
         key));
   }
 }
 
 ReconstructionPtr Reconstruct(const Capture& capture, const std::string& method_name, py::kwargs kwargs) {
   recon::ReconOptions options;
+  recon::synthesis::SynthesisOptions synthesis;
+  bool synthesis_given = false;
   auto r = std::make_shared<Reconstruction>();
   for (auto [key, value] : kwargs) {
+    const auto name = key.cast<std::string>();
     try {
-      SetOption(key.cast<std::string>(), value, &options, &r->surface_options);
+      if (SetSynthesisOption(name, value, &synthesis))
+        synthesis_given = true;
+      else
+        SetOption(name, value, &options, &r->surface_options);
     } catch (const py::cast_error&) {
-      throw UmbraError(fmt::format("reconstruct: option '{}': wrong type", key.cast<std::string>()));
+      throw UmbraError(fmt::format("reconstruct: option '{}': wrong type", name));
     }
   }
   ThrowIfError(options.Validate());
   ThrowIfError(r->surface_options.Validate());
   auto method = ValueOrThrow(recon::MakeMethod(method_name));
+  if (auto* s = dynamic_cast<recon::synthesis::SynthesisMethod*>(method.get())) {
+    ThrowIfError(synthesis.Validate());
+    *s->mutable_options() = synthesis;
+  } else if (synthesis_given) {
+    throw UmbraError(fmt::format("reconstruct: sigma0, eta, loss, levels, iterations, max_blobs, init_threshold "
+                                 "and initialisation are options of method='synthesis', not '{}'",
+                                 method_name));
+  }
   const bool noise_sigmas_given = kwargs.contains("noise_sigmas");
   const bool min_neighbours_given = kwargs.contains("min_neighbours");
   py::gil_scoped_release release;
@@ -199,7 +246,9 @@ void BindReconstruct(py::module_& m) {
         "Reconstructs a capture (`umbra reconstruct`); options as the CLI flags: volume=(6 numbers), "
         "voxels, downsample, gate, auto_gate, snr (unset: measured), retroreflective, log_sigma, "
         "wavelength, cycles, threads, use_sensor_model, threshold, noise_sigmas, noise_window, "
-        "min_neighbours, neighbour_depth, subvoxel, surface ('depth' | 'isosurface'), iso_level");
+        "min_neighbours, neighbour_depth, subvoxel, surface ('depth' | 'isosurface'), iso_level; "
+        "method='synthesis': sigma0 (m), eta, loss ('poisson' | 'l2'), levels, iterations (per level), "
+        "max_blobs, init_threshold, initialisation (baseline method)");
   m.def("read_reconstruction", &ReadReconstruction, py::arg("dir"),
         "Reads the volume and report of a folder `umbra reconstruct` wrote");
   m.def("methods", &recon::MethodNames, "the reconstruction methods of this build");

@@ -1,5 +1,5 @@
 // `umbra convert IN OUT`: any supported capture (or a PTU photon stream with its scan plan) into the
-// native HDF5 (DESIGN.md sections 3 and 4), or with --tal-only into a file tal's reader accepts.
+// native HDF5 (DESIGN.md sections 3 and 4; tal's reader opens it), or with --tal-only without Umbra's data.
 #include <fmt/format.h>
 
 #include <filesystem>
@@ -22,7 +22,11 @@ class ConvertCommand : public Command {
                    "capture: .h5 (native, tal, Zaragoza), .mat (LCT, phasor field), the galvo "
                    "folder, or a PTU file")
         ->required();
-    sub.add_option("output", output_, "native HDF5 capture to write")->required();
+    sub.add_option("output", output_, "capture to write (native HDF5 unless --to says otherwise)")
+        ->required();
+    sub.add_option("--to", to_,
+                   "native (tal opens it), tal (no Umbra attributes) or lct-mat (O'Toole 2018 .mat)")
+        ->check(CLI::IsMember({"native", "tal", "lct-mat"}));
     sub.add_option("--bin-width-ps", read_options_.bin_width_ps,
                    "bin width of a .mat capture that does not store it (LCT default: 4 ps)")
         ->check(NonNegativeReal());
@@ -35,7 +39,7 @@ class ConvertCommand : public Command {
         "cal.json of `umbra calibrate`: its sensor model travels with the capture (raw counts kept; "
         "reconstruction applies it)");
     sub.add_flag("--tal-only", write_options_.tal_only,
-                 "write only tal's datasets (no /umbra group) so tal's Python reader opens the file; drops "
+                 "--to tal: tal's datasets without Umbra's attributes (a file as tal writes it); drops "
                  "Umbra's extras (docs/formats.md)");
   }
 
@@ -63,11 +67,19 @@ class ConvertCommand : public Command {
       UMBRA_ASSIGN_OR_RETURN(capture, ReadCapture(input_, read_options_));
     }
     if (!calibration_.empty()) UMBRA_RETURN_IF_ERROR(AttachCalibration(calibration_, &capture));
-    UMBRA_RETURN_IF_ERROR(WriteCapture(capture, output_, write_options_));
+    if (to_ == "tal") write_options_.tal_only = true;
+    if (to_ == "lct-mat" && write_options_.tal_only)
+      return InvalidArgumentError("--tal-only and --to lct-mat: choose one output format");
+    if (to_ == "lct-mat")
+      UMBRA_RETURN_IF_ERROR(WriteLctMat(capture, output_));
+    else
+      UMBRA_RETURN_IF_ERROR(WriteCapture(capture, output_, write_options_));
     nlohmann::json summary = {{"input", input_},
                               {"input_format", format},
                               {"output", output_},
-                              {"output_format", write_options_.tal_only ? "tal" : "native"},
+                              {"output_format", to_ == "lct-mat"          ? "lct_mat"
+                                                : write_options_.tal_only ? "tal"
+                                                                          : "native"},
                               {"bytes_written", std::filesystem::file_size(output_, ec)}};
     summary.update(SummarizeCapture(capture));
     summary.erase("provenance");
@@ -89,7 +101,7 @@ class ConvertCommand : public Command {
     return Status::Ok();
   }
 
-  std::string input_, output_, plan_, calibration_;
+  std::string input_, output_, plan_, calibration_, to_ = "native";
   CaptureReadOptions read_options_;
   WriteCaptureOptions write_options_;
 };

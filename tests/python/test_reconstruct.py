@@ -113,3 +113,46 @@ def test_reconstruct_releases_the_gil(capture):
         sys.setswitchinterval(previous)
     d = window["end"] - window["start"]
     assert any(window["start"] + 0.25 * d < t < window["end"] - 0.25 * d for t in steps)
+
+
+def test_synthesis_options_reach_the_method_as_the_cli_flags(tmp_path, run_cli):
+    small = umbra.simulate(scene="builtin:plate", grid=(8, 8), bins=128, bin_width_ps=32.0, photons=2e4, seed=3)
+    path = tmp_path / "s.h5"
+    small.write(str(path))
+    r = umbra.reconstruct(small, method="synthesis", sigma0=0.09, eta=0.02, loss="l2", threads=1)
+    assert r.report["parameters"]["sigma0_m"] == pytest.approx(0.09)
+    assert r.report["parameters"]["eta"] == pytest.approx(0.02)
+    run_cli("reconstruct", "--method", "synthesis", "--in", path, "--out", tmp_path / "r", "--threads", 1,
+            "--sigma0", 0.09, "--eta", 0.02, "--loss", "l2")
+    np.testing.assert_array_equal(r.volume, umbra.read_reconstruction(str(tmp_path / "r")).volume)
+    with pytest.raises(umbra.Error, match="options of method='synthesis', not 'lct'"):
+        umbra.reconstruct(small, method="lct", sigma0=0.1)
+    with pytest.raises(umbra.Error, match="loss 'l1'"):
+        umbra.reconstruct(small, method="synthesis", loss="l1")
+
+
+def test_diagnose_names_a_concealed_background_as_the_cli(tmp_path, run_cli):
+    # Rendered with 2 extra counts per bin of background; the file carries a model without it.
+    mesh = umbra.scene_mesh("builtin:plate", depth=0.6)
+    c = umbra.simulate(scene="builtin:plate", depth=0.6, grid=(6, 6), bins=128, bin_width_ps=32.0,
+                       t_start_ps=3000.0, photons=3e4, seed=5,
+                       sensor={"background_counts_per_bin": 2.0, "irf": {"model": "gaussian", "sigma_ps": 40.0}})
+    c.sensor_model = {"background_counts_per_bin": 0.0, "irf": {"model": "gaussian", "sigma_ps": 40.0}}
+    report = umbra.diagnose(c, mesh, out=str(tmp_path / "d"))
+    assert "background" in report["verdict"]
+    for e in report["effects"]:
+        assert {"name", "params", "deviance_before", "deviance_after", "delta_bic", "accepted"} <= set(e)
+    # The CLI on the same capture and mesh says the same.
+    c.write(str(tmp_path / "c.h5"))
+    mesh.write(str(tmp_path / "plate.ply"))
+    run_cli("diagnose", "-q", "--in", tmp_path / "c.h5", "--scene", tmp_path / "plate.ply", "--out",
+            tmp_path / "cli")
+    cli = json.loads((tmp_path / "cli" / "report.json").read_text())
+    assert cli["verdict"] == report["verdict"]
+    assert cli["base"]["deviance"] == pytest.approx(report["base"]["deviance"], rel=1e-9)
+    assert (tmp_path / "d" / "report.json").is_file()
+    # A reconstruction's surface is a scene too (as --recon DIR); a faceless mesh is an error.
+    r = umbra.reconstruct(c, method="lct")
+    assert "verdict" in umbra.diagnose(c, r, max_effects=1, threads=1)
+    with pytest.raises(umbra.Error, match="scene"):
+        umbra.diagnose(c, 42)

@@ -9,6 +9,7 @@
 #include <limits>
 
 #include "core/capture_io.h"
+#include "tests/support/native_file_edit.h"
 #include "tests/support/test_support.h"
 
 namespace umbra {
@@ -101,7 +102,7 @@ class DamagedCapture : public ::testing::Test {
 
 TEST_F(DamagedCapture, StoredLaserGridLargerThanTheDataIsRefused) {
   const std::string path = Copy("grid.h5");
-  Overwrite<std::int32_t>(path, "umbra/geometry/laser_grid", {100000, 100000}, H5T_NATIVE_INT32);
+  testing::EditUmbraJson(path, [](nlohmann::json& j) { j["geometry"]["laser_grid"] = {100000, 100000}; });
   ExpectEveryCommandRefuses(path, "laser grid 100000x100000");
 }
 
@@ -128,10 +129,7 @@ TEST_F(DamagedCapture, NanInfAndHugeHistogramValuesAreRefused) {
     // H is time-first on disk: (bins, Sx, Sy); float64 so that 1e300 is stored as such.
     std::vector<double> h(c->histograms.size(), 1.0);
     h[1234] = bad;
-    Replace<double>(path, "H", {128, 16, 16}, h, H5T_NATIVE_DOUBLE);
-    const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
-    H5Ldelete(f, "umbra/raw_counts", H5P_DEFAULT);  // the float histograms alone
-    H5Fclose(f);
+    Replace<double>(path, "H", {128, 16, 16}, h, H5T_NATIVE_DOUBLE);  // float H: the histograms alone
     ExpectEveryCommandRefuses(path, "histogram value");
     fs::remove(path);
   }
@@ -141,9 +139,9 @@ TEST_F(DamagedCapture, NegativeRawCountsAreRefused) {
   const std::string path = Copy("neg.h5");
   std::vector<std::int32_t> raw(128 * 16 * 16, 2);
   raw[77] = -5;
-  Replace<std::int32_t>(path, "umbra/raw_counts", {128, 16, 16}, raw, H5T_NATIVE_INT32);
+  Replace<std::int32_t>(path, "H", {128, 16, 16}, raw, H5T_NATIVE_INT32);  // integer H: the raw counts
   ExpectRefused(RunBounded({"info", path}), "count -5");
-  ExpectRefused(RunBounded({"convert", path, dir_.file("out.h5")}), "raw_counts");
+  ExpectRefused(RunBounded({"convert", path, dir_.file("out.h5")}), "'H'");
 }
 
 TEST_F(DamagedCapture, ShortOrDuplicatedAcquisitionOrderIsRefused) {
@@ -151,12 +149,14 @@ TEST_F(DamagedCapture, ShortOrDuplicatedAcquisitionOrderIsRefused) {
   for (int i = 0; i < 256; ++i) order[i] = i;
   std::vector<std::int32_t> shorter(order.begin(), order.begin() + 100);
   std::string path = Copy("short.h5");
-  Replace<std::int32_t>(path, "umbra/acquisition_order", {100}, shorter, H5T_NATIVE_INT32);
+  testing::ReplaceRootAttribute<std::int32_t>(path, "umbra_acquisition_order", {100}, shorter,
+                                              H5T_NATIVE_INT32);
   ExpectRefused(RunBounded({"info", path}), "acquisition order");
   std::vector<std::int32_t> twice = order;
   twice[5] = 6;
   path = Copy("dup.h5");
-  Replace<std::int32_t>(path, "umbra/acquisition_order", {256}, twice, H5T_NATIVE_INT32);
+  testing::ReplaceRootAttribute<std::int32_t>(path, "umbra_acquisition_order", {256}, twice,
+                                              H5T_NATIVE_INT32);
   ExpectRefused(RunBounded({"info", path}), "measurement 5 0 times");
   ExpectRefused(RunBounded({"reconstruct", "--method", "bp", "--in", path, "--out", dir_.file("r")}),
                 "acquisition order");
@@ -164,20 +164,7 @@ TEST_F(DamagedCapture, ShortOrDuplicatedAcquisitionOrderIsRefused) {
 
 TEST_F(DamagedCapture, GainsOfTheWrongLengthAreRefused) {
   const std::string path = Copy("gain.h5");
-  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-  const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
-  ASSERT_GE(f, 0);
-  H5Ldelete(f, "umbra/sensor_model", H5P_DEFAULT);
-  const hid_t type = H5Tcopy(H5T_C_S1);
-  H5Tset_size(type, H5T_VARIABLE);
-  const hid_t space = H5Screate(H5S_SCALAR);
-  const hid_t d = H5Dcreate2(f, "umbra/sensor_model", type, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
-  const char* text = R"({"gain": [1.0, 1.0, 1.0]})";
-  ASSERT_GE(H5Dwrite(d, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, &text), 0);
-  H5Dclose(d);
-  H5Sclose(space);
-  H5Tclose(type);
-  H5Fclose(f);
+  testing::EditUmbraJson(path, [](nlohmann::json& j) { j["sensor_model"] = {{"gain", {1.0, 1.0, 1.0}}}; });
   ExpectRefused(RunBounded({"info", path}), "3 gains for 256 measurements");
 }
 

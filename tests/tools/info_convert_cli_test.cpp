@@ -108,6 +108,7 @@ TEST(CliConvert, TalOnlyDropsTheUmbraGroupAndKeepsExactCounts) {
   auto f = h5::File::OpenReadOnly(dir.file("tal.h5"));
   ASSERT_TRUE(f.ok());
   EXPECT_FALSE(f->Has("umbra"));
+  EXPECT_FALSE(f->HasAttribute("/", "umbra"));
   EXPECT_EQ(f->Info("H")->type_class, H5T_INTEGER);
   auto back = ReadCapture(dir.file("tal.h5"));
   ASSERT_TRUE(back.ok()) << back.status().ToString();
@@ -115,6 +116,38 @@ TEST(CliConvert, TalOnlyDropsTheUmbraGroupAndKeepsExactCounts) {
   EXPECT_EQ(back->raw_counts, c.raw_counts);
   EXPECT_EQ(back->histograms, c.histograms);
   EXPECT_NEAR(back->time.bin_width_s, 16e-12, 1e-24);
+}
+
+// --to lct-mat writes O'Toole's layout, which core's LCT reader reads back: the same counts at the same
+// points (the bin width is not in the format: --bin-width-ps gives it back).
+TEST(CliConvert, ToLctMatRoundTripsThroughTheLctReader) {
+  TempDir dir;
+  Capture c = Capture::Zeros(ScanGeometry::ConfocalGrid({4, 3}, 0.5), TimeAxis{9, 16e-12, 0.0, false});
+  c.raw_counts.resize(c.histograms.size());
+  for (size_t i = 0; i < c.raw_counts.size(); ++i)
+    c.raw_counts[i] = static_cast<std::uint32_t>(i * 7919 % 1000);
+  c.HistogramsFromRawCounts();
+  ASSERT_TRUE(WriteCapture(c, dir.file("native.h5")).ok());
+  auto r = RunUmbra({"convert", "--json", "--to", "lct-mat", dir.file("native.h5"), dir.file("lct.mat")});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["output_format"], "lct_mat");
+  EXPECT_EQ(*DetectCaptureFormat(dir.file("lct.mat")), "lct_mat");
+  CaptureReadOptions o;
+  o.bin_width_ps = 16;
+  auto back = ReadCapture(dir.file("lct.mat"), o);
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  EXPECT_EQ(back->geometry.sensor_grid, c.geometry.sensor_grid);
+  for (size_t i = 0; i < c.geometry.sensor_points.size(); ++i)
+    EXPECT_LT((back->geometry.sensor_points[i] - c.geometry.sensor_points[i]).norm(), 1e-12) << i;
+  EXPECT_EQ(back->raw_counts, c.raw_counts);
+  EXPECT_EQ(back->time.bin_width_s, c.time.bin_width_s);
+  // What the format cannot hold is refused with the reason, and nothing is written.
+  Capture single = Capture::Zeros(ScanGeometry::SingleLaserGrid({0, 0, 0}, {4, 3}, 0.5), c.time);
+  ASSERT_TRUE(WriteCapture(single, dir.file("single.h5")).ok());
+  auto refused = RunUmbra({"convert", "--to", "lct-mat", dir.file("single.h5"), dir.file("single.mat")});
+  EXPECT_EQ(refused.exit_code, 1);
+  EXPECT_NE(refused.err.find("only confocal grids"), std::string::npos) << refused.err;
+  EXPECT_FALSE(fs::exists(dir.file("single.mat")));
 }
 
 TEST(CliInfo, MeshVolumeAndSeveralFiles) {
