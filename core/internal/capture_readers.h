@@ -43,20 +43,21 @@ void ForEachTiled(size_t rows, size_t cols, F&& f) {
         for (size_t c = c0; c < std::min(cols, c0 + kTile); ++c) f(r, c);
 }
 
+// `in` read as rows x cols (row-major), returned as cols x rows.
+template <typename T>
+std::vector<T> Transposed(const std::vector<T>& in, size_t rows, size_t cols) {
+  std::vector<T> out(in.size());
+  ForEachTiled(rows, cols, [&](size_t r, size_t c) { out[c * rows + r] = in[r * cols + c]; });
+  return out;
+}
 // Time-first (T, M) arrays on disk <-> measurement-major (m * bins + t) in memory.
 template <typename T>
 std::vector<T> TimeFirst(const std::vector<T>& measurement_major, size_t measurements, size_t bins) {
-  std::vector<T> out(measurement_major.size());
-  ForEachTiled(measurements, bins,
-               [&](size_t m, size_t t) { out[t * measurements + m] = measurement_major[m * bins + t]; });
-  return out;
+  return Transposed(measurement_major, measurements, bins);
 }
 template <typename T>
 std::vector<T> MeasurementMajor(const std::vector<T>& time_first, size_t measurements, size_t bins) {
-  std::vector<T> out(time_first.size());
-  ForEachTiled(bins, measurements,
-               [&](size_t t, size_t m) { out[m * bins + t] = time_first[t * measurements + m]; });
-  return out;
+  return Transposed(time_first, bins, measurements);
 }
 
 // Raw counts from integer-valued numbers: sets c.raw_counts when every value is a non-negative integer

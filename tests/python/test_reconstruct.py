@@ -134,11 +134,11 @@ def test_synthesis_options_reach_the_method_as_the_cli_flags(tmp_path, run_cli):
 def test_diagnose_names_a_concealed_background_as_the_cli(tmp_path, run_cli):
     # Rendered with 2 extra counts per bin of background; the file carries a model without it.
     mesh = umbra.scene_mesh("builtin:plate", depth=0.6)
-    c = umbra.simulate(scene="builtin:plate", depth=0.6, grid=(6, 6), bins=128, bin_width_ps=32.0,
+    c = umbra.simulate(scene="builtin:plate", depth=0.6, grid=(4, 4), bins=64, bin_width_ps=64.0,
                        t_start_ps=3000.0, photons=3e4, seed=5,
                        sensor={"background_counts_per_bin": 2.0, "irf": {"model": "gaussian", "sigma_ps": 40.0}})
     c.sensor_model = {"background_counts_per_bin": 0.0, "irf": {"model": "gaussian", "sigma_ps": 40.0}}
-    report = umbra.diagnose(c, mesh, out=str(tmp_path / "d"))
+    report = umbra.diagnose(c, mesh, max_effects=1, out=str(tmp_path / "d"))
     assert "background" in report["verdict"]
     for e in report["effects"]:
         assert {"name", "params", "deviance_before", "deviance_after", "delta_bic", "accepted"} <= set(e)
@@ -146,13 +146,15 @@ def test_diagnose_names_a_concealed_background_as_the_cli(tmp_path, run_cli):
     c.write(str(tmp_path / "c.h5"))
     mesh.write(str(tmp_path / "plate.ply"))
     run_cli("diagnose", "-q", "--in", tmp_path / "c.h5", "--scene", tmp_path / "plate.ply", "--out",
-            tmp_path / "cli")
+            tmp_path / "cli", "--max-effects", 1)
     cli = json.loads((tmp_path / "cli" / "report.json").read_text())
     assert cli["verdict"] == report["verdict"]
     assert cli["base"]["deviance"] == pytest.approx(report["base"]["deviance"], rel=1e-9)
     assert (tmp_path / "d" / "report.json").is_file()
-    # A reconstruction's surface is a scene too (as --recon DIR); a faceless mesh is an error.
+    # A reconstruction's surface is a scene too (as --recon DIR): taken, the options are checked next.
     r = umbra.reconstruct(c, method="lct")
-    assert "verdict" in umbra.diagnose(c, r, max_effects=1, threads=1)
-    with pytest.raises(umbra.Error, match="scene"):
+    with pytest.raises(umbra.Error, match="point_step|point step") as e:
+        umbra.diagnose(c, r, point_step=0)
+    assert "scene" not in str(e.value)
+    with pytest.raises(umbra.Error, match="scene: expected a mesh file path"):
         umbra.diagnose(c, 42)

@@ -67,7 +67,7 @@ def test_every_layout_reads_back_with_its_exact_shapes(layout, tal_only, tmp_pat
 
 def test_umbras_data_is_in_root_attributes_tal_never_reads(tmp_path):
     import json
-    counts = np.random.default_rng(2).poisson(4.0, (T, 3, 2)).astype(np.uint32)
+    counts = np.random.default_rng(2).poisson(4.0, (T, 4, 3)).astype(np.uint32)
     c = capture_of("single_laser_grid", H=counts, sensor_model={"dead_time_ns": 22.0},
                    provenance={"lab": "test"}, auxiliary={"volts": np.arange(6.0)})
     c.write(str(tmp_path / "n.h5"))
