@@ -54,7 +54,7 @@ def main():
             report("exit sign, native (uint32 counts)", native, write_s, a.repeat, os.path.getsize(a.mat) / 1e6)
             if a.legacy_umbra:
                 legacy = tmp / "exit_sign_format1.h5"
-                subprocess.run([a.legacy_umbra, "convert", a.mat, str(legacy), "-q"], check=True)
+                subprocess.run([a.legacy_umbra, "convert", a.mat, str(legacy)], check=True, stdout=subprocess.DEVNULL)
                 report("exit sign, format 1 by --legacy-umbra (read by this build)", legacy, None, a.repeat)
         else:
             print(f"{a.mat} not found: the exit sign is left out")
