@@ -17,9 +17,9 @@ Mesh SceneFromPython(py::handle scene) {
   return MeshFromPython(scene, "scene");
 }
 
-py::object Diagnose(const Capture& recorded, py::object scene, double bic_threshold, double min_deviance_share,
-                    int max_effects, int point_step, int downsample, int first_bin, bool visibility,
-                    int max_iterations, int threads, const std::string& out) {
+py::object Diagnose(const Capture& recorded, py::object scene, double bic_threshold,
+                    double min_deviance_share, int max_effects, int point_step, int downsample, int first_bin,
+                    bool visibility, int max_iterations, int threads, const std::string& out) {
   const Mesh mesh = SceneFromPython(scene);
   if (mesh.num_faces() == 0) throw UmbraError("scene: the mesh has no faces");
   recon::diagnose::DiagnoseOptions options;

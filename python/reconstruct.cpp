@@ -105,7 +105,8 @@ void SetOption(const std::string& key, py::handle value, recon::ReconOptions* o,
     throw UmbraError(fmt::format(
         "reconstruct: unknown option '{}' (volume, voxels, downsample, gate, auto_gate, snr, "
         "retroreflective, log_sigma, wavelength, cycles, threads, use_sensor_model, threshold, noise_sigmas, "
-        "noise_window, min_neighbours, neighbour_depth, subvoxel, surface, iso_level; synthesis: sigma0, eta, "
+        "noise_window, min_neighbours, neighbour_depth, subvoxel, surface, iso_level; synthesis: sigma0, "
+        "eta, "
         "loss, levels, iterations, max_blobs, init_threshold, initialisation)",
         key));
   }
@@ -134,9 +135,10 @@ ReconstructionPtr Reconstruct(const Capture& capture, const std::string& method_
     ThrowIfError(synthesis.Validate());
     *s->mutable_options() = synthesis;
   } else if (synthesis_given) {
-    throw UmbraError(fmt::format("reconstruct: sigma0, eta, loss, levels, iterations, max_blobs, init_threshold "
-                                 "and initialisation are options of method='synthesis', not '{}'",
-                                 method_name));
+    throw UmbraError(
+        fmt::format("reconstruct: sigma0, eta, loss, levels, iterations, max_blobs, init_threshold "
+                    "and initialisation are options of method='synthesis', not '{}'",
+                    method_name));
   }
   const bool noise_sigmas_given = kwargs.contains("noise_sigmas");
   const bool min_neighbours_given = kwargs.contains("min_neighbours");
