@@ -166,7 +166,8 @@ void BindCapture(py::module_& m) {
             ThrowIfError(WriteCapture(c, path, WriteCaptureOptions{tal_only}));
           },
           py::arg("path"), py::kw_only(), py::arg("tal_only") = false,
-          "Writes the native HDF5 file (atomic); tal_only: tal's datasets alone")
+          "Writes the native HDF5 file (atomic), which tal's reader opens; tal_only: without Umbra's "
+          "attributes")
       .def_property_readonly(
           "H",
           [](py::object self) {
