@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <string>
+#include <vector>
 
 #include "core/capture.h"
 #include "core/capture_io.h"
@@ -14,7 +15,7 @@ namespace umbra::internal {
 
 // Native / tal layout (tal_io.cpp).
 Result<Capture> ReadTalCapture(const h5::File& file);
-// tal_only: tal's datasets alone (WriteCaptureOptions::tal_only), else with the /umbra group.
+// tal_only: tal's datasets alone (WriteCaptureOptions::tal_only), else with Umbra's root attributes.
 Status WriteTalCapture(const Capture& c, h5::File& file, bool tal_only);
 
 // Zaragoza NLOS dataset HDF5 (zaragoza_io.cpp).
@@ -42,9 +43,25 @@ void ForEachTiled(size_t rows, size_t cols, F&& f) {
         for (size_t c = c0; c < std::min(cols, c0 + kTile); ++c) f(r, c);
 }
 
+// `in` read as rows x cols (row-major), returned as cols x rows.
+template <typename T>
+std::vector<T> Transposed(const std::vector<T>& in, size_t rows, size_t cols) {
+  std::vector<T> out(in.size());
+  ForEachTiled(rows, cols, [&](size_t r, size_t c) { out[c * rows + r] = in[r * cols + c]; });
+  return out;
+}
+// Time-first (T, M) arrays on disk <-> measurement-major (m * bins + t) in memory.
+template <typename T>
+std::vector<T> TimeFirst(const std::vector<T>& measurement_major, size_t measurements, size_t bins) {
+  return Transposed(measurement_major, measurements, bins);
+}
+template <typename T>
+std::vector<T> MeasurementMajor(const std::vector<T>& time_first, size_t measurements, size_t bins) {
+  return Transposed(time_first, bins, measurements);
+}
+
 // Raw counts from integer-valued numbers: sets c.raw_counts when every value is a non-negative integer
 // below 2^32 (histograms are then their float copies); otherwise only the float histograms.
 void SetCountsOrHistograms(Capture& c, const std::vector<double>& measurement_major);
-std::string CaptureFormatVersion();
 
 }  // namespace umbra::internal
