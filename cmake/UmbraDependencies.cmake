@@ -18,6 +18,7 @@ pkg_check_modules(LIBUSB REQUIRED IMPORTED_TARGET libusb-1.0)
 pkg_check_modules(SERIALPORT REQUIRED IMPORTED_TARGET libserialport)
 pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
 pkg_check_modules(FFTW3F REQUIRED IMPORTED_TARGET fftw3f)
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)  # figures (core/figure.h)
 find_library(FFTW3_THREADS_LIB fftw3_threads REQUIRED)
 find_library(FFTW3F_THREADS_LIB fftw3f_threads REQUIRED)
 

@@ -15,6 +15,8 @@ umbra_add_library(core
     capture_summary.cpp
     exr_io.cpp
     file_head.cpp
+    figure.cpp
+    figure_axes.cpp
     file_paths.cpp
     galvo_io.cpp
     hdf5_file.cpp
@@ -40,7 +42,7 @@ umbra_add_library(core
     zaragoza_io.cpp
     ${UMBRA_CORE_TTTR_SOURCES}
   PUBLIC_DEPS Eigen3::Eigen nlohmann_json::nlohmann_json fmt::fmt
-  PRIVATE_DEPS HDF5::HDF5 PkgConfig::MATIO OpenEXR::OpenEXR PNG::PNG ZLIB::ZLIB OpenMP::OpenMP_CXX
+  PRIVATE_DEPS HDF5::HDF5 PkgConfig::MATIO OpenEXR::OpenEXR PNG::PNG PkgConfig::CAIRO ZLIB::ZLIB OpenMP::OpenMP_CXX
 )
 # The version string exists once: project(VERSION) in the top CMakeLists.txt.
 set_source_files_properties(version.cpp PROPERTIES COMPILE_DEFINITIONS UMBRA_VERSION="${PROJECT_VERSION}")

@@ -123,6 +123,12 @@ Status WriteRgbFile(const std::string& path, const std::string& tmp, int width, 
 
 }  // namespace
 
+Rgb8 ColormapRgb(Colormap map, double t) {
+  const Rgb c = MapColour(map, t);
+  return {ToByte(c[0]), ToByte(c[1]), ToByte(c[2])};
+}
+Rgb8 NanRgb() { return {kNanColour[0], kNanColour[1], kNanColour[2]}; }
+
 Status WritePngRgb(const std::string& path, int width, int height, const std::vector<std::uint8_t>& rgb) {
   if (width <= 0 || height <= 0)
     return InvalidArgumentError(fmt::format("{}: image size {}x{} must be positive", path, width, height));

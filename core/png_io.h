@@ -1,6 +1,7 @@
 // PNG images a person looks at (DESIGN.md section 3), through libpng. Writes are atomic.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -11,6 +12,11 @@
 namespace umbra {
 
 enum class Colormap { kGray, kViridis, kInferno, kCoolWarm };
+
+using Rgb8 = std::array<std::uint8_t, 3>;
+// The colour of t in [0, 1] (clamped) on `map`; NaN pixels are drawn in NanRgb(), a neutral blue-grey.
+Rgb8 ColormapRgb(Colormap map, double t);
+Rgb8 NanRgb();
 
 // Maps each pixel linearly from [vmin, vmax] (clamped) through `map` to 8-bit RGB. NaN pixels are drawn in
 // a neutral mid grey-blue. With `colour_bar`, a vertical bar of the colour map is added on the right.

@@ -9,6 +9,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libhdf5-dev libmatio-dev nlohmann-json3-dev libcli11-dev libfmt-dev
   libfftw3-dev libtbb-dev libpng-dev zlib1g-dev
+  libcairo2-dev fonts-dejavu-core   # figures (core/figure.h): drawing and the sans font of their text
   pybind11-dev python3-dev python3-numpy python3-pytest   # the Python module (python/, tests/python)
   python3-matplotlib                                       # the docs/python.md example, run by tests/python
 )

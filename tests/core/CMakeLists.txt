@@ -15,6 +15,8 @@ umbra_add_test(core_test
     mat_file_test.cpp
     mesh_io_test.cpp
     png_io_test.cpp
+    figure_test.cpp
+    figure_axes_test.cpp
     volume_io_test.cpp
     json_fields_test.cpp
     little_endian_test.cpp
