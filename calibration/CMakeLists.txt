@@ -1,6 +1,5 @@
 umbra_add_library(calibration
   SOURCES
-    bitmap_font.cpp
     calibrate.cpp
     fit_plot.cpp
     galvo_fit.cpp

@@ -17,6 +17,7 @@ umbra_add_library(core
     file_head.cpp
     figure.cpp
     figure_axes.cpp
+    wall_pictures.cpp
     file_paths.cpp
     galvo_io.cpp
     hdf5_file.cpp

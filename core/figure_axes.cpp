@@ -9,12 +9,6 @@ namespace umbra {
 
 const char* PictureViewName(PictureView view) { return view == PictureView::kWall ? "wall" : "behind"; }
 
-Result<PictureView> ParsePictureView(const std::string& text, const std::string& option) {
-  if (text == "wall") return PictureView::kWall;
-  if (text == "behind") return PictureView::kBehind;
-  return InvalidArgumentError(fmt::format("{}: '{}' is not a view (expected wall or behind)", option, text));
-}
-
 std::vector<double> LinearTicks(double a, double b, int target) {
   const double lo = std::min(a, b), hi = std::max(a, b);
   if (!std::isfinite(lo) || !std::isfinite(hi) || target < 1) return {};

@@ -14,9 +14,7 @@ namespace umbra {
 // +x points to the viewer's left: column 0 is the largest x); kBehind flips x (seen from behind the scene,
 // +x to the right). Text on a target that faces the wall reads correctly in kWall.
 enum class PictureView { kWall, kBehind };
-const char* PictureViewName(PictureView view);
-// "wall" or "behind"; the error names `option`.
-Result<PictureView> ParsePictureView(const std::string& text, const std::string& option = "--view");
+const char* PictureViewName(PictureView view);  // "wall", "behind"
 
 // About `target` round values (1, 2 or 5 times a power of ten) within [min(a, b), max(a, b)], ascending.
 std::vector<double> LinearTicks(double a, double b, int target = 5);

@@ -71,4 +71,10 @@ Status CheckOutputPaths(const std::vector<NamedPath>& inputs, const std::vector<
   return Status::Ok();
 }
 
+std::string FileStem(const std::string& path) {
+  std::filesystem::path p(path);
+  if (p.filename().empty()) p = p.parent_path();
+  return p.stem().string();
+}
+
 }  // namespace umbra

@@ -25,4 +25,8 @@ struct NamedPath {
 // regular file (a folder, device, FIFO or socket). Empty paths are ignored.
 Status CheckOutputPaths(const std::vector<NamedPath>& inputs, const std::vector<NamedPath>& outputs);
 
+// What a figure's title calls a file or folder: its stem ("data/exit_sign.mat" -> "exit_sign"; a folder's
+// name, trailing slashes ignored).
+std::string FileStem(const std::string& path);
+
 }  // namespace umbra

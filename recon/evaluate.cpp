@@ -1,5 +1,8 @@
 #include "recon/evaluate.h"
 
+#include "core/figure.h"
+#include "core/wall_pictures.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -101,22 +104,28 @@ nlohmann::json Evaluation::ToJson() const {
           {"excess_pixels", excess_pixels}};
 }
 
-std::vector<std::uint8_t> ErrorMapRgb(const Image& recon, const Image& truth, double max_error) {
-  std::vector<std::uint8_t> rgb(truth.pixels.size() * 3, 255);
+ErrorMaps MakeErrorMaps(const Image& recon, const Image& truth) {
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  ErrorMaps m{truth, truth};
   for (size_t i = 0; i < truth.pixels.size(); ++i) {
     const bool t = !std::isnan(truth.pixels[i]), r = !std::isnan(recon.pixels[i]);
-    std::uint8_t* p = &rgb[3 * i];
-    if (t && !r) {
-      p[0] = 220, p[1] = 30, p[2] = 30;
-    } else if (!t && r) {
-      p[0] = 40, p[1] = 90, p[2] = 220;
-    } else if (t && r) {
-      const double e = std::min(1.0, std::abs(recon.pixels[i] - truth.pixels[i]) / std::max(max_error, 1e-9));
-      const auto g = static_cast<std::uint8_t>(200 * (1 - e));
-      p[0] = p[1] = p[2] = g;
-    }
+    m.abs_error_m.pixels[i] = t && r ? std::abs(recon.pixels[i] - truth.pixels[i]) : nan;
+    m.silhouette.pixels[i] = t && r ? 0.0f : t ? -1.0f : r ? 1.0f : nan;
   }
-  return rgb;
+  return m;
+}
+
+Status WriteErrorMap(const std::string& path, const ErrorMaps& maps, const std::vector<double>& x,
+                     const std::vector<double>& y, double max_error_m, const std::string& title,
+                     PictureView view) {
+  ImageFigure f{title, {}};
+  f.panels.push_back(WallMapPanel(maps.abs_error_m, x, y, view,
+                                  {Colormap::kInferno, 0.0, max_error_m, "|depth error| (m)"}));
+  f.panels.back().title = "depth error where both have a surface";
+  f.panels.push_back(WallMapPanel(maps.silhouette, x, y, view,
+                                  {Colormap::kCoolWarm, -1.0, 1.0, "missing (-1) .. excess (+1)"}));
+  f.panels.back().title = "silhouette: missing (blue), found (grey), excess (red)";
+  return WriteImageFigure(path, f);
 }
 
 }  // namespace umbra::recon

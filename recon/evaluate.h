@@ -4,10 +4,11 @@
 // a surface; depth error where both exist; excess: reconstructed surface where there is none.
 #pragma once
 
-#include <cstdint>
 #include <nlohmann/json.hpp>
+#include <string>
 #include <vector>
 
+#include "core/figure_axes.h"
 #include "core/image.h"
 #include "core/mesh.h"
 #include "recon/surface.h"
@@ -32,8 +33,18 @@ struct Evaluation {
 
 Evaluation EvaluateDepth(const Image& recon_depth, const Image& truth_depth, double pixel_area_m2);
 
-// RGB error map: inside the silhouette, missing surface red and found surface grey (darker = larger depth
-// error, black at `max_error_m`); excess surface outside blue; empty background white.
-std::vector<std::uint8_t> ErrorMapRgb(const Image& recon_depth, const Image& truth_depth, double max_error_m);
+// The two pictures of the error map, in the depth maps' raster: the absolute depth error (m) where both
+// have a surface (NaN elsewhere), and the silhouette: -1 missing (truth only), 0 both, +1 excess
+// (reconstruction only), NaN where neither.
+struct ErrorMaps {
+  Image abs_error_m, silhouette;
+};
+ErrorMaps MakeErrorMaps(const Image& recon_depth, const Image& truth_depth);
+
+// The error map figure: the two maps side by side over the wall grid (x, y the cell centres), the depth
+// error from 0 to `max_error_m`, titled `title`, drawn in `view`.
+Status WriteErrorMap(const std::string& path, const ErrorMaps& maps, const std::vector<double>& x,
+                     const std::vector<double>& y, double max_error_m, const std::string& title,
+                     PictureView view);
 
 }  // namespace umbra::recon

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "core/capture.h"
+#include "core/figure_axes.h"
 #include "core/status.h"
 #include "core/volume.h"
 
@@ -69,6 +70,13 @@ struct ReconSummary {
   nlohmann::json ToJson() const;
 };
 
+// What the pictures of a reconstruction say about themselves: a title naming the capture and the method
+// (e.g. "exit_sign, lct") and the view they are drawn in (core/figure_axes.h).
+struct PreviewOptions {
+  std::string title;
+  PictureView view = PictureView::kWall;
+};
+
 class ReconstructionMethod {
  public:
   virtual ~ReconstructionMethod() = default;
@@ -77,7 +85,9 @@ class ReconstructionMethod {
   virtual Result<Volume> Reconstruct(const Capture& capture, const ReconOptions& options,
                                      ReconSummary* summary) = 0;
   // Files beyond those of WriteReconstruction (e.g. synthesis: predicted.h5), written into `dir` after it.
-  virtual Status WriteExtraOutputs(const std::string& dir) const { return Status::Ok(); }
+  virtual Status WriteExtraOutputs(const std::string& dir, const PreviewOptions& previews) const {
+    return Status::Ok();
+  }
 };
 
 // The methods this build has, in the order `umbra reconstruct --help` lists them.

@@ -6,32 +6,40 @@
 
 #include "core/atomic_file.h"
 #include "core/exr_io.h"
+#include "core/figure.h"
 #include "core/json_io.h"
 #include "core/mesh_io.h"
-#include "core/png_io.h"
 #include "core/volume_io.h"
+#include "core/wall_pictures.h"
 #include "recon/marching_cubes.h"
 
 namespace umbra::recon {
 
 namespace {
 
-// Integer factor that makes a preview at least 512 pixels wide.
-int PreviewFactor(int width) { return std::max(1, (512 + width - 1) / std::max(width, 1)); }
+std::string Titled(const std::string& title, const std::string& what) {
+  return title.empty() ? what : title + ": " + what;
+}
 
 Status WriteAll(const std::string& dir, const Volume& volume, const SurfaceOptions& surface,
-                nlohmann::json* report) {
+                nlohmann::json* report, const PreviewOptions& previews) {
   UMBRA_RETURN_IF_ERROR(WriteVolume(volume, dir + "/volume.h5"));
   const SurfaceProducts products = MakeSurfaceProducts(volume, surface);
   UMBRA_RETURN_IF_ERROR(WriteExr(dir + "/depth.exr", products.depth.depth));
   UMBRA_RETURN_IF_ERROR(WritePly(products.mesh, dir + "/surface.ply"));
-  // Previews: depth over the volume's z range with a colour bar; MIP normalised to its peak.
-  const int f = PreviewFactor(volume.nx);
-  UMBRA_RETURN_IF_ERROR(WritePng(dir + "/depth.png", Enlarge(products.depth.depth, f), Colormap::kViridis,
-                                 products.depth_lo_m, products.depth_hi_m, true));
+  // Previews: depth over its robust range; the maximum over z from 0 to the volume's peak.
+  const ColourScale depth_colour{Colormap::kViridis, products.depth_lo_m, products.depth_hi_m, "depth z (m)"};
+  UMBRA_RETURN_IF_ERROR(WriteImageFigure(
+      dir + "/depth.png",
+      {Titled(previews.title, "depth of the nearest surface"),
+       {WallMapPanel(products.depth.depth, volume.x, volume.y, previews.view, depth_colour)}}));
   const float peak = volume.max_value();
-  UMBRA_RETURN_IF_ERROR(WritePng(dir + "/mip.png", Enlarge(products.depth.intensity, f), Colormap::kInferno,
-                                 0.0, peak > 0 ? peak : 1.0, false));
+  const ColourScale mip_colour{Colormap::kInferno, 0.0, peak > 0 ? peak : 1.0, "maximum over z (a.u.)"};
+  UMBRA_RETURN_IF_ERROR(WriteImageFigure(
+      dir + "/mip.png",
+      {Titled(previews.title, "maximum intensity over depth"),
+       {WallMapPanel(products.depth.intensity, volume.x, volume.y, previews.view, mip_colour)}}));
+  (*report)["pictures"] = {{"title", previews.title}, {"view", PictureViewName(previews.view)}};
   (*report)["surface"] = products.surface_report;
   (*report)["volume"] = products.volume_report;
   (*report)["files"] = ReconstructionFileNames();
@@ -52,13 +60,12 @@ SurfaceProducts MakeSurfaceProducts(const Volume& volume, const SurfaceOptions& 
   p.mesh = surface.mesh == SurfaceMesh::kDepth
                ? MeshFromDepthMap(p.depth)
                : ExtractIsosurface(volume, IsosurfaceOptions{surface.iso_level});
-  p.depth_lo_m = volume.z.front();
-  p.depth_hi_m = volume.z.back();
+  const ValueRange colours = DepthColourRange(p.depth.depth, volume.z);
+  p.depth_lo_m = colours.lo, p.depth_hi_m = colours.hi;
   int valid = 0;
   double dmin = 1e30, dmax = -1e30;
   for (float z : p.depth.depth.pixels)
     if (!std::isnan(z)) ++valid, dmin = std::min<double>(dmin, z), dmax = std::max<double>(dmax, z);
-  if (valid > 0 && dmax > dmin) p.depth_lo_m = dmin, p.depth_hi_m = dmax;
   p.surface_report = {{"mesh", SurfaceMeshName(surface.mesh)},
                       {"threshold", surface.threshold},
                       {"noise_sigmas", surface.noise_sigmas},
@@ -82,12 +89,25 @@ SurfaceProducts MakeSurfaceProducts(const Volume& volume, const SurfaceOptions& 
   return p;
 }
 
+ValueRange DepthColourRange(const Image& depth, const std::vector<double>& volume_z) {
+  const double extent = volume_z.empty() ? 0.0 : std::abs(volume_z.back() - volume_z.front());
+  bool any = false;
+  for (float z : depth.pixels) any |= std::isfinite(z);
+  if (!any)
+    return extent > 0 ? ValueRange{std::min(volume_z.front(), volume_z.back()),
+                                   std::max(volume_z.front(), volume_z.back())}
+                      : ValueRange{};
+  RobustRangeOptions o;
+  o.min_span = 0.1 * extent;
+  return RobustRange(depth.pixels, o);
+}
+
 Status WriteReconstruction(const std::string& dir, const Volume& volume, const SurfaceOptions& surface,
-                           nlohmann::json* report) {
+                           nlohmann::json* report, const PreviewOptions& previews) {
   UMBRA_RETURN_IF_ERROR(volume.Validate());
   UMBRA_RETURN_IF_ERROR(surface.Validate());
   return WriteFolderAtomically(
-      dir, [&](const std::string& staging) { return WriteAll(staging, volume, surface, report); });
+      dir, [&](const std::string& staging) { return WriteAll(staging, volume, surface, report, previews); });
 }
 
 Result<ReconstructionFiles> ReadReconstruction(const std::string& dir) {

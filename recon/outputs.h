@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "core/figure_axes.h"
 #include "core/status.h"
 #include "core/volume.h"
 #include "recon/method.h"
@@ -16,7 +17,8 @@
 namespace umbra::recon {
 
 // What the files hold apart from the volume: the depth map, the surface mesh (of the depth map or the
-// isosurface), the depth range the depth preview spans, and report.json's "surface" and "volume" sections.
+// isosurface), the depth range the depth preview's colours span (DepthColourRange), and report.json's
+// "surface" and "volume" sections.
 struct SurfaceProducts {
   DepthMap depth;
   Mesh mesh;
@@ -25,10 +27,16 @@ struct SurfaceProducts {
 };
 SurfaceProducts MakeSurfaceProducts(const Volume& volume, const SurfaceOptions& surface);
 
+// The colour range of depth.png: the 2nd..98th percentile of the found depths padded by 5 %, at least a
+// tenth of the volume's depth extent wide, so that a few stray columns and a centimetre of noise on a flat
+// surface do not fill the scale. Without depths: the volume's z range.
+ValueRange DepthColourRange(const Image& depth, const std::vector<double>& volume_z);
+
 // Writes the outputs; `report` is report.json's content (method, parameters, timings_s, ...), to which the
-// surface statistics and file names are added. Returns the final report through `report`.
+// surface statistics and file names are added. Returns the final report through `report`. `previews` titles
+// depth.png and mip.png and sets their view.
 Status WriteReconstruction(const std::string& dir, const Volume& volume, const SurfaceOptions& surface,
-                           nlohmann::json* report);
+                           nlohmann::json* report, const PreviewOptions& previews = {});
 
 // The names of the files WriteReconstruction puts in DIR.
 const std::vector<std::string>& ReconstructionFileNames();

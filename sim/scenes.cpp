@@ -86,19 +86,28 @@ Mesh Sphere(const Eigen::Vector3d& centre, const Eigen::Vector3d& radii, int lev
   return SpherePatch(centre, radii, kPi, rings, 2 * rings, false);
 }
 
+// A stroke of a letter in reading coordinates as seen from the wall (the pictures' view, core/figure_axes.h):
+// u to the viewer's right, which is -x, and v up (+y). Letters built this way read correctly in the pictures
+// and face the wall, like text on a real target that faces it.
+void AddStroke(Mesh* mesh, double u0, double u1, double v0, double v1, double z) {
+  AddRectangle(mesh, -u1, -u0, v0, v1, z);
+}
+
 Mesh Letter(char letter, double size, double depth) {
   Mesh mesh;
-  const double h = size, t = size / 5.0;
+  const double h = size, t = size / 5.0, w = 0.6 * h;
   if (letter == 'T') {
-    AddRectangle(&mesh, -h / 2, h / 2, h / 2 - t, h / 2, depth);
-    AddRectangle(&mesh, -t / 2, t / 2, -h / 2, h / 2 - t, depth);
-  } else {  // 'S' from five strokes
-    const double w = 0.6 * h;
-    AddRectangle(&mesh, -w / 2, w / 2, h / 2 - t, h / 2, depth);
-    AddRectangle(&mesh, -w / 2, -w / 2 + t, t / 2, h / 2 - t, depth);
-    AddRectangle(&mesh, -w / 2, w / 2, -t / 2, t / 2, depth);
-    AddRectangle(&mesh, w / 2 - t, w / 2, -h / 2 + t, -t / 2, depth);
-    AddRectangle(&mesh, -w / 2, w / 2, -h / 2, -h / 2 + t, depth);
+    AddStroke(&mesh, -h / 2, h / 2, h / 2 - t, h / 2, depth);
+    AddStroke(&mesh, -t / 2, t / 2, -h / 2, h / 2 - t, depth);
+  } else if (letter == 'L') {  // the foot points to the reader's right
+    AddStroke(&mesh, -w / 2, -w / 2 + t, -h / 2 + t, h / 2, depth);
+    AddStroke(&mesh, -w / 2, w / 2, -h / 2, -h / 2 + t, depth);
+  } else {  // 'S' from five strokes: upper stroke on the reader's left, lower on the right
+    AddStroke(&mesh, -w / 2, w / 2, h / 2 - t, h / 2, depth);
+    AddStroke(&mesh, -w / 2, -w / 2 + t, t / 2, h / 2 - t, depth);
+    AddStroke(&mesh, -w / 2, w / 2, -t / 2, t / 2, depth);
+    AddStroke(&mesh, w / 2 - t, w / 2, -h / 2 + t, -t / 2, depth);
+    AddStroke(&mesh, -w / 2, w / 2, -h / 2, -h / 2 + t, depth);
   }
   return mesh;
 }
@@ -141,7 +150,9 @@ void Place(Mesh* mesh, const Eigen::Vector3d& centre, const SceneOptions& o) {
 
 }  // namespace
 
-std::vector<std::string> BuiltinSceneNames() { return {"T", "S", "plate", "sphere", "bowl", "mannequin"}; }
+std::vector<std::string> BuiltinSceneNames() {
+  return {"T", "S", "L", "plate", "sphere", "bowl", "mannequin"};
+}
 
 Mesh RefineMesh(const Mesh& input, double max_edge_m) {
   Mesh mesh = input;
@@ -205,7 +216,7 @@ Result<Mesh> MakeScene(const std::string& spec, const SceneOptions& options) {
   const double d = options.depth_m, s = options.size_m;
   const Eigen::Vector3d centre(0, 0, d);
   Mesh mesh;
-  if (name == "T" || name == "S") {
+  if (name == "T" || name == "S" || name == "L") {
     mesh = Letter(name[0], s, d);
   } else if (name == "plate") {
     AddRectangle(&mesh, -s / 2, s / 2, -s / 2, s / 2, d);

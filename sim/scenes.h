@@ -30,8 +30,9 @@ struct SceneOptions {
   Status Validate() const;
 };
 
-// "builtin:T", "builtin:S", "builtin:plate", "builtin:sphere", "builtin:bowl", "builtin:mannequin", or a
-// .ply / .obj path.
+// "builtin:T", "builtin:S", "builtin:L", "builtin:plate", "builtin:sphere", "builtin:bowl",
+// "builtin:mannequin", or a .ply / .obj path. The letters face the wall and read correctly seen from it (the
+// pictures' view): S's upper stroke and L's upright on the reader's left, at +x.
 Result<Mesh> MakeScene(const std::string& spec, const SceneOptions& options);
 
 // The names after "builtin:" MakeScene accepts.

@@ -8,11 +8,12 @@
 #include "core/file_paths.h"
 #include "core/json_io.h"
 #include "core/mesh_io.h"
-#include "core/png_io.h"
 #include "recon/evaluate.h"
 #include "recon/outputs.h"
 #include "recon/surface.h"
 #include "tools/command.h"
+#include "tools/option_checks.h"
+#include "tools/view_option.h"
 
 namespace umbra::tools {
 namespace {
@@ -26,7 +27,9 @@ class EvaluateCommand : public Command {
     sub.add_option("--out", out_, "metrics JSON file");
     sub.add_option("--error-map", error_map_,
                    "error map PNG (default: beside --out, else RECON/error_map.png)");
-    sub.add_option("--max-error", max_error_m_, "depth error drawn black in the map, metres (0.05)");
+    sub.add_option("--max-error", max_error_m_, "top of the map's depth error scale, metres (0.05)")
+        ->check(PositiveReal());
+    AddViewOption(sub, &view_);
   }
 
   Status Run(const CommonFlags& flags) override {
@@ -49,12 +52,10 @@ class EvaluateCommand : public Command {
     j["recon"] = recon_;
     j["truth"] = truth_;
     j["error_map"] = map_path;
-    // Enlarged like the reconstruction previews.
-    const int f = std::max(1, (512 + v.nx - 1) / std::max(v.nx, 1));
-    const Image big_r = recon::Enlarge(files.depth, f), big_t = recon::Enlarge(truth, f);
     // The map and the metrics appear together or not at all.
-    UMBRA_RETURN_IF_ERROR(
-        WritePngRgb(map_path, big_r.width, big_r.height, recon::ErrorMapRgb(big_r, big_t, max_error_m_)));
+    UMBRA_RETURN_IF_ERROR(recon::WriteErrorMap(
+        map_path, recon::MakeErrorMaps(files.depth, truth), v.x, v.y, max_error_m_,
+        fmt::format("{} against {}: error map", FileStem(recon_), FileStem(truth_)), view_));
     if (!out_.empty()) {
       if (Status s = WriteJsonFile(out_, j); !s.ok()) {
         std::error_code ec;
@@ -69,6 +70,7 @@ class EvaluateCommand : public Command {
  private:
   std::string recon_, truth_, out_, error_map_;
   double max_error_m_ = 0.05;
+  PictureView view_ = PictureView::kWall;
 };
 
 }  // namespace

@@ -13,6 +13,7 @@
 #include "recon/synthesis/synthesis_method.h"
 #include "tools/command.h"
 #include "tools/option_checks.h"
+#include "tools/view_option.h"
 
 namespace umbra::tools {
 namespace {
@@ -90,6 +91,7 @@ class ReconstructCommand : public Command {
                                                       {"isosurface", recon::SurfaceMesh::kIsosurface}},
             CLI::ignore_case));
     sub.add_option("--iso-level", surface_.iso_level, "isosurface: fraction of the volume peak (0.5)");
+    AddViewOption(sub, &previews_.view);
     sub.add_option("--threads", options_.threads, "threads (0: all)");
     sub.add_flag("--no-sensor-model", no_sensor_model_, "ignore the capture's sensor model");
     sub.add_option("--bin-width-ps", read_.bin_width_ps,
@@ -143,8 +145,9 @@ class ReconstructCommand : public Command {
       if (noise_sigmas_->count() == 0) surface_.noise_sigmas = noise_free.noise_sigmas;
       if (min_neighbours_->count() == 0) surface_.min_neighbours = noise_free.min_neighbours;
     }
-    UMBRA_RETURN_IF_ERROR(recon::WriteReconstruction(out_, *volume, surface_, &final_report));
-    UMBRA_RETURN_IF_ERROR(method->WriteExtraOutputs(out_));
+    previews_.title = fmt::format("{}, {}", FileStem(in_), method_);
+    UMBRA_RETURN_IF_ERROR(recon::WriteReconstruction(out_, *volume, surface_, &final_report, previews_));
+    UMBRA_RETURN_IF_ERROR(method->WriteExtraOutputs(out_, previews_));
 
     nlohmann::json out = {{"method", method_},
                           {"out", out_},
@@ -165,6 +168,7 @@ class ReconstructCommand : public Command {
   CLI::Option* min_neighbours_ = nullptr;
   recon::ReconOptions options_;
   recon::SurfaceOptions surface_;
+  recon::PreviewOptions previews_;
   recon::synthesis::SynthesisOptions synthesis_;
   CaptureReadOptions read_;
 };

@@ -14,13 +14,14 @@
 #include "core/file_paths.h"
 #include "core/image.h"
 #include "core/mesh_io.h"
-#include "core/png_io.h"
 #include "core/units.h"
+#include "core/wall_pictures.h"
 #include "sim/scenes.h"
 #include "sim/simulate_capture.h"
 #include "tools/command.h"
 #include "tools/option_checks.h"
 #include "tools/progress.h"
+#include "tools/view_option.h"
 
 namespace umbra::tools {
 namespace {
@@ -54,24 +55,29 @@ Result<BrdfModel> ParseBrdf(const std::string& name) {
   return InvalidArgumentError("--brdf '" + name + "': expected lambertian, blinn_phong or ggx");
 }
 
-// One row of the wall grid (sensor y index `row`; the first laser for laser x sensor grids) as an image:
-// one band of lines per x position (repeated so the image is at least 256 pixels tall), one column per bin.
-Image StreakImage(const Capture& c, int row) {
+// One row of the wall grid (sensor y index `row`; the first laser for laser x sensor grids) as a streak
+// figure: x on the wall across (in `view`), time down, counts in colour.
+Status WriteStreakFigure(const std::string& path, const Capture& c, int row, const std::string& title,
+                         PictureView view) {
   const GridSize g = c.geometry.sensor_grid;
-  const int repeat = std::max(1, 256 / g.nx);
-  Image img = Image::Zeros(c.time.bins, g.nx * repeat);
+  Image img = Image::Zeros(g.nx, c.time.bins);
+  std::vector<double> x;
   for (int ix = 0; ix < g.nx; ++ix) {
     const auto h = c.histogram(ix * g.ny + row);  // first laser: measurement index == sensor index
-    for (int r = 0; r < repeat; ++r)
-      for (int b = 0; b < c.time.bins; ++b) img.at(b, ix * repeat + r) = h[b];
+    x.push_back(c.geometry.sensor_points[ix * g.ny + row].x());
+    for (int b = 0; b < c.time.bins; ++b) img.at(ix, b) = h[b];
   }
-  return img;
+  float vmax = 0.0f;
+  for (float v : img.pixels) vmax = std::max(vmax, v);
+  const ColourScale counts{Colormap::kInferno, 0.0, vmax > 0 ? vmax : 1.0, "counts per bin"};
+  return WriteImageFigure(path, {title, {StreakPanel(img, x, c.time, 0, view, counts)}});
 }
 
 class SimulateCommand : public Command {
  public:
   void Setup(CLI::App& sub) override {
-    sub.add_option("--scene", scene_, "MESH.ply|MESH.obj|builtin:NAME (T, S, plate, sphere, bowl, mannequin)")
+    sub.add_option("--scene", scene_,
+                   "MESH.ply|MESH.obj|builtin:NAME (T, S, L, plate, sphere, bowl, mannequin)")
         ->required();
     sub.add_flag("--confocal", confocal_,
                  "confocal scan: laser and sensor at the same wall points (default)");
@@ -129,6 +135,7 @@ class SimulateCommand : public Command {
                    "for a long render")
         ->default_val(max_subpaths_);
     sub.add_option("--streak-png", streak_png_, "PNG of one grid row over time (default: OUT_streak.png)");
+    AddViewOption(sub, &view_);
     sub.add_option("--streak-row", streak_row_,
                    "grid row (y index) of the streak image (default: the middle)");
     sub.add_option("--scene-out", scene_out_,
@@ -194,10 +201,11 @@ class SimulateCommand : public Command {
     const nlohmann::json& render_info = summary.render;
 
     // Outputs: the PNG first, then the capture; nothing is left behind on failure.
-    const Image streak = StreakImage(capture, row);
-    float vmax = 0.0f;
-    for (float v : streak.pixels) vmax = std::max(vmax, v);
-    UMBRA_RETURN_IF_ERROR(WritePng(png, streak, Colormap::kInferno, 0.0, vmax > 0 ? vmax : 1.0, true));
+    UMBRA_RETURN_IF_ERROR(
+        WriteStreakFigure(png, capture, row,
+                          fmt::format("{}: streak of grid row {} (y = {:.3f} m)", FileStem(out_), row,
+                                      capture.geometry.sensor_points[row].y()),
+                          view_));
     Status written = scene_out_.empty() ? Status::Ok() : WritePly(mesh, scene_out_);
     if (written.ok()) written = WriteCapture(capture, out_);
     if (!written.ok()) {
@@ -272,6 +280,7 @@ class SimulateCommand : public Command {
   std::uint64_t seed_ = 0;
   std::optional<double> albedo_;
   std::optional<int> streak_row_;
+  PictureView view_ = PictureView::kWall;
   sim::SceneOptions scene_options_;
 };
 

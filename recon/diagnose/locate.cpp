@@ -6,7 +6,8 @@
 #include <cmath>
 #include <cstdint>
 
-#include "core/png_io.h"
+#include "core/figure.h"
+#include "core/wall_pictures.h"
 
 namespace umbra::recon::diagnose {
 namespace {
@@ -107,12 +108,12 @@ nlohmann::json LocateMismatch(const ForwardData& data, std::span<const double> p
 
 Image ResidualStreak(const ForwardData& data, std::span<const double> predicted, int row) {
   const int n = data.time.bins;
-  Image img = Image::Zeros(n, data.grid_nx);
+  Image img = Image::Zeros(data.grid_nx, n);
   for (int x = 0; x < data.grid_nx; ++x) {
     const int m = x * data.grid_ny + row;
     for (int b = 0; b < n; ++b) {
       const size_t i = static_cast<size_t>(m) * n + b;
-      img.at(b, x) = static_cast<float>(DevianceResidual(data.counts[i], predicted[i]));
+      img.at(x, b) = static_cast<float>(DevianceResidual(data.counts[i], predicted[i]));
     }
   }
   return img;
@@ -127,7 +128,8 @@ Image ResidualMap(const ForwardData& data, std::span<const double> predicted) {
       const size_t i = static_cast<size_t>(m) * n + b;
       d += BinDeviance(data.counts[i], predicted[i]);
     }
-    img.at(m / data.grid_ny, data.grid_ny - 1 - m % data.grid_ny) = static_cast<float>(d / n);
+    img.at(data.grid_nx - 1 - m / data.grid_ny, data.grid_ny - 1 - m % data.grid_ny) =
+        static_cast<float>(d / n);
   }
   return img;
 }
@@ -151,57 +153,72 @@ std::vector<double> ResidualAfterFirstReturn(const ForwardData& data, std::span<
 
 namespace {
 
-// Nearest-neighbour enlargement so that small grids are visible.
-Image Enlarge(const Image& in, int factor) {
-  Image out = Image::Zeros(in.width * factor, in.height * factor);
-  for (int y = 0; y < out.height; ++y)
-    for (int x = 0; x < out.width; ++x) out.at(x, y) = in.at(x / factor, y / factor);
-  return out;
+// The wall x of the scan grid's columns and y of its rows (their sensor points), ascending; a point list
+// (one column) or a grid whose points do not ascend gets grid indices instead.
+struct GridCoordinates {
+  std::vector<double> x, y;
+  bool metres = true;
+};
+GridCoordinates GridCoordinatesOf(const ForwardData& data, const ScanGeometry& g) {
+  GridCoordinates c;
+  auto point = [&](int m) { return g.sensor_points[g.pair(m).sensor]; };
+  for (int ix = 0; ix < data.grid_nx; ++ix) c.x.push_back(point(ix * data.grid_ny).x());
+  for (int iy = 0; iy < data.grid_ny; ++iy) c.y.push_back(point(iy).y());
+  auto ascending = [](const std::vector<double>& v) {
+    for (size_t i = 1; i < v.size(); ++i)
+      if (!(v[i] > v[i - 1])) return false;
+    return true;
+  };
+  if (data.grid_nx < 2 || !ascending(c.x) || !ascending(c.y)) {
+    c.metres = false;
+    for (int ix = 0; ix < data.grid_nx; ++ix) c.x[ix] = ix;
+    for (int iy = 0; iy < data.grid_ny; ++iy) c.y[iy] = iy;
+  }
+  return c;
 }
 
-Status WriteProfilePng(const std::string& path, const std::vector<double>& profile, int before) {
-  const int bar = 3, height = 200, width = static_cast<int>(profile.size()) * bar;
-  double peak = 0.5;
-  for (double v : profile) peak = std::max(peak, std::abs(v));
-  std::vector<std::uint8_t> rgb(static_cast<size_t>(3) * width * height, 255);
-  auto put = [&](int x, int y, std::uint8_t r, std::uint8_t g, std::uint8_t b) {
-    const size_t i = 3 * (static_cast<size_t>(y) * width + x);
-    rgb[i] = r, rgb[i + 1] = g, rgb[i + 2] = b;
-  };
-  const int zero = height / 2;
-  for (size_t j = 0; j < profile.size(); ++j) {
-    const int top = zero - static_cast<int>(std::lround(profile[j] / peak * (height / 2 - 4)));
-    for (int x = static_cast<int>(j) * bar; x < static_cast<int>(j + 1) * bar; ++x) {
-      if (static_cast<int>(j) == before)
-        for (int y = 0; y < height; ++y) put(x, y, 190, 190, 190);
-      for (int y = std::min(top, zero); y <= std::max(top, zero); ++y)
-        profile[j] >= 0 ? put(x, y, 200, 40, 40) : put(x, y, 40, 70, 200);
-    }
-  }
-  for (int x = 0; x < width; ++x) put(x, zero, 0, 0, 0);
-  return WritePngRgb(path, width, height, rgb);
+void LabelGridAxes(const GridCoordinates& c, ImagePanel* p) {
+  if (c.metres) return;
+  p->x.label = "grid column";
+  p->y.label = "grid row";
 }
 
 }  // namespace
 
-Status WriteResidualPngs(const std::string& dir, const ForwardData& data, std::span<const double> predicted,
-                         const std::string& suffix) {
-  const Image streak = ResidualStreak(data, predicted, data.grid_ny / 2);
-  const int streak_factor = std::max(1, 128 / std::max(streak.height, 1));
-  Image tall = Image::Zeros(streak.width, streak.height * streak_factor);
-  for (int y = 0; y < tall.height; ++y)
-    for (int x = 0; x < tall.width; ++x) tall.at(x, y) = streak.at(x, y / streak_factor);
-  UMBRA_RETURN_IF_ERROR(WritePng(fmt::format("{}/residual_streak{}.png", dir, suffix), tall,
-                                 Colormap::kCoolWarm, -3.0, 3.0, true));
+Status WriteResidualPngs(const std::string& dir, const ForwardData& data, const ScanGeometry& geometry,
+                         std::span<const double> predicted, const std::string& suffix,
+                         const std::string& title) {
+  const GridCoordinates grid = GridCoordinatesOf(data, geometry);
+  const std::string what = suffix.empty() ? "before the fit" : "after the fit";
+  ImagePanel streak =
+      StreakPanel(ResidualStreak(data, predicted, data.grid_ny / 2), grid.x, data.time, 0, PictureView::kWall,
+                  {Colormap::kCoolWarm, -3.0, 3.0, "deviance residual (sd)"});
+  LabelGridAxes(grid, &streak);
+  UMBRA_RETURN_IF_ERROR(
+      WriteImageFigure(fmt::format("{}/residual_streak{}.png", dir, suffix),
+                       {fmt::format("{}: residuals of the middle row, {}", title, what), {streak}}));
   const Image map = ResidualMap(data, predicted);
   float top = 2.0f;
   for (float v : map.pixels) top = std::max(top, v);
-  UMBRA_RETURN_IF_ERROR(WritePng(fmt::format("{}/residual_map{}.png", dir, suffix),
-                                 Enlarge(map, std::max(1, 256 / std::max(map.width, map.height))),
-                                 Colormap::kInferno, 0.0, top, true));
+  ImagePanel map_panel = WallMapPanel(map, grid.x, grid.y, PictureView::kWall,
+                                      {Colormap::kInferno, 0.0, top, "deviance per bin"});
+  LabelGridAxes(grid, &map_panel);
+  UMBRA_RETURN_IF_ERROR(
+      WriteImageFigure(fmt::format("{}/residual_map{}.png", dir, suffix),
+                       {fmt::format("{}: deviance per point, {}", title, what), {map_panel}}));
   const int before = 20, after = std::min(data.time.bins, 200);
-  return WriteProfilePng(fmt::format("{}/residual_vs_time{}.png", dir, suffix),
-                         ResidualAfterFirstReturn(data, predicted, before, after), before);
+  const std::vector<double> profile = ResidualAfterFirstReturn(data, predicted, before, after);
+  LineSeries series{"", {}, profile, false, {200, 40, 40}};
+  for (size_t j = 0; j < profile.size(); ++j)
+    series.x.push_back((static_cast<double>(j) - before) * data.time.bin_width_s * 1e9);
+  LinePanel panel;
+  panel.y_label = "mean deviance residual (sd)";
+  panel.y_lines = {0};
+  panel.series = {series};
+  return WriteLineFigure(fmt::format("{}/residual_vs_time{}.png", dir, suffix),
+                         {fmt::format("{}: residual against time, {}", title, what),
+                          "time after the first return (ns)",
+                          {panel}});
 }
 
 }  // namespace umbra::recon::diagnose

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "core/image.h"
+#include "core/scan_geometry.h"
 #include "core/status.h"
 #include "recon/diagnose/forward_model.h"
 
@@ -29,17 +30,19 @@ int RisingEdgeHalfWidthBins(const ForwardData& data);
 // deviance per bin is about 1 where the model fits (less at very low counts).
 nlohmann::json LocateMismatch(const ForwardData& data, std::span<const double> predicted);
 
-// Signed deviance residuals of grid row `row` (y): one image row per column x, one image column per bin.
+// Signed deviance residuals of grid row `row` (y): image column k = grid column x (ascending), row = bin.
 Image ResidualStreak(const ForwardData& data, std::span<const double> predicted, int row);
-// Deviance per bin of each point on the grid (image x = grid x, image y = grid y, top row = last y).
+// Deviance per bin of each point on the grid, as seen from the wall (column 0 = last x, row 0 = last y).
 Image ResidualMap(const ForwardData& data, std::span<const double> predicted);
 // Mean signed deviance residual against bins after the first return, from -before to +after bins.
 std::vector<double> ResidualAfterFirstReturn(const ForwardData& data, std::span<const double> predicted,
                                              int before, int after);
 
-// PNGs: the streak image and map (cool-warm, symmetric scale), and the profile drawn as a bar plot
-// (bars up/down from a zero line, a grey line at the first return).
-Status WriteResidualPngs(const std::string& dir, const ForwardData& data, std::span<const double> predicted,
-                         const std::string& suffix);
+// Figures (core/figure.h, seen from the wall): the streak of the middle row (cool-warm, +-3 sd), the map
+// and the profile against time after the first return; `geometry` gives the wall coordinates, `title`
+// names the capture.
+Status WriteResidualPngs(const std::string& dir, const ForwardData& data, const ScanGeometry& geometry,
+                         std::span<const double> predicted, const std::string& suffix,
+                         const std::string& title);
 
 }  // namespace umbra::recon::diagnose

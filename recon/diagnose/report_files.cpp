@@ -4,6 +4,7 @@
 
 #include "core/atomic_file.h"
 #include "core/capture_io.h"
+#include "core/file_paths.h"
 #include "core/json_io.h"
 #include "recon/diagnose/locate.h"
 
@@ -35,8 +36,9 @@ Status WriteAll(const std::string& dir, const Capture& capture, const DiagnosisS
                      "residual_vs_time_after.png",
                      "predicted_before.h5",
                      "predicted_after.h5"};
-  UMBRA_RETURN_IF_ERROR(WriteResidualPngs(dir, s.data, s.predicted_before, ""));
-  UMBRA_RETURN_IF_ERROR(WriteResidualPngs(dir, s.data, s.predicted_after, "_after"));
+  const std::string title = FileStem(inputs.value("capture", "capture"));
+  UMBRA_RETURN_IF_ERROR(WriteResidualPngs(dir, s.data, capture.geometry, s.predicted_before, "", title));
+  UMBRA_RETURN_IF_ERROR(WriteResidualPngs(dir, s.data, capture.geometry, s.predicted_after, "_after", title));
   UMBRA_RETURN_IF_ERROR(WritePredicted(dir + "/predicted_before.h5", capture, s.predicted_before));
   UMBRA_RETURN_IF_ERROR(WritePredicted(dir + "/predicted_after.h5", capture, s.predicted_after));
   UMBRA_RETURN_IF_ERROR(WriteBytesAtomically(dir + "/report.md", DiagnosisMarkdown(s, inputs)));

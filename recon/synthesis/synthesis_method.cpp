@@ -9,10 +9,11 @@
 #include <filesystem>
 
 #include "core/capture_io.h"
+#include "core/figure.h"
 #include "core/mesh_io.h"
-#include "core/png_io.h"
 #include "core/thread_count.h"
 #include "core/volume_io.h"
+#include "core/wall_pictures.h"
 #include "recon/internal/timer.h"
 #include "recon/surface.h"
 
@@ -503,23 +504,31 @@ Result<Volume> SynthesisMethod::Reconstruct(const Capture& capture, const ReconO
   return out;
 }
 
-Status SynthesisMethod::WriteExtraOutputs(const std::string& dir) const {
+Status SynthesisMethod::WriteExtraOutputs(const std::string& dir, const PreviewOptions& previews) const {
   namespace fs = std::filesystem;
   if (predicted_.histograms.empty()) return InvalidArgumentError("synthesis: nothing reconstructed yet");
   UMBRA_RETURN_IF_ERROR(WritePly(surface_, (fs::path(dir) / "level_set.ply").string()));
   UMBRA_RETURN_IF_ERROR(WriteVolume(field_samples_, (fs::path(dir) / "field.h5").string()));
   UMBRA_RETURN_IF_ERROR(WriteCapture(predicted_, (fs::path(dir) / "predicted.h5").string()));
 
-  // Streak images of one scan row: observed | predicted | residual (blue below, red above the model).
+  // Streaks of one scan row (the middle row of the grid, x ascending): observed | predicted | residual
+  // (blue below, red above the model). Without a grid: the first 64 measurements in order.
   const ScanGeometry& g = predicted_.geometry;
   std::vector<int> row;
-  const GridSize grid = g.sensor_grid.count() > 1 ? g.sensor_grid : g.laser_grid;
-  if (grid.count() > 1 && grid.count() <= g.num_measurements())
-    for (int ix = 0; ix < grid.nx; ++ix) row.push_back(ix * grid.ny + grid.ny / 2);
+  std::vector<double> x;
+  const bool sensor_row = g.sensor_grid.count() > 1;
+  const GridSize grid = sensor_row ? g.sensor_grid : g.laser_grid;
+  const bool grid_row = grid.count() > 1 && grid.count() <= g.num_measurements();
+  if (grid_row)
+    for (int ix = 0; ix < grid.nx; ++ix) {
+      const int m = ix * grid.ny + grid.ny / 2;
+      row.push_back(m);
+      x.push_back(sensor_row ? g.sensor_points[g.pair(m).sensor].x() : g.laser_points[g.pair(m).laser].x());
+    }
   else
-    for (int m = 0; m < std::min(64, g.num_measurements()); ++m) row.push_back(m);
+    for (int m = 0; m < std::min(64, g.num_measurements()); ++m) row.push_back(m), x.push_back(m);
   // The bins that hold signal (with a margin), so that the streaks fill the picture.
-  const int bins = predicted_.time.bins, w = static_cast<int>(row.size()), zoom = std::max(1, 256 / w);
+  const int bins = predicted_.time.bins, w = static_cast<int>(row.size());
   int first = bins, last = -1;
   for (int m : row)
     for (int b = 0; b < bins; ++b)
@@ -529,45 +538,36 @@ Status SynthesisMethod::WriteExtraOutputs(const std::string& dir) const {
   if (last < first) first = 0, last = bins - 1;
   const int margin = std::max(8, (last - first) / 4);
   first = std::max(0, first - margin), last = std::min(bins - 1, last + margin);
-  const int gap = 4, width = 3 * w * zoom + 2 * gap, height = last - first + 1;
-  std::vector<std::uint8_t> rgb(static_cast<size_t>(width) * height * 3, 255);
-  // Robust ranges (99.5th percentiles) so that a few hot bins do not darken the picture.
-  std::vector<double> values, residuals;
-  for (int m : row)
-    for (int b = first; b <= last; ++b) {
-      const size_t i = static_cast<size_t>(m) * bins + b;
-      values.push_back(std::max(observed_.histograms[i], predicted_.histograms[i]));
-      residuals.push_back(std::abs(observed_.histograms[i] - predicted_.histograms[i]));
-    }
-  auto percentile = [](std::vector<double>& v) {
-    if (v.empty()) return 0.0;
-    const size_t k = std::min(v.size() - 1, static_cast<size_t>(0.995 * v.size()));
-    std::nth_element(v.begin(), v.begin() + k, v.end());
-    return v[k];
-  };
-  double vmax = percentile(values), rmax = percentile(residuals);
-  vmax = std::max(vmax, 1e-30);
-  rmax = std::max(rmax, 1e-30);
-  auto put = [&](int x, int y, double r, double gg, double bb) {
-    std::uint8_t* p = rgb.data() + (static_cast<size_t>(y) * width + x) * 3;
-    p[0] = static_cast<std::uint8_t>(std::clamp(r, 0.0, 1.0) * 255 + 0.5);
-    p[1] = static_cast<std::uint8_t>(std::clamp(gg, 0.0, 1.0) * 255 + 0.5);
-    p[2] = static_cast<std::uint8_t>(std::clamp(bb, 0.0, 1.0) * 255 + 0.5);
-  };
+  const int height = last - first + 1;
+  Image observed = Image::Zeros(w, height), predicted = observed, residual = observed;
   for (int k = 0; k < w; ++k)
     for (int b = first; b <= last; ++b) {
       const size_t i = static_cast<size_t>(row[k]) * bins + b;
-      const double o = observed_.histograms[i] / vmax, pr = predicted_.histograms[i] / vmax;
-      const double r = (observed_.histograms[i] - predicted_.histograms[i]) / rmax;
-      for (int z = 0; z < zoom; ++z) {
-        const int x = k * zoom + z;
-        put(x, b - first, o, o, o);
-        put(w * zoom + gap + x, b - first, pr, pr, pr);
-        put(2 * (w * zoom + gap) + x, b - first, 1 - std::max(0.0, -r), 1 - std::abs(r),
-            1 - std::max(0.0, r));
-      }
+      observed.at(k, b - first) = observed_.histograms[i];
+      predicted.at(k, b - first) = predicted_.histograms[i];
+      residual.at(k, b - first) = observed_.histograms[i] - predicted_.histograms[i];
     }
-  return WritePngRgb((fs::path(dir) / "streaks.png").string(), width, height, rgb);
+  // Robust ranges (99.5th percentiles) so that a few hot bins do not darken the picture.
+  RobustRangeOptions robust;
+  robust.lo_quantile = 0, robust.hi_quantile = 0.995, robust.pad = 0;
+  std::vector<float> both = observed.pixels, size_of_residual = residual.pixels;
+  both.insert(both.end(), predicted.pixels.begin(), predicted.pixels.end());
+  for (float& r : size_of_residual) r = std::abs(r);
+  const double vmax = std::max(RobustRange(both, robust).hi, 1e-30);
+  const double rmax = std::max(RobustRange(size_of_residual, robust).hi, 1e-30);
+  const ColourScale counts{Colormap::kInferno, 0.0, vmax, "counts per bin"};
+  const PictureView view = grid_row ? previews.view : PictureView::kBehind;  // measurements in their order
+  ImageFigure f{previews.title.empty() ? "synthesis: one scan row" : previews.title + ": one scan row", {}};
+  for (auto [image, name] : {std::pair{&observed, "observed"}, std::pair{&predicted, "predicted"}}) {
+    f.panels.push_back(StreakPanel(*image, x, predicted_.time, first, view, counts));
+    f.panels.back().title = name;
+  }
+  f.panels.push_back(StreakPanel(residual, x, predicted_.time, first, view,
+                                 {Colormap::kCoolWarm, -rmax, rmax, "observed - predicted (counts)"}));
+  f.panels.back().title = "residual";
+  if (!grid_row)
+    for (ImagePanel& p : f.panels) p.x = {"measurement", -0.5, w - 0.5};
+  return WriteImageFigure((fs::path(dir) / "streaks.png").string(), f);
 }
 
 }  // namespace umbra::recon::synthesis

@@ -55,7 +55,7 @@ class SynthesisMethod : public ReconstructionMethod {
   SynthesisOptions* mutable_options() { return &options_; }  // e.g. the command line's --sigma0, --eta
   Result<Volume> Reconstruct(const Capture& capture, const ReconOptions& options,
                              ReconSummary* summary) override;
-  Status WriteExtraOutputs(const std::string& dir) const override;
+  Status WriteExtraOutputs(const std::string& dir, const PreviewOptions& previews) const override;
 
   // The last reconstruction's fitted field and its final prediction (tests, benchmarks).
   const BlobField& field() const { return field_; }

@@ -1,4 +1,4 @@
-// core/figure_axes.h: round ticks, tick labels, the robust colour range, the view names.
+// core/figure_axes.h: round ticks, tick labels, the robust colour range.
 #include "core/figure_axes.h"
 
 #include <gtest/gtest.h>
@@ -56,18 +56,6 @@ TEST(FigureAxes, NoiseOutliersDoNotSetTheRobustRange) {
   EXPECT_EQ(RobustRange(none).hi, 1.0);
   o.lo_quantile = 0.9, o.hi_quantile = 0.1;
   EXPECT_FALSE(o.Validate().ok());
-}
-
-TEST(FigureAxes, ViewNamesParseBack) {
-  for (PictureView v : {PictureView::kWall, PictureView::kBehind}) {
-    auto parsed = ParsePictureView(PictureViewName(v));
-    ASSERT_TRUE(parsed.ok());
-    EXPECT_EQ(*parsed, v);
-  }
-  auto bad = ParsePictureView("front", "--view");
-  ASSERT_FALSE(bad.ok());
-  EXPECT_NE(bad.status().message().find("--view"), std::string::npos);
-  EXPECT_NE(bad.status().message().find("front"), std::string::npos);
 }
 
 }  // namespace

@@ -42,10 +42,12 @@ TEST(Evaluate, TruthDepthAndMetrics) {
   EXPECT_NEAR(e.mean_abs_depth_error_m, 0.02 / 15, 1e-7);
   EXPECT_EQ(e.excess_pixels, 2);
   EXPECT_NEAR(e.excess_area_m2, 0.02, 1e-12);
-  const auto rgb = ErrorMapRgb(r, t, 0.05);
-  EXPECT_EQ(rgb[3 * (3 * 10 + 3)], 220);      // missing: red
-  EXPECT_EQ(rgb[3 * 0 + 2], 220);             // excess: blue
-  EXPECT_EQ(rgb[3 * (9 * 10 + 0) + 1], 255);  // background: white
+  const ErrorMaps maps = MakeErrorMaps(r, t);
+  EXPECT_EQ(maps.silhouette.at(3, 3), -1.0f);         // missing
+  EXPECT_EQ(maps.silhouette.at(0, 0), 1.0f);          // excess
+  EXPECT_TRUE(std::isnan(maps.silhouette.at(0, 9)));  // background
+  EXPECT_TRUE(std::isnan(maps.abs_error_m.at(3, 3)));
+  EXPECT_NEAR(maps.abs_error_m.at(4, 4), std::abs(r.at(4, 4) - t.at(4, 4)), 1e-7);
 }
 
 }  // namespace

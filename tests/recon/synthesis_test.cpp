@@ -344,7 +344,7 @@ TEST(SynthesisMethod, WritesThePredictionInTheInputsLayout) {
   SynthesisMethod m(o);
   ASSERT_TRUE(m.Reconstruct(s.capture, ReconOptions{}, nullptr).ok());
   testing::TempDir dir;
-  ASSERT_TRUE(m.WriteExtraOutputs(dir.path()).ok());
+  ASSERT_TRUE(m.WriteExtraOutputs(dir.path(), {"synthesis test", PictureView::kWall}).ok());
   auto p = ReadCapture(dir.file("predicted.h5"));
   ASSERT_TRUE(p.ok()) << p.status().ToString();
   EXPECT_EQ(p->geometry.layout, s.capture.geometry.layout);
