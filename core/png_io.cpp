@@ -140,37 +140,4 @@ Status WritePngRgb(const std::string& path, int width, int height, const std::ve
       path, [&](const std::string& tmp) { return WriteRgbFile(path, tmp, width, height, rgb.data()); });
 }
 
-Status WritePng(const std::string& path, const Image& image, Colormap map, double vmin, double vmax,
-                bool colour_bar) {
-  UMBRA_RETURN_IF_ERROR(image.Validate(path));
-  if (!std::isfinite(vmin) || !std::isfinite(vmax))
-    return InvalidArgumentError(fmt::format("{}: colour range [{}, {}] is not finite", path, vmin, vmax));
-  // A flat range maps everything to the bottom of the map rather than dividing by zero.
-  const double scale = vmax > vmin ? 1.0 / (vmax - vmin) : 0.0;
-  const int gap = colour_bar ? std::max(2, image.width / 32) : 0;
-  const int bar = colour_bar ? std::max(6, image.width / 16) : 0;
-  const int width = image.width + gap + bar;
-  std::vector<std::uint8_t> rgb(static_cast<size_t>(width) * image.height * 3, 255);
-  for (int y = 0; y < image.height; ++y) {
-    std::uint8_t* row = rgb.data() + static_cast<size_t>(y) * width * 3;
-    for (int x = 0; x < image.width; ++x) {
-      const float v = image.at(x, y);
-      if (std::isnan(v)) {
-        std::copy(kNanColour, kNanColour + 3, row + 3 * x);
-        continue;
-      }
-      const Rgb c = MapColour(map, (v - vmin) * scale);
-      for (int k = 0; k < 3; ++k) row[3 * x + k] = ToByte(c[k]);
-    }
-    if (colour_bar) {
-      // Top of the bar is vmax, bottom vmin.
-      const double t = image.height > 1 ? 1.0 - static_cast<double>(y) / (image.height - 1) : 1.0;
-      const Rgb c = MapColour(map, t);
-      for (int x = image.width + gap; x < width; ++x)
-        for (int k = 0; k < 3; ++k) row[3 * x + k] = ToByte(c[k]);
-    }
-  }
-  return WritePngRgb(path, width, image.height, rgb);
-}
-
 }  // namespace umbra

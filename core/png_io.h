@@ -1,4 +1,5 @@
-// PNG images a person looks at (DESIGN.md section 3), through libpng. Writes are atomic.
+// PNG images a person looks at (DESIGN.md section 3), through libpng, and the colour maps figures use
+// (core/figure.h draws them). Writes are atomic.
 #pragma once
 
 #include <array>
@@ -17,11 +18,6 @@ using Rgb8 = std::array<std::uint8_t, 3>;
 // The colour of t in [0, 1] (clamped) on `map`; NaN pixels are drawn in NanRgb(), a neutral blue-grey.
 Rgb8 ColormapRgb(Colormap map, double t);
 Rgb8 NanRgb();
-
-// Maps each pixel linearly from [vmin, vmax] (clamped) through `map` to 8-bit RGB. NaN pixels are drawn in
-// a neutral mid grey-blue. With `colour_bar`, a vertical bar of the colour map is added on the right.
-Status WritePng(const std::string& path, const Image& image, Colormap map, double vmin, double vmax,
-                bool colour_bar = false);
 
 // Writes 8-bit RGB pixels, rgb.size() == 3 * width * height, row-major, row 0 at the top.
 Status WritePngRgb(const std::string& path, int width, int height, const std::vector<std::uint8_t>& rgb);

@@ -147,12 +147,4 @@ Mesh MeshFromDepthMap(const DepthMap& d) {
   return mesh;
 }
 
-Image Enlarge(const Image& image, int factor) {
-  if (factor <= 1) return image;
-  Image out = Image::Zeros(image.width * factor, image.height * factor);
-  for (int y = 0; y < out.height; ++y)
-    for (int x = 0; x < out.width; ++x) out.at(x, y) = image.at(x / factor, y / factor);
-  return out;
-}
-
 }  // namespace umbra::recon

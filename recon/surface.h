@@ -64,7 +64,4 @@ DepthMap ExtractDepthMap(const Volume& volume, const SurfaceOptions& options);
 // Two triangles per 2x2 block of valid depth pixels (one when three are valid), facing the wall (-z).
 Mesh MeshFromDepthMap(const DepthMap& depth);
 
-// Nearest-neighbour enlargement by an integer factor (previews of 32x32 grids are otherwise tiny).
-Image Enlarge(const Image& image, int factor);
-
 }  // namespace umbra::recon

@@ -8,6 +8,7 @@
 #include <filesystem>
 
 #include "core/figure_axes.h"
+#include "core/wall_pictures.h"
 #include "tests/support/test_support.h"
 
 namespace umbra {
@@ -122,6 +123,31 @@ TEST(Figure, LogPlotSpacesDecadesEvenly) {
   // Equal steps in log y: 1 -> 10 -> 100 -> 1000 climb by the same number of pixels.
   for (int k = 1; k < 3; ++k) EXPECT_NEAR(cy[k] - cy[k - 1], cy[k + 1] - cy[k], 1.0);
   EXPECT_LT(cy[3], cy[0] - 100);
+}
+
+TEST(Figure, WallMapsFollowTheView) {
+  // A 3 x 1 map over x = -1, 0, 1 in the wall view: column 0 holds the largest x (the reader's left).
+  Image wall = Image::Zeros(3, 1);
+  wall.at(0, 0) = 1.0f;  // x = +1
+  const ColourScale c{Colormap::kGray, 0, 1, "a.u."};
+  const ImagePanel seen_from_wall = WallMapPanel(wall, {-1, 0, 1}, {0}, PictureView::kWall, c);
+  EXPECT_EQ(seen_from_wall.image.at(0, 0), 1.0f);
+  EXPECT_DOUBLE_EQ(seen_from_wall.x.first, 1.5);  // left edge: the largest x
+  EXPECT_DOUBLE_EQ(seen_from_wall.x.last, -1.5);
+  const ImagePanel behind = WallMapPanel(wall, {-1, 0, 1}, {0}, PictureView::kBehind, c);
+  EXPECT_EQ(behind.image.at(2, 0), 1.0f);  // x = +1 now on the right
+  EXPECT_DOUBLE_EQ(behind.x.first, -1.5);
+  EXPECT_DOUBLE_EQ(behind.x.last, 1.5);
+  // Streaks: column k of the input is the point at x[k] (ascending); seen from the wall it is mirrored, time
+  // runs down from the first shown bin.
+  Image streak = Image::Zeros(3, 4);
+  streak.at(2, 1) = 1.0f;  // x = +1, second bin
+  const TimeAxis t{4, 1e-9, 2e-9, false};
+  const ImagePanel s = StreakPanel(streak, {-1, 0, 1}, t, 1, PictureView::kWall, c);
+  EXPECT_EQ(s.image.at(0, 1), 1.0f);
+  EXPECT_DOUBLE_EQ(s.y.last, 3.0);   // top edge: bin 1 starts at 2 + 1 ns
+  EXPECT_DOUBLE_EQ(s.y.first, 7.0);  // bottom edge: four bins later
+  EXPECT_TRUE(RenderImageFigure({"streak", {s}}).ok());
 }
 
 TEST(Figure, BadFiguresAreRefusedAndWriteNothing) {

@@ -1,4 +1,4 @@
-// core/png_io.h: colour maps, NaN, the colour bar, and bad input that writes nothing.
+// core/png_io.h: colour maps, NaN, pixels that read back, and bad input that writes nothing.
 #include "core/png_io.h"
 
 #include <gtest/gtest.h>
@@ -34,41 +34,35 @@ Png ReadPngForTest(const std::string& path) {
   return out;
 }
 
-TEST(PngIo, ColourMapsNanAndColourBar) {
+TEST(PngIo, ColourMapsAndNan) {
+  EXPECT_EQ(ColormapRgb(Colormap::kGray, 0.0), (Rgb8{0, 0, 0}));
+  EXPECT_EQ(ColormapRgb(Colormap::kGray, 5.0), (Rgb8{255, 255, 255}));  // clamped to the top
+  EXPECT_EQ(NanRgb(), (Rgb8{112, 112, 128}));                           // neutral blue-grey
+  // viridis: dark purple at 0, yellow at 1; cool-warm: blue, grey, red.
+  const Rgb8 v0 = ColormapRgb(Colormap::kViridis, 0.0), v1 = ColormapRgb(Colormap::kViridis, 1.0);
+  EXPECT_NEAR(v0[0], 68, 3);
+  EXPECT_NEAR(v0[2], 84, 3);
+  EXPECT_NEAR(v1[0], 253, 3);
+  EXPECT_NEAR(v1[1], 231, 3);
+  EXPECT_GT(ColormapRgb(Colormap::kCoolWarm, 0.0)[2], 150);
+  EXPECT_EQ(ColormapRgb(Colormap::kCoolWarm, 0.5), (Rgb8{221, 221, 221}));
+  EXPECT_GT(ColormapRgb(Colormap::kCoolWarm, 1.0)[0], 150);
+  EXPECT_LT(ColormapRgb(Colormap::kInferno, 0.0)[0], 10);
+}
+
+TEST(PngIo, WrittenPixelsReadBack) {
   TempDir dir;
-  Image img = Image::Zeros(4, 2);
-  img.at(0, 0) = 0.0f;
-  img.at(1, 0) = 1.0f;
-  img.at(2, 0) = NAN;
-  img.at(3, 0) = 5.0f;  // clamped to the top
-  ASSERT_TRUE(WritePng(dir.file("g.png"), img, Colormap::kGray, 0.0, 1.0).ok());
-  Png g = ReadPngForTest(dir.file("g.png"));
-  ASSERT_EQ(g.width, 4);
-  ASSERT_EQ(g.height, 2);
-  EXPECT_EQ(g.rgb[0], 0);
-  EXPECT_EQ(g.rgb[3], 255);
-  EXPECT_EQ(g.rgb[9], 255);
-  EXPECT_EQ(g.rgb[6], 112);  // NaN: neutral blue-grey
-  EXPECT_EQ(g.rgb[8], 128);
-  ASSERT_TRUE(WritePng(dir.file("v.png"), img, Colormap::kViridis, 0.0, 1.0, true).ok());
-  Png v = ReadPngForTest(dir.file("v.png"));
-  EXPECT_GT(v.width, 4);  // colour bar added
-  // viridis: dark purple at 0, yellow at 1.
-  EXPECT_NEAR(v.rgb[0], 68, 3);
-  EXPECT_NEAR(v.rgb[2], 84, 3);
-  EXPECT_NEAR(v.rgb[3], 253, 3);
-  EXPECT_NEAR(v.rgb[4], 231, 3);
-  for (Colormap map : {Colormap::kInferno, Colormap::kCoolWarm})
-    EXPECT_TRUE(WritePng(dir.file("m.png"), img, map, -1.0, 1.0).ok());
+  const std::vector<std::uint8_t> rgb = {1, 2, 3, 4, 5, 6, 7, 8, 9, 250, 251, 252};
+  ASSERT_TRUE(WritePngRgb(dir.file("p.png"), 2, 2, rgb).ok());
+  const Png p = ReadPngForTest(dir.file("p.png"));
+  EXPECT_EQ(p.width, 2);
+  EXPECT_EQ(p.height, 2);
+  EXPECT_EQ(p.rgb, rgb);
 }
 
 TEST(PngIo, BadInputWritesNothing) {
   TempDir dir;
-  Image img = Image::Zeros(3, 3);
-  img.pixels.pop_back();
-  testing::ExpectOneLineNaming(WritePng(dir.file("a.png"), img, Colormap::kGray, 0, 1), "a.png");
-  testing::ExpectOneLineNaming(WritePng(dir.file("b.png"), Image::Zeros(2, 2), Colormap::kGray, 0, NAN),
-                               "b.png");
+  testing::ExpectOneLineNaming(WritePngRgb(dir.file("a.png"), 0, 2, {}), "a.png");
   testing::ExpectOneLineNaming(WritePngRgb(dir.file("c.png"), 2, 2, std::vector<std::uint8_t>(5)), "c.png");
   EXPECT_TRUE(testing::ListDir(dir.path()).empty());
   EXPECT_FALSE(WritePngRgb(dir.file("missing/d.png"), 1, 1, {1, 2, 3}).ok());

@@ -46,6 +46,27 @@ TEST(Outputs, WritesEveryFileAndReadsBack) {
   EXPECT_EQ((*j)["surface"]["surface_pixels"], 64);
 }
 
+TEST(Outputs, DepthColourRangeIgnoresStrayColumns) {
+  // A plate at 0.5 m with 1 cm of spread in a 0..1 m volume, and three stray columns at 0.05 and 0.95 m.
+  Image depth = Image::Zeros(16, 16);
+  for (int i = 0; i < 256; ++i) depth.pixels[i] = i % 4 == 0 ? NAN : 0.495f + 0.01f * (i % 7) / 6.0f;
+  depth.pixels[1] = 0.05f, depth.pixels[2] = 0.95f, depth.pixels[3] = 0.95f;
+  std::vector<double> z(50);
+  for (int k = 0; k < 50; ++k) z[k] = (k + 0.5) / 50;
+  const ValueRange r = DepthColourRange(depth, z);
+  EXPECT_NEAR(0.5 * (r.lo + r.hi), 0.5, 0.005);
+  EXPECT_NEAR(r.hi - r.lo, 0.098, 1e-3);  // a tenth of the 0.98 m the voxel centres span, not 0.9 m
+  // No surface at all: the volume's depth range.
+  const ValueRange none = DepthColourRange(Image{2, 1, {NAN, NAN}}, z);
+  EXPECT_DOUBLE_EQ(none.lo, z.front());
+  EXPECT_DOUBLE_EQ(none.hi, z.back());
+  // Through MakeSurfaceProducts: a plate found at one depth gets the minimum span around it.
+  const SurfaceProducts p = MakeSurfaceProducts(PlateVolume(), SurfaceOptions{});
+  EXPECT_LT(p.depth_lo_m, PlateVolume().z[25]);
+  EXPECT_GT(p.depth_hi_m, PlateVolume().z[25]);
+  EXPECT_NEAR(p.depth_hi_m - p.depth_lo_m, 0.098, 1e-3);
+}
+
 TEST(Outputs, FailureLeavesNothingBehind) {
   testing::TempDir tmp;
   testing::WriteTextFile(tmp.file("taken"), "a file, not a folder");

@@ -26,7 +26,7 @@ TEST(Scenes, EveryBuiltinIsAValidMeshInFrontOfTheWall) {
 }
 
 TEST(Scenes, LettersAndPlateFaceTheWall) {
-  for (const char* name : {"builtin:T", "builtin:S", "builtin:plate"}) {
+  for (const char* name : {"builtin:T", "builtin:S", "builtin:L", "builtin:plate"}) {
     auto mesh = MakeScene(name, {});
     ASSERT_TRUE(mesh.ok());
     for (int f = 0; f < mesh->num_faces(); ++f) EXPECT_NEAR(mesh->face_normal(f).z(), -1.0, 1e-12) << name;
@@ -34,6 +34,41 @@ TEST(Scenes, LettersAndPlateFaceTheWall) {
     mesh->bounding_box(&lo, &hi);
     EXPECT_NEAR(lo.z(), 0.5, 1e-12);
   }
+}
+
+TEST(Scenes, LettersReadCorrectlySeenFromTheWall) {
+  // Seen from the wall, +x is the reader's left (docs/formats.md): S's upper stroke and L's upright sit at
+  // +x, S's lower stroke at -x. Size 0.5 m: strokes 0.1 m thick, S's verticals between y = +-0.05 and +-0.15.
+  SceneOptions o;
+  o.size_m = 0.5;
+  auto s = MakeScene("builtin:S", o), l = MakeScene("builtin:L", o);
+  ASSERT_TRUE(s.ok() && l.ok());
+  auto centroid = [](const Mesh& m, int f) {
+    return (m.vertices[m.faces[f][0]] + m.vertices[m.faces[f][1]] + m.vertices[m.faces[f][2]]) / 3.0;
+  };
+  int upper = 0, lower = 0;
+  for (int f = 0; f < s->num_faces(); ++f) {
+    const Eigen::Vector3d c = centroid(*s, f);
+    if (c.y() > 0.06 && c.y() < 0.14) {
+      EXPECT_GT(c.x(), 0.0) << "S's upper stroke on the reader's right";
+      ++upper;
+    }
+    if (c.y() < -0.06 && c.y() > -0.14) {
+      EXPECT_LT(c.x(), 0.0) << "S's lower stroke on the reader's left";
+      ++lower;
+    }
+  }
+  EXPECT_GT(upper, 0);
+  EXPECT_GT(lower, 0);
+  double foot_min_x = 1;
+  for (int f = 0; f < l->num_faces(); ++f) {
+    if (centroid(*l, f).y() > -0.15) {
+      EXPECT_GT(centroid(*l, f).x(), 0.0) << "L's upright on the reader's right";
+    } else {
+      for (int k = 0; k < 3; ++k) foot_min_x = std::min(foot_min_x, l->vertices[l->faces[f][k]].x());
+    }
+  }
+  EXPECT_NEAR(foot_min_x, -0.15, 1e-12);  // the foot reaches the reader's right (-x)
 }
 
 TEST(Scenes, SphereFacesOutwardAndBowlInward) {
