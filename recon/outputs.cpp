@@ -90,16 +90,17 @@ SurfaceProducts MakeSurfaceProducts(const Volume& volume, const SurfaceOptions& 
 }
 
 ValueRange DepthColourRange(const Image& depth, const std::vector<double>& volume_z) {
-  const double extent = volume_z.empty() ? 0.0 : std::abs(volume_z.back() - volume_z.front());
-  bool any = false;
-  for (float z : depth.pixels) any |= std::isfinite(z);
-  if (!any)
-    return extent > 0 ? ValueRange{std::min(volume_z.front(), volume_z.back()),
-                                   std::max(volume_z.front(), volume_z.back())}
-                      : ValueRange{};
+  std::vector<float> found;
+  for (float z : depth.pixels)
+    if (std::isfinite(z)) found.push_back(z);
+  if (found.empty())
+    return volume_z.empty() ? ValueRange{}
+                            : ValueRange{std::min(volume_z.front(), volume_z.back()),
+                                         std::max(volume_z.front(), volume_z.back())};
+  std::nth_element(found.begin(), found.begin() + found.size() / 2, found.end());
   RobustRangeOptions o;
-  o.min_span = 0.1 * extent;
-  return RobustRange(depth.pixels, o);
+  o.min_span = 0.1 * std::abs(found[found.size() / 2]);
+  return RobustRange(found, o);
 }
 
 Status WriteReconstruction(const std::string& dir, const Volume& volume, const SurfaceOptions& surface,

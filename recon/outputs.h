@@ -28,8 +28,8 @@ struct SurfaceProducts {
 SurfaceProducts MakeSurfaceProducts(const Volume& volume, const SurfaceOptions& surface);
 
 // The colour range of depth.png: the 2nd..98th percentile of the found depths padded by 5 %, at least a
-// tenth of the volume's depth extent wide, so that a few stray columns and a centimetre of noise on a flat
-// surface do not fill the scale. Without depths: the volume's z range.
+// tenth of their median depth wide, so that a few stray columns do not set the scale and a centimetre of
+// noise on a flat surface does not fill it. Without depths: the volume's z range.
 ValueRange DepthColourRange(const Image& depth, const std::vector<double>& volume_z);
 
 // Writes the outputs; `report` is report.json's content (method, parameters, timings_s, ...), to which the

@@ -55,7 +55,7 @@ TEST(Outputs, DepthColourRangeIgnoresStrayColumns) {
   for (int k = 0; k < 50; ++k) z[k] = (k + 0.5) / 50;
   const ValueRange r = DepthColourRange(depth, z);
   EXPECT_NEAR(0.5 * (r.lo + r.hi), 0.5, 0.005);
-  EXPECT_NEAR(r.hi - r.lo, 0.098, 1e-3);  // a tenth of the 0.98 m the voxel centres span, not 0.9 m
+  EXPECT_NEAR(r.hi - r.lo, 0.05, 1e-3);  // a tenth of the 0.5 m median depth, not the 0.9 m of the strays
   // No surface at all: the volume's depth range.
   const ValueRange none = DepthColourRange(Image{2, 1, {NAN, NAN}}, z);
   EXPECT_DOUBLE_EQ(none.lo, z.front());
@@ -64,7 +64,7 @@ TEST(Outputs, DepthColourRangeIgnoresStrayColumns) {
   const SurfaceProducts p = MakeSurfaceProducts(PlateVolume(), SurfaceOptions{});
   EXPECT_LT(p.depth_lo_m, PlateVolume().z[25]);
   EXPECT_GT(p.depth_hi_m, PlateVolume().z[25]);
-  EXPECT_NEAR(p.depth_hi_m - p.depth_lo_m, 0.098, 1e-3);
+  EXPECT_NEAR(p.depth_hi_m - p.depth_lo_m, 0.1 * PlateVolume().z[25], 1e-6);
 }
 
 TEST(Outputs, FailureLeavesNothingBehind) {
