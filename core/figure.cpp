@@ -99,6 +99,13 @@ void Text(cairo_t* cr, double x, double y, const std::string& s, double size, An
   cairo_restore(cr);
 }
 
+// A white canvas with the figure's title centred at its top.
+Canvas TitledCanvas(int width, int height, const std::string& title) {
+  Canvas canvas(width, height);
+  Text(canvas.get(), width / 2.0, 22, title, kTitleFont, Anchor::kCentre);
+  return canvas;
+}
+
 // A one-pixel line on the pixel grid (coordinates are pixel indices).
 void PixelLine(cairo_t* cr, double x0, double y0, double x1, double y1, Rgb8 c) {
   SetColour(cr, c);
@@ -252,9 +259,8 @@ Result<FigureRaster> RenderImageFigure(const ImageFigure& f) {
     plot_height = std::max(plot_height, b.height);
   }
   const int height = top + plot_height + kBottom;
-  Canvas canvas(width, height);
+  const Canvas canvas = TitledCanvas(width, height, f.title);
   cairo_t* cr = canvas.get();
-  Text(cr, width / 2.0, 22, f.title, kTitleFont, Anchor::kCentre);
   for (size_t i = 0; i < f.panels.size(); ++i) {
     const ImagePanel& p = f.panels[i];
     const PixelBox& b = plots[i];
@@ -290,9 +296,8 @@ Result<FigureRaster> RenderLineFigure(const LineFigure& f) {
     y += p.height_px + kGap;
   }
   const int height = y - kGap + kBottom;
-  Canvas canvas(kWidth, height);
+  const Canvas canvas = TitledCanvas(kWidth, height, f.title);
   cairo_t* cr = canvas.get();
-  Text(cr, kWidth / 2.0, 22, f.title, kTitleFont, Anchor::kCentre);
   for (size_t i = 0; i < f.panels.size(); ++i) {
     const LinePanel& p = f.panels[i];
     const PixelBox& b = plots[i];
