@@ -18,6 +18,7 @@ umbra_add_library(core
     file_paths.cpp
     galvo_io.cpp
     hdf5_file.cpp
+    hdf5_header_check.cpp
     image.cpp
     json_fields.cpp
     json_io.cpp

@@ -1,5 +1,6 @@
 #include "core/internal/hdf5_file.h"
 #include "core/file_paths.h"
+#include "core/internal/hdf5_header_check.h"
 
 #include <fmt/format.h>
 
@@ -238,6 +239,7 @@ Result<File> File::OpenReadOnly(const std::string& path) {
   UMBRA_RETURN_IF_ERROR(CheckRegularFile(path));
   if (fs::file_size(path, ec) == 0) return FormatError(path + ": file is empty");
   if (H5Fis_hdf5(path.c_str()) <= 0) return FormatError(path + ": not an HDF5 file");
+  UMBRA_RETURN_IF_ERROR(CheckHeadersInChild(path));
   Handle f(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
   if (!f.valid()) return FormatError(path + ": cannot open the HDF5 file (truncated or damaged)");
   return File(path, std::move(f));

@@ -21,5 +21,20 @@ umbra_add_test(core_test
     thread_count_test.cpp
     hostile_readers_test.cpp
     mutation_replay_test.cpp
+    byte_mutations.cpp
+    hdf5_fuzz_replay_test.cpp
+    hdf5_header_check_test.cpp
+    fuzz/hdf5_fuzz_target.cpp
   DEPS umbra_core HDF5::HDF5 PkgConfig::MATIO OpenEXR::OpenEXR PNG::PNG ZLIB::ZLIB
 )
+target_compile_definitions(core_test PRIVATE UMBRA_HDF5_FUZZ_SEEDS="${CMAKE_CURRENT_SOURCE_DIR}/fuzz/seeds")
+
+# libFuzzer run of the HDF5 readers for a bounded time (fuzz/run_hdf5_fuzzer.sh builds it with clang++ when
+# installed; exit code 77, no clang, marks the test skipped).
+find_program(UMBRA_CLANGXX NAMES clang++ clang++-14)
+if(UMBRA_CLANGXX)
+  add_test(NAME core_hdf5_fuzz
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_hdf5_fuzzer.sh ${PROJECT_SOURCE_DIR}
+            ${CMAKE_CURRENT_BINARY_DIR}/hdf5_fuzz 10)
+  set_tests_properties(core_hdf5_fuzz PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900 LABELS fuzz)
+endif()

@@ -4,7 +4,8 @@
 // copies. Each read must return, either a value or one line naming the file; a crash, hang or bare exception
 // fails the whole binary. Deterministic in every build. HDF5 files are mutated in their datasets' stored
 // bytes (every value, size field, string descriptor Umbra reads) and by truncation, not in HDF5's own object
-// headers: libhdf5 1.10 itself crashes on damaged headers, which no check before it can see.
+// headers: libhdf5 1.10 itself crashes on damaged headers, which no check before it can see (whole-file
+// mutations are read in a forked child by hdf5_fuzz_replay_test.cpp).
 #include <gtest/gtest.h>
 #include <hdf5.h>
 #include <matio.h>
@@ -18,6 +19,7 @@
 #include "core/mesh_io.h"
 #include "core/sensor_model.h"
 #include "core/volume_io.h"
+#include "tests/core/byte_mutations.h"
 #include "tests/support/test_support.h"
 
 namespace umbra {
@@ -25,50 +27,7 @@ namespace {
 
 using testing::TempDir;
 
-// Byte ranges a mutation may touch (empty: the whole file).
-using Ranges = std::vector<std::pair<size_t, size_t>>;
-
-std::string Mutate(std::string b, std::mt19937_64& rng, const Ranges& ranges) {
-  const int n = 1 + static_cast<int>(rng() % 4);
-  for (int i = 0; i < n && !b.empty(); ++i) {
-    size_t at = rng() % b.size();
-    if (!ranges.empty()) {
-      const auto& [first, size] = ranges[rng() % ranges.size()];
-      at = std::min(b.size() - 1, first + rng() % std::max<size_t>(size, 1));
-    }
-    switch (rng() % 6) {
-      case 0:  // flip a byte
-        b[at] = static_cast<char>(b[at] ^ (1 + rng() % 255));
-        break;
-      case 1:  // truncate
-        b.resize(at);
-        break;
-      case 2:    // a 32-bit field set to an extreme
-      case 3: {  // (sizes, counts, dimensions live in such fields)
-        if (at + 4 > b.size()) break;
-        static const std::uint32_t kExtremes[] = {0, 1, 0x7FFFFFFF, 0x80000000u, 0xFFFFFFFFu, 0x00100000};
-        const std::uint32_t v = kExtremes[rng() % 6];
-        std::memcpy(b.data() + at, &v, 4);
-        break;
-      }
-      case 4:  // a 64-bit double set to NaN, Inf or 1e300
-      {
-        if (at + 8 > b.size()) break;
-        static const double kValues[] = {std::numeric_limits<double>::quiet_NaN(),
-                                         std::numeric_limits<double>::infinity(), 1e300, -1e300};
-        std::memcpy(b.data() + at, &kValues[rng() % 4], 8);
-        break;
-      }
-      default: {  // splice a copy of another part over this one
-        const size_t from = rng() % b.size(),
-                     len = std::min<size_t>(rng() % 64, b.size() - std::max(at, from));
-        std::memmove(b.data() + at, b.data() + from, len);
-        break;
-      }
-    }
-  }
-  return b;
-}
+using Ranges = testing::ByteRanges;
 
 // Runs `read` over `mutations` mutations of `seed` written to `path`; returns how many were refused.
 int Replay(const std::string& seed, const std::string& path, int mutations, std::uint64_t rng_seed,
@@ -77,7 +36,7 @@ int Replay(const std::string& seed, const std::string& path, int mutations, std:
   int refused = 0;
   const std::string name = path.substr(path.rfind('/') + 1);
   for (int i = 0; i < mutations; ++i) {
-    testing::WriteTextFile(path, Mutate(seed, rng, ranges));
+    testing::WriteTextFile(path, testing::MutateBytes(seed, rng, ranges));
     const Status s = read(path);
     if (s.ok()) continue;
     ++refused;

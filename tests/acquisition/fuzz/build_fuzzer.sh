@@ -1,6 +1,6 @@
 # Sourced by the run_*_fuzzer.sh scripts: builds one libFuzzer binary with clang++
 # (-fsanitize=fuzzer,address,undefined), recompiling an object (through ccache when installed) only when its
-# source or any header of core/, acquisition/ or the fuzz folder is newer.
+# source or any header of core/, acquisition/ or a fuzz folder is newer.
 # build_fuzzer SOURCE_DIR WORK_DIR OUTPUT "SOURCES" "EXTRA_FLAGS" "LIBS"; exits 77 when clang++ is missing.
 build_fuzzer() {
   src=$1 work=$2 output=$3 sources=$4 extra_flags=$5 libs=$6
@@ -15,7 +15,7 @@ build_fuzzer() {
   objects=""
   for s in $sources; do
     o="$work/obj/$(echo "$s" | tr / _).o"
-    if [ ! -f "$o" ] || [ "$src/$s" -nt "$o" ] || [ -n "$(find "$src/core" "$src/acquisition" "$src/tests/acquisition/fuzz" -name '*.h' -newer "$o" 2>/dev/null | head -1)" ]; then
+    if [ ! -f "$o" ] || [ "$src/$s" -nt "$o" ] || [ -n "$(find "$src/core" "$src/acquisition" "$src/tests/acquisition/fuzz" "$src/tests/core/fuzz" -name '*.h' -newer "$o" 2>/dev/null | head -1)" ]; then
       $launcher "$cxx" $flags -c "$src/$s" -o "$o"
     fi
     objects="$objects $o"

@@ -2,7 +2,8 @@
 # Builds the libFuzzer target for the PTU/PHU readers and the TTTR record decoder with clang++
 # (-fsanitize=fuzzer,address,undefined) and runs it for a bounded time on a seed corpus cut from the real
 # recordings. Usage: run_ptu_fuzzer.sh SOURCE_DIR WORK_DIR SECONDS [SHARED_DATA_DIR]
-# Exit status: 0 when the fuzzer found nothing in the time given; otherwise libFuzzer's (crash: 1).
+# Exit status: 0 when the fuzzer found nothing in the time given, 1 when it found a fault (-error_exitcode:
+# libFuzzer's default, 77, is the code CTest reads as skipped).
 # UMBRA_VERSION (set by the CMake test from project(VERSION)) is compiled into core/version.cpp.
 set -eu
 src=$1
@@ -29,4 +30,4 @@ if [ -n "$data" ] && [ -d "$data/picoquant" ]; then
 fi
 printf 'PQTTTR\0\0001.0.00\0\0' > "$work/corpus/magic-only"
 exec "$work/ptu_fuzzer" -max_total_time="$seconds" -max_len=65536 -rss_limit_mb=2048 -timeout=10 \
-  -print_final_stats=1 -artifact_prefix="$work/" "$work/corpus"
+  -error_exitcode=1 -print_final_stats=1 -artifact_prefix="$work/" "$work/corpus"

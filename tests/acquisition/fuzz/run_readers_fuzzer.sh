@@ -2,7 +2,8 @@
 # Builds the libFuzzer target for the mesh, sensor model, scan plan and .mat layout readers with clang++
 # (-fsanitize=fuzzer,address,undefined) and runs it for a bounded time on a seed corpus of good files.
 # Usage: run_readers_fuzzer.sh SOURCE_DIR WORK_DIR SECONDS
-# Exit status: 0 when the fuzzer found nothing in the time given; otherwise libFuzzer's (crash: 1).
+# Exit status: 0 when the fuzzer found nothing in the time given, 1 when it found a fault (-error_exitcode:
+# libFuzzer's default, 77, is the code CTest reads as skipped).
 set -eu
 src=$1
 work=$2
@@ -26,4 +27,4 @@ for m in "$src"/tests/acquisition/fuzz/seeds/*.mat; do
   [ -f "$m" ] && { printf '\004'; cat "$m"; } > "$work/corpus/$(basename "$m")"
 done
 exec "$work/readers_fuzzer" -max_total_time="$seconds" -max_len=65536 -rss_limit_mb=2048 -timeout=10 \
-  -print_final_stats=1 -artifact_prefix="$work/" "$work/corpus"
+  -error_exitcode=1 -print_final_stats=1 -artifact_prefix="$work/" "$work/corpus"

@@ -1,0 +1,62 @@
+// What the forked header check costs (core/internal/hdf5_header_check.h, issue 18): its time alone and
+// ReadCapture's (which opens the file twice, so checks twice) on native captures of three sizes, in a small
+// process and with 1 GiB resident (fork copies the page tables: a Python session holding data).
+// Usage: hdf5_header_check_bench [REPEATS]
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "core/capture_io.h"
+#include "core/internal/hdf5_header_check.h"
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double MedianMs(int repeats, const std::function<void()>& f) {
+  std::vector<double> ms;
+  for (int i = 0; i < repeats; ++i) {
+    const auto t0 = Clock::now();
+    f();
+    ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+  }
+  std::nth_element(ms.begin(), ms.begin() + repeats / 2, ms.end());
+  return ms[repeats / 2];
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace umbra;
+  const int repeats = argc > 1 ? std::max(1, std::atoi(argv[1])) : 21;
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "umbra-header-check-bench";
+  std::filesystem::create_directories(dir);
+  std::vector<char> resident;
+  for (const bool big_process : {false, true}) {
+    if (big_process) resident.assign(size_t{1} << 30, 1);
+    for (const int side : {4, 32, 64}) {
+      const std::string path = (dir / ("c" + std::to_string(side) + ".h5")).string();
+      Capture c =
+          Capture::Zeros(ScanGeometry::ConfocalGrid({side, side}, 1.0), TimeAxis{2048, 16e-12, 0.0, false});
+      for (size_t i = 0; i < c.histograms.size(); ++i) c.histograms[i] = static_cast<float>(i % 7);
+      if (!WriteCapture(c, path).ok()) return 1;
+      const double check = MedianMs(repeats, [&] {
+        if (!h5::CheckHeadersInChild(path).ok()) std::abort();
+      });
+      const double read = MedianMs(repeats, [&] {
+        if (!ReadCapture(path).ok()) std::abort();
+      });
+      std::printf(
+          "%s  %2dx%-2d x 2048 (%6.1f MB): check %6.2f ms, ReadCapture %8.2f ms (2 checks = %4.1f%%)\n",
+          big_process ? "1 GiB resident" : "small process ", side, side,
+          std::filesystem::file_size(path) / 1e6, check, read, 100 * 2 * check / read);
+    }
+  }
+  std::filesystem::remove_all(dir);
+  return resident.empty() ? 1 : 0;
+}
