@@ -4,11 +4,15 @@
 #include <hdf5.h>
 #include <poll.h>
 #include <signal.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <cstring>
+#include <mutex>
+#include <optional>
+#include <tuple>
 
 #include <fmt/format.h>
 
@@ -45,22 +49,45 @@ herr_t ReadObjectHeader(hid_t location, const char* name, const H5O_info_t* info
   return 0;
 }
 
-[[noreturn]] void ReadHeadersAndExit(const std::string& path) {
+// The file last found sound, by identity: a reader opening the same unchanged file again (format detection,
+// then the read) does not pay for a second child.
+using FileIdentity = std::tuple<dev_t, ino_t, off_t, time_t, long>;
+std::optional<FileIdentity> Identity(const std::string& path) {
+  struct stat st;
+  if (stat(path.c_str(), &st) != 0) return std::nullopt;
+  return FileIdentity{st.st_dev, st.st_ino, st.st_size, st.st_mtim.tv_sec, st.st_mtim.tv_nsec};
+}
+std::mutex g_mutex;
+std::optional<FileIdentity> g_last_sound;
+
+int ReadHeaders(const std::string& path) {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   if (f >= 0) H5Ovisit(f, H5_INDEX_NAME, H5_ITER_NATIVE, ReadObjectHeader, nullptr);
-  _exit(0);  // no destructors, no atexit handlers: the parent's state is the parent's
+  return 0;  // a file the library refuses cleanly is the reader's to report
 }
 
 }  // namespace
 
 Status CheckHeadersInChild(const std::string& path, int seconds) {
+  const std::optional<FileIdentity> identity = Identity(path);
+  {
+    std::lock_guard<std::mutex> lock(g_mutex);
+    if (identity && identity == g_last_sound) return Status::Ok();
+  }
+  UMBRA_RETURN_IF_ERROR(CheckInChild(path, seconds, ReadHeaders));
+  std::lock_guard<std::mutex> lock(g_mutex);
+  g_last_sound = identity;
+  return Status::Ok();
+}
+
+Status CheckInChild(const std::string& path, int seconds, int (*work)(const std::string& path)) {
   int fds[2];
   if (pipe2(fds, O_CLOEXEC) != 0) return Status::Ok();
   const pid_t child = fork();
   if (child == 0) {
     close(fds[0]);
-    ReadHeadersAndExit(path);
+    _exit(work(path));  // no destructors, no atexit handlers: the parent's state is the parent's
   }
   close(fds[1]);
   if (child < 0) {

@@ -120,6 +120,18 @@ int main(int argc, char** argv) {
     at += *reader.Read(std::span(all).subspan(at, std::min<size_t>(chunk, n - at)));
 
   Run copy, read_only, hist_file, hist_mem;
+  // Every record read from the file through the buffer and fed to `histogrammer` (T3: and finished), timed
+  // into hist_file.
+  auto histogram_file = [&](auto& histogrammer) {
+    if (!reader.Rewind().ok()) return false;
+    const auto t0 = Clock::now();
+    for (size_t got = 0; (got = *reader.Read(buffer)) > 0;)
+      if (!histogrammer.Feed(std::span<const std::uint32_t>(buffer.data(), got)).ok()) return false;
+    if constexpr (requires { histogrammer.Finish(); }) histogrammer.Finish();
+    hist_file.Keep(Seconds(t0, Clock::now()));
+    hist_file.counted = histogrammer.summary().counted;
+    return true;
+  };
   std::int64_t points = 1;
   for (int r = 0; r < repeats; ++r) {
     // memcpy of the same bytes through the same 1 MiB buffer.
@@ -146,16 +158,7 @@ int main(int argc, char** argv) {
       }  // a given file: all channels summed, one point
       // File -> histograms, as `umbra convert` does it.
       auto h = T3Histogrammer::Create(info.format, info.global_resolution_s, info.resolution_s, o);
-      if (!reader.Rewind().ok()) return 1;
-      t0 = Clock::now();
-      for (;;) {
-        const size_t got = *reader.Read(buffer);
-        if (got == 0) break;
-        if (!h->Feed(std::span<const std::uint32_t>(buffer.data(), got)).ok()) return 1;
-      }
-      h->Finish();
-      hist_file.Keep(Seconds(t0, Clock::now()));
-      hist_file.counted = h->summary().counted;
+      if (!histogram_file(*h)) return 1;
       // Memory -> histograms (the device-stream case: records already in RAM).
       auto m = T3Histogrammer::Create(info.format, info.global_resolution_s, info.resolution_s, o);
       t0 = Clock::now();
@@ -171,15 +174,7 @@ int main(int argc, char** argv) {
       T2HistogramOptions o;
       o.bins = 4096;
       auto h = T2Histogrammer::Create(info.format, info.global_resolution_s, o);
-      if (!reader.Rewind().ok()) return 1;
-      t0 = Clock::now();
-      for (;;) {
-        const size_t got = *reader.Read(buffer);
-        if (got == 0) break;
-        if (!h->Feed(std::span<const std::uint32_t>(buffer.data(), got)).ok()) return 1;
-      }
-      hist_file.Keep(Seconds(t0, Clock::now()));
-      hist_file.counted = h->summary().counted;
+      if (!histogram_file(*h)) return 1;
       hist_mem = hist_file;
     }
   }

@@ -1,6 +1,7 @@
 // What the forked header check costs (core/internal/hdf5_header_check.h, issue 18): its time alone and
-// ReadCapture's (which opens the file twice, so checks twice) on native captures of three sizes, in a small
-// process and with 1 GiB resident (fork copies the page tables: a Python session holding data).
+// ReadCapture's (one check: the format detection's open checks, the read's finds the file unchanged) on
+// native captures of three sizes, in a small process and with 1 GiB resident (fork copies the page tables:
+// a Python session holding data). Each timed call first touches another file so that the check runs.
 // Usage: hdf5_header_check_bench [REPEATS]
 #include <algorithm>
 #include <chrono>
@@ -18,9 +19,11 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-double MedianMs(int repeats, const std::function<void()>& f) {
+// The median of `repeats` timings of f, each after an untimed call of `before`.
+double MedianMs(int repeats, const std::function<void()>& before, const std::function<void()>& f) {
   std::vector<double> ms;
   for (int i = 0; i < repeats; ++i) {
+    before();
     const auto t0 = Clock::now();
     f();
     ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
@@ -45,16 +48,21 @@ int main(int argc, char** argv) {
           Capture::Zeros(ScanGeometry::ConfocalGrid({side, side}, 1.0), TimeAxis{2048, 16e-12, 0.0, false});
       for (size_t i = 0; i < c.histograms.size(); ++i) c.histograms[i] = static_cast<float>(i % 7);
       if (!WriteCapture(c, path).ok()) return 1;
-      const double check = MedianMs(repeats, [&] {
+      const std::string other = (dir / "other.h5").string();
+      if (!WriteCapture(c, other).ok()) return 1;
+      auto check_other = [&] {  // untimed: the next check of `path` is not skipped
+        if (!h5::CheckHeadersInChild(other).ok()) std::abort();
+      };
+      const double check = MedianMs(repeats, check_other, [&] {
         if (!h5::CheckHeadersInChild(path).ok()) std::abort();
       });
-      const double read = MedianMs(repeats, [&] {
+      const double read = MedianMs(repeats, check_other, [&] {
         if (!ReadCapture(path).ok()) std::abort();
       });
       std::printf(
-          "%s  %2dx%-2d x 2048 (%6.1f MB): check %6.2f ms, ReadCapture %8.2f ms (2 checks = %4.1f%%)\n",
+          "%s  %2dx%-2d x 2048 (%6.1f MB): check %6.2f ms, ReadCapture %8.2f ms (the check = %4.1f%%)\n",
           big_process ? "1 GiB resident" : "small process ", side, side,
-          std::filesystem::file_size(path) / 1e6, check, read, 100 * 2 * check / read);
+          std::filesystem::file_size(path) / 1e6, check, read, 100 * check / read);
     }
   }
   std::filesystem::remove_all(dir);

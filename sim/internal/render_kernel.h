@@ -174,6 +174,19 @@ void ShadeElement(const Eigen::Matrix<T, 3, 1>& u0, const Eigen::Matrix<T, 3, 1>
                    [&](int b, const T& fraction) { sink(b, fraction, w, w_per_albedo); });
 }
 
+// Resizes every column of a structure of arrays: vectors and arrays of vectors.
+template <typename... Columns>
+void ResizeColumns(int count, Columns&... columns) {
+  auto resize = [count](auto& column) {
+    if constexpr (requires { column.resize(count); }) {
+      column.resize(count);
+    } else {
+      for (auto& a : column) a.resize(count);
+    }
+  };
+  (resize(columns), ...);
+}
+
 // Lambertian elements in float structure-of-arrays form.
 struct ElementArrays {
   std::vector<float> v[9];  // vertex k coordinate c at v[3k + c]
@@ -182,10 +195,7 @@ struct ElementArrays {
   int size = 0;
   void Resize(int count) {
     size = count;
-    for (auto& a : v) a.resize(count);
-    for (auto& a : c) a.resize(count);
-    for (auto& a : n) a.resize(count);
-    w.resize(count);
+    ResizeColumns(count, v, c, n, w);
   }
   void Set(int e, const Eigen::Matrix3d& u, double albedo) {
     for (int k = 0; k < 3; ++k)
@@ -219,11 +229,7 @@ struct AdjointArrays {
   int size = 0;
   void Resize(int count) {
     size = count;
-    for (auto& a : v) a.resize(count);
-    for (auto& a : c) a.resize(count);
-    for (auto& a : n) a.resize(count);
-    k.resize(count);
-    rho.resize(count);
+    ResizeColumns(count, v, c, n, k, rho);
   }
   void Set(int e, const Eigen::Matrix3d& u, double albedo) {
     for (int j = 0; j < 3; ++j)

@@ -123,6 +123,17 @@ TEST(ScanPlan, MeasurementOrder) {
   EXPECT_NEAR(cg->sensor_points[0].y(), -0.15, 1e-12);
 }
 
+// The capture of a 3 x 2 test scan: 6 measurements of 8 bins acquired in `order`, measurement m holding
+// m + 1 photons in bin m and none elsewhere.
+void ExpectDiagonalScan(const Capture& c, const std::vector<int>& order) {
+  EXPECT_EQ(c.num_measurements(), 6);
+  EXPECT_EQ(c.time.bins, 8);
+  EXPECT_EQ(c.acquisition_order, order);
+  for (int m = 0; m < 6; ++m)
+    for (int b = 0; b < 8; ++b)
+      EXPECT_EQ(c.raw_counts[m * 8 + b], b == m ? static_cast<std::uint32_t>(m + 1) : 0u) << m << " " << b;
+}
+
 // A confocal 3 x 2 serpentine scan recorded as a T3 stream with a marker per point: measurement m gets
 // m + 1 photons in bin m.
 TEST(PtuCapture, MarkerScanIntoCaptureRawCounts) {
@@ -143,16 +154,9 @@ TEST(PtuCapture, MarkerScanIntoCaptureRawCounts) {
   o.plan = plan;
   const auto c = HistogramPtu(dir.file("scan.ptu"), o);
   ASSERT_TRUE(c.ok()) << c.status().ToString();
-  EXPECT_EQ(c->num_measurements(), 6);
-  EXPECT_EQ(c->time.bins, 8);
+  ExpectDiagonalScan(*c, order);
   EXPECT_DOUBLE_EQ(c->time.bin_width_s, 64e-12);
-  EXPECT_EQ(c->acquisition_order, order);
-  for (int m = 0; m < 6; ++m) {
-    for (int b = 0; b < 8; ++b) {
-      EXPECT_EQ(c->raw_counts[m * 8 + b], b == m ? static_cast<std::uint32_t>(m + 1) : 0u) << m << " " << b;
-    }
-    EXPECT_FLOAT_EQ(c->histogram(m)[m], static_cast<float>(m + 1));
-  }
+  for (int m = 0; m < 6; ++m) EXPECT_FLOAT_EQ(c->histogram(m)[m], static_cast<float>(m + 1));
   EXPECT_EQ(c->provenance["points_recorded"], 6);
   EXPECT_EQ(c->provenance["record_type"], "0x01010304");
   // Without a plan: one measurement, all channels summed, every dtime value a bin.
@@ -201,13 +205,7 @@ TEST(PtuCapture, T2MarkerScanIntoCaptureRawCounts) {
   o.plan = plan;
   const auto c = HistogramPtu(dir.file("scan.ptu"), o);
   ASSERT_TRUE(c.ok()) << c.status().ToString();
-  EXPECT_EQ(c->num_measurements(), 6);
-  EXPECT_EQ(c->time.bins, 8);
-  EXPECT_EQ(c->acquisition_order, order);
-  for (int m = 0; m < 6; ++m) {
-    for (int b = 0; b < 8; ++b)
-      EXPECT_EQ(c->raw_counts[m * 8 + b], b == m ? static_cast<std::uint32_t>(m + 1) : 0u) << m << " " << b;
-  }
+  ExpectDiagonalScan(*c, order);
   EXPECT_EQ(c->provenance["points_recorded"], 6);
   EXPECT_EQ(c->provenance["photons_unassigned"], 1);
   // Photon-count points on the same stream (markers ignored): 22 photons, 3 per point, 6 points.

@@ -13,19 +13,11 @@
 #include "core/json_io.h"
 #include "core/tttr/event_codec.h"
 #include "sim/photon_sampler.h"
+#include "tests/calibration/test_detector.h"
 #include "tests/support/test_support.h"
 
 namespace umbra::calibration {
 namespace {
-
-SensorModel Detector() {
-  SensorModel m = SensorModel::Ideal();
-  m.dead_time_ns = 40.0;
-  m.afterpulsing_probability = 0.03;
-  m.afterpulsing_tau_ns = 50.0;
-  m.dark_count_rate_hz = 2000.0;
-  return m;
-}
 
 // A HydraHarp V2 T2 file (1 ps timetags) of the detections of steady light on channel 1.
 void WriteSteadyLightPtu(const std::string& path, const SensorModel& m, double rate_hz, double seconds,
@@ -48,7 +40,7 @@ void WriteSteadyLightPtu(const std::string& path, const SensorModel& m, double r
 
 TEST(Calibrate, DeadTimeThenAfterpulsingMergeIntoOneFile) {
   testing::TempDir dir;
-  const SensorModel truth = Detector();
+  const SensorModel truth = testing::CalibrationDetector();
   WriteSteadyLightPtu(dir.file("steady.ptu"), truth, 1e6, 0.3, 21);
   const std::string cal = dir.file("cal.json");
   auto r = testing::RunUmbra({"calibrate", "--kind", "deadtime", "--in", dir.file("steady.ptu"), "--out", cal,
@@ -78,7 +70,7 @@ TEST(Calibrate, DeadTimeThenAfterpulsingMergeIntoOneFile) {
 
 TEST(Calibrate, DarkCountsFromALaserOffRecording) {
   testing::TempDir dir;
-  SensorModel truth = Detector();
+  SensorModel truth = testing::CalibrationDetector();
   truth.dark_count_rate_hz = 30'000.0;
   WriteSteadyLightPtu(dir.file("dark.ptu"), truth, 0.0, 1.0, 5);
   CalibrateOptions o;
@@ -179,7 +171,7 @@ TEST(Calibrate, WrongRecordingsSayWhatIsNeeded) {
   EXPECT_NE(r.err.find("a T3 recording, where a T2 one is needed"), std::string::npos) << r.err;
   EXPECT_FALSE(std::filesystem::exists(dir.file("cal.json")));
   // Pulsed light in a T2 file: no steady light.
-  SensorModel m = Detector();
+  SensorModel m = testing::CalibrationDetector();
   TimeAxis time{1000, 100e-12, 0.0, false};
   std::vector<double> per_pulse(1000, 0.0);
   for (int b = 300; b < 310; ++b) per_pulse[b] = 0.01;

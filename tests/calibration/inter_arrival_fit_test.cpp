@@ -4,18 +4,10 @@
 #include <gtest/gtest.h>
 
 #include "sim/photon_sampler.h"
+#include "tests/calibration/test_detector.h"
 
 namespace umbra::calibration {
 namespace {
-
-SensorModel Detector() {
-  SensorModel m = SensorModel::Ideal();
-  m.dead_time_ns = 40.0;
-  m.afterpulsing_probability = 0.03;
-  m.afterpulsing_tau_ns = 50.0;
-  m.dark_count_rate_hz = 2000.0;
-  return m;
-}
 
 InterArrivalHistogram Record(const SensorModel& m, double rate_hz, double seconds, std::uint64_t seed) {
   auto times = sim::SampleSteadyLightTimes(m, rate_hz, static_cast<std::int64_t>(seconds * 1e7), seed);
@@ -24,7 +16,7 @@ InterArrivalHistogram Record(const SensorModel& m, double rate_hz, double second
 }
 
 TEST(InterArrivalFit, RecoversDeadTimeAfterpulsingAndRateUnderSteadyLight) {
-  const SensorModel truth = Detector();
+  const SensorModel truth = testing::CalibrationDetector();
   const double rate = 1e6;
   const InterArrivalHistogram h = Record(truth, rate, 0.5, 3);
   auto fit = FitInterArrival(h, {}, "sim");
@@ -42,7 +34,7 @@ TEST(InterArrivalFit, RecoversDeadTimeAfterpulsingAndRateUnderSteadyLight) {
 }
 
 TEST(InterArrivalFit, DarkCountRateFromALaserOffRecording) {
-  SensorModel truth = Detector();
+  SensorModel truth = testing::CalibrationDetector();
   truth.dark_count_rate_hz = 20'000.0;
   const InterArrivalHistogram h = Record(truth, 0.0, 1.0, 5);
   auto fit = FitInterArrival(h, {}, "sim");
@@ -52,7 +44,7 @@ TEST(InterArrivalFit, DarkCountRateFromALaserOffRecording) {
 }
 
 TEST(InterArrivalFit, TooFewCountsSaysWhatIsNeeded) {
-  const InterArrivalHistogram h = Record(Detector(), 1e4, 0.01, 1);
+  const InterArrivalHistogram h = Record(testing::CalibrationDetector(), 1e4, 0.01, 1);
   auto fit = FitInterArrival(h, {}, "short.ptu");
   ASSERT_FALSE(fit.ok());
   EXPECT_NE(fit.status().message().find("short.ptu: too few counts"), std::string::npos)
@@ -61,7 +53,7 @@ TEST(InterArrivalFit, TooFewCountsSaysWhatIsNeeded) {
 
 TEST(InterArrivalFit, PulsedLightIsNotSteady) {
   // A pulsed return (all photons in one 1 ns slot of the 100 ns period): the gaps bunch at whole periods.
-  const SensorModel m = Detector();
+  const SensorModel m = testing::CalibrationDetector();
   TimeAxis time{};
   time.bins = 1000;
   time.bin_width_s = 100e-12;

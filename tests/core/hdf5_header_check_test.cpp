@@ -3,6 +3,10 @@
 // not a crash of the reader; good files pass.
 #include <gtest/gtest.h>
 #include <sys/stat.h>
+#include <unistd.h>
+
+#include <csignal>
+#include <filesystem>
 
 #include "core/capture_io.h"
 #include "core/internal/hdf5_header_check.h"
@@ -21,14 +25,35 @@ TEST(Hdf5HeaderCheck, GoodFilesPass) {
   EXPECT_TRUE(ReadCapture(std::string(UMBRA_HDF5_FUZZ_SEEDS) + "/native_confocal.h5").ok());
 }
 
-TEST(Hdf5HeaderCheck, ALibraryCrashBecomesOneError) {
-  // libhdf5 strdup()s a string of a damaged dataset header past its buffer (SIGSEGV in `umbra info`).
-  const Status s = h5::CheckHeadersInChild(kFaults + "strdup_overrun.h5");
-  testing::ExpectOneLineNaming(s, "strdup_overrun.h5", "damaged HDF5 file (the HDF5 library crashed");
-  testing::ExpectOneLineNaming(ReadCapture(kFaults + "strdup_overrun.h5").status(), "strdup_overrun.h5",
-                               "damaged HDF5 file");
-  testing::ExpectOneLineNaming(ReadVolume(kFaults + "strdup_overrun.h5").status(), "strdup_overrun.h5",
-                               "damaged HDF5 file");
+TEST(Hdf5HeaderCheck, AChildCrashOrFailureBecomesOneError) {
+  const std::string good = std::string(UMBRA_HDF5_FUZZ_SEEDS) + "/volume.h5";
+  testing::ExpectOneLineNaming(
+      h5::CheckInChild(good, 5, [](const std::string&) { return std::raise(SIGSEGV); }), "volume.h5",
+      "damaged HDF5 file (the HDF5 library crashed reading its object headers: Segmentation fault)");
+  testing::ExpectOneLineNaming(h5::CheckInChild(good, 5, [](const std::string&) { return 3; }), "volume.h5",
+                               "exit code 3");
+  EXPECT_TRUE(h5::CheckInChild(good, 5, [](const std::string&) { return 0; }).ok());
+}
+
+TEST(Hdf5HeaderCheck, AFileThatCrashedTheLibraryIsRefused) {
+  // libhdf5 strdup()s a string of a damaged dataset header past its buffer: a SIGSEGV in `umbra info`
+  // before the check; whether the overrun faults depends on the heap, refused either way.
+  for (const auto& read : {+[](const std::string& p) { return ReadCapture(p).status(); },
+                           +[](const std::string& p) { return ReadVolume(p).status(); }})
+    testing::ExpectOneLineNaming(read(kFaults + "strdup_overrun.h5"), "strdup_overrun.h5");
+}
+
+TEST(Hdf5HeaderCheck, AFileChangedSinceItWasFoundSoundIsCheckedAgain) {
+  testing::TempDir dir;
+  const std::string path = dir.file("c.h5");
+  testing::WriteTextFile(path,
+                         testing::ReadTextFile(std::string(UMBRA_HDF5_FUZZ_SEEDS) + "/native_grids.h5"));
+  ASSERT_TRUE(h5::CheckHeadersInChild(path).ok());
+  ASSERT_TRUE(h5::CheckHeadersInChild(path).ok());  // unchanged: not forked again
+  // Another file on the same path (a FIFO: its child blocks for good) is checked again.
+  std::filesystem::remove(path);
+  ASSERT_EQ(mkfifo(path.c_str(), 0600), 0);
+  testing::ExpectOneLineNaming(h5::CheckHeadersInChild(path, 1), "c.h5", "did not finish");
 }
 
 TEST(Hdf5HeaderCheck, AWildAllocationIsRefused) {

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <nlohmann/json.hpp>
+#include <utility>
 
 #include "core/sensor_model.h"
 #include "tests/support/test_support.h"
@@ -9,17 +10,23 @@
 namespace umbra {
 namespace {
 
+// The total weight of the IRF discretised at `bin_ps` and its mean time (at the bin centres), in ps.
+std::pair<double, double> SumAndMean(const Irf& irf, double bin_ps) {
+  double start = 0;
+  const std::vector<double> k = irf.Discretise(bin_ps, &start);
+  double sum = 0, mean = 0;
+  for (size_t i = 0; i < k.size(); ++i) {
+    sum += k[i];
+    mean += k[i] * (start + (i + 0.5) * bin_ps);
+  }
+  return {sum, mean};
+}
+
 TEST(Irf, GaussianDiscretisationIsNormalisedAndCentred) {
   Irf irf;
   irf.sigma_ps = 30;
   irf.offset_ps = 100;
-  double start = 0;
-  const std::vector<double> k = irf.Discretise(4.0, &start);
-  double sum = 0, mean = 0;
-  for (size_t i = 0; i < k.size(); ++i) {
-    sum += k[i];
-    mean += k[i] * (start + (i + 0.5) * 4.0);
-  }
+  const auto [sum, mean] = SumAndMean(irf, 4.0);
   EXPECT_NEAR(sum, 1.0, 1e-12);
   EXPECT_NEAR(mean, 100.0, 0.5);
   EXPECT_NEAR(irf.fwhm_ps(), 70.64, 0.01);
@@ -30,13 +37,7 @@ TEST(Irf, EmgHasALateTail) {
   irf.model = IrfModel::kEmg;
   irf.sigma_ps = 10;
   irf.tau_ps = 50;
-  double start = 0;
-  const std::vector<double> k = irf.Discretise(2.0, &start);
-  double sum = 0, mean = 0;
-  for (size_t i = 0; i < k.size(); ++i) {
-    sum += k[i];
-    mean += k[i] * (start + (i + 1) * 2.0 - 1.0);
-  }
+  const auto [sum, mean] = SumAndMean(irf, 2.0);
   EXPECT_NEAR(sum, 1.0, 1e-12);
   EXPECT_NEAR(mean, 50.0, 1.0);  // the EMG mean is offset + tau
   EXPECT_GT(irf.fwhm_ps(), 2.35 * 10);

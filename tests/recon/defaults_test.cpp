@@ -26,11 +26,8 @@ const double kBinPath = SecondsToMetres(PicosecondsToSeconds(kBinPs));  // 9.6 m
 constexpr double kDepth = 0.5, kPlate = 0.3;
 constexpr double kAxisStart = -0.1;  // the axis starts 0.1 m of path before the wall, as a real capture's
 
-// A 0.3 m plate at 0.5 m, 32x32 confocal over 0.6 m. Its brightest bin gets `signal_peak` photons; each
-// point's direct return (at its wall-leg time: path 0 once the legs are removed) `direct` photons; then the
-// sensor: EMG IRF (25 ps jitter, 150 ps diffusion tail), background, dark counts, Poisson.
-Capture NoisyCapture(double signal_peak, double direct, double background, std::uint64_t seed,
-                     ScanGeometry geometry = ScanGeometry::ConfocalGrid({32, 32}, 0.6)) {
+// The noise-free render of the 0.3 m plate at 0.5 m from `geometry`, its axis starting at `axis_start` m.
+Capture PlateRender(ScanGeometry geometry, double axis_start) {
   sim::SceneOptions so;
   so.depth_m = kDepth;
   so.size_m = kPlate;
@@ -38,8 +35,17 @@ Capture NoisyCapture(double signal_peak, double direct, double background, std::
   EXPECT_TRUE(mesh.ok());
   Capture c;
   c.geometry = std::move(geometry);
-  c.time = TimeAxis::FromPath(192, kBinPath, kAxisStart, false);
+  c.time = TimeAxis::FromPath(192, kBinPath, axis_start, false);
   EXPECT_TRUE(sim::RenderTransients(*mesh, sim::RenderOptions{}, &c).ok());
+  return c;
+}
+
+// A 0.3 m plate at 0.5 m, 32x32 confocal over 0.6 m. Its brightest bin gets `signal_peak` photons; each
+// point's direct return (at its wall-leg time: path 0 once the legs are removed) `direct` photons; then the
+// sensor: EMG IRF (25 ps jitter, 150 ps diffusion tail), background, dark counts, Poisson.
+Capture NoisyCapture(double signal_peak, double direct, double background, std::uint64_t seed,
+                     ScanGeometry geometry = ScanGeometry::ConfocalGrid({32, 32}, 0.6)) {
+  Capture c = PlateRender(std::move(geometry), kAxisStart);
   const float peak = *std::max_element(c.histograms.begin(), c.histograms.end());
   for (int m = 0; m < c.num_measurements(); ++m) {
     std::span<float> h = c.histogram(m);
@@ -245,18 +251,7 @@ std::vector<int> PeakBins(const ConfocalCube& cube) {
 
 TEST(NearlyPlanarWall, MidpointCubeMatchesTheFlatWallsAfterTheHeightCorrection) {
   // Noise-free renders of the same plate seen from the flat and the bumpy wall.
-  auto render = [](double amplitude) {
-    sim::SceneOptions so;
-    so.depth_m = kDepth;
-    so.size_m = kPlate;
-    auto mesh = sim::MakeScene("builtin:plate", so);
-    EXPECT_TRUE(mesh.ok());
-    Capture c;
-    c.geometry = SlightlyBumpyWall(amplitude);
-    c.time = TimeAxis::FromPath(192, kBinPath, 0.0, false);
-    EXPECT_TRUE(sim::RenderTransients(*mesh, sim::RenderOptions{}, &c).ok());
-    return c;
-  };
+  auto render = [](double amplitude) { return PlateRender(SlightlyBumpyWall(amplitude), 0.0); };
   ReconOptions o;
   o.auto_gate = false;
   auto flat = Prepare(render(0.0), o);

@@ -69,6 +69,26 @@ TEST(HostilePathsCli, ConvertRefusesAnyFileOfAGalvoFolderAsOutput) {
   EXPECT_EQ(Bytes(dir.file("g/laserpoints.mat")), before);
 }
 
+TEST(HostilePathsCli, ConvertRefusesToWriteOverAMatOrPtuInputOrItsPlan) {
+  TempDir dir;
+  testing::WriteTextFile(dir.file("c.mat"),
+                         "MATLAB 5.0 MAT-file, refused before it is read" + std::string(90, ' '));
+  const std::string mat = Bytes(dir.file("c.mat"));
+  ExpectRefused(RunUmbra({"convert", dir.file("c.mat"), dir.file("c.mat")}), "same file");
+  testing::WriteTextFile(dir.file("s.ptu"), std::string("PQTTTR\0\0", 8) + "not a whole PTU");
+  testing::WriteTextFile(dir.file("plan.json"), R"({"mode": "confocal", "grid": [4, 4], "wall_size_m": 0.5,
+      "dwell_s": 0.001, "bins": 16, "bin_width_ps": 16})");
+  const std::string plan = Bytes(dir.file("plan.json"));
+  ExpectRefused(RunUmbra({"convert", dir.file("s.ptu"), dir.file("s.ptu"), "--plan", dir.file("plan.json")}),
+                "same file");
+  ExpectRefused(
+      RunUmbra({"convert", dir.file("s.ptu"), dir.file("plan.json"), "--plan", dir.file("plan.json")}),
+      "same file");
+  EXPECT_EQ(Bytes(dir.file("c.mat")), mat);
+  EXPECT_EQ(Bytes(dir.file("s.ptu")), std::string("PQTTTR\0\0", 8) + "not a whole PTU");
+  EXPECT_EQ(Bytes(dir.file("plan.json")), plan);
+}
+
 TEST(HostilePathsCli, OutputsNamingDevicesOrFifosAreRefused) {
   TempDir dir;
   Simulate(dir.file("c.h5"));
@@ -171,6 +191,19 @@ TEST(HostilePathsCli, ReconstructRefusesAnOutputFolderHoldingItsInput) {
       RunUmbra({"reconstruct", "--method", "bp", "--in", dir.file("r/volume.h5"), "--out", dir.file("r")}),
       "same file");
   EXPECT_EQ(Bytes(dir.file("r/volume.h5")), before);
+}
+
+TEST(HostilePathsCli, ReconstructThatFailsLeavesNoFolderItMade) {
+  TempDir dir;
+  Simulate(dir.file("c.h5"));
+  testing::WriteTextFile(dir.file("bad.h5"), "not HDF5");
+  ExpectRefused(RunUmbra({"reconstruct", "-q", "--method", "bp", "--in", dir.file("bad.h5"), "--out",
+                          dir.file("new/deeper/r")}),
+                "bad.h5");
+  ExpectRefused(RunUmbra({"reconstruct", "-q", "--method", "bp", "--in", dir.file("c.h5"), "--volume",
+                          "-1,1,-1,1,-2,-1", "--out", dir.file("new/deeper/r")}),
+                "behind the wall");
+  EXPECT_FALSE(fs::exists(dir.file("new")));
 }
 
 std::string WritePlan(const TempDir& dir, const std::string& extra = "") {
