@@ -144,12 +144,17 @@ TEST(HostilePathsCli, SimulateNeverWritesOverItsSceneOrSensorModel) {
   EXPECT_FALSE(fs::exists(dir.file("o.h5")));
 }
 
+// A small simulated capture c.h5, its truth mesh truth.ply and its reconstruction r/, for evaluate.
+void SimulateAndReconstruct(const TempDir& dir) {
+  Simulate(dir.file("c.h5"), {"--scene-out", dir.file("truth.ply")});
+  const auto r = RunUmbra({"reconstruct", "-q", "--method", "bp", "--voxels", "16", "--in", dir.file("c.h5"),
+                           "--out", dir.file("r")});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+}
+
 TEST(HostilePathsCli, EvaluateNeverWritesOverItsTruthOrTheReconstruction) {
   TempDir dir;
-  Simulate(dir.file("c.h5"), {"--scene-out", dir.file("truth.ply")});
-  auto r = RunUmbra({"reconstruct", "-q", "--method", "bp", "--voxels", "16", "--in", dir.file("c.h5"),
-                     "--out", dir.file("r")});
-  ASSERT_EQ(r.exit_code, 0) << r.err;
+  SimulateAndReconstruct(dir);
   const std::string volume = Bytes(dir.file("r/volume.h5")), truth = Bytes(dir.file("truth.ply"));
   const std::vector<std::string> base = {"evaluate", "--recon", dir.file("r"), "--truth",
                                          dir.file("truth.ply")};
@@ -171,13 +176,10 @@ TEST(HostilePathsCli, EvaluateNeverWritesOverItsTruthOrTheReconstruction) {
 
 TEST(HostilePathsCli, EvaluateWritesMapAndMetricsTogetherOrNeither) {
   TempDir dir;
-  Simulate(dir.file("c.h5"), {"--scene-out", dir.file("truth.ply")});
-  auto r = RunUmbra({"reconstruct", "-q", "--method", "bp", "--voxels", "16", "--in", dir.file("c.h5"),
-                     "--out", dir.file("r")});
-  ASSERT_EQ(r.exit_code, 0) << r.err;
+  SimulateAndReconstruct(dir);
   // The JSON's folder does not exist: the PNG (written first) must not stay behind.
-  r = RunUmbra({"evaluate", "--recon", dir.file("r"), "--truth", dir.file("truth.ply"), "--out",
-                dir.file("missing/m.json"), "--error-map", dir.file("map.png")});
+  const auto r = RunUmbra({"evaluate", "--recon", dir.file("r"), "--truth", dir.file("truth.ply"), "--out",
+                           dir.file("missing/m.json"), "--error-map", dir.file("map.png")});
   ExpectRefused(r, "missing");
   EXPECT_FALSE(fs::exists(dir.file("map.png")));
 }
