@@ -44,6 +44,11 @@ TEST(Hdf5FuzzReplay, SeedsAreRead) {
 TEST(Hdf5FuzzReplay, LibraryFaultFilesAreRefused) {
   for (const auto& entry :
        std::filesystem::directory_iterator(std::string(UMBRA_HDF5_FUZZ_SEEDS) + "/../library_faults")) {
+#if defined(__SANITIZE_ADDRESS__)
+    // ASan maps and poisons the 12 GB libhdf5 asks for here, slower than the child's 5 s bound (the
+    // reader's own test, Hdf5HeaderCheck.AWildAllocationIsRefused, has no such bound).
+    if (entry.path().filename() == "huge_header_allocation.h5") continue;
+#endif
     const fuzz::ChildReport r = Read(testing::ReadTextFile(entry.path().string()));
     EXPECT_EQ(r.outcome, ChildOutcome::kRead) << entry.path() << ": " << r.detail;
     EXPECT_TRUE(r.refused) << entry.path();

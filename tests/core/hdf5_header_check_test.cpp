@@ -27,9 +27,16 @@ TEST(Hdf5HeaderCheck, GoodFilesPass) {
 
 TEST(Hdf5HeaderCheck, AChildCrashOrFailureBecomesOneError) {
   const std::string good = std::string(UMBRA_HDF5_FUZZ_SEEDS) + "/volume.h5";
+  // (Under ASan the sanitizer catches the signal and exits 1: "failed ..., exit code 1".)
   testing::ExpectOneLineNaming(
       h5::CheckInChild(good, 5, [](const std::string&) { return std::raise(SIGSEGV); }), "volume.h5",
-      "damaged HDF5 file (the HDF5 library crashed reading its object headers: Segmentation fault)");
+      "damaged HDF5 file (the HDF5 library");
+#if !defined(__SANITIZE_ADDRESS__)
+  EXPECT_NE(h5::CheckInChild(good, 5, [](const std::string&) { return std::raise(SIGSEGV); })
+                .message()
+                .find("crashed reading its object headers: Segmentation fault"),
+            std::string::npos);
+#endif
   testing::ExpectOneLineNaming(h5::CheckInChild(good, 5, [](const std::string&) { return 3; }), "volume.h5",
                                "exit code 3");
   EXPECT_TRUE(h5::CheckInChild(good, 5, [](const std::string&) { return 0; }).ok());
