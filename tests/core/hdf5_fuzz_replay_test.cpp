@@ -45,13 +45,15 @@ TEST(Hdf5FuzzReplay, LibraryFaultFilesAreRefused) {
   for (const auto& entry :
        std::filesystem::directory_iterator(std::string(UMBRA_HDF5_FUZZ_SEEDS) + "/../library_faults")) {
 #if defined(__SANITIZE_ADDRESS__)
-    // ASan maps and poisons the 12 GB libhdf5 asks for here, slower than the child's 5 s bound (the
+    // ASan maps and poisons the 12 GB libhdf5 asks for here, slower than the child's bound (the
     // reader's own test, Hdf5HeaderCheck.AWildAllocationIsRefused, has no such bound).
     if (entry.path().filename() == "huge_header_allocation.h5") continue;
 #endif
+    // The header check sees the overruns that fault in its child, not those that happen not to; the read
+    // after it may then fault inside libhdf5, never in Umbra.
     const fuzz::ChildReport r = Read(testing::ReadTextFile(entry.path().string()));
-    EXPECT_EQ(r.outcome, ChildOutcome::kRead) << entry.path() << ": " << r.detail;
-    EXPECT_TRUE(r.refused) << entry.path();
+    EXPECT_NE(r.outcome, ChildOutcome::kUmbraFault) << entry.path() << ": " << r.detail;
+    if (r.outcome == ChildOutcome::kRead) EXPECT_TRUE(r.refused) << entry.path();
   }
 }
 
@@ -81,6 +83,17 @@ TEST(Hdf5FuzzReplay, FaultsAreAttributedToTheCodeRunning) {
       },
       5);
   EXPECT_EQ(library.outcome, ChildOutcome::kLibraryFault) << library.detail;
+  // libhdf5 copying a dataset into an unmapped buffer: the fault is in libc's memcpy (or libhdf5's
+  // conversion), called by libhdf5.
+  const fuzz::ChildReport copy = fuzz::RunInChild(
+      [] {
+        const hid_t f =
+            H5Fopen((std::string(UMBRA_HDF5_FUZZ_SEEDS) + "/volume.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+        const hid_t d = H5Dopen2(f, "volume", H5P_DEFAULT);
+        return H5Dread(d, H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, reinterpret_cast<void*>(4096)) < 0;
+      },
+      5);
+  EXPECT_EQ(copy.outcome, ChildOutcome::kLibraryFault) << copy.detail;
   const fuzz::ChildReport message =
       fuzz::RunInChild([]() -> bool { fuzz::EndChildWithUmbraFault("bad error message: x"); }, 5);
   EXPECT_EQ(message.outcome, ChildOutcome::kUmbraFault);

@@ -94,24 +94,18 @@ const void* InterruptedPc(void* context) {
 #endif
 }
 
-void OnFault(int sig, siginfo_t*, void* context);
-Owner Culprit(void* context);
-
-bool InHandler(const void* pc) {
-  Dl_info info;
-  return dladdr(pc, &info) != 0 && (info.dli_saddr == reinterpret_cast<void*>(&OnFault) ||
-                                    info.dli_saddr == reinterpret_cast<void*>(&Culprit));
-}
-
-// See RunInChild: the interrupted instruction, then its callers (the frames below the handler's).
+// See RunInChild: the interrupted instruction, then its callers: the frames below the one the unwinder
+// reports at the interrupted instruction (those above it are this handler's).
 Owner Culprit(void* context) {
-  const void* pc = InterruptedPc(context);
-  Owner owner = OwnerOf(pc);
+  const auto pc = reinterpret_cast<std::uintptr_t>(InterruptedPc(context));
+  Owner owner = OwnerOf(reinterpret_cast<const void*>(pc));
   void* frames[128];
   const int n = backtrace(frames, 128);
-  int first = 0;
-  for (int i = 0; i < n; ++i)
-    if (InHandler(frames[i])) first = i + 1;
+  int first = n;
+  for (int i = 0; i < n && first == n; ++i) {
+    const auto f = reinterpret_cast<std::uintptr_t>(frames[i]);
+    if (f + 1 >= pc && f <= pc + 1) first = i;
+  }
   for (int i = first; i < n && owner == Owner::kOther; ++i) owner = OwnerOf(frames[i]);
   return owner == Owner::kHdf5 ? Owner::kHdf5 : Owner::kUmbra;
 }

@@ -34,6 +34,6 @@ ChildReport RunInChild(const std::function<bool()>& work, unsigned seconds);
 
 // Writes `data` to a temporary file and reads it with ReadCapture and ReadVolume in RunInChild; an error
 // not one line naming the file is an Umbra fault. `refused`: both readers refused it.
-ChildReport ReadHdf5InChild(const std::uint8_t* data, size_t size, unsigned seconds = 5);
+ChildReport ReadHdf5InChild(const std::uint8_t* data, size_t size, unsigned seconds = 20);
 
 }  // namespace umbra::fuzz

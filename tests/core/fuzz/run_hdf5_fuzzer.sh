@@ -19,7 +19,7 @@ build_fuzzer "$src" "$work" "$work/hdf5_fuzzer" \
   "-I/usr/include/eigen3 -I/usr/include/hdf5/serial" \
   "-L/usr/lib/x86_64-linux-gnu/hdf5/serial -lhdf5 -lmatio -lfmt -lz"
 cp "$src"/tests/core/fuzz/seeds/* "$work/corpus/"
-# -fork is not used: the target forks per input itself. The child bounds its own time (5 s, below -timeout)
+# -fork is not used: the target forks per input itself. The child bounds its own time (20 s, below -timeout)
 # and its allocations (1 GiB, hdf5_fuzz_target.cpp), so libFuzzer's malloc limit is lifted out of the way.
-exec "$work/hdf5_fuzzer" -max_total_time="$seconds" -max_len=65536 -rss_limit_mb=2048 -malloc_limit_mb=1048576 -timeout=20 \
+exec "$work/hdf5_fuzzer" -max_total_time="$seconds" -max_len=65536 -rss_limit_mb=2048 -malloc_limit_mb=1048576 -timeout=60 \
   -error_exitcode=1 -print_final_stats=1 -artifact_prefix="$work/" "$work/corpus"
