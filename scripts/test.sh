@@ -9,7 +9,8 @@ mode="${1:-}"
 if [ "$mode" = "--sanitize" ]; then
   build="${UMBRA_BUILD_DIR:-$root/build-asan}"
   "$root/scripts/build.sh" --sanitize
-  export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1" UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+  export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1" UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1" \
+    LSAN_OPTIONS="suppressions=$root/scripts/lsan.supp"
 else
   build="${UMBRA_BUILD_DIR:-$root/build}"
   "$root/scripts/build.sh"
