@@ -103,7 +103,7 @@ void WriteStrongPeakT3Ptu(const std::string& path, const SensorModel& m, std::in
 // a dead time in cal.json, the error says to calibrate it first.
 TEST(Calibrate, AfterpulsingFromTheTailOfAT3Recording) {
   testing::TempDir dir;
-  WriteStrongPeakT3Ptu(dir.file("peak.ptu"), Detector(), 20'000'000, 31);
+  WriteStrongPeakT3Ptu(dir.file("peak.ptu"), testing::CalibrationDetector(), 20'000'000, 31);
   const std::string cal = dir.file("cal.json");
   auto r =
       testing::RunUmbra({"calibrate", "--kind", "afterpulsing", "--in", dir.file("peak.ptu"), "--out", cal});
