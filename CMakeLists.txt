@@ -31,6 +31,7 @@ endif()
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(UmbraDependencies)
+include(UmbraMpi)
 include(UmbraTargets)
 include(UmbraPython)
 

@@ -13,6 +13,7 @@ umbra_add_library(core
     capture.cpp
     capture_io.cpp
     capture_summary.cpp
+    communicator.cpp
     exr_io.cpp
     file_head.cpp
     file_paths.cpp
@@ -26,6 +27,7 @@ umbra_add_library(core
     mat_v5_layout.cpp
     mesh.cpp
     mesh_io.cpp
+    parallel_session.cpp
     phasor_io.cpp
     png_io.cpp
     scan_geometry.cpp
@@ -44,3 +46,9 @@ umbra_add_library(core
 )
 # The version string exists once: project(VERSION) in the top CMakeLists.txt.
 set_source_files_properties(version.cpp PROPERTIES COMPILE_DEFINITIONS UMBRA_VERSION="${PROJECT_VERSION}")
+# MPI (cmake/UmbraMpi.cmake): only core/mpi_communicator.cpp and the session that starts it see MPI.
+if(UMBRA_MPI)
+  target_sources(umbra_core PRIVATE mpi_communicator.cpp)
+  target_link_libraries(umbra_core PRIVATE MPI::MPI_CXX)
+  set_source_files_properties(parallel_session.cpp PROPERTIES COMPILE_DEFINITIONS UMBRA_MPI)
+endif()

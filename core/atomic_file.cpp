@@ -10,6 +10,8 @@
 #include <filesystem>
 #include <fstream>
 
+#include "core/communicator.h"
+
 namespace umbra {
 
 namespace {
@@ -26,6 +28,7 @@ Status FsyncPath(const std::string& path) {
 }  // namespace
 
 Status WriteFileAtomically(const std::string& path, const std::function<Status(const std::string&)>& write) {
+  if (!DefaultCommunicator().is_root()) return Status::Ok();  // ranks run one command: rank 0 writes
   namespace fs = std::filesystem;
   const fs::path target(path);
   const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
@@ -64,6 +67,7 @@ Status WriteBytesAtomically(const std::string& path, const std::string& bytes) {
 }
 
 Status WriteFolderAtomically(const std::string& dir, const std::function<Status(const std::string&)>& write) {
+  if (!DefaultCommunicator().is_root()) return Status::Ok();
   namespace fs = std::filesystem;
   std::error_code ec;
   const fs::path target = fs::absolute(dir, ec);

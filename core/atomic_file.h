@@ -1,5 +1,6 @@
 // Writing files so that nothing half-written is ever left behind (DESIGN.md section 5): write to a
-// temporary file beside the target, then rename over it.
+// temporary file beside the target, then rename over it. When several ranks run one command together
+// (core/communicator.h), only rank 0 of the default communicator writes; the others return Ok at once.
 #pragma once
 
 #include <functional>

@@ -10,6 +10,7 @@ packages=(
   libhdf5-dev libmatio-dev nlohmann-json3-dev libcli11-dev libfmt-dev
   libfftw3-dev libtbb-dev libpng-dev zlib1g-dev
   pybind11-dev python3-dev python3-numpy python3-pytest   # the Python module (python/, tests/python)
+  libopenmpi-dev openmpi-bin                               # UMBRA_MPI: ranks (docs/scaling.md)
   python3-matplotlib                                       # the docs/python.md example, run by tests/python
 )
 missing=()

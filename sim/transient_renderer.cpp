@@ -203,14 +203,24 @@ void ComputeVisibility(const Mesh& mesh, const Prepared& prep, const ScanGeometr
 }
 
 // The figures of one render (or gradient) that started at `t0`.
+double SecondsSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
 void FillSummary(std::chrono::steady_clock::time_point t0, const Mesh& mesh, int elements, int measurements,
-                 int threads, RenderSummary* summary) {
-  summary->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+                 int threads, const Communicator& comm, double communication_s, RenderSummary* summary) {
+  summary->seconds = SecondsSince(t0);
   summary->contributions = static_cast<double>(elements) * measurements;
   summary->triangles = mesh.num_faces();
   summary->elements = elements;
   summary->measurements = measurements;
   summary->threads = threads;
+  summary->ranks = comm.size();
+  summary->communication_s = communication_s;
+}
+
+Communicator& RenderCommunicator(const RenderOptions& options) {
+  return options.communicator ? *options.communicator : DefaultCommunicator();
 }
 
 }  // namespace
@@ -224,6 +234,10 @@ Status TransientRenderer::Render(const Mesh& mesh, Capture* capture, RenderSumma
   const int bins = capture->time.bins;
   const int ne = static_cast<int>(prep.elements.size());
   capture->histograms.assign(static_cast<size_t>(nm) * bins, 0.0f);
+  // This rank's measurements; the histogram rows are independent, so the split changes no value.
+  Communicator& comm = RenderCommunicator(options_);
+  const std::vector<IndexRange> shares = Partitions(nm, comm.size());
+  const IndexRange mine = shares[comm.rank()];
 
   if (options_.visibility) {
     Status st;
@@ -250,7 +264,7 @@ Status TransientRenderer::Render(const Mesh& mesh, Capture* capture, RenderSumma
   double total_energy = 0.0;
 
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads) reduction(+ : total_energy)
-  for (int m = 0; m < nm; ++m) {
+  for (int m = static_cast<int>(mine.begin); m < static_cast<int>(mine.end); ++m) {
     const MeasurementPoint& mp = prep.points[m];
     std::vector<double> h(bins, 0.0);
     const float* vl = vis_l ? vis_l + static_cast<size_t>(mp.laser) * ne : nullptr;
@@ -279,8 +293,17 @@ Status TransientRenderer::Render(const Mesh& mesh, Capture* capture, RenderSumma
     for (int b = 0; b < bins; ++b) out[b] = static_cast<float>(scale * h[b]);
   }
 
+  double communication_s = 0.0;
+  if (comm.size() > 1) {
+    const auto tc = std::chrono::steady_clock::now();
+    const std::vector<float> local(capture->histograms.begin() + mine.begin * bins,
+                                   capture->histograms.begin() + mine.end * bins);
+    AllGatherRanges<float>(comm, local, shares, bins, capture->histograms);
+    total_energy = OrderedSum(comm, total_energy);
+    communication_s = SecondsSince(tc);
+  }
   if (summary) {
-    FillSummary(t0, mesh, ne, nm, threads, summary);
+    FillSummary(t0, mesh, ne, nm, threads, comm, communication_s, summary);
     summary->total_energy = total_energy;
   }
   return Status::Ok();
@@ -333,6 +356,12 @@ Status TransientRenderer::RenderWithGradient(const Mesh& mesh, const Capture& ca
   const float* vis_s = options_.visibility ? (impl_->shared_visibility ? impl_->laser_visibility.data()
                                                                        : impl_->sensor_visibility.data())
                                            : nullptr;
+  // This rank's elements, in whole blocks of the fast adjoint: an element's gradient sums over all
+  // measurements in the same order whatever the split, so the gathered gradient is that of one process.
+  constexpr int kBlock = 64;
+  Communicator& comm = RenderCommunicator(options_);
+  const std::vector<IndexRange> shares = Partitions(ne, comm.size(), kBlock);
+  const IndexRange mine = shares[comm.rank()];
 
   // One (element, measurement) pair with the generic kernel, adding into acc / acc_alb.
   auto generic = [&](int e, int m, const Eigen::Matrix3d& u, double rho, Eigen::Matrix<double, 9, 1>* acc,
@@ -384,10 +413,10 @@ Status TransientRenderer::RenderWithGradient(const Mesh& mesh, const Capture& ca
     for (int m = 0; m < nm; ++m)
       std::copy_n(g.data() + static_cast<size_t>(m) * bins, bins,
                   gp.data() + static_cast<size_t>(m) * stride + kAdjointPad);
-    constexpr int kBlock = 64;
-    const int blocks = (ne + kBlock - 1) / kBlock;
+    const int first = static_cast<int>(mine.begin / kBlock);
+    const int last = static_cast<int>((mine.end + kBlock - 1) / kBlock);
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
-    for (int blk = 0; blk < blocks; ++blk) {
+    for (int blk = first; blk < last; ++blk) {
       const int begin = blk * kBlock, count = std::min(kBlock, ne - begin);
       std::vector<double> sums(static_cast<size_t>(kAdjointSums) * count, 0.0);
       std::vector<std::pair<int, int>> fallback;
@@ -409,12 +438,31 @@ Status TransientRenderer::RenderWithGradient(const Mesh& mesh, const Capture& ca
     }
   } else {
 #pragma omp parallel for schedule(dynamic, 16) num_threads(threads)
-    for (int e = 0; e < ne; ++e) {
+    for (int e = static_cast<int>(mine.begin); e < static_cast<int>(mine.end); ++e) {
       Eigen::Matrix3d u;
       ElementVertices(mesh, prep.elements[e], &u);
       const double rho = ElementAlbedo(mesh, prep.elements[e]);
       for (int m = 0; m < nm; ++m) generic(e, m, u, rho, &d_elem[e], &d_alb[e]);
     }
+  }
+
+  double communication_s = 0.0;
+  if (comm.size() > 1) {
+    const auto tc = std::chrono::steady_clock::now();
+    constexpr int kPerElement = 10;  // nine vertex coordinates and the albedo
+    std::vector<double> local(static_cast<size_t>(mine.size()) * kPerElement);
+    for (long e = mine.begin; e < mine.end; ++e) {
+      double* out = local.data() + (e - mine.begin) * kPerElement;
+      std::copy_n(d_elem[e].data(), 9, out);
+      out[9] = d_alb[e];
+    }
+    std::vector<double> all(static_cast<size_t>(ne) * kPerElement);
+    AllGatherRanges<double>(comm, local, shares, kPerElement, all);
+    for (int e = 0; e < ne; ++e) {
+      std::copy_n(all.data() + static_cast<size_t>(e) * kPerElement, 9, d_elem[e].data());
+      d_alb[e] = all[static_cast<size_t>(e) * kPerElement + 9];
+    }
+    communication_s = SecondsSince(tc);
   }
 
   // Chain rule to the mesh parameters, in element order (deterministic).
@@ -444,7 +492,7 @@ Status TransientRenderer::RenderWithGradient(const Mesh& mesh, const Capture& ca
       dL_dalbedo->assign(1, s);
     }
   }
-  if (summary) FillSummary(t0, mesh, ne, nm, threads, summary);
+  if (summary) FillSummary(t0, mesh, ne, nm, threads, comm, communication_s, summary);
   return Status::Ok();
 }
 

@@ -17,6 +17,12 @@
 // dL/dH (the adjoint form an optimiser needs), exact for the discretised model (the double kernel): the
 // element weight's gradient by hand (Lambertian) or by dual numbers (glossy), the bin fractions' by dual
 // numbers in the three vertex path lengths; visibility is held fixed in the derivative.
+//
+// Across ranks (core/communicator.h; RenderOptions::communicator, else the process default): Render splits
+// the measurements into contiguous blocks, one per rank, and gathers the histograms; RenderWithGradient
+// splits the elements (each element's gradient sums over all measurements, as in one process) and gathers
+// the per-element gradients, which every rank then sums into the vertices in element order. Both results are
+// bit-identical to one process on every rank (docs/scaling.md).
 #pragma once
 
 #include <Eigen/Core>
@@ -25,6 +31,7 @@
 #include <vector>
 
 #include "core/capture.h"
+#include "core/communicator.h"
 #include "core/mesh.h"
 #include "core/sensor_model.h"
 #include "core/status.h"
@@ -48,7 +55,8 @@ struct RenderOptions {
   // Lambertian RenderWithGradient uses the hand-written vectorised adjoint (render_kernel.h); false: the
   // per-pair kernel with dual numbers for the bin fractions (the reference the tests compare it with).
   bool fast_adjoint = true;
-  int threads = 0;  // 0 = all
+  int threads = 0;                       // 0 = all
+  Communicator* communicator = nullptr;  // ranks sharing the work; null: DefaultCommunicator()
   Status Validate() const;
 };
 
@@ -59,7 +67,9 @@ struct RenderSummary {
   long elements = 0;  // after subdivision
   int measurements = 0;
   int threads = 1;
-  double total_energy = 0.0;  // sum of all histogram values before scaling / IRF (a check on energy)
+  int ranks = 1;
+  double communication_s = 0.0;  // waiting for and exchanging the other ranks' shares
+  double total_energy = 0.0;     // sum of all histogram values before scaling / IRF (a check on energy)
 };
 
 // Renders `mesh` into capture->histograms (overwritten, resized to measurements x bins). capture->geometry

@@ -4,9 +4,9 @@ find_package(GTest REQUIRED)
 # Where the real recordings live; tests skip with a clear message when it is absent.
 set(UMBRA_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "Folder of the shared real recordings")
 
-add_library(umbra_test_support STATIC support/test_support.cpp)
+add_library(umbra_test_support STATIC support/test_support.cpp support/thread_ranks.cpp)
 target_include_directories(umbra_test_support PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(umbra_test_support PUBLIC umbra_core GTest::gtest)
+target_link_libraries(umbra_test_support PUBLIC umbra_core GTest::gtest Threads::Threads)
 
 add_library(umbra_test_main STATIC support/test_main.cpp)
 target_link_libraries(umbra_test_main PUBLIC GTest::gtest)
@@ -14,7 +14,7 @@ target_compile_definitions(umbra_test_main PRIVATE UMBRA_DEFAULT_BIN="$<TARGET_F
                                                    UMBRA_DEFAULT_SHARED_DATA="${UMBRA_SHARED_DATA}")
 
 # One test binary per module (tests/<module>/*_test.cpp).
-foreach(module core sim drivers acquisition calibration recon tools install python)
+foreach(module core sim drivers acquisition calibration recon tools install python mpi)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()

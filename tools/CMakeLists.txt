@@ -12,6 +12,8 @@ add_executable(umbra
   calibrated_capture.cpp
   cmd_calibrate.cpp
   cmd_diagnose.cpp
+  batch_manifest.cpp
+  cmd_batch.cpp
 )
 target_include_directories(umbra PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_options(umbra PRIVATE -Wall -Wextra -Wno-unused-parameter)

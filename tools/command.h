@@ -35,6 +35,7 @@ std::unique_ptr<Command> MakeDevicesCommand();      // cmd_devices.cpp
 std::unique_ptr<Command> MakeAcquireCommand();      // cmd_acquire.cpp
 std::unique_ptr<Command> MakeCalibrateCommand();    // cmd_calibrate.cpp
 std::unique_ptr<Command> MakeDiagnoseCommand();     // cmd_diagnose.cpp
+std::unique_ptr<Command> MakeBatchCommand();        // cmd_batch.cpp
 
 // Prints `summary` as JSON (flags.json) or as "key: value" lines.
 void PrintSummary(const nlohmann::json& summary, const CommonFlags& flags);

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "core/parallel_session.h"
 #include "core/version.h"
 #include "tools/command.h"
 
@@ -31,6 +32,8 @@ const std::vector<CommandEntry>& Commands() {
       {"calibrate", "estimate a part of the sensor model from a calibration recording", MakeCalibrateCommand},
       {"diagnose", "locate the mismatch between a recording and its simulation, name the missing physics",
        MakeDiagnoseCommand},
+      {"batch", "run many simulate / reconstruct / diagnose jobs (over MPI ranks under mpirun)",
+       MakeBatchCommand},
   };
   return kCommands;
 }
@@ -38,6 +41,7 @@ const std::vector<CommandEntry>& Commands() {
 }  // namespace
 
 int main(int argc, char** argv) {
+  umbra::ParallelSession parallel(&argc, &argv);  // MPI when started by mpirun / srun (docs/scaling.md)
   CLI::App app{"umbra: non-line-of-sight imaging (devices, acquisition, calibration, reconstruction)"};
   app.require_subcommand(1, 1);
   app.set_version_flag("--version", std::string("umbra ") + umbra::UmbraVersion());

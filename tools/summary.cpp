@@ -1,6 +1,7 @@
 #include <cstdio>
 #include <string>
 
+#include "core/communicator.h"
 #include "tools/command.h"
 
 namespace umbra::tools {
@@ -20,6 +21,7 @@ void PrintHuman(const nlohmann::json& value, const std::string& indent) {
 }  // namespace
 
 void PrintSummary(const nlohmann::json& summary, const CommonFlags& flags) {
+  if (!DefaultCommunicator().is_root()) return;  // ranks running one command together: rank 0 reports
   if (flags.json) {
     std::printf("%s\n", summary.dump(2).c_str());
   } else {

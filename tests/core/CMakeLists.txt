@@ -19,6 +19,7 @@ umbra_add_test(core_test
     json_fields_test.cpp
     little_endian_test.cpp
     thread_count_test.cpp
+    communicator_test.cpp
     hostile_readers_test.cpp
     mutation_replay_test.cpp
   DEPS umbra_core HDF5::HDF5 PkgConfig::MATIO OpenEXR::OpenEXR PNG::PNG ZLIB::ZLIB

@@ -8,5 +8,6 @@ umbra_add_test(sim_test
     photon_sampler_test.cpp
     scenes_test.cpp
     simulate_command_test.cpp
+    distributed_render_test.cpp
   DEPS umbra_sim
 )

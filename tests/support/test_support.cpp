@@ -55,15 +55,23 @@ CommandResult RunUmbra(const std::vector<std::string>& args) { return RunUmbraWi
 
 CommandResult RunUmbraWithin(int seconds, const std::vector<std::string>& args) {
   const char* bin = std::getenv("UMBRA_BIN");
-  CommandResult r;
   if (!bin) {
+    CommandResult r;
     r.err = "UMBRA_BIN is not set";
     return r;
   }
+  std::vector<std::string> argv = {bin};
+  argv.insert(argv.end(), args.begin(), args.end());
+  return RunProgramWithin(seconds, "", argv);
+}
+
+CommandResult RunProgramWithin(int seconds, const std::string& launcher,
+                               const std::vector<std::string>& argv) {
+  CommandResult r;
   TempDir tmp;
   std::string cmd = seconds > 0 ? "timeout -s KILL " + std::to_string(seconds) + " " : "";
-  cmd += ShellQuote(bin);
-  for (const auto& a : args) cmd += " " + ShellQuote(a);
+  cmd += launcher;
+  for (const auto& a : argv) cmd += " " + ShellQuote(a);
   cmd += " </dev/null >" + tmp.file("out") + " 2>" + tmp.file("err");
   const int status = std::system(cmd.c_str());
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;

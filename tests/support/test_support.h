@@ -45,6 +45,10 @@ struct CommandResult {
 CommandResult RunUmbra(const std::vector<std::string>& args);
 // The same, killed after `seconds` (exit code 137: it hung); for tests of work that must be bounded.
 CommandResult RunUmbraWithin(int seconds, const std::vector<std::string>& args);
+// Runs `argv` (after `launcher`, shell words such as "mpirun -np 2", may be empty), killed after `seconds`
+// when > 0.
+CommandResult RunProgramWithin(int seconds, const std::string& launcher,
+                               const std::vector<std::string>& argv);
 
 // Names of the files in a folder (for "no partial output left behind" checks).
 std::vector<std::string> ListDir(const std::string& dir);

@@ -7,5 +7,6 @@ umbra_add_test(tools_test
     hostile_values_cli_test.cpp
     info_convert_cli_test.cpp
     reconstruct_cli_test.cpp
+    batch_cli_test.cpp
   DEPS umbra_acquisition umbra_sim umbra_core HDF5::HDF5
 )
