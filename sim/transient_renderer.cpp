@@ -413,7 +413,8 @@ Status TransientRenderer::RenderWithGradient(const Mesh& mesh, const Capture& ca
     for (int m = 0; m < nm; ++m)
       std::copy_n(g.data() + static_cast<size_t>(m) * bins, bins,
                   gp.data() + static_cast<size_t>(m) * stride + kAdjointPad);
-    const int first = static_cast<int>(mine.begin / kBlock);
+    // The share starts on a block boundary unless it is empty (then begin = end and no block is left).
+    const int first = static_cast<int>((mine.begin + kBlock - 1) / kBlock);
     const int last = static_cast<int>((mine.end + kBlock - 1) / kBlock);
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
     for (int blk = first; blk < last; ++blk) {

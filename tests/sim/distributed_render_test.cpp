@@ -62,6 +62,9 @@ Rendered RenderOn(Communicator* comm, const Mesh& mesh, const Capture& target, R
 void ExpectSameOnEveryRank(const Mesh& mesh, const Capture& target, const RenderOptions& options, int ranks) {
   const Rendered one = RenderOn(nullptr, mesh, target, options);
   ASSERT_GT(testing::Sum(one.histograms), 0.0);
+  double largest = 0;
+  for (const Eigen::Vector3d& g : one.d_vertices) largest = std::max(largest, g.norm());
+  ASSERT_GT(largest, 0.0) << "a zero gradient would not test the gather";
   std::mutex mutex;
   std::vector<Rendered> per_rank(ranks);
   umbra::testing::RunOnThreadRanks(ranks, [&](Communicator& comm) {
