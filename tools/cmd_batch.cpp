@@ -120,28 +120,23 @@ class BatchCommand : public Command {
     namespace fs = std::filesystem;
     const auto t0 = std::chrono::steady_clock::now();
     Communicator& comm = DefaultCommunicator();
-    Result<std::vector<BatchJob>> jobs = ReadBatchManifest(jobs_);
-    if (!jobs.ok()) return jobs.status();
-    for (const BatchJob& job : *jobs) {  // every job parses before any runs
-      Result<std::unique_ptr<ParsedJob>> parsed = ParseJob(job, jobs_);
-      if (!parsed.ok()) return parsed.status();
-    }
     const std::string state = state_.empty() ? jobs_ + ".state" : state_;
     auto marker = [&](const BatchJob& job) { return (fs::path(state) / (job.key + ".done")).string(); };
-    const int n = static_cast<int>(jobs->size());
 
-    // Rank 0 looks at what is finished and tells the others (one view of the file system).
-    std::vector<char> finished(n, 0);
-    if (comm.is_root()) {
-      std::error_code ec;
-      fs::create_directories(state, ec);
-      if (ec || !fs::is_directory(state))
-        return InvalidArgumentError(fmt::format("--state {}: cannot create the folder", state));
-      for (int i = 0; i < n; ++i)
-        finished[i] = !rerun_ && fs::exists(marker((*jobs)[i])) && fs::exists((*jobs)[i].out);
+    // Every rank reads and checks the list; rank 0 also looks at what is finished (one view of the file
+    // system). All learn whether every rank got this far before any job runs, so a rank that cannot read
+    // the list stops the batch instead of leaving the others waiting for it.
+    std::vector<char> finished;
+    Result<std::vector<BatchJob>> jobs = Prepare(comm, state, marker, &finished);
+    const std::vector<std::string> errors = AllGatherStrings(comm, jobs.ok() ? "" : jobs.status().message());
+    for (int r = 0; r < comm.size(); ++r) {
+      if (errors[r].empty()) continue;
+      if (!comm.is_root()) return Status::Ok();  // rank 0 reports it
+      return InvalidArgumentError(r == 0 ? errors[r] : fmt::format("rank {}: {}", r, errors[r]));
     }
+    const int n = static_cast<int>(jobs->size());
     std::vector<size_t> bytes(comm.size(), 0);
-    bytes[0] = finished.size();
+    bytes[0] = static_cast<size_t>(n);  // rank 0's flags, sent to all
     std::vector<char> decided(n);
     comm.AllGatherBytes(finished.data(), bytes, decided.data());
 
@@ -207,6 +202,28 @@ class BatchCommand : public Command {
   }
 
  private:
+  // The checked job list, and on rank 0 which jobs are finished (their marker and output exist).
+  template <typename Marker>
+  Result<std::vector<BatchJob>> Prepare(Communicator& comm, const std::string& state, const Marker& marker,
+                                        std::vector<char>* finished) const {
+    namespace fs = std::filesystem;
+    Result<std::vector<BatchJob>> jobs = ReadBatchManifest(jobs_);
+    if (!jobs.ok()) return jobs.status();
+    for (const BatchJob& job : *jobs) {  // every job parses before any runs
+      Result<std::unique_ptr<ParsedJob>> parsed = ParseJob(job, jobs_);
+      if (!parsed.ok()) return parsed.status();
+    }
+    finished->assign(jobs->size(), 0);
+    if (!comm.is_root()) return jobs;
+    std::error_code ec;
+    fs::create_directories(state, ec);
+    if (ec || !fs::is_directory(state))
+      return InvalidArgumentError(fmt::format("--state {}: cannot create the folder", state));
+    for (size_t i = 0; i < jobs->size(); ++i)
+      (*finished)[i] = !rerun_ && fs::exists(marker((*jobs)[i])) && fs::exists((*jobs)[i].out);
+    return jobs;
+  }
+
   std::string jobs_, state_;
   bool rerun_ = false;
 };

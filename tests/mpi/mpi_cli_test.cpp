@@ -67,5 +67,16 @@ TEST(MpiCli, BatchSpreadsTheJobsOverBothRanks) {
   EXPECT_EQ(s2["failed"], 1);
 }
 
+TEST(MpiCli, ABadJobListStopsEveryRankWithOneMessage) {
+  testing::TempDir dir;
+  testing::WriteTextFile(dir.file("jobs.txt"), "reconstruct --method fk --in x.h5\n");
+  const auto r = RunOnTwoRanks({"batch", "--jobs", dir.file("jobs.txt")});
+  EXPECT_EQ(r.exit_code, 1) << r.err;  // not 137: no rank is left waiting
+  const std::string message = "jobs.txt:1: the job has no --out";
+  const size_t first = r.err.find(message);
+  ASSERT_NE(first, std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find(message, first + 1), std::string::npos) << "reported by more than rank 0: " << r.err;
+}
+
 }  // namespace
 }  // namespace umbra

@@ -95,6 +95,12 @@ TEST(BatchCli, ABadJobListRunsNothingAndNamesTheLine) {
     EXPECT_NE(r.err.find(c.message), std::string::npos) << r.err;
     EXPECT_FALSE(fs::exists(dir.file("a.h5"))) << "a job ran although the list is bad: " << c.second_line;
   }
+  testing::WriteTextFile(jobs, good + "\n");
+  testing::WriteTextFile(dir.file("state"), "a file, not a folder");
+  const auto state = RunUmbra({"batch", "--jobs", jobs, "--state", dir.file("state")});
+  EXPECT_EQ(state.exit_code, 1);
+  EXPECT_NE(state.err.find("--state"), std::string::npos) << state.err;
+  EXPECT_FALSE(fs::exists(dir.file("a.h5")));
   const auto missing = RunUmbra({"batch", "--jobs", dir.file("none.txt")});
   EXPECT_EQ(missing.exit_code, 1);
   EXPECT_NE(missing.err.find("none.txt"), std::string::npos);
