@@ -1,7 +1,7 @@
 # MPI tests (issue 17), built with UMBRA_MPI only: mpi_test runs under `mpirun -np 2` (render, gradient and
 # synthesis objective identical to one process); mpi_cli_test launches `mpirun -np 2 umbra ...` itself
 # (simulate and batch across two ranks). OMP_NUM_THREADS=1: two ranks share this machine's cores.
-if(NOT UMBRA_MPI)
+if(NOT UMBRA_MPI OR NOT UMBRA_MPIEXEC)
   return()
 endif()
 set(UMBRA_MPI_FLAGS -np 2 --oversubscribe --allow-run-as-root)
