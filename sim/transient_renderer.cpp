@@ -202,11 +202,11 @@ void ComputeVisibility(const Mesh& mesh, const Prepared& prep, const ScanGeometr
   if (!impl->shared_visibility) table(g.sensor_points, &impl->sensor_visibility);
 }
 
-// The figures of one render (or gradient) that started at `t0`.
 double SecondsSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
+// The figures of one render (or gradient) that started at `t0`.
 void FillSummary(std::chrono::steady_clock::time_point t0, const Mesh& mesh, int elements, int measurements,
                  int threads, const Communicator& comm, double communication_s, RenderSummary* summary) {
   summary->seconds = SecondsSince(t0);
@@ -219,6 +219,7 @@ void FillSummary(std::chrono::steady_clock::time_point t0, const Mesh& mesh, int
   summary->communication_s = communication_s;
 }
 
+// The ranks that share a render: the options' communicator, else the process's default.
 Communicator& RenderCommunicator(const RenderOptions& options) {
   return options.communicator ? *options.communicator : DefaultCommunicator();
 }
