@@ -21,6 +21,7 @@ umbra_add_test(core_test
     json_fields_test.cpp
     little_endian_test.cpp
     thread_count_test.cpp
+    communicator_test.cpp
     hostile_readers_test.cpp
     mutation_replay_test.cpp
     byte_mutations.cpp
