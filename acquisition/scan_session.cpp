@@ -1,5 +1,8 @@
 #include "acquisition/scan_session.h"
 
+#include <algorithm>
+#include <cmath>
+
 #include <fmt/format.h>
 
 #include <filesystem>
@@ -115,15 +118,23 @@ Status Session::Prepare() {
 Status Session::CheckPointsReachable() const {
   auto check = [](drivers::GalvoScanner& galvo, const std::vector<Eigen::Vector3d>& points,
                   const char* what) -> Status {
+    const drivers::GalvoLimits& l = galvo.limits();
+    int first = -1;
+    double widest_deg = 0;  // the largest mirror angle the plan needs
     for (size_t i = 0; i < points.size(); ++i) {
       const drivers::MirrorAngles a = galvo.geometry().WallToAngles(points[i]);
-      if (!galvo.limits().Contains(a))
-        return InvalidArgumentError(fmt::format(
-            "acquire: {} point {} ({:.3f}, {:.3f}, {:.3f}) m is outside the range of {}; shrink the plan's "
-            "wall_size_m or move the scanner",
-            what, i, points[i].x(), points[i].y(), points[i].z(), galvo.Describe()));
+      widest_deg = std::max({widest_deg, std::abs(a.x_deg), std::abs(a.y_deg)});
+      if (first < 0 && !l.Contains(a)) first = static_cast<int>(i);
     }
-    return Status::Ok();
+    if (first < 0) return Status::Ok();
+    const Eigen::Vector3d& p = points[first];
+    const drivers::MirrorAngles a = galvo.geometry().WallToAngles(p);
+    return InvalidArgumentError(fmt::format(
+        "{} point {} ({:.3f}, {:.3f}, {:.3f}) m needs mirror angles ({:.1f}, {:.1f})° but {} reaches x "
+        "{:.1f}..{:.1f}°, y {:.1f}..{:.1f}°; the plan needs ±{:.1f}°: raise the scanner's limit_deg (e.g. "
+        "--scanner \"sim,limit_deg={:.0f}\"), shrink the plan's wall_size_m or move the scanner",
+        what, first, p.x(), p.y(), p.z(), a.x_deg, a.y_deg, galvo.Describe(), l.x_min_deg, l.x_max_deg,
+        l.y_min_deg, l.y_max_deg, widest_deg, std::ceil(widest_deg + 0.5)));
   };
   if (plan_.mode == ScanMode::kConfocal || !options_.detection_scanner)
     return check(scanner_, geometry_.laser_points, "laser");

@@ -103,11 +103,15 @@ FitPlot InterArrivalPlot(const InterArrivalHistogram& h, const InterArrivalFitSu
 }
 
 Result<CalibrationPart> CalibrateFromGaps(const CalibrateOptions& o) {
+  ProgressCounter steps(o.progress, "read, histogram, fit", 3);
   UMBRA_ASSIGN_OR_RETURN(const DetectionTimes d, ReadT2DetectionTimes(o.input, o.channel));
+  steps.Add();
   UMBRA_ASSIGN_OR_RETURN(const InterArrivalHistogram h, InterArrivalOf(d, o.input));
+  steps.Add();
   InterArrivalFitOptions fit_options;
   fit_options.max_reduced_chi2 = o.max_reduced_chi2;
   UMBRA_ASSIGN_OR_RETURN(const InterArrivalFitSummary fit, FitInterArrival(h, fit_options, o.input));
+  steps.Add();
   CalibrationPart part;
   switch (o.kind) {
     case CalibrationKind::kDeadTime:
@@ -132,10 +136,13 @@ Result<CalibrationPart> CalibrateFromGaps(const CalibrateOptions& o) {
 }
 
 Result<CalibrationPart> CalibrateIrf(const CalibrateOptions& o) {
+  ProgressCounter steps(o.progress, "read, fit", 2);
   UMBRA_ASSIGN_OR_RETURN(const MeasuredHistogram h, ReadIrfHistogram(o.input));
+  steps.Add();
   IrfFitOptions fit_options;
   fit_options.model = o.irf_model;
   auto fit = FitIrf(h.times_ps, h.counts, fit_options);
+  steps.Add();
   if (!fit.ok()) return Status(fit.status().code(), o.input + ": " + fit.status().message());
   CalibrationPart part;
   part.sensor_model["irf"] = IrfJson(fit->irf);

@@ -17,6 +17,7 @@
 #include <string>
 
 #include "calibration/fit_plot.h"
+#include "core/progress_callback.h"
 #include "core/sensor_model.h"
 #include "core/status.h"
 
@@ -33,6 +34,7 @@ struct CalibrateOptions {
   IrfModel irf_model = IrfModel::kEmg;  // kind irf
   int channel = -1;                     // T2 kinds: -1 = the channel with the most photons
   double max_reduced_chi2 = 3.0;        // T2 kinds: the steady-light check (InterArrivalFitOptions)
+  ProgressCallback progress;            // the steps done (reading the recording, fitting)
   Status Validate() const;
 };
 

@@ -8,13 +8,15 @@
 
 namespace umbra::recon {
 
-Volume Backproject(const PreparedCapture& prep, const Bounds& bounds, int nx, int ny, int nz, int threads) {
+Volume Backproject(const PreparedCapture& prep, const Bounds& bounds, int nx, int ny, int nz, int threads,
+                   const ProgressCallback& progress) {
   Volume vol = Volume::Zeros(bounds, nx, ny, nz);
   SumOverEllipsoids<float>(
       prep, vol, threads, [&](int m) { return prep.histogram(m); },
       [&](int ix, int iy, const std::vector<float>& acc) {
         std::copy(acc.begin(), acc.end(), &vol.values[vol.index(ix, iy, 0)]);
-      });
+      },
+      progress, "backprojection");
   return vol;
 }
 
@@ -107,7 +109,7 @@ Result<Volume> BackprojectionMethod::Reconstruct(const Capture& capture, const R
     params = {{"voxels", {vol.nx, vol.ny, vol.nz}},
               {"algorithm", "light-cone convolution (confocal planar)"}};
   } else {
-    vol = Backproject(prep, bounds, n, n, n, threads);
+    vol = Backproject(prep, bounds, n, n, n, threads, options.progress);
     if (summary) summary->AddTiming("backprojection", timer.Lap());
     if (filtered_) FilterLaplacianZ(&vol, options.log_sigma_voxels, threads);
     params = {{"voxels", {n, n, n}}, {"algorithm", "direct ellipsoidal summation"}};

@@ -26,6 +26,7 @@ Result<Volume> FkMethod::Reconstruct(const Capture& capture, const ReconOptions&
   const int threads = run.threads;
   StageTimer& timer = run.timer;
   const double t_prep = timer.Lap();
+  ProgressCounter stages(options.progress, "fk", 4);  // setup, fft, stolt, inverse fft
 
   const int nx = cube.nx, ny = cube.ny, m = cube.bins;
   const int px = 2 * nx, py = 2 * ny, pm = 2 * m;
@@ -45,6 +46,7 @@ Result<Volume> FkMethod::Reconstruct(const Capture& capture, const ReconOptions&
     c->full = FftwBuffer<cfloat>(FftPlan::RealSize(dims));
   }
   const double t_setup = timer.Lap();
+  stages.Add();
 
   // Amplitude with the t^2 radiometric correction, zero-padded.
   c->real.Zero();
@@ -60,6 +62,7 @@ Result<Volume> FkMethod::Reconstruct(const Capture& capture, const ReconOptions&
     }
   c->forward->Execute(c->real.data(), c->half.data());
   const double t_fft = timer.Lap();
+  stages.Add();
 
   // Stolt interpolation. Normalised frequencies: kx/nx, ky/ny, kz/m; f_n = sqrt(cx^2 kx_n^2 + cy^2 ky_n^2
   // + kz_n^2) with cx = dp / (2 dx) (depth frequency per kz index is 1 / (m dp), per kx index 1 / (2 nx dx)).
@@ -85,8 +88,10 @@ Result<Volume> FkMethod::Reconstruct(const Capture& capture, const ReconOptions&
       }
     }
   const double t_stolt = timer.Lap();
+  stages.Add();
   c->backward->Execute(c->full.data(), c->full.data());
   const double t_ifft = timer.Lap();
+  stages.Add();
 
   int ix0, iy0, iz0;
   Volume vol = CubeVolume(cube, run.bounds(options), &ix0, &iy0, &iz0);

@@ -154,6 +154,7 @@ Result<Volume> LctMethod::Reconstruct(const Capture& capture, const ReconOptions
 Result<Volume> LctMethod::ReconstructCube(const ConfocalCube& cube, const ReconOptions& options, int threads,
                                           ReconSummary* summary) {
   StageTimer timer;
+  ProgressCounter stages(options.progress, "lct", 4);  // setup, resample, fft, resample back
 
   const int nx = cube.nx, ny = cube.ny, m = cube.bins;
   const int px = 2 * nx, py = 2 * ny, pm = 2 * m;
@@ -205,6 +206,7 @@ Result<Volume> LctMethod::ReconstructCube(const ConfocalCube& cube, const ReconO
     c->ax = ax, c->ay = ay, c->snr = snr;
   }
   const double t_setup = timer.Lap();
+  stages.Add();
 
   // Radiometry and resampling into the padded array.
   const int power = filter_ == Filter::kAdjoint ? 0 : options.retroreflective ? 2 : 4;
@@ -226,12 +228,14 @@ Result<Volume> LctMethod::ReconstructCube(const ConfocalCube& cube, const ReconO
       std::fill(out + m, out + pm, 0.0f);
     }
   const double t_resample = timer.Lap();
+  stages.Add();
 
   c->transform->Forward(c->real.data(), c->spectrum.data());
 #pragma omp parallel for schedule(static) num_threads(threads)
   for (long i = 0; i < static_cast<long>(ncomplex); ++i) c->spectrum[i] *= c->inverse[i];
   c->transform->Inverse(c->spectrum.data(), c->real.data());
   const double t_fft = timer.Lap();
+  stages.Add();
 
   // Back from v to t with the transpose of the operator; positive part.
   int ix0, iy0, iz0;
@@ -249,6 +253,7 @@ Result<Volume> LctMethod::ReconstructCube(const ConfocalCube& cube, const ReconO
       }
     }
   const double t_back = timer.Lap();
+  stages.Add();
 
   if (summary) {
     summary->AddTiming("setup", t_setup);

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "core/capture.h"
+#include "core/progress_callback.h"
 #include "core/status.h"
 #include "core/volume.h"
 
@@ -39,6 +40,9 @@ struct ReconOptions {
   // Gaussian-windowed virtual pulse (its +-3 sigma spans `cycles` wavelengths).
   double wavelength_m = 0.0;
   double cycles = 4.0;
+
+  // Reports the method's long stages as they advance (core/progress_callback.h); empty: silent.
+  ProgressCallback progress;
 
   // Limits Validate applies: memory (bp/fbp hold voxels^3 floats), threads, the LoG kernel's extent.
   static constexpr int kMaxVoxels = 1024;

@@ -67,7 +67,8 @@ Status FilterAll(const float* hist, int n, int bins, double dp, const PhasorPuls
 
 // Fast RSD for a confocal cube (Liu et al. 2020).
 Status ConfocalRsd(const ConfocalCube& cube, const PhasorPulse& pulse, const std::vector<double>& zs, int ix0,
-                   int iy0, int threads, Volume* vol, nlohmann::json* used) {
+                   int iy0, int threads, const ProgressCallback& progress, Volume* vol,
+                   nlohmann::json* used) {
   const int nx = cube.nx, ny = cube.ny, bins = cube.bins;
   const double dp = cube.bin_width_m;
   const int tp = PaddedLength(bins, dp, pulse);
@@ -110,6 +111,7 @@ Status ConfocalRsd(const ConfocalCube& cube, const PhasorPulse& pulse, const std
   // Per depth plane: sum over frequencies of field x RSD kernel, in the lateral spectral domain.
   const int nz = static_cast<int>(zs.size());
   const float norm = 1.0f / static_cast<float>(plane * tp);
+  ProgressCounter planes_done(progress, "propagation", nz);
 #pragma omp parallel num_threads(threads)
   {
     FftwBuffer<cfloat> kernel(plane), acc(plane), cur(plane), step(plane);
@@ -142,6 +144,7 @@ Status ConfocalRsd(const ConfocalCube& cube, const PhasorPulse& pulse, const std
       for (int ix = 0; ix < vol->nx; ++ix)
         for (int iy = 0; iy < vol->ny; ++iy)
           vol->at(ix, iy, iz) = std::abs(acc[static_cast<size_t>(ix + ix0) * py + iy + iy0]) * norm;
+      planes_done.Add();
     }
   }
   (*used)["propagator"] = "rsd_fft_confocal";
@@ -151,8 +154,8 @@ Status ConfocalRsd(const ConfocalCube& cube, const PhasorPulse& pulse, const std
 }
 
 // Time-domain RSD by direct summation over the (laser, sensor) pairs: any geometry.
-Status PairRsd(const PreparedCapture& prep, const PhasorPulse& pulse, int threads, Volume* vol,
-               nlohmann::json* used) {
+Status PairRsd(const PreparedCapture& prep, const PhasorPulse& pulse, int threads,
+               const ProgressCallback& progress, Volume* vol, nlohmann::json* used) {
   const int n = prep.num_measurements(), bins = prep.time.bins;
   std::vector<cfloat> field;
   UMBRA_RETURN_IF_ERROR(
@@ -161,7 +164,8 @@ Status PairRsd(const PreparedCapture& prep, const PhasorPulse& pulse, int thread
       prep, *vol, threads, [&](int m) { return field.data() + static_cast<size_t>(m) * bins; },
       [&](int ix, int iy, const std::vector<cfloat>& acc) {
         for (int iz = 0; iz < vol->nz; ++iz) vol->at(ix, iy, iz) = std::abs(acc[iz]);
-      });
+      },
+      progress, "propagation");
   (*used)["propagator"] = "rsd_direct_pairs";
   return Status::Ok();
 }
@@ -209,11 +213,11 @@ Result<Volume> PhasorMethod::Reconstruct(const Capture& capture, const ReconOpti
     vol.nz = nz;
     vol.z = planes.z;
     vol.values.assign(static_cast<size_t>(vol.nx) * vol.ny * nz, 0.0f);
-    UMBRA_RETURN_IF_ERROR(ConfocalRsd(*cube, pulse, vol.z, ix0, iy0, threads, &vol, &used));
+    UMBRA_RETURN_IF_ERROR(ConfocalRsd(*cube, pulse, vol.z, ix0, iy0, threads, options.progress, &vol, &used));
   } else {
     const int nxy = options.voxels > 0 ? options.voxels : 64;
     vol = Volume::Zeros(bounds, nxy, nxy, nz);
-    UMBRA_RETURN_IF_ERROR(PairRsd(prep, pulse, threads, &vol, &used));
+    UMBRA_RETURN_IF_ERROR(PairRsd(prep, pulse, threads, options.progress, &vol, &used));
   }
   const double t_rsd = timer.Lap();
   if (summary) {

@@ -9,9 +9,9 @@ out="${1:-$root/out/demo}"
 umbra="${UMBRA_BUILD_DIR:-$root/build}/tools/umbra"
 mkdir -p "$out"
 "$umbra" simulate --scene builtin:T --depth 0.6 --scene-size 0.5 --confocal --grid 32x32 --wall-size 1.0 \
-  --bins 512 --bin-width-ps 16 --photons 20000 --seed 1 --out "$out/capture.h5" --streak-png "$out/streak.png"
+  --bins 512 --bin-width-ps 16 --photons 20000 --seed 1 --out "$out/capture.h5" --streak-png "$out/streak.png" --force
 "$umbra" info "$out/capture.h5"
-"$umbra" reconstruct --method lct --in "$out/capture.h5" --out "$out/recon"
+"$umbra" reconstruct --method lct --in "$out/capture.h5" --out "$out/recon" --force
 echo
 echo "outputs in $out:"
 find "$out" -type f | sort | sed 's/^/  /'

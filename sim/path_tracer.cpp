@@ -94,6 +94,7 @@ Status PathTraceTransients(const Mesh& mesh, const PathTracerOptions& options, C
   const std::int64_t n = options.samples_per_laser_point;
   const std::int64_t blocks = (n + kBlock - 1) / kBlock;
   std::int64_t shadow_rays = 0;
+  ProgressCounter blocks_done(options.progress, "path tracing", static_cast<long>(blocks * by_laser.size()));
 
   for (size_t li = 0; li < by_laser.size(); ++li) {
     const std::vector<int>& ms = by_laser[li];
@@ -172,6 +173,7 @@ Status PathTraceTransients(const Mesh& mesh, const PathTracerOptions& options, C
             wi = -dir;
           }
         }
+        blocks_done.Add();
       }
       for (int w = 0; w < in_wave; ++w) {
         for (int k = 0; k < nms; ++k)

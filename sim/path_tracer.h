@@ -12,6 +12,7 @@
 
 #include "core/capture.h"
 #include "core/mesh.h"
+#include "core/progress_callback.h"
 #include "core/status.h"
 
 namespace umbra::sim {
@@ -20,7 +21,8 @@ struct PathTracerOptions {
   int max_bounces = 3;  // counting the two wall bounces: 3 = one bounce in the scene
   std::int64_t samples_per_laser_point = 1 << 20;  // subpaths started at each laser point
   std::uint64_t seed = 0;
-  int threads = 0;  // 0 = all
+  int threads = 0;            // 0 = all
+  ProgressCallback progress;  // blocks of subpaths traced, as the stage "path tracing"
   Status Validate() const;
 };
 

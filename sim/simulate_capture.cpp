@@ -112,6 +112,7 @@ Result<Capture> SimulateCapture(const SimulateOptions& options, SimulateSummary*
     po.max_bounces = options.bounces;
     po.samples_per_laser_point = options.samples;
     po.seed = options.seed;
+    po.progress = options.progress;
     PathTracerSummary ps;
     UMBRA_RETURN_IF_ERROR(PathTraceTransients(mesh, po, &capture, &ps));
     render_info = {{"renderer", "path_tracer"},

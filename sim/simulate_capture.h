@@ -13,6 +13,7 @@
 
 #include "core/capture.h"
 #include "core/mesh.h"
+#include "core/progress_callback.h"
 #include "core/scan_geometry.h"
 #include "core/sensor_model.h"
 #include "core/status.h"
@@ -42,6 +43,7 @@ struct SimulateOptions {
   std::int64_t samples = 1 << 20;  // path tracer: subpaths per laser point
   // Path tracer: at most this many subpaths in all (samples x laser points); raise it for a long render.
   std::int64_t max_subpaths = std::int64_t{1} << 32;
+  ProgressCallback progress;  // the path tracer's progress (the fast renderer takes well under a second)
   // Ranges, then the work the scan implies (histogram values, subpaths, the sensor model's period in bins),
   // checked before anything is allocated or rendered. Messages name the CLI's options.
   Status Validate() const;

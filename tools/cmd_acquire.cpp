@@ -26,7 +26,16 @@ class AcquireCommand : public Command {
     sub.add_option("--tagger", tagger_,
                    "time tagger connection string (sim:scene=..., usb:..., picoquant:...)")
         ->required();
-    sub.add_option("--plan", plan_path_, "scan plan JSON")->required();
+    sub.description(
+        "Run a scan: point the galvo at every wall point of the plan, record the tagger and write the "
+        "capture "
+        "(a journal keeps every finished point; --resume continues).\n"
+        "Scan plan keys (JSON object; examples/plan.json): mode (\"confocal\" | \"nonconfocal\"), grid [N, "
+        "M], wall_size_m, order (\"serpentine\" | \"raster\"), dwell_s or photons_per_point, bins, "
+        "bin_width_ps; optional: laser_grid [N, M] (non-confocal), repeats, region_of_interest, points_from "
+        "(\"marker\" | \"dwell\" | \"photons\"), marker_mask, channel, window_start_ps "
+        "(docs/acquisition.md)");
+    sub.add_option("--plan", plan_path_, "scan plan JSON (keys above)")->required();
     sub.add_option("--detect-scanner", detect_scanner_,
                    "non-confocal plans: the galvo that points the SPAD (sim,role=detect; serial:...)");
     sub.add_option("--out", options_.out_path, "native HDF5 capture to write")->required();
@@ -89,7 +98,7 @@ class AcquireCommand : public Command {
     options_.cancel = &g_interrupted;
     std::signal(SIGINT, OnInterrupt);
 
-    Progress progress("acquire", plan.num_steps(), flags.quiet);
+    Progress progress("acquire", plan.num_steps(), flags.progress_silenced());
     auto summary = acquisition::RunScanSession(
         *scanner, *tagger, plan, options_, *context.GetClock(), [&](const acquisition::ScanProgress& p) {
           progress.Update(p.steps_done, fmt::format("{:.3g} counts/s", p.count_rate_hz));

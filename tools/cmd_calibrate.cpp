@@ -1,10 +1,11 @@
 // `umbra calibrate --kind K --in REC --out cal.json [--plot fit.png]`: estimates one part of the sensor
 // model (calibration/calibrate.h lists what each kind needs and sets) and merges it into cal.json
-// ({"sensor_model", "uncertainty"} with the keys of DESIGN.md section 6), written atomically.
+// ({"sensor_model", "uncertainty"} with the keys of docs/contracts.md), written atomically.
 #include <filesystem>
 
 #include "calibration/calibrate.h"
 #include "tools/command.h"
+#include "tools/progress.h"
 
 namespace umbra::tools {
 namespace {
@@ -29,6 +30,7 @@ class CalibrateCommand : public Command {
            "--max-reduced-chi2", options_.max_reduced_chi2,
            "T2 kinds: largest reduced chi^2 of the inter-arrival fit accepted as steady light (default 3)")
         ->check(CLI::PositiveNumber);
+    AddForceFlag(sub, &force_);
   }
 
   Status Run(const CommonFlags& flags) override {
@@ -43,6 +45,8 @@ class CalibrateCommand : public Command {
       if (!out.empty() && !dir.empty() && !std::filesystem::is_directory(dir, ec))
         return NotFoundError(out + ": folder '" + dir.string() + "' does not exist");
     }
+    // cal.json is merged into (each kind replaces its own keys), the plot is replaced only with --force.
+    UMBRA_RETURN_IF_ERROR(CheckNotOverwriting({{plot_, "--plot"}}, force_));
     if (!plot_.empty() && options_.kind == calibration::CalibrationKind::kGain)
       return InvalidArgumentError(
           "--plot: the gain calibration has no fit to draw (it is a ratio of counts)");
@@ -50,6 +54,8 @@ class CalibrateCommand : public Command {
       return InvalidArgumentError("--plot: the galvo calibration reports its residuals, it draws no plot");
     UMBRA_ASSIGN_OR_RETURN(const calibration::CalibrationState state,
                            calibration::ReadCalibrationState(output_));
+    StageProgress progress("calibrate " + kind_, flags.progress_silenced());
+    options_.progress = progress.Callback();
     UMBRA_ASSIGN_OR_RETURN(const calibration::CalibrationPart part,
                            calibration::Calibrate(options_, state.model, state.calibrations.contains("irf")));
     if (!plot_.empty() && part.plot) UMBRA_RETURN_IF_ERROR(calibration::WriteFitPlot(plot_, *part.plot));
@@ -69,6 +75,7 @@ class CalibrateCommand : public Command {
 
  private:
   std::string kind_, output_, plot_, irf_model_ = "emg";
+  bool force_ = false;
   calibration::CalibrateOptions options_;
 };
 

@@ -1,5 +1,5 @@
 // `umbra convert IN OUT`: any supported capture (or a PTU photon stream with its scan plan) into the
-// native HDF5 (DESIGN.md sections 3 and 4), or with --tal-only into a file tal's reader accepts.
+// native HDF5 (docs/contracts.md), or with --tal-only into a file tal's reader accepts.
 #include <fmt/format.h>
 
 #include <filesystem>
@@ -37,6 +37,7 @@ class ConvertCommand : public Command {
     sub.add_flag("--tal-only", write_options_.tal_only,
                  "write only tal's datasets (no /umbra group) so tal's Python reader opens the file; drops "
                  "Umbra's extras (docs/formats.md)");
+    AddForceFlag(sub, &force_);
   }
 
   Status Run(const CommonFlags& flags) override {
@@ -44,6 +45,7 @@ class ConvertCommand : public Command {
     std::vector<NamedPath> inputs = {{plan_, "--plan"}};
     for (const std::string& f : CaptureInputFiles(input_)) inputs.push_back({f, "input"});
     UMBRA_RETURN_IF_ERROR(CheckOutputPaths(inputs, {{output_, "output"}}));
+    UMBRA_RETURN_IF_ERROR(CheckNotOverwriting({{output_, "output"}}, force_));
     const std::filesystem::path out_dir = std::filesystem::path(output_).parent_path();
     std::error_code ec;
     if (!out_dir.empty() && !std::filesystem::is_directory(out_dir, ec))
@@ -90,6 +92,7 @@ class ConvertCommand : public Command {
   }
 
   std::string input_, output_, plan_, calibration_;
+  bool force_ = false;
   CaptureReadOptions read_options_;
   WriteCaptureOptions write_options_;
 };

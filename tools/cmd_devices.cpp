@@ -22,7 +22,7 @@ class DevicesCommand : public Command {
   Status Run(const CommonFlags& flags) override {
     const drivers::MachineScan scan = drivers::ScanMachine();
     const nlohmann::json j = drivers::DevicesToJson(scan, all_usb_);
-    if (flags.json) {
+    if (flags.json || flags.quiet) {
       PrintSummary(j, flags);
       return Status::Ok();
     }

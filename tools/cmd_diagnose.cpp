@@ -12,6 +12,7 @@
 #include "recon/diagnose/reduce_capture.h"
 #include "recon/diagnose/report_files.h"
 #include "tools/command.h"
+#include "tools/progress.h"
 
 namespace umbra::tools {
 namespace {
@@ -38,9 +39,11 @@ class DiagnoseCommand : public Command {
     sub.add_option("--first-bin", reduce_.first_bin,
                    "drop the bins before this one (input bins), e.g. the direct wall return (0)");
     sub.add_flag("--visibility", options_.accuracy.visibility, "render with self-occlusion (Embree)");
+    AddForceFlag(sub, &force_);
   }
 
   Status Run(const CommonFlags& flags) override {
+    UMBRA_RETURN_IF_ERROR(CheckNotOverwriting({{out_, "--out"}}, force_));
     const std::string mesh_path = scene_.empty() ? recon_ + "/surface.ply" : scene_;
     if (!recon_.empty() && !std::filesystem::exists(mesh_path))
       return NotFoundError(fmt::format("{}: no surface.ply in the reconstruction folder", recon_));
@@ -50,6 +53,8 @@ class DiagnoseCommand : public Command {
     const Capture& capture = *reduced;
     UMBRA_ASSIGN_OR_RETURN(const Mesh mesh, ReadMesh(mesh_path));
     if (mesh.num_faces() == 0) return FormatError(fmt::format("{}: the mesh has no faces", mesh_path));
+    StageProgress progress("diagnose", flags.progress_silenced());
+    options_.progress = progress.Callback();
     auto summary = recon::diagnose::Diagnose(capture, mesh, options_);
     if (!summary.ok()) return summary.status().WithContext(in_);
     const nlohmann::json inputs = {{"capture", in_},
@@ -69,6 +74,7 @@ class DiagnoseCommand : public Command {
 
  private:
   std::string in_, scene_, recon_, out_;
+  bool force_ = false;
   recon::diagnose::DiagnoseOptions options_;
   recon::diagnose::ReduceOptions reduce_;
 };

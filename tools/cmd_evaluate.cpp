@@ -27,6 +27,7 @@ class EvaluateCommand : public Command {
     sub.add_option("--error-map", error_map_,
                    "error map PNG (default: beside --out, else RECON/error_map.png)");
     sub.add_option("--max-error", max_error_m_, "depth error drawn black in the map, metres (0.05)");
+    AddForceFlag(sub, &force_);
   }
 
   Status Run(const CommonFlags& flags) override {
@@ -38,6 +39,7 @@ class EvaluateCommand : public Command {
     for (const std::string& name : recon::ReconstructionFileNames())
       inputs.push_back({recon_ + "/" + name, name + " of --recon"});
     UMBRA_RETURN_IF_ERROR(CheckOutputPaths(inputs, {{out_, "--out"}, {map_path, "--error-map"}}));
+    UMBRA_RETURN_IF_ERROR(CheckNotOverwriting({{out_, "--out"}, {map_path, "--error-map"}}, force_));
     UMBRA_ASSIGN_OR_RETURN(recon::ReconstructionFiles files, recon::ReadReconstruction(recon_));
     UMBRA_ASSIGN_OR_RETURN(Mesh mesh, ReadMesh(truth_));
     if (mesh.num_faces() == 0) return FormatError(fmt::format("{}: the mesh has no faces", truth_));
@@ -69,6 +71,7 @@ class EvaluateCommand : public Command {
  private:
   std::string recon_, truth_, out_, error_map_;
   double max_error_m_ = 0.05;
+  bool force_ = false;
 };
 
 }  // namespace

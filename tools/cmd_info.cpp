@@ -1,4 +1,4 @@
-// `umbra info FILE...`: what a capture, PTU, mesh, volume or EXR image holds (DESIGN.md section 4).
+// `umbra info FILE...`: what a capture, PTU, mesh, volume or EXR image holds (docs/contracts.md).
 #include <algorithm>
 #include <cctype>
 #include <cmath>
@@ -12,8 +12,10 @@
 #include "core/exr_io.h"
 #include "core/file_head.h"
 #include "core/file_paths.h"
+#include "core/json_io.h"
 #include "core/mesh_io.h"
 #include "core/volume_io.h"
+#include "recon/outputs.h"
 #include "recon/preprocess.h"
 #include "tools/command.h"
 
@@ -69,9 +71,37 @@ Result<nlohmann::json> DescribeExr(const std::string& path) {
   return j;
 }
 
+// A folder of `umbra reconstruct` (report.json beside volume.h5): the method, the volume's shape and extent,
+// the surface found and the keys report.json holds.
+Result<nlohmann::json> DescribeReconstruction(const std::string& dir) {
+  UMBRA_ASSIGN_OR_RETURN(const nlohmann::json report, ReadJsonFile(dir + "/report.json"));
+  UMBRA_ASSIGN_OR_RETURN(nlohmann::json volume, DescribeVolume(dir + "/volume.h5"));
+  volume.erase("format");
+  nlohmann::json keys = nlohmann::json::array();
+  for (const auto& [key, value] : report.items()) keys.push_back(key);
+  nlohmann::json files = nlohmann::json::array();
+  for (const std::string& name : recon::ReconstructionFileNames())
+    if (fs::exists(dir + "/" + name)) files.push_back(name);
+  nlohmann::json j = {{"format", "reconstruction"},
+                      {"method", report.value("method", "")},
+                      {"input", report.value("input", "")},
+                      {"volume", volume},
+                      {"depth_range_m", volume["z_m"]},
+                      {"files", files},
+                      {"report_keys", keys}};
+  if (report.contains("surface") && report["surface"].contains("surface_pixels"))
+    j["surface_pixels"] = report["surface"]["surface_pixels"];
+  if (report.contains("timings_s") && report["timings_s"].contains("total"))
+    j["reconstruct_s"] = report["timings_s"]["total"];
+  return j;
+}
+
 Result<nlohmann::json> Describe(const std::string& path) {
   std::error_code ec;
   if (!fs::exists(path, ec)) return NotFoundError(path + ": file not found");
+  if (fs::is_directory(path, ec) && fs::exists(path + "/report.json", ec) &&
+      fs::exists(path + "/volume.h5", ec))
+    return DescribeReconstruction(path);
   if (!fs::is_directory(path, ec)) {
     UMBRA_RETURN_IF_ERROR(CheckRegularFile(path));
     if (fs::file_size(path, ec) == 0) return FormatError(path + ": file is empty");
@@ -101,7 +131,8 @@ class InfoCommand : public Command {
  public:
   void Setup(CLI::App& sub) override {
     sub.add_option("files", files_,
-                   "captures (.h5, .mat, galvo folder), PTU, meshes (.ply, .obj), volume.h5, .exr")
+                   "captures (.h5, .mat, galvo folder), PTU, meshes (.ply, .obj), volume.h5, .exr, a "
+                   "reconstruction folder (umbra reconstruct --out)")
         ->required();
   }
   Status Run(const CommonFlags& flags) override {
@@ -112,15 +143,10 @@ class InfoCommand : public Command {
       entry.update(summary);
       all.push_back(entry);
     }
-    if (all.size() == 1) {
-      PrintSummary(all[0], flags);
-    } else if (flags.json) {
-      std::printf("%s\n", all.dump(2).c_str());
-    } else {
-      for (size_t i = 0; i < all.size(); ++i) {
-        if (i > 0) std::printf("\n");
-        PrintSummary(all[i], flags);
-      }
+    // One JSON object per line and file (JSON Lines); as text, a blank line between files.
+    for (size_t i = 0; i < all.size(); ++i) {
+      if (i > 0 && !flags.json && !flags.quiet) std::printf("\n");
+      PrintSummary(all[i], flags);
     }
     return Status::Ok();
   }

@@ -1,5 +1,5 @@
 // `umbra reconstruct --method bp|fbp|lct|fk|phasor|synthesis --in C.h5 --out DIR [--volume ... --voxels N]`:
-// runs one reconstruction method and writes the files of DESIGN.md section 3.
+// runs one reconstruction method and writes the files of docs/contracts.md.
 #include <fmt/format.h>
 
 #include <chrono>
@@ -13,6 +13,7 @@
 #include "recon/synthesis/synthesis_method.h"
 #include "tools/command.h"
 #include "tools/option_checks.h"
+#include "tools/progress.h"
 
 namespace umbra::tools {
 namespace {
@@ -39,15 +40,26 @@ class ReconstructCommand : public Command {
  public:
   void Setup(CLI::App& sub) override {
     sub.description(
-        "Reconstruct the hidden scene of a capture; writes volume.h5, surface.ply, depth.exr, "
-        "depth.png, mip.png and report.json into --out");
-    sub.add_option("--method", method_, "bp | fbp | lct | fk | phasor | synthesis")->required();
+        "Reconstruct the hidden scene of a capture; writes volume.h5, surface.ply, depth.exr, depth.png, "
+        "mip.png and report.json into --out.\n"
+        "Which method for which capture:\n"
+        "  confocal scan of a planar wall (laser = sensor point, a regular grid): lct (fast, the default "
+        "choice), fk (fast, sharper on specular scenes), phasor (robust to noise), bp/fbp (any grid)\n"
+        "  non-confocal capture (separate laser and sensor points, e.g. a galvo scan) or a wall that is not "
+        "planar or not a regular grid: phasor or fbp (bp: unfiltered); lct and fk need a confocal grid\n"
+        "  synthesis (any capture): fits a surface whose rendering matches the histograms; slow, the most "
+        "accurate depths (docs/synthesis.md)\n"
+        "Example: umbra reconstruct --method lct --in capture.h5 --out recon --downsample 4");
+    sub.add_option("--method", method_, "bp | fbp | lct | fk | phasor | synthesis (see above)")
+        ->required()
+        ->check(CLI::IsMember(recon::MethodNames()));
     sub.add_option("--in", in_, "capture (native HDF5, tal, Zaragoza, LCT .mat, phasor .mat, galvo folder)")
         ->required();
     sub.add_option("--out", out_, "output folder")->required();
     sub.add_option("--volume", volume_,
                    "xmin,xmax,ymin,ymax,zmin,zmax in metres (default: the scanned wall "
-                   "area and the depths the time axis reaches)");
+                   "area and the depths the time axis reaches)")
+        ->check(ParsedBy(ParseBounds, "XMIN,XMAX,YMIN,YMAX,ZMIN,ZMAX"));
     sub.add_option("--voxels", options_.voxels, "voxels per axis for bp/fbp, depth planes for phasor (64)")
         ->check(CLI::Range(1, recon::ReconOptions::kMaxVoxels));
     sub.add_option("--downsample", options_.downsample, "sum this many time bins first (1)");
@@ -95,6 +107,7 @@ class ReconstructCommand : public Command {
     sub.add_option("--bin-width-ps", read_.bin_width_ps,
                    "bin width for files that do not store it (LCT .mat: 4)");
     sub.add_option("--length-unit", read_.length_unit, "phasor .mat positions: m or cm (detected)");
+    AddForceFlag(sub, &force_);
   }
 
   Status Run(const CommonFlags& flags) override {
@@ -115,6 +128,7 @@ class ReconstructCommand : public Command {
     for (const std::string& name : recon::ReconstructionFileNames())
       outputs.push_back({out_ + "/" + name, name + " in --out"});
     UMBRA_RETURN_IF_ERROR(CheckOutputPaths(inputs, outputs));
+    UMBRA_RETURN_IF_ERROR(CheckNotOverwriting({{out_, "--out"}}, force_));
     UMBRA_RETURN_IF_ERROR(surface_.Validate());
     UMBRA_ASSIGN_OR_RETURN(auto method, recon::MakeMethod(method_));
     if (auto* synthesis = dynamic_cast<recon::synthesis::SynthesisMethod*>(method.get())) {
@@ -124,6 +138,8 @@ class ReconstructCommand : public Command {
     auto capture = ReadCapture(in_, read_);
     if (!capture.ok()) return capture.status();
     const double t_read = seconds();
+    StageProgress progress("reconstruct " + method_, flags.progress_silenced());
+    options_.progress = progress.Callback();
     recon::ReconSummary summary;
     auto volume = method->Reconstruct(*capture, options_, &summary);
     if (!volume.ok()) return volume.status().WithContext(fmt::format("{}: {}", in_, method_));
@@ -159,7 +175,7 @@ class ReconstructCommand : public Command {
 
  private:
   std::string method_, in_, out_, volume_;
-  bool no_sensor_model_ = false, no_auto_gate_ = false;
+  bool no_sensor_model_ = false, no_auto_gate_ = false, force_ = false;
   CLI::Option* snr_ = nullptr;
   CLI::Option* noise_sigmas_ = nullptr;
   CLI::Option* min_neighbours_ = nullptr;

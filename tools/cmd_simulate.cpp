@@ -1,4 +1,4 @@
-// `umbra simulate`: render a capture of a hidden scene (DESIGN.md sections 4 and 6) with the fast
+// `umbra simulate`: render a capture of a hidden scene (docs/contracts.md) with the fast
 // three-bounce renderer (or the path tracer for --bounces > 3), scale it to --photons expected detected
 // photons per scan point, apply the sensor model and Poisson noise (unless --noiseless), and write the
 // native HDF5 plus a PNG streak image of one row. The pipeline is sim::SimulateCapture (shared with the
@@ -68,6 +68,10 @@ Image StreakImage(const Capture& c, int row) {
   return img;
 }
 
+CLI::Validator XyzOption(const char* flag) {
+  return ParsedBy([flag](const std::string& t) { return ParseVector(t, flag); }, "X,Y,Z");
+}
+
 class SimulateCommand : public Command {
  public:
   void Setup(CLI::App& sub) override {
@@ -77,9 +81,11 @@ class SimulateCommand : public Command {
                  "confocal scan: laser and sensor at the same wall points (default)");
     sub.add_option("--laser-grid", laser_grid_,
                    "non-confocal: every laser point of this NxM grid (over the same "
-                   "wall size) with every sensor point");
+                   "wall size) with every sensor point")
+        ->check(ParsedBy([](const std::string& t) { return ParseGrid(t, "--laser-grid"); }, "NxM"));
     sub.add_option("--grid", grid_, "sensor (and confocal) grid NxM; cell centres -S/2 + (i + 0.5) S/N")
-        ->default_val("32x32");
+        ->default_val("32x32")
+        ->check(ParsedBy([](const std::string& t) { return ParseGrid(t, "--grid"); }, "NxM"));
     sub.add_option("--wall-size", wall_size_m_, "side of the scanned wall square in metres")
         ->default_val(1.0);
     sub.add_option("--bins", bins_, "time bins per histogram")->default_val(512);
@@ -89,10 +95,14 @@ class SimulateCommand : public Command {
     sub.add_flag(
         "--include-wall-legs", wall_legs_,
         "the time axis includes the laser->wall and wall->sensor legs (from --laser-origin/--sensor-origin)");
-    sub.add_option("--laser-origin", laser_origin_, "laser position x,y,z in metres")->default_val("0,0,-1");
-    sub.add_option("--sensor-origin", sensor_origin_, "SPAD position x,y,z in metres")->default_val("0,0,-1");
+    sub.add_option("--laser-origin", laser_origin_, "laser position x,y,z in metres")
+        ->default_val("0,0,-1")
+        ->check(XyzOption("--laser-origin"));
+    sub.add_option("--sensor-origin", sensor_origin_, "SPAD position x,y,z in metres")
+        ->default_val("0,0,-1")
+        ->check(XyzOption("--sensor-origin"));
     sub.add_option("--sensor", sensor_path_,
-                   "sensor model JSON (DESIGN.md section 6); default: the standard model");
+                   "sensor model JSON (docs/contracts.md); default: the standard model");
     sub.add_option(
            "--photons", photons_,
            "expected detected signal photons per scan point, averaged over the scan points (scales the "
@@ -111,9 +121,13 @@ class SimulateCommand : public Command {
     sub.add_option("--scene-size", scene_options_.size_m, "extent of a built-in scene (m)")->default_val(0.5);
     sub.add_option("--tilt", scene_options_.tilt_deg, "rotation about the vertical axis (degrees)")
         ->default_val(0.0);
-    sub.add_option("--offset", offset_, "translation x,y,z of the scene (m)")->default_val("0,0,0");
+    sub.add_option("--offset", offset_, "translation x,y,z of the scene (m)")
+        ->default_val("0,0,0")
+        ->check(XyzOption("--offset"));
     sub.add_option("--albedo", albedo_, "albedo (built-ins; files too when given)");
-    sub.add_option("--brdf", brdf_, "lambertian | blinn_phong | ggx")->default_val("lambertian");
+    sub.add_option("--brdf", brdf_, "lambertian | blinn_phong | ggx")
+        ->default_val("lambertian")
+        ->check(ParsedBy(ParseBrdf, "BRDF"));
     sub.add_option("--specular", scene_options_.material.specular, "weight of the glossy lobe")
         ->default_val(0.0);
     sub.add_option("--shininess", scene_options_.material.shininess, "Blinn-Phong exponent")
@@ -134,6 +148,7 @@ class SimulateCommand : public Command {
     sub.add_option("--scene-out", scene_out_,
                    "also write the placed scene mesh (wall coordinates) as PLY: the ground truth for `umbra "
                    "evaluate`");
+    AddForceFlag(sub, &force_);
   }
 
   Status Run(const CommonFlags& flags) override {
@@ -160,6 +175,8 @@ class SimulateCommand : public Command {
     UMBRA_RETURN_IF_ERROR(CheckOutputPaths(
         {{scene_.rfind("builtin:", 0) == 0 ? "" : scene_, "--scene"}, {sensor_path_, "--sensor"}},
         {{out_, "--out"}, {png, "--streak-png"}, {scene_out_, "--scene-out"}}));
+    UMBRA_RETURN_IF_ERROR(
+        CheckNotOverwriting({{out_, "--out"}, {png, "--streak-png"}, {scene_out_, "--scene-out"}}, force_));
     SensorModel sensor = noiseless_ ? SensorModel::Ideal() : SensorModel{};
     if (!sensor_path_.empty()) {
       UMBRA_ASSIGN_OR_RETURN(sensor, ReadSensorModelFile(sensor_path_));
@@ -187,6 +204,8 @@ class SimulateCommand : public Command {
     options.samples = samples_;
     options.max_subpaths = max_subpaths_;
     UMBRA_RETURN_IF_ERROR(options.Validate());
+    StageProgress progress("simulate", flags.progress_silenced());
+    options.progress = progress.Callback();
     sim::SimulateSummary summary;
     UMBRA_ASSIGN_OR_RETURN(const Capture capture, sim::SimulateCapture(options, &summary));
     const Mesh& mesh = summary.scene;
@@ -264,7 +283,7 @@ class SimulateCommand : public Command {
 
   std::string scene_, grid_, laser_grid_, offset_, laser_origin_, sensor_origin_, sensor_path_, out_, brdf_,
       streak_png_, scene_out_;
-  bool confocal_ = false, wall_legs_ = false, noiseless_ = false, visibility_ = false;
+  bool confocal_ = false, wall_legs_ = false, noiseless_ = false, visibility_ = false, force_ = false;
   double wall_size_m_ = 1.0, bin_width_ps_ = 16.0, t_start_ps_ = 0.0, photons_ = 1e5;
   int bins_ = 512, bounces_ = 3;
   std::int64_t samples_ = 1 << 20;

@@ -6,15 +6,19 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
+#include "core/file_paths.h"
 #include "core/status.h"
 
 namespace umbra::tools {
 
-// Flags every command has (DESIGN.md section 4).
+// Flags every command has (docs/contracts.md).
 struct CommonFlags {
-  bool json = false;   // print the summary as JSON on stdout
-  bool quiet = false;  // no progress output
+  bool json = false;   // the summary as one JSON object per line on stdout (per input file); errors as JSON
+  bool quiet = false;  // nothing on stdout (unless --json) and no progress
+  // Progress on stderr is drawn only without --quiet and --json (and only on a terminal).
+  bool progress_silenced() const { return quiet || json; }
 };
 
 class Command {
@@ -36,7 +40,15 @@ std::unique_ptr<Command> MakeAcquireCommand();      // cmd_acquire.cpp
 std::unique_ptr<Command> MakeCalibrateCommand();    // cmd_calibrate.cpp
 std::unique_ptr<Command> MakeDiagnoseCommand();     // cmd_diagnose.cpp
 
-// Prints `summary` as JSON (flags.json) or as "key: value" lines.
+// Prints `summary` as one line of JSON (flags.json, full precision) or as "label: value unit" lines rounded
+// for reading; nothing with --quiet alone.
 void PrintSummary(const nlohmann::json& summary, const CommonFlags& flags);
+
+// The one overwrite policy (docs/contracts.md): every command that writes refuses an output that already
+// exists unless --force. Adds the --force flag to `sub`.
+void AddForceFlag(CLI::App& sub, bool* force);
+// InvalidArgument naming the option and the file when one of `outputs` exists and `force` is false; empty
+// paths are ignored.
+Status CheckNotOverwriting(const std::vector<NamedPath>& outputs, bool force);
 
 }  // namespace umbra::tools

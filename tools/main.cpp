@@ -1,5 +1,6 @@
-// `umbra`: one executable, subcommands (DESIGN.md section 4). Exit codes: 0 success, 1 failure with one
+// `umbra`: one executable, subcommands (docs/contracts.md). Exit codes: 0 success, 1 failure with one
 // message naming the file and the problem, 2 bad usage.
+#include <algorithm>
 #include <cstdio>
 #include <functional>
 #include <new>
@@ -7,6 +8,7 @@
 #include <vector>
 
 #include "core/version.h"
+#include "tools/cli_docs.h"
 #include "tools/command.h"
 
 namespace {
@@ -35,6 +37,18 @@ const std::vector<CommandEntry>& Commands() {
   return kCommands;
 }
 
+// The error as one line: "umbra CMD: message", or with --json {"error": ..., "command": ..., "exit_code":
+// ...}.
+int ReportError(bool json, const std::string& command, const std::string& message, int exit_code) {
+  if (json)
+    std::fprintf(
+        stderr, "%s\n",
+        nlohmann::json{{"error", message}, {"command", command}, {"exit_code", exit_code}}.dump().c_str());
+  else
+    std::fprintf(stderr, "umbra%s%s: %s\n", command.empty() ? "" : " ", command.c_str(), message.c_str());
+  return exit_code;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -50,18 +64,38 @@ int main(int argc, char** argv) {
   std::vector<Active> active;
   for (const CommandEntry& entry : Commands()) {
     CLI::App* sub = app.add_subcommand(entry.name, entry.description);
-    sub->add_flag("--json", flags.json, "print the summary as JSON on stdout");
-    sub->add_flag("-q,--quiet", flags.quiet, "no progress output");
+    sub->add_flag(
+        "--json", flags.json,
+        "the summary as one JSON object per line (per input file) on stdout; errors as JSON on stderr");
+    sub->add_flag("-q,--quiet", flags.quiet, "nothing on stdout (unless --json) and no progress");
     auto command = entry.make();
     command->Setup(*sub);
     active.push_back({sub, std::move(command)});
   }
 
+  // Hidden: the bash completion and the man page, generated from the options above (tools/cli_docs.h).
+  const std::vector<std::string> args(argv + 1, argv + argc);
+  if (args == std::vector<std::string>{"--completion", "bash"}) {
+    std::printf("%s", umbra::tools::BashCompletion(app).c_str());
+    return 0;
+  }
+  if (args == std::vector<std::string>{"--man"}) {
+    std::printf("%s", umbra::tools::ManPage(app, umbra::UmbraVersion()).c_str());
+    return 0;
+  }
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);
-    return code == 0 ? 0 : 2;
+    const bool json = std::find(args.begin(), args.end(), "--json") != args.end();
+    if (e.get_exit_code() == 0 || !json) {
+      const int code = app.exit(e);
+      return code == 0 ? 0 : 2;
+    }
+    std::string command;
+    for (CLI::App* sub : app.get_subcommands())
+      if (sub->parsed()) command = sub->get_name();
+    return ReportError(true, command, e.what(), 2);
   }
 
   for (Active& a : active) {
@@ -78,10 +112,7 @@ int main(int argc, char** argv) {
     } catch (const std::exception& e) {
       status = umbra::InternalError(e.what());
     }
-    if (!status.ok()) {
-      std::fprintf(stderr, "umbra %s: %s\n", a.sub->get_name().c_str(), status.message().c_str());
-      return 1;
-    }
+    if (!status.ok()) return ReportError(flags.json, a.sub->get_name(), status.message(), 1);
     return 0;
   }
   return 2;

@@ -32,4 +32,15 @@ inline CLI::Validator NonNegativeReal() {
       "NONNEGATIVE");
 }
 
+// An option whose text `parse` (text -> Result<T>) must accept: its error is a usage error (exit code 2).
+template <typename Parse>
+CLI::Validator ParsedBy(Parse parse, std::string name) {
+  return CLI::Validator(
+      [parse](std::string& text) -> std::string {
+        const auto parsed = parse(text);
+        return parsed.ok() ? "" : parsed.status().message();
+      },
+      std::move(name));
+}
+
 }  // namespace umbra::tools

@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <memory>
 
 namespace umbra::tools {
 
@@ -29,6 +30,23 @@ void Progress::Finish() {
   if (!enabled_ || finished_) return;
   finished_ = true;
   std::fprintf(stderr, "\n");
+}
+
+}  // namespace umbra::tools
+
+namespace umbra::tools {
+
+ProgressCallback StageProgress::Callback() {
+  if (quiet_) return {};
+  return [this](const std::string& stage, long done, long total) {
+    if (!current_ || stage != stage_ || total != total_) {
+      current_.reset();  // finishes the previous stage's line
+      stage_ = stage;
+      total_ = total;
+      current_ = std::make_unique<Progress>(label_ + ": " + stage, total, quiet_);
+    }
+    current_->Update(done);
+  };
 }
 
 }  // namespace umbra::tools

@@ -1,9 +1,12 @@
 // Progress on a terminal for long work: "label  123/456  27%  1.2e+03/s  ETA 0:12". Silent when stderr is
-// not a terminal or when --quiet was given.
+// not a terminal or when --quiet or --json was given.
 #pragma once
 
 #include <chrono>
+#include <memory>
 #include <string>
+
+#include "core/progress_callback.h"
 
 namespace umbra::tools {
 
@@ -22,6 +25,21 @@ class Progress {
   bool finished_ = false;
   std::chrono::steady_clock::time_point start_;
   std::chrono::steady_clock::time_point last_print_;
+};
+
+// Draws a library's ProgressCallback (core/progress_callback.h): one line per stage, "label: stage ...".
+class StageProgress {
+ public:
+  StageProgress(std::string label, bool quiet) : label_(std::move(label)), quiet_(quiet) {}
+  // The callback to put into the library's options; valid while this object lives.
+  ProgressCallback Callback();
+
+ private:
+  std::string label_;
+  bool quiet_;
+  std::string stage_;
+  long total_ = -1;
+  std::unique_ptr<Progress> current_;
 };
 
 }  // namespace umbra::tools

@@ -38,7 +38,7 @@ def main():
             py_read.append(t1 - t0)
             py_recon.append(t2 - t1)
             out = subprocess.run([a.umbra, "reconstruct", "--method", "lct", "--in", a.capture, "--out",
-                                  f"{tmp}/r", *FLAGS, "--json"], check=True, capture_output=True, text=True)
+                                  f"{tmp}/r", *FLAGS, "--json", "--force"], check=True, capture_output=True, text=True)
             report = json.loads((pathlib.Path(tmp) / "r" / "report.json").read_text())
             cli_read.append(report["timings_s"]["read"])
             cli_recon.append(json.loads(out.stdout)["reconstruct_s"])

@@ -9,8 +9,8 @@ for n in 32 64; do
   for m in lct fk phasor; do
     extra=()
     if [ "$m" = phasor ]; then extra=(--volume -0.4,0.4,-0.4,0.4,0.3,0.7 --voxels 64); fi
-    "$build/tools/umbra" reconstruct --method "$m" --in "$out/T_$n.h5" --out "$out/${m}_$n" "${extra[@]}" --quiet >/dev/null
-    "$build/tools/umbra" evaluate --recon "$out/${m}_$n" --truth "$out/T.ply" --out "$out/${m}_$n.json" --quiet >/dev/null
+    "$build/tools/umbra" reconstruct --method "$m" --in "$out/T_$n.h5" --out "$out/${m}_$n" "${extra[@]}" --quiet --force >/dev/null
+    "$build/tools/umbra" evaluate --recon "$out/${m}_$n" --truth "$out/T.ply" --out "$out/${m}_$n.json" --quiet --force >/dev/null
     python3 -c "import json,sys; j=json.load(open(sys.argv[1])); print(sys.argv[2], sys.argv[3], *(f'{k}={j[k]:.4g}' for k in ('coverage','median_abs_depth_error_m','mean_abs_depth_error_m','mean_depth_error_m','excess_fraction')))" "$out/${m}_$n.json" "$n" "$m"
   done
 done

@@ -15,7 +15,7 @@ mkdir -p "$OUT" "$IMAGES"
 run() {  # name tag method input options...
   name=$1; tag=$2; method=$3; input=$4; shift 4
   dir="$OUT/${name}_$method$tag"
-  "$UMBRA" reconstruct --method "$method" --in "$input" --out "$dir" --quiet "$@" > /dev/null
+  "$UMBRA" reconstruct --method "$method" --in "$input" --out "$dir" --quiet --force "$@" > /dev/null
   cp "$dir/mip.png" "$IMAGES/${name}_${method}${tag}_mip.png"
   cp "$dir/depth.png" "$IMAGES/${name}_${method}${tag}_depth.png"
   echo "$name $method$tag: depth range $(tr -d ' \n' < "$dir/report.json" | grep -o '"depth_range_m":\[[^]]*\]' | cut -d: -f2)"

@@ -47,6 +47,8 @@ Result<DiagnosisSummary> Diagnose(const Capture& capture, const Mesh& scene, con
   for (int round = 0; round <= options.max_effects; ++round) {
     int best = -1;
     FitSummary best_fit;
+    ProgressCounter tried(options.progress, "effects tried, round " + std::to_string(round + 1),
+                          static_cast<long>(std::count(taken.begin(), taken.end(), false)));
     for (size_t i = 0; i < all.size(); ++i) {
       if (taken[i]) continue;
       std::vector<const Effect*> trial = accepted;
@@ -57,6 +59,7 @@ Result<DiagnosisSummary> Diagnose(const Capture& capture, const Mesh& scene, con
       std::vector<bool> held(trial.size(), false);
       for (size_t a = 0; a < accepted.size(); ++a) held[a] = accepted[a]->changes_transport();
       UMBRA_ASSIGN_OR_RETURN(FitSummary fit, FitEffects(data, trial, init, options.fit, held));
+      tried.Add();
       EffectFinding& f = findings[i];
       f.name = all[i]->name();
       f.parameters = all[i]->parameters(data.context);

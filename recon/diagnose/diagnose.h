@@ -10,6 +10,7 @@
 
 #include "core/capture.h"
 #include "core/mesh.h"
+#include "core/progress_callback.h"
 #include "core/status.h"
 #include "recon/diagnose/effect_fit.h"
 #include "recon/diagnose/forward_model.h"
@@ -28,6 +29,7 @@ struct DiagnoseOptions {
   // time offset 25 of BIC (0.2 % of the deviance). Real effects worth naming explain far more.
   double min_deviance_share = 0.005;
   int max_effects = 3;
+  ProgressCallback progress;  // the effects tried in each selection round
   Status Validate() const;
 };
 

@@ -9,6 +9,7 @@
 
 #include <memory>
 
+#include "core/progress_callback.h"
 #include "core/volume.h"
 #include "recon/internal/lct.h"
 #include "recon/method.h"
@@ -16,9 +17,10 @@
 
 namespace umbra::recon {
 
-// The unfiltered backprojection of prepared histograms into a volume over `bounds`.
-Volume Backproject(const PreparedCapture& prepared, const Bounds& bounds, int nx, int ny, int nz,
-                   int threads);
+// The unfiltered backprojection of prepared histograms into a volume over `bounds`, its voxel columns
+// reported through `progress`.
+Volume Backproject(const PreparedCapture& prepared, const Bounds& bounds, int nx, int ny, int nz, int threads,
+                   const ProgressCallback& progress = {});
 
 // The volume resampled along z onto `z` (linear interpolation where finer, maximum over each new cell where
 // coarser than the input).

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <vector>
 
+#include "core/progress_callback.h"
 #include "core/volume.h"
 #include "recon/preprocess.h"
 
@@ -12,10 +13,11 @@ namespace umbra::recon {
 
 // The direct ellipsoidal sum shared by bp and the phasor method's pair-wise RSD: for every voxel column
 // (ix, iy) of `vol`, acc[iz] = sum over measurements m of samples(m) (T per bin: float histograms or complex
-// phasor fields) at path |x - l_m| + |x - s_m|, linearly interpolated; then store(ix, iy, acc).
+// phasor fields) at path |x - l_m| + |x - s_m|, linearly interpolated; then store(ix, iy, acc). Reports the
+// voxel columns done as `stage` through `progress`.
 template <typename T, typename Samples, typename Store>
 void SumOverEllipsoids(const PreparedCapture& prep, const Volume& vol, int threads, Samples samples,
-                       Store store) {
+                       Store store, const ProgressCallback& progress, const std::string& stage) {
   const ScanGeometry& g = prep.geometry;
   const int n = prep.num_measurements(), bins = prep.time.bins, nz = vol.nz;
   const float inv_dp = static_cast<float>(1.0 / prep.time.bin_width_m());
@@ -28,6 +30,7 @@ void SumOverEllipsoids(const PreparedCapture& prep, const Volume& vol, int threa
     ls[m] = g.laser_points[p.laser].cast<float>();
     ss[m] = g.sensor_points[p.sensor].cast<float>();
   }
+  ProgressCounter columns(progress, stage, static_cast<long>(vol.nx) * vol.ny);
 #pragma omp parallel for collapse(2) schedule(dynamic, 4) num_threads(threads)
   for (int ix = 0; ix < vol.nx; ++ix)
     for (int iy = 0; iy < vol.ny; ++iy) {
@@ -49,6 +52,7 @@ void SumOverEllipsoids(const PreparedCapture& prep, const Volume& vol, int threa
         }
       }
       store(ix, iy, acc);
+      columns.Add();
     }
 }
 

@@ -288,6 +288,21 @@ nlohmann::json SynthesisParameters::ToJson() const {
       {"sigma0_m", sigma0_m}, {"eta", eta}, {"wall_spacing_m", wall_spacing_m}, {"bin_depth_m", bin_depth_m}};
 }
 
+namespace {
+// Reports the optimiser's iterations over all levels as the "fit" stage.
+class FitProgress : public ceres::IterationCallback {
+ public:
+  explicit FitProgress(ProgressCounter* counter) : counter_(counter) {}
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary& s) override {
+    if (s.iteration > 0) counter_->Add();
+    return ceres::SOLVER_CONTINUE;
+  }
+
+ private:
+  ProgressCounter* counter_;
+};
+}  // namespace
+
 SynthesisMethod::SynthesisMethod(SynthesisOptions options) : options_(std::move(options)) {}
 SynthesisMethod::~SynthesisMethod() = default;
 
@@ -375,6 +390,9 @@ Result<Volume> SynthesisMethod::Reconstruct(const Capture& capture, const ReconO
   double render_s = 0, gradient_s = 0, meshing_s = 0, loss_s = 0, solver_s = 0, contributions = 0;
   long renders = 0, gradients = 0, iterations = 0;
   std::vector<LevelReport> reports;
+  ProgressCounter fit_progress(options.progress, "fit",
+                               static_cast<long>(options_.levels) * options_.iterations_per_level);
+  FitProgress fit_callback(&fit_progress);
   std::unique_ptr<SynthesisObjective> objective;
   ObjectiveEvaluation final_eval;
   for (int level = 0; level < options_.levels; ++level) {
@@ -402,6 +420,7 @@ Result<Volume> SynthesisMethod::Reconstruct(const Capture& capture, const ReconO
     so.gradient_tolerance = 1e-9;
     so.parameter_tolerance = 1e-7;
     so.logging_type = ceres::SILENT;
+    so.callbacks.push_back(&fit_callback);
     ceres::GradientProblemSolver::Summary ss;
     const double t_level = timer.Total();
     ceres::Solve(so, problem, p.data(), &ss);

@@ -81,7 +81,7 @@ TEST(SimulateCommand, BadInputFailsCleanly) {
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("missing.ply"), std::string::npos) << r.err;
   r = RunUmbra({"simulate", "--scene", "builtin:T", "--grid", "3y3", "--out", dir.file("x.h5")});
-  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(r.exit_code, 2);  // a grid that does not parse: bad usage
   EXPECT_NE(r.err.find("--grid"), std::string::npos) << r.err;
   testing::WriteTextFile(dir.file("bad.json"), R"({"dead_time_ns": "long"})");
   r = RunUmbra(Args(

@@ -6,6 +6,7 @@ umbra_add_test(tools_test
     hostile_paths_cli_test.cpp
     hostile_values_cli_test.cpp
     info_convert_cli_test.cpp
+    cli_contract_test.cpp
     reconstruct_cli_test.cpp
   DEPS umbra_acquisition umbra_sim umbra_core HDF5::HDF5
 )

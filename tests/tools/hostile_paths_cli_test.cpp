@@ -214,7 +214,7 @@ TEST(HostilePathsCli, AcquireLeavesNoJournalWhenNothingWasMeasured) {
       "dwell_s": 0.001, "bins": 16, "bin_width_ps": 16})");
   r = RunUmbra({"acquire", "-q", "--scanner", "sim,limit_deg=5", "--tagger", kTagger, "--plan", plan, "--out",
                 dir.file("a.h5"), "--ptu", dir.file("raw.ptu")});
-  ExpectRefused(r, "outside the range");
+  ExpectRefused(r, "limit_deg");  // the setting that fixes it
   EXPECT_EQ(testing::ListDir(dir.path()), std::vector<std::string>{"plan.json"});
 }
 

@@ -235,7 +235,7 @@ TEST(HostileValuesCli, SimulateOptionsThatWouldRunUnboundedAreRefused) {
   ExpectRefused(sim({"--photons", "inf"}), "--photons");
   ExpectRefused(sim({"--roughness", "-1"}), "--roughness");
   ExpectRefused(sim({"--seed", "-1"}), "--seed", 2);
-  ExpectRefused(sim({"--grid", "100000x100000"}), "--grid");
+  ExpectRefused(sim({"--grid", "100000x100000"}), "--grid", 2);
   ExpectRefused(sim({"--grid", "1024x1024", "--laser-grid", "1024x1024"}), "histogram values");
   for (const char* model : {R"({"dark_count_rate_hz": 1e300})", R"({"background_counts_per_bin": 1e300})",
                             R"({"dead_time_ns": 1e12})", R"({"laser_repetition_rate_hz": 1e-3})"}) {

@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <regex>
+#include <sstream>
 
 #include "core/capture_io.h"
 #include "core/internal/hdf5_file.h"
@@ -125,9 +126,17 @@ TEST(CliInfo, MeshVolumeAndSeveralFiles) {
   ASSERT_TRUE(WritePly(m, dir.file("m.ply")).ok());
   auto r = RunUmbra({"info", "--json", dir.file("m.ply"), dir.file("m.ply")});
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  const auto j = nlohmann::json::parse(r.out);
-  ASSERT_TRUE(j.is_array());
-  EXPECT_EQ(j[0]["faces"], 1);
+  // One object per line and file (JSON Lines).
+  std::istringstream lines(r.out);
+  std::string line;
+  int objects = 0;
+  while (std::getline(lines, line)) {
+    const auto j = nlohmann::json::parse(line);
+    ASSERT_TRUE(j.is_object()) << line;
+    EXPECT_EQ(j["faces"], 1);
+    ++objects;
+  }
+  EXPECT_EQ(objects, 2) << r.out;
   auto human = RunUmbra({"info", dir.file("m.ply")});
   EXPECT_NE(human.out.find("vertices: 3"), std::string::npos) << human.out;
   ASSERT_TRUE(WriteVolume(Volume::Zeros({-1, 1, -1, 1, 0.5, 1.5}, 4, 3, 2), dir.file("volume.h5")).ok());

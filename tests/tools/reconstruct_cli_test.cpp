@@ -95,11 +95,11 @@ TEST(ReconstructCli, BadInputFailsCleanly) {
   EXPECT_EQ(junk.exit_code, 1);
   const auto method = testing::RunUmbra(
       {"reconstruct", "--method", "magic", "--in", dir.file("junk.h5"), "--out", dir.file("out"), "--quiet"});
-  EXPECT_EQ(method.exit_code, 1);
+  EXPECT_EQ(method.exit_code, 2);  // bad usage
   EXPECT_NE(method.err.find("magic"), std::string::npos);
   const auto volume = testing::RunUmbra({"reconstruct", "--method", "bp", "--in", dir.file("junk.h5"),
                                          "--out", dir.file("out"), "--volume", "1,2,3", "--quiet"});
-  EXPECT_EQ(volume.exit_code, 1);
+  EXPECT_EQ(volume.exit_code, 2);
   EXPECT_EQ(testing::ListDir(dir.path()), std::vector<std::string>{"junk.h5"});
 }
 
