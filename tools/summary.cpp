@@ -1,4 +1,4 @@
-// Command summaries: JSON (one object per line, full precision) or "label: value unit" lines rounded to four
+// Command summaries: JSON (one object per line, full precision) or "label: value unit" lines rounded to five
 // significant digits, the unit taken from the key's suffix (docs/contracts.md: keys carry their units).
 #include <fmt/format.h>
 
@@ -47,8 +47,10 @@ std::string FormatScalar(const nlohmann::json& v) {
   if (v.is_null()) return "-";
   if (v.is_number_float()) {
     const double d = v.get<double>();
-    if (std::isfinite(d) && d == std::round(d) && std::abs(d) < 1e15) return fmt::format("{:.0f}", d);
-    return fmt::format("{:.4g}", d);
+    // Whole numbers and large ones (times in ps, counts) without decimals; others to five digits.
+    if (std::isfinite(d) && (d == std::round(d) || std::abs(d) >= 1e5) && std::abs(d) < 1e15)
+      return fmt::format("{:.0f}", d);
+    return fmt::format("{:.5g}", d);
   }
   return v.dump();
 }

@@ -237,7 +237,7 @@ TEST_F(CliContract, TextSummariesAreRoundedWithUnits) {
   const auto r = RunUmbra({"info", testing::SharedDataPath("lct/data_exit_sign.mat")});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("bin width: 4 ps"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("x: [-0.3938, 0.3938]"), std::string::npos) << r.out;  // 0.39375000000000004 in JSON
+  EXPECT_NE(r.out.find("x: [-0.39375, 0.39375]"), std::string::npos) << r.out;  // 0.39375000000000004 in JSON
   EXPECT_FALSE(std::regex_search(r.out, std::regex(R"(\.\d*[1-9]\d{5,})"))) << r.out;
   const auto j = RunUmbra({"info", "--json", testing::SharedDataPath("lct/data_exit_sign.mat")});
   EXPECT_NEAR(nlohmann::json::parse(j.out)["wall_extent_m"]["x"][1].get<double>(), 0.39375, 1e-12);
