@@ -73,7 +73,8 @@ std::string BashCompletion(const CLI::App& app) {
 std::string ManPage(const CLI::App& app, const std::string& version) {
   std::ostringstream s;
   s << ".TH UMBRA 1 \"\" \"" << Roff(version) << "\" \"User Commands\"\n"
-    << ".SH NAME\numbra \\- " << Roff(app.get_description()) << "\n"
+    << ".SH NAME\numbra \\- " << Roff(app.get_description().substr(app.get_description().find(": ") + 2))
+    << "\n"
     << ".SH SYNOPSIS\n.B umbra\n.I command\n[options]\n"
     << ".SH DESCRIPTION\nEvery command has \\fB\\-\\-help\\fR, \\fB\\-\\-json\\fR (one JSON object per line "
        "on "

@@ -292,10 +292,12 @@ TEST_F(CliContract, ProgressOnATerminalOnlyAndNotWithQuietOrJson) {
                      "64", "--bounces", "4", "--samples", "20000", "--out", file("pt.h5"), "--force"})
           .find("simulate: path tracing"),
       std::string::npos);
-  EXPECT_NE(RunOnTerminal({"calibrate", "--kind", "gain", "--in", file("flat.h5"), "--out", file("pcal.json"),
-                           "--force"})
-                .find("gain"),
-            std::string::npos);
+  const std::string jitter = testing::SharedDataPath("irf/jitter.mat");
+  if (!jitter.empty())
+    EXPECT_NE(
+        RunOnTerminal({"calibrate", "--kind", "irf", "--in", jitter, "--out", file("pcal.json"), "--force"})
+            .find("calibrate irf: read, fit  2/2  100%"),
+        std::string::npos);
 }
 
 // The options each command's --help lists ("--name" words of its option lines).
