@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <nlohmann/json.hpp>
 
 #include "core/capture_io.h"
 #include "tests/support/test_support.h"
@@ -68,7 +69,7 @@ TEST(SimulateCommand, NonConfocalLaserGrid) {
   const auto r = RunUmbra(Args({"simulate", "--scene", "builtin:sphere", "--scene-size", "0.3",
                                 "--laser-grid", "2x2", "--noiseless", "--out", dir.file("nc.h5"), "--json"}));
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(r.out.find("\"measurements\": 256"), std::string::npos) << r.out;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["measurements"], 256) << r.out;
   auto c = ReadCapture(dir.file("nc.h5"));
   ASSERT_TRUE(c.ok());
   EXPECT_EQ(c->geometry.layout, ScanLayout::kLaserSensorGrids);
