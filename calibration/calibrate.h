@@ -21,6 +21,7 @@
 
 #include "calibration/fit_plot.h"
 #include "core/scan_geometry.h"
+#include "core/progress_callback.h"
 #include "core/sensor_model.h"
 #include "core/status.h"
 
@@ -42,6 +43,7 @@ struct CalibrateOptions {
   // timing: cal.json's `geometry` (the galvo kind's wall points; null: none), whose wall legs are used
   // instead of the capture's points.
   nlohmann::json wall_geometry;
+  ProgressCallback progress;  // the steps done (reading the recording, fitting)
   Status Validate() const;
 };
 

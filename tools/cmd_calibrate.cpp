@@ -1,10 +1,11 @@
 // `umbra calibrate --kind K --in REC --out cal.json [--plot fit.png]`: estimates one part of the sensor
 // model (calibration/calibrate.h lists what each kind needs and sets) and merges it into cal.json
-// ({"sensor_model", "uncertainty"} with the keys of DESIGN.md section 6), written atomically.
+// ({"sensor_model", "uncertainty"} with the keys of docs/contracts.md), written atomically.
 #include <filesystem>
 
 #include "calibration/calibrate.h"
 #include "tools/command.h"
+#include "tools/progress.h"
 
 namespace umbra::tools {
 namespace {
@@ -34,6 +35,7 @@ class CalibrateCommand : public Command {
         ->check(CLI::NonNegativeNumber);
     sub.add_flag("--fit-tilt", options_.galvo_fit_tilt,
                  "galvo: also fit the wall's tilt about the galvo's y axis (nearly an X offset)");
+    AddForceFlag(sub, &force_);
   }
 
   Status Run(const CommonFlags& flags) override {
@@ -49,6 +51,8 @@ class CalibrateCommand : public Command {
       if (!out.empty() && !dir.empty() && !std::filesystem::is_directory(dir, ec))
         return NotFoundError(out + ": folder '" + dir.string() + "' does not exist");
     }
+    // cal.json is merged into (each kind replaces its own keys), the plot is replaced only with --force.
+    UMBRA_RETURN_IF_ERROR(CheckNotOverwriting({{plot_, "--plot"}}, force_));
     if (!plot_.empty() && options_.kind == calibration::CalibrationKind::kGain)
       return InvalidArgumentError(
           "--plot: the gain calibration has no fit to draw (it is a ratio of counts)");
@@ -58,6 +62,8 @@ class CalibrateCommand : public Command {
                            calibration::ReadCalibrationState(output_));
     // The timing kind measures the wall legs with the galvo kind's wall points where cal.json has them.
     if (options_.kind == calibration::CalibrationKind::kTiming) options_.wall_geometry = state.geometry;
+    StageProgress progress("calibrate " + kind_, flags.progress_silenced());
+    options_.progress = progress.Callback();
     UMBRA_ASSIGN_OR_RETURN(const calibration::CalibrationPart part,
                            calibration::Calibrate(options_, state.model, state.calibrations.contains("irf")));
     if (!plot_.empty() && part.plot) UMBRA_RETURN_IF_ERROR(calibration::WriteFitPlot(plot_, *part.plot));
@@ -78,6 +84,7 @@ class CalibrateCommand : public Command {
  private:
   std::string kind_, output_, plot_, irf_model_ = "emg";
   double separation_mm_ = 0.0;
+  bool force_ = false;
   calibration::CalibrateOptions options_;
 };
 

@@ -1,5 +1,5 @@
 // `umbra convert IN OUT`: any supported capture (or a PTU photon stream with its scan plan) into the
-// native HDF5 (DESIGN.md sections 3 and 4; tal's reader opens it), or with --tal-only without Umbra's data.
+// native HDF5 (docs/contracts.md; tal's reader opens it), or with --to tal|lct-mat into another lab's format.
 #include <fmt/format.h>
 
 #include <filesystem>
@@ -44,6 +44,7 @@ class ConvertCommand : public Command {
     sub.add_flag("--tal-only", write_options_.tal_only,
                  "--to tal: tal's datasets without Umbra's attributes (a file as tal writes it); drops "
                  "Umbra's extras (docs/formats.md)");
+    AddForceFlag(sub, &force_);
   }
 
   Status Run(const CommonFlags& flags) override {
@@ -51,6 +52,7 @@ class ConvertCommand : public Command {
     std::vector<NamedPath> inputs = {{plan_, "--plan"}};
     for (const std::string& f : CaptureInputFiles(input_)) inputs.push_back({f, "input"});
     UMBRA_RETURN_IF_ERROR(CheckOutputPaths(inputs, {{output_, "output"}}));
+    UMBRA_RETURN_IF_ERROR(CheckNotOverwriting({{output_, "output"}}, force_));
     const std::filesystem::path out_dir = std::filesystem::path(output_).parent_path();
     std::error_code ec;
     if (!out_dir.empty() && !std::filesystem::is_directory(out_dir, ec))
@@ -97,6 +99,7 @@ class ConvertCommand : public Command {
 
  private:
   std::string input_, output_, plan_, calibration_, to_ = "native";
+  bool force_ = false;
   CaptureReadOptions read_options_;
   WriteCaptureOptions write_options_;
 };

@@ -30,6 +30,7 @@ class EvaluateCommand : public Command {
     sub.add_option("--max-error", max_error_m_, "top of the map's depth error scale, metres (0.05)")
         ->check(PositiveReal());
     AddViewOption(sub, &view_);
+    AddForceFlag(sub, &force_);
   }
 
   Status Run(const CommonFlags& flags) override {
@@ -41,6 +42,7 @@ class EvaluateCommand : public Command {
     for (const std::string& name : recon::ReconstructionFileNames())
       inputs.push_back({recon_ + "/" + name, name + " of --recon"});
     UMBRA_RETURN_IF_ERROR(CheckOutputPaths(inputs, {{out_, "--out"}, {map_path, "--error-map"}}));
+    UMBRA_RETURN_IF_ERROR(CheckNotOverwriting({{out_, "--out"}, {map_path, "--error-map"}}, force_));
     UMBRA_ASSIGN_OR_RETURN(recon::ReconstructionFiles files, recon::ReadReconstruction(recon_));
     UMBRA_ASSIGN_OR_RETURN(Mesh mesh, ReadMesh(truth_));
     if (mesh.num_faces() == 0) return FormatError(fmt::format("{}: the mesh has no faces", truth_));
@@ -71,6 +73,7 @@ class EvaluateCommand : public Command {
   std::string recon_, truth_, out_, error_map_;
   double max_error_m_ = 0.05;
   PictureView view_ = PictureView::kWall;
+  bool force_ = false;
 };
 
 }  // namespace

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <nlohmann/json.hpp>
 
 #include "core/capture_io.h"
 #include "tests/support/test_support.h"
@@ -68,7 +69,7 @@ TEST(SimulateCommand, NonConfocalLaserGrid) {
   const auto r = RunUmbra(Args({"simulate", "--scene", "builtin:sphere", "--scene-size", "0.3",
                                 "--laser-grid", "2x2", "--noiseless", "--out", dir.file("nc.h5"), "--json"}));
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(r.out.find("\"measurements\": 256"), std::string::npos) << r.out;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["measurements"], 256) << r.out;
   auto c = ReadCapture(dir.file("nc.h5"));
   ASSERT_TRUE(c.ok());
   EXPECT_EQ(c->geometry.layout, ScanLayout::kLaserSensorGrids);
@@ -81,7 +82,7 @@ TEST(SimulateCommand, BadInputFailsCleanly) {
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("missing.ply"), std::string::npos) << r.err;
   r = RunUmbra({"simulate", "--scene", "builtin:T", "--grid", "3y3", "--out", dir.file("x.h5")});
-  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(r.exit_code, 2);  // a grid that does not parse: bad usage
   EXPECT_NE(r.err.find("--grid"), std::string::npos) << r.err;
   testing::WriteTextFile(dir.file("bad.json"), R"({"dead_time_ns": "long"})");
   r = RunUmbra(Args(

@@ -6,6 +6,7 @@ umbra_add_test(tools_test
     hostile_paths_cli_test.cpp
     hostile_values_cli_test.cpp
     info_convert_cli_test.cpp
+    cli_contract_test.cpp
     reconstruct_cli_test.cpp
     view_convention_cli_test.cpp
     batch_cli_test.cpp
