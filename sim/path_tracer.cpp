@@ -18,6 +18,8 @@ namespace umbra::sim {
 
 Status PathTracerOptions::Validate() const {
   if (max_bounces < 3) return InvalidArgumentError("path tracer: max_bounces must be at least 3");
+  if (min_bounces < 3 || min_bounces > max_bounces)
+    return InvalidArgumentError("path tracer: min_bounces must be in [3, max_bounces]");
   if (samples_per_laser_point <= 0)
     return InvalidArgumentError("path tracer: samples_per_laser_point must be > 0");
   if (threads < 0) return InvalidArgumentError("path tracer: threads must be >= 0");
@@ -140,7 +142,7 @@ Status PathTraceTransients(const Mesh& mesh, const PathTracerOptions& options, C
           const Material& material = mesh.material;
           for (int bounce = 3; bounce <= options.max_bounces; ++bounce) {
             // Next-event estimation to every sensor point of this laser.
-            for (int k = 0; k < nms; ++k) {
+            for (int k = 0; k < (bounce >= options.min_bounces ? nms : 0); ++k) {
               const int mpair = g.pair(ms[k]).sensor;
               const Eigen::Vector3d& s = g.sensor_points[mpair];
               const Eigen::Vector3d ds = s - sx.x;

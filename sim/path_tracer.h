@@ -18,6 +18,9 @@ namespace umbra::sim {
 
 struct PathTracerOptions {
   int max_bounces = 3;  // counting the two wall bounces: 3 = one bounce in the scene
+  // Paths of fewer bounces are traced but not recorded (4: only the interreflections the three-bounce
+  // renderer leaves out).
+  int min_bounces = 3;
   std::int64_t samples_per_laser_point = 1 << 20;  // subpaths started at each laser point
   std::uint64_t seed = 0;
   int threads = 0;  // 0 = all

@@ -40,7 +40,7 @@ Result<DiagnosisSummary> Diagnose(const Capture& capture, const Mesh& scene, con
   std::vector<std::unique_ptr<Effect>> all = MakeSensorEffects();
   for (std::unique_ptr<Effect>& e : MakeTransportEffects()) all.push_back(std::move(e));
   std::vector<const Effect*> accepted;
-  std::vector<std::vector<double>> accepted_params;
+  std::vector<int> accepted_index;  // into all / findings
   FitSummary current = base;
   std::vector<EffectFinding> findings(all.size());
   std::vector<bool> taken(all.size(), false);
@@ -55,10 +55,11 @@ Result<DiagnosisSummary> Diagnose(const Capture& capture, const Mesh& scene, con
       // The accepted transport effects stay where they were fitted during a trial (one render per trial
       // instead of one per step); the accepted set is refitted jointly below.
       std::vector<bool> held(trial.size(), false);
-      for (size_t a = 0; a < accepted.size(); ++a) held[a] = accepted[a]->changes_transport();
+      for (size_t a = 0; a < accepted.size(); ++a) held[a] = accepted[a]->changes_scene();
       UMBRA_ASSIGN_OR_RETURN(FitSummary fit, FitEffects(data, trial, init, options.fit, held));
       EffectFinding& f = findings[i];
       f.name = all[i]->name();
+      f.variant = all[i]->variant();
       f.parameters = all[i]->parameters(data.context);
       f.values = fit.params.back();
       f.deviance_before = current.deviance;
@@ -75,9 +76,12 @@ Result<DiagnosisSummary> Diagnose(const Capture& capture, const Mesh& scene, con
       }
     }
     if (best < 0 || round == options.max_effects) break;
-    taken[best] = true;
+    // One variant per name: the other shapes of an accepted effect are not tried on top of it.
+    for (size_t i = 0; i < all.size(); ++i)
+      if (all[i]->name() == all[best]->name()) taken[i] = true;
     findings[best].accepted = true;
     accepted.push_back(all[best].get());
+    accepted_index.push_back(best);
     s.verdict.push_back(all[best]->name());
     current = std::move(best_fit);
   }
@@ -85,26 +89,23 @@ Result<DiagnosisSummary> Diagnose(const Capture& capture, const Mesh& scene, con
   // transport effect), and their final parameters reported.
   const bool held_any =
       std::any_of(accepted.begin(), accepted.size() > 1 ? accepted.end() - 1 : accepted.begin(),
-                  [](const Effect* e) { return e->changes_transport(); });
+                  [](const Effect* e) { return e->changes_scene(); });
   if (held_any) {
     UMBRA_ASSIGN_OR_RETURN(current, FitEffects(data, accepted, current.params, options.fit));
   }
   s.final_params = current.params;
   s.final_scale = current.scale;
   s.final_deviance = current.deviance;
-  for (size_t a = 0; a < accepted.size(); ++a)
-    for (EffectFinding& f : findings)
-      if (f.name == accepted[a]->name()) {
-        f.values = current.params[a];
-        f.sentence = accepted[a]->Describe(f.values, data.context);
-      }
+  for (size_t a = 0; a < accepted.size(); ++a) {
+    EffectFinding& f = findings[accepted_index[a]];
+    f.values = current.params[a];
+    f.sentence = accepted[a]->Describe(f.values, data.context);
+  }
   const std::vector<std::vector<double>>& p = current.params;
   UMBRA_ASSIGN_OR_RETURN(const std::vector<double> transport, TransportWith(data, accepted, p));
   s.predicted_after = PredictAll(data, ApplyEffects(data, accepted, p), current.scale, transport);
   // Ranked: accepted in acceptance order, then the rest by delta_bic.
-  for (const Effect* e : accepted)
-    for (const EffectFinding& f : findings)
-      if (f.name == e->name()) s.effects.push_back(f);
+  for (int i : accepted_index) s.effects.push_back(findings[i]);
   std::vector<EffectFinding> rest;
   for (const EffectFinding& f : findings)
     if (!f.accepted && !f.name.empty()) rest.push_back(f);
@@ -131,6 +132,7 @@ nlohmann::json DiagnosisToJson(const DiagnosisSummary& s) {
                        {"residual_share", share},
                        {"round", f.round},
                        {"description", f.sentence}});
+    if (!f.variant.empty()) effects.back()["shape"] = f.variant;
   }
   const double bins = static_cast<double>(s.measurements) * s.bins;
   return {{"effects", effects},

@@ -33,6 +33,7 @@ struct DiagnoseOptions {
 
 struct EffectFinding {
   std::string name;
+  std::string variant;  // the effect's form where a name has several (effect.h), else empty
   std::vector<EffectParameter> parameters;
   std::vector<double> values;
   double deviance_before = 0.0;  // of the model it was tried on (base + effects accepted before it)

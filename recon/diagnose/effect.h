@@ -2,8 +2,10 @@
 // the base forward model (three-bounce transport + the capture's SensorModel). Sensor-side effects act by
 // changing the SensorModel the expected counts are computed with (sim/sensor_response.h, one physics):
 // a wider IRF, a timing offset, more background, afterpulses, a dead time, a gain drift over the scan.
-// Transport effects change what is rendered (the mesh, its material, the wall points) and say so by
-// changes_transport(); the fit re-renders the scene through sim's transient renderer for their parameters.
+// Transport effects change what is rendered and say so by changes_transport(): either the scene (the mesh,
+// its material, the wall points; the fit re-renders it through sim's transient renderer for their
+// parameters) or, for a term linear in a weight, by adding a component rendered once (interreflections,
+// from sim's path tracer). An effect instance serves one capture (it may keep what it rendered).
 #pragma once
 
 #include <memory>
@@ -14,6 +16,8 @@
 #include "core/mesh.h"
 #include "core/scan_geometry.h"
 #include "core/sensor_model.h"
+#include "core/status.h"
+#include "core/time_axis.h"
 
 namespace umbra::recon::diagnose {
 
@@ -44,6 +48,9 @@ class Effect {
  public:
   virtual ~Effect() = default;
   virtual std::string name() const = 0;  // a DESIGN.md section 6 effect name
+  // Which form of the effect, where one name has several (temporal_blur: "gaussian", "box", ...); empty
+  // otherwise. At most one variant of a name is accepted.
+  virtual std::string variant() const { return ""; }
   virtual std::vector<EffectParameter> parameters(const EffectContext& context) const = 0;
   int parameter_count(const EffectContext& context) const {
     return static_cast<int>(parameters(context).size());
@@ -54,17 +61,26 @@ class Effect {
                      SensorModel* /*model*/) const {}
   // Whether the effect changes the rendered transport (then ApplyToScene does, and the fit re-renders).
   virtual bool changes_transport() const { return false; }
+  // Whether ApplyToScene changes the scene (then the fit re-renders it; else only AddToTransport acts).
+  virtual bool changes_scene() const { return changes_transport(); }
   // Changes the scene the transport is rendered from (the nominal one, or one other effects changed).
   virtual void ApplyToScene(std::span<const double> /*params*/, RenderScene* /*scene*/) const {}
+  // Adds the effect's own transport term for `params` to `transport` (unit scale, measurement-major on
+  // `time`), rendered from the `nominal` scene.
+  virtual Status AddToTransport(std::span<const double> /*params*/, const RenderScene& /*nominal*/,
+                                const TimeAxis& /*time*/, std::vector<double>* /*transport*/) const {
+    return Status::Ok();
+  }
   // One plain sentence saying what the fitted effect means ("the recording is blurred in time ...").
   virtual std::string Describe(std::span<const double> params, const EffectContext& context) const = 0;
 };
 
-// The sensor-side effects, in the order they are tried: temporal_blur, time_offset, background,
+// The sensor-side effects, in the order they are tried: temporal_blur (gaussian, exponential_tail, box),
+// time_offset, background,
 // afterpulsing, pile_up, gain_drift (sensor_effects.cpp).
 std::vector<std::unique_ptr<Effect>> MakeSensorEffects();
 
-// The transport effects, in the order they are tried: geometry_error, non_lambertian
+// The transport effects, in the order they are tried: geometry_error, non_lambertian, interreflection
 // (transport_effects.cpp).
 std::vector<std::unique_ptr<Effect>> MakeTransportEffects();
 

@@ -130,12 +130,18 @@ Result<std::vector<double>> TransportWith(const ForwardData& data, std::span<con
   RenderScene scene = data.scene;
   bool changed = false;
   for (size_t i = 0; i < effects.size(); ++i)
-    if (effects[i]->changes_transport()) {
+    if (effects[i]->changes_scene()) {
       effects[i]->ApplyToScene(params[i], &scene);
       changed = true;
     }
-  if (!changed) return data.transport;
-  return RenderTransport(scene, data.time, data.accuracy);
+  std::vector<double> transport = data.transport;
+  if (changed) {
+    UMBRA_ASSIGN_OR_RETURN(transport, RenderTransport(scene, data.time, data.accuracy));
+  }
+  for (size_t i = 0; i < effects.size(); ++i)
+    if (effects[i]->changes_transport())
+      UMBRA_RETURN_IF_ERROR(effects[i]->AddToTransport(params[i], data.scene, data.time, &transport));
+  return transport;
 }
 
 double ClosedFormScale(const ForwardData& data, const SensorModel& model) {

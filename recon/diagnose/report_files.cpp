@@ -43,6 +43,11 @@ Status WriteAll(const std::string& dir, const Capture& capture, const DiagnosisS
   return WriteJsonFile(dir + "/report.json", report);
 }
 
+// The effect's name with its form where it has one: "temporal_blur (box)".
+std::string Label(const EffectFinding& f) {
+  return f.variant.empty() ? f.name : fmt::format("{} ({})", f.name, f.variant);
+}
+
 }  // namespace
 
 std::string DiagnosisMarkdown(const DiagnosisSummary& s, const nlohmann::json& inputs) {
@@ -60,7 +65,7 @@ std::string DiagnosisMarkdown(const DiagnosisSummary& s, const nlohmann::json& i
     md += "**Verdict:**\n\n";
     for (const EffectFinding& f : s.effects)
       if (f.accepted)
-        md += fmt::format("- `{}`: {}; deviance {:+.0f} %.\n", f.name, f.sentence,
+        md += fmt::format("- `{}`: {}; deviance {:+.0f} %.\n", Label(f), f.sentence,
                           100.0 * (f.deviance_after - f.deviance_before) / f.deviance_before);
     md += fmt::format(
         "\nAll accepted effects refitted together: deviance {:.1f} ({:.3f} per bin, {:+.0f} % "
@@ -76,7 +81,7 @@ std::string DiagnosisMarkdown(const DiagnosisSummary& s, const nlohmann::json& i
     for (size_t j = 0; j < f.parameters.size(); ++j)
       params += fmt::format("{}{} = {:.4g}{}", j ? ", " : "", f.parameters[j].name, f.values[j],
                             f.parameters[j].unit == "1" ? "" : " " + f.parameters[j].unit);
-    md += fmt::format("| {} | {} | {:.1f} | {:.1f} | {:.1f} % | {:.1f} | {} |\n", f.name, params,
+    md += fmt::format("| {} | {} | {:.1f} | {:.1f} | {:.1f} % | {:.1f} | {} |\n", Label(f), params,
                       f.deviance_before, f.deviance_after,
                       100.0 * (f.deviance_before - f.deviance_after) / s.base_deviance, f.delta_bic,
                       f.accepted ? "yes" : "no");

@@ -17,43 +17,113 @@ std::vector<double> Range(double lo, double hi, double step) {
   return v;
 }
 
-// The IRF convolved with a Gaussian of `extra_sigma_ps` (independent jitters add in variance).
+// The IRF convolved with a kernel whose mass over delays [a, b) ps is mass(a, b), zero outside [lo, hi): an
+// analytic IRF becomes a table on a grid of step_ps first, a measured table keeps its own grid.
+template <class Mass>
+void ConvolveIrf(Irf* irf, double step_ps, double lo_ps, double hi_ps, Mass mass) {
+  if (irf->model != IrfModel::kTable) {
+    double start = 0.0;
+    irf->table = irf->Discretise(step_ps, &start);
+    irf->table_start_ps = start;
+    irf->table_step_ps = step_ps;
+    irf->model = IrfModel::kTable;
+  }
+  const double s = irf->table_step_ps;
+  const int k0 = static_cast<int>(std::floor(lo_ps / s)), k1 = static_cast<int>(std::ceil(hi_ps / s));
+  std::vector<double> kernel(k1 - k0 + 1);
+  double sum = 0.0;
+  for (int k = k0; k <= k1; ++k) sum += kernel[k - k0] = mass((k - 0.5) * s, (k + 0.5) * s);
+  if (!(sum > 0.0)) return;
+  std::vector<double> out(irf->table.size() + kernel.size() - 1, 0.0);
+  for (size_t i = 0; i < irf->table.size(); ++i)
+    for (size_t k = 0; k < kernel.size(); ++k) out[i + k] += irf->table[i] * kernel[k] / sum;
+  irf->table = std::move(out);
+  irf->table_start_ps += k0 * s;
+}
+
+// The IRF wider than modelled, by one of three shapes: a Gaussian jitter (independent jitters add in
+// variance), an exponential tail (the slow diffusion tail of a SPAD: carriers absorbed outside the
+// depletion layer, Ghioni et al. 2007) or a box of a few bins (a timing window, a smeared sync).
 class TemporalBlur final : public Effect {
  public:
+  enum class Shape { kGaussian, kExponentialTail, kBox };
+  explicit TemporalBlur(Shape shape) : shape_(shape) {}
   std::string name() const override { return "temporal_blur"; }
-  std::vector<EffectParameter> parameters(const EffectContext& c) const override {
-    return {{"extra_sigma_ps",
-             "ps",
-             0.0,
-             40.0 * c.bin_width_ps,
-             {0.5 * c.bin_width_ps, 2.0 * c.bin_width_ps, 5.0 * c.bin_width_ps}}};
+  std::string variant() const override {
+    return shape_ == Shape::kGaussian ? "gaussian" : shape_ == Shape::kBox ? "box" : "exponential_tail";
   }
-  void Apply(std::span<const double> p, const EffectContext&, SensorModel* model) const override {
-    const double extra = std::max(p[0], 0.0);
-    Irf& irf = model->irf;
-    if (irf.model != IrfModel::kTable) {
-      irf.sigma_ps = std::sqrt(irf.sigma_ps * irf.sigma_ps + extra * extra);
-      return;
+  std::vector<EffectParameter> parameters(const EffectContext& c) const override {
+    const double w = c.bin_width_ps;
+    switch (shape_) {
+      case Shape::kGaussian:
+        return {{"extra_sigma_ps", "ps", 0.0, 40.0 * w, {0.5 * w, 2.0 * w, 5.0 * w}}};
+      case Shape::kExponentialTail:
+        return {{"tail_ps", "ps", 0.0, 40.0 * w, {0.5 * w, 2.0 * w, 5.0 * w, 15.0 * w}}};
+      case Shape::kBox:
+        return {{"box_width_ps", "ps", 0.0, 20.0 * w, {1.0 * w, 3.0 * w, 6.0 * w}}};
     }
-    // A measured table: convolve its samples with the Gaussian (support +-4 sigma, kept normalised).
-    const double s = extra / irf.table_step_ps;
-    if (s <= 1e-3) return;
-    const int half = static_cast<int>(std::ceil(4.0 * s));
-    std::vector<double> kernel(2 * half + 1);
-    double sum = 0.0;
-    for (int k = -half; k <= half; ++k) sum += kernel[k + half] = std::exp(-0.5 * k * k / (s * s));
-    std::vector<double> out(irf.table.size() + 2 * half, 0.0);
-    for (size_t i = 0; i < irf.table.size(); ++i)
-      for (int k = 0; k <= 2 * half; ++k) out[i + k] += irf.table[i] * kernel[k] / sum;
-    irf.table = std::move(out);
-    irf.table_start_ps -= half * irf.table_step_ps;
+    return {};
+  }
+  void Apply(std::span<const double> p, const EffectContext& c, SensorModel* model) const override {
+    const double x = std::max(p[0], 0.0);
+    Irf& irf = model->irf;
+    const double step = c.bin_width_ps / 8.0;  // of an analytic IRF made a table
+    switch (shape_) {
+      case Shape::kGaussian: {
+        if (irf.model != IrfModel::kTable) {
+          irf.sigma_ps = std::sqrt(irf.sigma_ps * irf.sigma_ps + x * x);
+          return;
+        }
+        if (x <= 1e-3 * irf.table_step_ps) return;
+        const auto cdf = [x](double t) { return 0.5 * std::erfc(-t / (x * std::sqrt(2.0))); };
+        ConvolveIrf(&irf, step, -4.0 * x, 4.0 * x, [&](double a, double b) { return cdf(b) - cdf(a); });
+        return;
+      }
+      case Shape::kExponentialTail: {
+        if (irf.model == IrfModel::kGaussian) {  // exactly an exponentially modified Gaussian
+          irf.model = IrfModel::kEmg;
+          irf.tau_ps = x;
+          return;
+        }
+        if (x <= 1e-3 * step) return;
+        const auto cdf = [x](double t) { return t <= 0.0 ? 0.0 : 1.0 - std::exp(-t / x); };
+        ConvolveIrf(&irf, step, 0.0, 10.0 * x, [&](double a, double b) { return cdf(b) - cdf(a); });
+        return;
+      }
+      case Shape::kBox: {
+        if (x <= 1e-3 * step) return;
+        // Centred on zero delay, so that it widens without shifting.
+        ConvolveIrf(&irf, step, -0.5 * x, 0.5 * x, [&](double a, double b) {
+          return std::max(0.0, std::min(b, 0.5 * x) - std::max(a, -0.5 * x));
+        });
+        return;
+      }
+    }
   }
   std::string Describe(std::span<const double> p, const EffectContext& c) const override {
-    return fmt::format(
-        "the recording is blurred in time more than the model: an extra Gaussian jitter of {:.1f} ps "
-        "({:.1f} bins) sigma, modelled as a wider IRF",
-        p[0], p[0] / c.bin_width_ps);
+    const double bins = p[0] / c.bin_width_ps;
+    switch (shape_) {
+      case Shape::kGaussian:
+        return fmt::format(
+            "the recording is blurred in time more than the model: an extra Gaussian jitter of {:.1f} ps "
+            "({:.1f} bins) sigma, modelled as a wider IRF",
+            p[0], bins);
+      case Shape::kExponentialTail:
+        return fmt::format(
+            "the recording decays more slowly after each return than the model: an exponential tail of "
+            "{:.1f} ps ({:.1f} bins) on the IRF (a SPAD diffusion tail)",
+            p[0], bins);
+      case Shape::kBox:
+        return fmt::format(
+            "the recording is blurred in time by about {:.1f} bins ({:.0f} ps) more than the model: "
+            "modelled as a box IRF",
+            bins, p[0]);
+    }
+    return {};
   }
+
+ private:
+  Shape shape_;
 };
 
 // A delay of every histogram (sync delay, cable length) and a lag alternating between scan rows (a galvo
@@ -162,7 +232,9 @@ class GainDrift final : public Effect {
 
 std::vector<std::unique_ptr<Effect>> MakeSensorEffects() {
   std::vector<std::unique_ptr<Effect>> e;
-  e.push_back(std::make_unique<TemporalBlur>());
+  e.push_back(std::make_unique<TemporalBlur>(TemporalBlur::Shape::kGaussian));
+  e.push_back(std::make_unique<TemporalBlur>(TemporalBlur::Shape::kExponentialTail));
+  e.push_back(std::make_unique<TemporalBlur>(TemporalBlur::Shape::kBox));
   e.push_back(std::make_unique<TimeOffset>());
   e.push_back(std::make_unique<Background>());
   e.push_back(std::make_unique<Afterpulsing>());

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "core/units.h"
+#include "sim/path_tracer.h"
 #include "sim/photon_sampler.h"
 #include "sim/scenes.h"
 #include "sim/transient_renderer.h"
@@ -14,8 +15,9 @@ Result<ConcealedCapture> MakeConcealedCapture(const ConcealedCase& c) {
   sim::SceneOptions so;
   so.depth_m = 0.5;
   so.size_m = 0.5;
-  so.tilt_deg = 25.0;
-  UMBRA_ASSIGN_OR_RETURN(out.scene, sim::MakeScene("builtin:plate", so));
+  so.tilt_deg = c.tilt_deg;
+  so.sphere_subdivisions = c.sphere_subdivisions;
+  UMBRA_ASSIGN_OR_RETURN(out.scene, sim::MakeScene(c.scene, so));
   Mesh fine = sim::RefineMesh(out.scene, 0.04);
   if (c.specular > 0.0) fine.material = {BrdfModel::kBlinnPhong, c.specular, c.shininess};
 
@@ -26,7 +28,15 @@ Result<ConcealedCapture> MakeConcealedCapture(const ConcealedCase& c) {
   const ScanGeometry nominal_geometry = cap.geometry;
   for (auto* points : {&cap.geometry.laser_points, &cap.geometry.sensor_points})
     for (Eigen::Vector3d& p : *points) p += Eigen::Vector3d(c.wall_shift_x_m, c.wall_shift_y_m, 0.0);
-  UMBRA_RETURN_IF_ERROR(sim::RenderTransients(fine, sim::RenderOptions{}, &cap));
+  if (c.path_traced_bounces > 0) {
+    sim::PathTracerOptions po;
+    po.max_bounces = c.path_traced_bounces;
+    po.samples_per_laser_point = 1 << 20;
+    po.seed = c.seed;
+    UMBRA_RETURN_IF_ERROR(sim::PathTraceTransients(fine, po, &cap));
+  } else {
+    UMBRA_RETURN_IF_ERROR(sim::RenderTransients(fine, sim::RenderOptions{}, &cap));
+  }
   cap.geometry = nominal_geometry;
   double total = 0.0;
   for (float v : cap.histograms) total += v;
@@ -38,6 +48,22 @@ Result<ConcealedCapture> MakeConcealedCapture(const ConcealedCase& c) {
   nominal.background_counts_per_bin = 0.5;
   SensorModel truth = nominal;
   truth.irf.sigma_ps = std::hypot(nominal.irf.sigma_ps, c.extra_sigma_ps);
+  if (c.extra_tail_ps > 0.0) {
+    truth.irf.model = IrfModel::kEmg;
+    truth.irf.tau_ps = c.extra_tail_ps;
+  }
+  if (c.box_ps > 0.0) {
+    // The Gaussian on a 1 ps grid, summed over the box (a table IRF).
+    double start = 0.0;
+    const std::vector<double> g = truth.irf.Discretise(1.0, &start);
+    const int w = static_cast<int>(std::lround(c.box_ps));
+    truth.irf.model = IrfModel::kTable;
+    truth.irf.table.assign(g.size() + w - 1, 0.0);
+    for (size_t i = 0; i < g.size(); ++i)
+      for (int k = 0; k < w; ++k) truth.irf.table[i + k] += g[i] / w;
+    truth.irf.table_start_ps = start - 0.5 * w;
+    truth.irf.table_step_ps = 1.0;
+  }
   truth.background_counts_per_bin += c.extra_background;
   truth.afterpulsing_probability = c.afterpulsing_probability;
   truth.afterpulsing_tau_ns = c.afterpulsing_tau_ns;

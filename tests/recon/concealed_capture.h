@@ -1,11 +1,13 @@
-// Recordings with a concealed effect for the diagnosis tests and benchmark: a tilted plate rendered on a
-// finer mesh (and with the renderer's default element tolerances) than the diagnosis uses, then sampled
+// Recordings with a concealed effect for the diagnosis tests and benchmark: a tilted plate (or another
+// built-in) rendered on a finer mesh (and with the renderer's default element tolerances) than the
+// diagnosis uses, or by the path tracer (to more than three bounces for interreflections), then sampled
 // photon by photon (sim::SampleHistogram: IRF, background, dark counts, afterpulses, dead time) with a
 // sensor model that holds the effect, while the capture's file carries the nominal model and wall points
 // and the scene a Lambertian mesh: nothing in the file reveals the effect.
 #pragma once
 
 #include <cstdint>
+#include <string>
 
 #include "core/capture.h"
 #include "core/mesh.h"
@@ -14,6 +16,11 @@
 namespace umbra::testing {
 
 struct ConcealedCase {
+  std::string scene = "builtin:plate";
+  double tilt_deg = 25.0;
+  int sphere_subdivisions = 2;
+  // 0: the fast three-bounce renderer; else sim's path tracer up to this many bounces (3: the same light).
+  int path_traced_bounces = 0;
   int grid = 8;
   int bins = 256;
   double bin_width_ps = 16.0;
@@ -21,6 +28,8 @@ struct ConcealedCase {
   std::uint64_t seed = 1;
   // The concealed effects (0: absent).
   double extra_sigma_ps = 0.0;
+  double extra_tail_ps = 0.0;  // an exponential tail on the IRF (an exponentially modified Gaussian)
+  double box_ps = 0.0;         // the IRF convolved with a centred box of this width
   double time_offset_ps = 0.0;
   double row_alternation_ps = 0.0;  // odd grid rows (y) late by half of it, even rows early by half
   double extra_background = 0.0;    // counts per bin

@@ -15,11 +15,11 @@ namespace {
 
 using testing::ConcealedCase;
 
-DiagnosisSummary DiagnoseCase(const ConcealedCase& c) {
+DiagnosisSummary DiagnoseCase(const ConcealedCase& c, const DiagnoseOptions& options = {}) {
   auto cc = testing::MakeConcealedCapture(c);
   EXPECT_TRUE(cc.ok()) << cc.status().message();
   if (!cc.ok()) return {};
-  auto s = Diagnose(cc->capture, cc->scene, DiagnoseOptions{});
+  auto s = Diagnose(cc->capture, cc->scene, options);
   EXPECT_TRUE(s.ok()) << s.status().message();
   return s.ok() ? *std::move(s) : DiagnosisSummary{};
 }
@@ -28,7 +28,8 @@ std::string Verdict(const DiagnosisSummary& s) {
   std::string v;
   for (const std::string& n : s.verdict) v += n + " ";
   for (const EffectFinding& f : s.effects) {
-    v += "\n  " + f.name + " dBIC " + std::to_string(f.delta_bic) + " params";
+    v += "\n  " + f.name + (f.variant.empty() ? "" : "/" + f.variant) + " dBIC " +
+         std::to_string(f.delta_bic) + " params";
     for (double p : f.values) v += " " + std::to_string(p);
   }
   return v;
@@ -56,9 +57,10 @@ struct OneEffect {
   ConcealedCase data;
   int parameter = 0;  // which parameter of the effect is checked
   double truth = 0.0;
+  std::string variant = "";  // the form the accepted effect must have (effect.h)
 };
 
-void PrintTo(const OneEffect& e, std::ostream* os) { *os << e.name; }
+void PrintTo(const OneEffect& e, std::ostream* os) { *os << e.name << e.variant; }
 
 class Concealed : public ::testing::TestWithParam<std::tuple<OneEffect, int>> {};
 TEST_P(Concealed, NamesTheEffectAndRecoversItsParameter) {
@@ -67,13 +69,26 @@ TEST_P(Concealed, NamesTheEffectAndRecoversItsParameter) {
   const DiagnosisSummary s = DiagnoseCase(e.data);
   ASSERT_EQ(s.verdict.size(), 1u) << Verdict(s);
   EXPECT_EQ(s.verdict[0], e.name) << Verdict(s);
+  EXPECT_EQ(s.effects[0].variant, e.variant) << Verdict(s);
   EXPECT_NEAR(Fitted(s, e.name, e.parameter), e.truth, 0.2 * std::abs(e.truth)) << Verdict(s);
   EXPECT_LT(s.final_deviance, s.base_deviance);
 }
 
 OneEffect Blur() {
-  OneEffect e{"temporal_blur", {}, 0, 30.0};
+  OneEffect e{"temporal_blur", {}, 0, 30.0, "gaussian"};
   e.data.extra_sigma_ps = 30.0;
+  return e;
+}
+// The slow diffusion tail of a SPAD: a 60 ps exponential tail on the Gaussian IRF.
+OneEffect TailBlur() {
+  OneEffect e{"temporal_blur", {}, 0, 60.0, "exponential_tail"};
+  e.data.extra_tail_ps = 60.0;
+  return e;
+}
+// A box of four bins (64 ps).
+OneEffect BoxBlur() {
+  OneEffect e{"temporal_blur", {}, 0, 64.0, "box"};
+  e.data.box_ps = 64.0;
   return e;
 }
 OneEffect Offset() {
@@ -109,14 +124,15 @@ OneEffect Drift() {
   return e;
 }
 INSTANTIATE_TEST_SUITE_P(Effects, Concealed,
-                         ::testing::Combine(::testing::Values(Blur(), Offset(), SerpentineLag(),
-                                                              MoreBackground(), Afterpulses(), DeadTime(),
-                                                              Drift()),
+                         ::testing::Combine(::testing::Values(Blur(), TailBlur(), BoxBlur(), Offset(),
+                                                              SerpentineLag(), MoreBackground(),
+                                                              Afterpulses(), DeadTime(), Drift()),
                                             ::testing::Values(1, 2)),
                          [](const auto& info) {
                            const OneEffect& e = std::get<0>(info.param);
-                           return e.name + (e.parameter ? "_parameter" + std::to_string(e.parameter) : "") +
-                                  "_seed" + std::to_string(std::get<1>(info.param));
+                           return e.name + (e.variant.empty() ? "" : "_" + e.variant) +
+                                  (e.parameter ? "_parameter" + std::to_string(e.parameter) : "") + "_seed" +
+                                  std::to_string(std::get<1>(info.param));
                          });
 
 TEST(ConcealedTwoEffects, NamesBothAndRecoversBoth) {
@@ -161,5 +177,47 @@ TEST_P(ConcealedTransport, RecoversAGlossyLobe) {
   EXPECT_LT(s.final_deviance, s.base_deviance);
 }
 INSTANTIATE_TEST_SUITE_P(Seeds, ConcealedTransport, ::testing::Values(1, 2));
+
+// Interreflections: recordings path-traced to six bounces; the diagnosis renders three (with self-occlusion:
+// the bowl's rim hides part of its inside from the outer wall points) and is given the path tracer's later
+// bounces as the interreflection effect.
+ConcealedCase PathTraced(const std::string& scene, int bounces, int seed) {
+  ConcealedCase c;
+  c.scene = scene;
+  c.tilt_deg = 0.0;
+  c.sphere_subdivisions = 1;
+  c.path_traced_bounces = bounces;
+  c.seed = seed;
+  return c;
+}
+
+DiagnosisSummary DiagnoseWithVisibility(const ConcealedCase& c) {
+  DiagnoseOptions o;
+  o.accuracy.visibility = true;
+  return DiagnoseCase(c, o);
+}
+
+class ConcealedInterreflection : public ::testing::TestWithParam<int> {};
+
+// The inside of a bowl facing the wall: its 4th+ bounces are about a tenth of the light (albedo 1, so
+// the weight is 1).
+TEST_P(ConcealedInterreflection, NamesInterreflectionsInABowl) {
+  const DiagnosisSummary s = DiagnoseWithVisibility(PathTraced("builtin:bowl", 6, GetParam()));
+  ASSERT_EQ(s.verdict.size(), 1u) << Verdict(s);
+  EXPECT_EQ(s.verdict[0], "interreflection") << Verdict(s);
+  EXPECT_NEAR(Fitted(s, "interreflection", 0), 1.0, 0.2) << Verdict(s);
+  EXPECT_LT(s.final_deviance, s.base_deviance);
+}
+
+// Controls: a convex scene path-traced to six bounces (nothing bounces twice) and the bowl path-traced
+// to three (the effect could add light, the recording has none).
+TEST_P(ConcealedInterreflection, AcceptsNothingOnAConvexSceneOrThreeBounces) {
+  const DiagnosisSummary convex = DiagnoseWithVisibility(PathTraced("builtin:sphere", 6, GetParam()));
+  EXPECT_TRUE(convex.verdict.empty()) << Verdict(convex);
+  const DiagnosisSummary three = DiagnoseWithVisibility(PathTraced("builtin:bowl", 3, GetParam()));
+  EXPECT_TRUE(three.verdict.empty()) << Verdict(three);
+  EXPECT_LT(three.base_deviance / (three.measurements * three.bins), 1.2);
+}
+INSTANTIATE_TEST_SUITE_P(Seeds, ConcealedInterreflection, ::testing::Values(1, 2));
 }  // namespace
 }  // namespace umbra::recon::diagnose

@@ -82,6 +82,28 @@ TEST(PathTracer, InterreflectionsAddLightInABowl) {
   }
 }
 
+TEST(PathTracer, MinBouncesRecordsOnlyTheInterreflections) {
+  SceneOptions so;
+  so.sphere_subdivisions = 2;
+  auto bowl = MakeScene("builtin:bowl", so);
+  ASSERT_TRUE(bowl.ok());
+  Capture all = testing::ConfocalCapture(2, 0.4, 128, 0.01, 0.8), three = all, later = all;
+  PathTracerOptions o;
+  o.samples_per_laser_point = 1 << 14;
+  ASSERT_TRUE(PathTraceTransients(*bowl, o, &three, nullptr).ok());
+  o.max_bounces = 5;
+  ASSERT_TRUE(PathTraceTransients(*bowl, o, &all, nullptr).ok());
+  o.min_bounces = 4;
+  ASSERT_TRUE(PathTraceTransients(*bowl, o, &later, nullptr).ok());
+  // Same seed, same paths: the full estimate is the three-bounce one plus the later bounces.
+  ASSERT_GT(Sum(later.histograms), 0.05 * Sum(all.histograms));
+  for (size_t i = 0; i < all.histograms.size(); ++i)
+    EXPECT_NEAR(all.histograms[i], three.histograms[i] + later.histograms[i],
+                1e-5f * all.histograms[i] + 1e-30f);
+  o.min_bounces = 6;
+  EXPECT_FALSE(PathTraceTransients(*bowl, o, &later, nullptr).ok());
+}
+
 TEST(PathTracer, IsDeterministicAcrossThreadCounts) {
   SceneOptions so;
   auto mesh = MakeScene("builtin:T", so);
