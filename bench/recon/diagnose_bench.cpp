@@ -59,7 +59,9 @@ int main(int argc, char** argv) {
   std::printf("verdict:");
   for (const std::string& n : s->verdict) std::printf(" %s", n.c_str());
   std::printf("%s\n", s->verdict.empty() ? " (none)" : "");
-  for (const auto& f : s->effects)
-    std::printf("  %-14s delta_bic %10.1f  %s\n", f.name.c_str(), f.delta_bic, f.accepted ? "accepted" : "");
+  for (const auto& f : s->effects) {
+    const std::string label = f.variant.empty() ? f.name : f.name + " (" + f.variant + ")";
+    std::printf("  %-32s delta_bic %10.1f  %s\n", label.c_str(), f.delta_bic, f.accepted ? "accepted" : "");
+  }
   return 0;
 }

@@ -48,7 +48,7 @@ Result<DiagnosisSummary> Diagnose(const Capture& capture, const Mesh& scene, con
     int best = -1;
     FitSummary best_fit;
     for (size_t i = 0; i < all.size(); ++i) {
-      if (taken[i]) continue;
+      if (taken[i] || all[i]->parameters(data.context).empty()) continue;  // (per_row: a point list)
       std::vector<const Effect*> trial = accepted;
       trial.push_back(all[i].get());
       std::vector<std::vector<double>> init = current.params;

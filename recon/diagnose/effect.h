@@ -76,7 +76,7 @@ class Effect {
 };
 
 // The sensor-side effects, in the order they are tried: temporal_blur (gaussian, exponential_tail, box),
-// time_offset, background,
+// time_offset (global, per_row), background,
 // afterpulsing, pile_up, gain_drift (sensor_effects.cpp).
 std::vector<std::unique_ptr<Effect>> MakeSensorEffects();
 

@@ -80,12 +80,12 @@ class TemporalBlur final : public Effect {
         return;
       }
       case Shape::kExponentialTail: {
+        if (x <= 1e-3 * step) return;
         if (irf.model == IrfModel::kGaussian) {  // exactly an exponentially modified Gaussian
           irf.model = IrfModel::kEmg;
           irf.tau_ps = x;
           return;
         }
-        if (x <= 1e-3 * step) return;
         const auto cdf = [x](double t) { return t <= 0.0 ? 0.0 : 1.0 - std::exp(-t / x); };
         ConvolveIrf(&irf, step, 0.0, 10.0 * x, [&](double a, double b) { return cdf(b) - cdf(a); });
         return;
@@ -126,11 +126,19 @@ class TemporalBlur final : public Effect {
   Shape shape_;
 };
 
+// Adds delay(m) ps to every measurement m's time offset.
+template <class Delay>
+void AddTimeOffsets(const EffectContext& c, SensorModel* model, Delay delay) {
+  if (model->time_offset_ps.empty()) model->time_offset_ps.assign(c.measurements, 0.0);
+  for (int m = 0; m < c.measurements; ++m) model->time_offset_ps[m] += delay(m);
+}
+
 // A delay of every histogram (sync delay, cable length) and a lag alternating between scan rows (a galvo
 // serpentine scan whose fast axis reverses each row: odd rows late by lag / 2, even rows early by lag / 2).
 class TimeOffset final : public Effect {
  public:
   std::string name() const override { return "time_offset"; }
+  std::string variant() const override { return "global"; }
   std::vector<EffectParameter> parameters(const EffectContext& c) const override {
     const double w = c.bin_width_ps;
     return {{"offset_ps", "ps", -40.0 * w, 40.0 * w, Range(-30.0 * w, 30.0 * w, 1.5 * w)},
@@ -141,9 +149,7 @@ class TimeOffset final : public Effect {
              {0.0, -1.5 * w, 1.5 * w, -3.0 * w, 3.0 * w, -6.0 * w, 6.0 * w}}};
   }
   void Apply(std::span<const double> p, const EffectContext& c, SensorModel* model) const override {
-    if (model->time_offset_ps.empty()) model->time_offset_ps.assign(c.measurements, 0.0);
-    for (int m = 0; m < c.measurements; ++m)
-      model->time_offset_ps[m] += p[0] + (c.row[m] % 2 == 1 ? 0.5 : -0.5) * p[1];
+    AddTimeOffsets(c, model, [&](int m) { return p[0] + (c.row[m] % 2 == 1 ? 0.5 : -0.5) * p[1]; });
   }
   std::string Describe(std::span<const double> p, const EffectContext& c) const override {
     std::string s =
@@ -153,6 +159,33 @@ class TimeOffset final : public Effect {
       s += fmt::format(", and odd scan rows arrive {:.1f} ps {} than even ones (a serpentine lag)",
                        std::abs(p[1]), p[1] >= 0 ? "later" : "earlier");
     return s;
+  }
+};
+
+// A delay of its own for every scan row (a galvo whose fast-axis timing differs from row to row); none for
+// a point list (one row).
+class RowTimeOffset final : public Effect {
+ public:
+  std::string name() const override { return "time_offset"; }
+  std::string variant() const override { return "per_row"; }
+  std::vector<EffectParameter> parameters(const EffectContext& c) const override {
+    const double w = c.bin_width_ps;
+    const int rows = c.row.empty() ? 0 : *std::max_element(c.row.begin(), c.row.end()) + 1;
+    std::vector<EffectParameter> p;
+    for (int r = 0; rows > 1 && r < rows; ++r)
+      p.push_back(
+          {fmt::format("row{}_offset_ps", r), "ps", -40.0 * w, 40.0 * w, Range(-6.0 * w, 6.0 * w, 1.5 * w)});
+    return p;
+  }
+  void Apply(std::span<const double> p, const EffectContext& c, SensorModel* model) const override {
+    AddTimeOffsets(c, model, [&](int m) { return p[c.row[m]]; });
+  }
+  std::string Describe(std::span<const double> p, const EffectContext& c) const override {
+    const auto [lo, hi] = std::minmax_element(p.begin(), p.end());
+    return fmt::format(
+        "each scan row arrives at its own delay, from {:.1f} ps to {:.1f} ps ({:.2f} bins apart): a "
+        "timing offset per row",
+        *lo, *hi, (*hi - *lo) / c.bin_width_ps);
   }
 };
 
@@ -236,6 +269,7 @@ std::vector<std::unique_ptr<Effect>> MakeSensorEffects() {
   e.push_back(std::make_unique<TemporalBlur>(TemporalBlur::Shape::kExponentialTail));
   e.push_back(std::make_unique<TemporalBlur>(TemporalBlur::Shape::kBox));
   e.push_back(std::make_unique<TimeOffset>());
+  e.push_back(std::make_unique<RowTimeOffset>());
   e.push_back(std::make_unique<Background>());
   e.push_back(std::make_unique<Afterpulsing>());
   e.push_back(std::make_unique<PileUp>());

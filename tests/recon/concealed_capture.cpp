@@ -78,7 +78,8 @@ Result<ConcealedCapture> MakeConcealedCapture(const ConcealedCase& c) {
     for (int b = 0; b < c.bins; ++b) per_pulse[b] = scale * cap.histogram(m)[b] / static_cast<double>(pulses);
     // SampleHistogram samples measurement 0 of its model: this point's gain and offset go there.
     SensorModel point = truth;
-    point.time_offset_ps = {c.time_offset_ps + (m % c.grid % 2 == 1 ? 0.5 : -0.5) * c.row_alternation_ps};
+    point.time_offset_ps = {c.time_offset_ps + (m % c.grid % 2 == 1 ? 0.5 : -0.5) * c.row_alternation_ps +
+                            (c.row_offsets_ps.empty() ? 0.0 : c.row_offsets_ps[m % c.grid])};
     point.gain = {1.0 + c.gain_drift * (static_cast<double>(m) / (nm - 1) - 0.5)};
     sim::PhotonSamplerOptions po;
     po.seed = c.seed * 1000003 + static_cast<std::uint64_t>(m);

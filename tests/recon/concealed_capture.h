@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "core/capture.h"
 #include "core/mesh.h"
@@ -31,8 +32,9 @@ struct ConcealedCase {
   double extra_tail_ps = 0.0;  // an exponential tail on the IRF (an exponentially modified Gaussian)
   double box_ps = 0.0;         // the IRF convolved with a centred box of this width
   double time_offset_ps = 0.0;
-  double row_alternation_ps = 0.0;  // odd grid rows (y) late by half of it, even rows early by half
-  double extra_background = 0.0;    // counts per bin
+  double row_alternation_ps = 0.0;     // odd grid rows (y) late by half of it, even rows early by half
+  std::vector<double> row_offsets_ps;  // a delay per grid row (y), empty: none
+  double extra_background = 0.0;       // counts per bin
   double afterpulsing_probability = 0.0;
   double afterpulsing_tau_ns = 1.0;
   double dead_time_ns = 0.0;

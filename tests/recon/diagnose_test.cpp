@@ -92,12 +92,12 @@ OneEffect BoxBlur() {
   return e;
 }
 OneEffect Offset() {
-  OneEffect e{"time_offset", {}, 0, 40.0};
+  OneEffect e{"time_offset", {}, 0, 40.0, "global"};
   e.data.time_offset_ps = 40.0;
   return e;
 }
 OneEffect SerpentineLag() {
-  OneEffect e{"time_offset", {}, 1, 30.0};
+  OneEffect e{"time_offset", {}, 1, 30.0, "global"};
   e.data.row_alternation_ps = 30.0;
   return e;
 }
@@ -145,6 +145,22 @@ TEST(ConcealedTwoEffects, NamesBothAndRecoversBoth) {
   EXPECT_NEAR(Fitted(s, "temporal_blur", 0), 30.0, 6.0) << Verdict(s);
   EXPECT_NEAR(Fitted(s, "background", 0), 1.0, 0.2) << Verdict(s);
 }
+
+// A delay of its own per scan row (up to 40 ps): named time_offset per_row, every row's delay recovered to
+// within 20 % of the largest.
+class ConcealedRowOffsets : public ::testing::TestWithParam<int> {};
+TEST_P(ConcealedRowOffsets, RecoversEveryRowsDelay) {
+  ConcealedCase c;
+  c.seed = GetParam();
+  c.row_offsets_ps = {40.0, -20.0, 0.0, 30.0, -40.0, 10.0, 25.0, -30.0};
+  const DiagnosisSummary s = DiagnoseCase(c);
+  ASSERT_EQ(s.verdict.size(), 1u) << Verdict(s);
+  EXPECT_EQ(s.verdict[0], "time_offset") << Verdict(s);
+  ASSERT_EQ(s.effects[0].variant, "per_row") << Verdict(s);
+  for (int r = 0; r < 8; ++r)
+    EXPECT_NEAR(s.effects[0].values[r], c.row_offsets_ps[r], 8.0) << "row " << r << Verdict(s);
+}
+INSTANTIATE_TEST_SUITE_P(Seeds, ConcealedRowOffsets, ::testing::Values(1, 2));
 
 // Transport effects (re-rendered): one recording per seed, both parameters checked.
 class ConcealedTransport : public ::testing::TestWithParam<int> {};
