@@ -14,8 +14,14 @@ Result<Capture> ReduceCapture(const Capture& c, const ReduceOptions& o) {
   UMBRA_RETURN_IF_ERROR(o.Validate());
   if (o.identity()) return c;
   const GridSize g = c.geometry.sensor_grid;
-  if (o.point_step > 1 && (!c.geometry.is_confocal() || g.count() != c.num_measurements()))
-    return InvalidArgumentError("diagnose: a point step needs a confocal grid capture");
+  // Grids of one measurement per point: confocal, or (laser_i, sensor_i) pairs on a grid (a galvo scan).
+  const ScanLayout layout = c.geometry.layout;
+  const bool point_grid = (layout == ScanLayout::kConfocalGrid || layout == ScanLayout::kPairList) &&
+                          g.count() == c.num_measurements() && c.geometry.laser_grid == g;
+  if (o.point_step > 1 && !point_grid)
+    return InvalidArgumentError(
+        "diagnose: a point step needs a grid with one measurement per point (confocal or laser/sensor "
+        "pairs)");
   const int bins = (c.time.bins - o.first_bin) / o.time_downsample;
   if (bins < 1) return InvalidArgumentError(fmt::format("diagnose: no bins left after bin {}", o.first_bin));
 
@@ -26,17 +32,25 @@ Result<Capture> ReduceCapture(const Capture& c, const ReduceOptions& o) {
     if (nx < 1 || ny < 1) return InvalidArgumentError("diagnose: the point step leaves no grid points");
     r.geometry = c.geometry;
     r.geometry.laser_grid = r.geometry.sensor_grid = {nx, ny};
-    r.geometry.laser_points.clear();
-    r.geometry.laser_normals.clear();
+    for (auto* v : {&r.geometry.laser_points, &r.geometry.laser_normals, &r.geometry.sensor_points,
+                    &r.geometry.sensor_normals})
+      v->clear();
     for (int ix = 0; ix < nx; ++ix)
       for (int iy = 0; iy < ny; ++iy) {
         const int m = (ix * o.point_step + o.point_step / 2) * g.ny + iy * o.point_step + o.point_step / 2;
         kept.push_back(m);
         r.geometry.laser_points.push_back(c.geometry.laser_points[m]);
         r.geometry.laser_normals.push_back(c.geometry.laser_normals[m]);
+        r.geometry.sensor_points.push_back(c.geometry.sensor_points[m]);
+        r.geometry.sensor_normals.push_back(c.geometry.sensor_normals[m]);
       }
-    r.geometry.sensor_points = r.geometry.laser_points;
-    r.geometry.sensor_normals = r.geometry.laser_normals;
+    // The kept points in the order they were acquired.
+    if (c.acquisition_order.size() == static_cast<size_t>(c.num_measurements())) {
+      std::vector<int> output_of(c.num_measurements(), -1);
+      for (size_t k = 0; k < kept.size(); ++k) output_of[kept[k]] = static_cast<int>(k);
+      for (int m : c.acquisition_order)
+        if (output_of[m] >= 0) r.acquisition_order.push_back(output_of[m]);
+    }
   } else {
     r.geometry = c.geometry;
     for (int m = 0; m < c.num_measurements(); ++m) kept.push_back(m);

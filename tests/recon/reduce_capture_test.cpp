@@ -1,4 +1,5 @@
-// ReduceCapture: every k-th point of a confocal grid, bins summed, early bins dropped; counts conserved.
+// ReduceCapture: every k-th point of a confocal grid or a grid of laser/sensor pairs, bins summed, early bins
+// dropped; counts conserved.
 #include "recon/diagnose/reduce_capture.h"
 
 #include <gtest/gtest.h>
@@ -36,6 +37,30 @@ TEST(ReduceCapture, KeepsTheCentrePointOfEachBlockAndSumsBins) {
   EXPECT_EQ(r->raw_counts[0], expected);
   EXPECT_FLOAT_EQ(r->histograms[0], expected);
   EXPECT_DOUBLE_EQ(r->sensor_model->gain[0], 2.0);
+  EXPECT_TRUE(r->Validate().ok());
+}
+
+// A galvo-like scan: (laser_i, sensor_i) pairs on an 8 x 4 grid, acquired in serpentine order.
+TEST(ReduceCapture, KeepsPairsOfAGalvoGridAndTheirScanOrder) {
+  Capture c = Ramp();
+  ScanGeometry& g = c.geometry;
+  g.layout = ScanLayout::kPairList;
+  for (Eigen::Vector3d& p : g.sensor_points) p += Eigen::Vector3d(0.3, 0.0, 0.0);
+  for (int ix = 0; ix < 8; ++ix)
+    for (int k = 0; k < 4; ++k) c.acquisition_order.push_back(ix * 4 + (ix % 2 ? 3 - k : k));
+  ASSERT_TRUE(c.Validate().ok());
+  auto r = ReduceCapture(c, ReduceOptions{2, 1, 0});
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  ASSERT_EQ(r->num_measurements(), 8);
+  // Output (ix, iy) is input (2 ix + 1, 2 iy + 1): its own laser and sensor point.
+  for (int ix = 0; ix < 4; ++ix)
+    for (int iy = 0; iy < 2; ++iy) {
+      const int in = (2 * ix + 1) * 4 + 2 * iy + 1, out = ix * 2 + iy;
+      EXPECT_EQ(r->geometry.laser_points[out], c.geometry.laser_points[in]);
+      EXPECT_EQ(r->geometry.sensor_points[out], c.geometry.sensor_points[in]);
+    }
+  // Input columns 1, 3, 5, 7 run backwards (serpentine): so do the kept ones.
+  EXPECT_EQ(r->acquisition_order, (std::vector<int>{1, 0, 3, 2, 5, 4, 7, 6}));
   EXPECT_TRUE(r->Validate().ok());
 }
 
