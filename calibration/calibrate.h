@@ -20,8 +20,8 @@
 #include <Eigen/Core>
 
 #include "calibration/fit_plot.h"
-#include "core/scan_geometry.h"
 #include "core/progress_callback.h"
+#include "core/scan_geometry.h"
 #include "core/sensor_model.h"
 #include "core/status.h"
 

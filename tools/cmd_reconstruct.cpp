@@ -13,8 +13,8 @@
 #include "recon/synthesis/synthesis_method.h"
 #include "tools/command.h"
 #include "tools/option_checks.h"
-#include "tools/view_option.h"
 #include "tools/progress.h"
+#include "tools/view_option.h"
 
 namespace umbra::tools {
 namespace {

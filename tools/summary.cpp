@@ -88,7 +88,7 @@ void PrintHuman(const nlohmann::json& value, const std::string& indent) {
 
 void PrintSummary(const nlohmann::json& summary, const CommonFlags& flags) {
   if (!DefaultCommunicator().is_root()) return;  // ranks running one command together: rank 0 reports
-  if (flags.json) {  // asked for explicitly: printed even with --quiet
+  if (flags.json) {                              // asked for explicitly: printed even with --quiet
     std::printf("%s\n", summary.dump().c_str());
   } else if (!flags.quiet) {
     PrintHuman(summary, "");
