@@ -141,6 +141,10 @@ Status PathTraceTransients(const Mesh& mesh, const PathTracerOptions& options, C
           double path = r1;
           Eigen::Vector3d wi = -dl / r1;
           const Material& material = mesh.material;
+          // The walk beyond the first vertex draws from its own stream per path, so a path is the same
+          // whatever max_bounces cut off the paths before it (min/max_bounces split one estimate exactly).
+          Rng walk(options.seed ^ 0x5bd1e9955bd1e995ull,
+                   (static_cast<std::uint64_t>(li) << 32) + static_cast<std::uint64_t>(i));
           for (int bounce = 3; bounce <= options.max_bounces; ++bounce) {
             // Next-event estimation to every sensor point of this laser.
             for (int k = 0; k < (bounce >= options.min_bounces ? nms : 0); ++k) {
@@ -161,7 +165,7 @@ Status PathTraceTransients(const Mesh& mesh, const PathTracerOptions& options, C
             }
             if (bounce == options.max_bounces) break;
             // Continue by cosine-weighted sampling: beta *= f cos / (cos / pi).
-            const Eigen::Vector3d dir = CosineDirection(sx.n, rng);
+            const Eigen::Vector3d dir = CosineDirection(sx.n, walk);
             beta *= Brdf(material, sx.albedo, sx.n, wi, dir) * kPi;
             EmbreeScene::Hit hit;
             ++rays[w];

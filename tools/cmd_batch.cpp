@@ -8,6 +8,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -38,7 +39,11 @@ Result<std::unique_ptr<ParsedJob>> ParseJob(const BatchJob& job, const std::stri
   sub->add_flag("--json", parsed->flags.json);
   sub->add_flag("-q,--quiet", parsed->flags.quiet);
   parsed->command->Setup(*sub);
-  std::vector<std::string> reversed(job.args.rbegin(), job.args.rend());  // CLI11 parses from the back
+  // The batch decides which jobs run (those without a finished marker), so a job that runs replaces what an
+  // earlier, unfinished or edited run of it left: every job runs with --force.
+  std::vector<std::string> args = job.args;
+  if (std::find(args.begin(), args.end(), "--force") == args.end()) args.push_back("--force");
+  std::vector<std::string> reversed(args.rbegin(), args.rend());  // CLI11 parses from the back
   try {
     parsed->app.parse(reversed);
   } catch (const CLI::ParseError& e) {

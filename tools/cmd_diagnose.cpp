@@ -13,6 +13,7 @@
 #include "recon/diagnose/report_files.h"
 #include "tools/command.h"
 #include "tools/progress.h"
+#include "tools/view_option.h"
 
 namespace umbra::tools {
 namespace {
@@ -39,6 +40,7 @@ class DiagnoseCommand : public Command {
     sub.add_option("--first-bin", reduce_.first_bin,
                    "drop the bins before this one (input bins), e.g. the direct wall return (0)");
     sub.add_flag("--visibility", options_.accuracy.visibility, "render with self-occlusion (Embree)");
+    AddViewOption(sub, &view_);
     AddForceFlag(sub, &force_);
   }
 
@@ -61,8 +63,9 @@ class DiagnoseCommand : public Command {
                                    {"scene", mesh_path},
                                    {"point_step", reduce_.point_step},
                                    {"downsample", reduce_.time_downsample},
-                                   {"first_bin", reduce_.first_bin}};
-    UMBRA_RETURN_IF_ERROR(recon::diagnose::WriteDiagnosis(out_, capture, *summary, inputs));
+                                   {"first_bin", reduce_.first_bin},
+                                   {"view", PictureViewName(view_)}};
+    UMBRA_RETURN_IF_ERROR(recon::diagnose::WriteDiagnosis(out_, capture, *summary, inputs, view_));
     nlohmann::json brief = {{"out", out_},
                             {"verdict", summary->verdict},
                             {"base_deviance", summary->base_deviance},
@@ -75,6 +78,7 @@ class DiagnoseCommand : public Command {
  private:
   std::string in_, scene_, recon_, out_;
   bool force_ = false;
+  PictureView view_ = PictureView::kWall;
   recon::diagnose::DiagnoseOptions options_;
   recon::diagnose::ReduceOptions reduce_;
 };

@@ -187,12 +187,11 @@ void LabelGridAxes(const GridCoordinates& c, ImagePanel* p) {
 
 Status WriteResidualPngs(const std::string& dir, const ForwardData& data, const ScanGeometry& geometry,
                          std::span<const double> predicted, const std::string& suffix,
-                         const std::string& title) {
+                         const std::string& title, PictureView view) {
   const GridCoordinates grid = GridCoordinatesOf(data, geometry);
   const std::string what = suffix.empty() ? "before the fit" : "after the fit";
-  ImagePanel streak =
-      StreakPanel(ResidualStreak(data, predicted, data.grid_ny / 2), grid.x, data.time, 0, PictureView::kWall,
-                  {Colormap::kCoolWarm, -3.0, 3.0, "deviance residual (sd)"});
+  ImagePanel streak = StreakPanel(ResidualStreak(data, predicted, data.grid_ny / 2), grid.x, data.time, 0,
+                                  view, {Colormap::kCoolWarm, -3.0, 3.0, "deviance residual (sd)"});
   LabelGridAxes(grid, &streak);
   UMBRA_RETURN_IF_ERROR(
       WriteImageFigure(fmt::format("{}/residual_streak{}.png", dir, suffix),
@@ -200,8 +199,8 @@ Status WriteResidualPngs(const std::string& dir, const ForwardData& data, const 
   const Image map = ResidualMap(data, predicted);
   float top = 2.0f;
   for (float v : map.pixels) top = std::max(top, v);
-  ImagePanel map_panel = WallMapPanel(map, grid.x, grid.y, PictureView::kWall,
-                                      {Colormap::kInferno, 0.0, top, "deviance per bin"});
+  ImagePanel map_panel =
+      WallMapPanel(map, grid.x, grid.y, view, {Colormap::kInferno, 0.0, top, "deviance per bin"});
   LabelGridAxes(grid, &map_panel);
   UMBRA_RETURN_IF_ERROR(
       WriteImageFigure(fmt::format("{}/residual_map{}.png", dir, suffix),

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "core/figure_axes.h"
 #include "core/image.h"
 #include "core/scan_geometry.h"
 #include "core/status.h"
@@ -38,11 +39,11 @@ Image ResidualMap(const ForwardData& data, std::span<const double> predicted);
 std::vector<double> ResidualAfterFirstReturn(const ForwardData& data, std::span<const double> predicted,
                                              int before, int after);
 
-// Figures (core/figure.h, seen from the wall): the streak of the middle row (cool-warm, +-3 sd), the map
-// and the profile against time after the first return; `geometry` gives the wall coordinates, `title`
-// names the capture.
+// Figures (core/figure.h, in `view`): the streak of the middle row (cool-warm, +-3 sd), the map and the
+// profile against time after the first return; `geometry` gives the wall coordinates, `title` names the
+// capture.
 Status WriteResidualPngs(const std::string& dir, const ForwardData& data, const ScanGeometry& geometry,
                          std::span<const double> predicted, const std::string& suffix,
-                         const std::string& title);
+                         const std::string& title, PictureView view = PictureView::kWall);
 
 }  // namespace umbra::recon::diagnose

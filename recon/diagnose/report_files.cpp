@@ -23,7 +23,7 @@ Status WritePredicted(const std::string& path, const Capture& capture, const std
 }
 
 Status WriteAll(const std::string& dir, const Capture& capture, const DiagnosisSummary& s,
-                const nlohmann::json& inputs) {
+                const nlohmann::json& inputs, PictureView view) {
   nlohmann::json report = DiagnosisToJson(s);
   report["inputs"] = inputs;
   report["files"] = {"report.json",
@@ -37,8 +37,10 @@ Status WriteAll(const std::string& dir, const Capture& capture, const DiagnosisS
                      "predicted_before.h5",
                      "predicted_after.h5"};
   const std::string title = FileStem(inputs.value("capture", "capture"));
-  UMBRA_RETURN_IF_ERROR(WriteResidualPngs(dir, s.data, capture.geometry, s.predicted_before, "", title));
-  UMBRA_RETURN_IF_ERROR(WriteResidualPngs(dir, s.data, capture.geometry, s.predicted_after, "_after", title));
+  UMBRA_RETURN_IF_ERROR(
+      WriteResidualPngs(dir, s.data, capture.geometry, s.predicted_before, "", title, view));
+  UMBRA_RETURN_IF_ERROR(
+      WriteResidualPngs(dir, s.data, capture.geometry, s.predicted_after, "_after", title, view));
   UMBRA_RETURN_IF_ERROR(WritePredicted(dir + "/predicted_before.h5", capture, s.predicted_before));
   UMBRA_RETURN_IF_ERROR(WritePredicted(dir + "/predicted_after.h5", capture, s.predicted_after));
   UMBRA_RETURN_IF_ERROR(WriteBytesAtomically(dir + "/report.md", DiagnosisMarkdown(s, inputs)));
@@ -110,9 +112,9 @@ std::string DiagnosisMarkdown(const DiagnosisSummary& s, const nlohmann::json& i
 }
 
 Status WriteDiagnosis(const std::string& dir, const Capture& capture, const DiagnosisSummary& summary,
-                      const nlohmann::json& inputs) {
+                      const nlohmann::json& inputs, PictureView view) {
   return WriteFolderAtomically(
-      dir, [&](const std::string& staging) { return WriteAll(staging, capture, summary, inputs); });
+      dir, [&](const std::string& staging) { return WriteAll(staging, capture, summary, inputs, view); });
 }
 
 }  // namespace umbra::recon::diagnose

@@ -328,6 +328,7 @@ TEST(HostilePathsCli, FullDiskGivesOneErrorNoCrashAndNoFileAtTheDestination) {
         EXPECT_TRUE(name == "s.h5" || name == "c.h5" || name == "a") << name << " left behind";
         fs::remove_all(full + "/" + name);
       }
+    fs::remove(dir.file("s.png"));  // a picture written when the capture fitted: each size starts afresh
   }
 }
 

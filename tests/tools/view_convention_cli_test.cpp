@@ -66,6 +66,12 @@ TEST(ViewConventionCli, UnknownViewIsABadUsage) {
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("--view"), std::string::npos) << r.err;
   EXPECT_TRUE(testing::ListDir(dir.path()).empty());
+  // diagnose draws its residual figures in the same views.
+  const auto d = testing::RunUmbra({"diagnose", "--in", dir.file("c.h5"), "--scene", dir.file("m.ply"),
+                                    "--out", dir.file("d"), "--view", "sideways"});
+  EXPECT_EQ(d.exit_code, 2);
+  EXPECT_NE(d.err.find("--view"), std::string::npos) << d.err;
+  EXPECT_TRUE(testing::ListDir(dir.path()).empty());
 }
 
 }  // namespace

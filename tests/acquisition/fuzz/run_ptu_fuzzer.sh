@@ -12,7 +12,7 @@ seconds=$3
 data=${4:-}
 . "$src/tests/acquisition/fuzz/build_fuzzer.sh"
 build_fuzzer "$src" "$work" "$work/ptu_fuzzer" \
-  "core/status.cpp core/atomic_file.cpp core/file_head.cpp core/file_paths.cpp core/version.cpp
+  "core/status.cpp core/atomic_file.cpp core/communicator.cpp core/file_head.cpp core/file_paths.cpp core/version.cpp
   core/tttr/record_format.cpp core/tttr/record_codec.cpp core/tttr/event_codec.cpp acquisition/ptu_header.cpp
   acquisition/ptu_file.cpp acquisition/file_byte_source.cpp acquisition/phu_file.cpp acquisition/point_options.cpp
   acquisition/t3_histogrammer.cpp acquisition/t2_histogrammer.cpp tests/acquisition/fuzz/ptu_fuzz_target.cpp

@@ -10,7 +10,7 @@ work=$2
 seconds=$3
 . "$src/tests/acquisition/fuzz/build_fuzzer.sh"
 build_fuzzer "$src" "$work" "$work/readers_fuzzer" \
-  "core/status.cpp core/atomic_file.cpp core/file_paths.cpp core/json_fields.cpp core/mesh.cpp core/mesh_io.cpp
+  "core/status.cpp core/atomic_file.cpp core/communicator.cpp core/file_paths.cpp core/json_fields.cpp core/mesh.cpp core/mesh_io.cpp
   core/sensor_model.cpp core/scan_geometry.cpp core/time_axis.cpp core/mat_v5_layout.cpp acquisition/scan_plan.cpp
   tests/acquisition/fuzz/readers_fuzz_target.cpp tests/acquisition/fuzz/readers_fuzzer.cpp" \
   "-I/usr/include/eigen3 -I/usr/include/hdf5/serial" "-lfmt -lz"

@@ -11,9 +11,10 @@ work=$2
 seconds=$3
 . "$src/tests/acquisition/fuzz/build_fuzzer.sh"
 build_fuzzer "$src" "$work" "$work/hdf5_fuzzer" \
-  "core/status.cpp core/atomic_file.cpp core/file_head.cpp core/file_paths.cpp core/json_fields.cpp
+  "core/status.cpp core/atomic_file.cpp core/communicator.cpp core/file_head.cpp core/file_paths.cpp core/json_fields.cpp
   core/sensor_model.cpp core/scan_geometry.cpp core/time_axis.cpp core/capture.cpp core/volume.cpp
-  core/hdf5_file.cpp core/hdf5_header_check.cpp core/mat_file.cpp core/mat_v5_layout.cpp core/capture_io.cpp core/tal_io.cpp
+  core/hdf5_file.cpp core/hdf5_header_check.cpp core/mat_file.cpp core/mat_v5_layout.cpp core/capture_io.cpp core/tal_io.cpp core/tal_layout.cpp
+  core/umbra_metadata.cpp core/umbra_legacy_io.cpp
   core/zaragoza_io.cpp core/lct_io.cpp core/phasor_io.cpp core/galvo_io.cpp core/volume_io.cpp
   tests/core/fuzz/hdf5_fuzz_target.cpp tests/core/fuzz/hdf5_fuzzer.cpp" \
   "-I/usr/include/eigen3 -I/usr/include/hdf5/serial" \
