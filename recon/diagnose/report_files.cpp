@@ -101,7 +101,8 @@ std::string DiagnosisMarkdown(const DiagnosisSummary& s, const nlohmann::json& i
   }
   md += "\nBy row, column, scan order and count rate: see `location` in report.json.\n\n";
   md +=
-      "## Images\n\nSigned deviance residuals of the middle row (x down, time right), the deviance per "
+      "## Images\n\nSigned deviance residuals of the middle row (x across the wall, time running down), the "
+      "deviance per "
       "point, and the mean residual against bins after the first return (grey: the first return), before "
       "and after the accepted effects:\n\n";
   md += "![streak before](residual_streak.png) ![streak after](residual_streak_after.png)\n\n";
