@@ -65,6 +65,52 @@ std::vector<double> Afterpulses(std::span<const double> det, double p, double ta
   return total;
 }
 
+StationaryDetections StationaryDetectionWithAfterpulses(std::span<const double> photons, int dead_bins,
+                                                        int delay_bins, double p, double tau_bins) {
+  // Marched bin by bin over successive periods (k the step, k mod P the bin), every quantity from earlier
+  // steps, so one lap is one more pulse of the expected detector; stops when a lap repeats the last.
+  //   G_k = sum_{s >= 0} q_{k-delay-s} (1 - a) a^s       afterpulses pending at k (the Afterpulses kernel)
+  //   E_k = the part with s < delay, each term times exp(-arrivals since its recovery)
+  //   afterpulses_k = p (E_k + (1 - D_k) a^delay G_{k-delay}),  photons_k = (1 - e^{-lambda_k}) (1 - D_k)
+  // with D_k the detections within the dead time before k and the arrivals lambda + p G.
+  const int period = static_cast<int>(photons.size());
+  StationaryDetections out{std::vector<double>(period, 0.0), std::vector<double>(period, 0.0)};
+  if (period == 0) return out;
+  const int delay = std::max(delay_bins, 0), before = std::max(dead_bins - 1, 0);
+  const double a = std::exp(-1.0 / std::max(tau_bins, 1e-12)), a_delay = std::pow(a, delay);
+  const long ring = std::max<long>({period, 2L * delay + 1, before + 1});
+  std::vector<double> q_at(ring, 0.0), pending_at(ring, 0.0), arrivals_at(ring, 0.0);
+  auto past = [ring](const std::vector<double>& v, long j) { return j < 0 ? 0.0 : v[j % ring]; };
+  double pending = 0.0, early = 0.0;
+  double arrived = 0.0;  // arrivals over the last `delay` steps
+  double dead = 0.0;     // detections over the last `before` steps
+  std::vector<double> previous(period, -1.0);
+  for (long k = 0, lap = 0; lap < 5000; ++k) {
+    const int b = static_cast<int>(k % period);
+    const double recovered = past(q_at, k - delay);  // detections whose dead time ends now
+    pending = a * pending + (1.0 - a) * recovered;
+    if (delay > 0)
+      early = std::max(0.0, a * std::exp(-past(arrivals_at, k - 1)) * early + (1.0 - a) * recovered -
+                                (1.0 - a) * a_delay * past(q_at, k - 2L * delay) * std::exp(-arrived));
+    const double alive = std::max(0.0, 1.0 - dead);
+    const double after = p * ((delay > 0 ? early : 0.0) + alive * a_delay * past(pending_at, k - delay));
+    const double q = -std::expm1(-photons[b]) * alive + after;
+    const double arrival = photons[b] + p * a_delay * past(pending_at, k - delay);
+    dead = std::max(0.0, dead + q - past(q_at, k - before));
+    arrived = std::max(0.0, arrived + arrival - past(arrivals_at, k - delay));
+    q_at[k % ring] = q, pending_at[k % ring] = pending, arrivals_at[k % ring] = arrival;
+    out.total[b] = q, out.afterpulses[b] = after;
+    if (b == period - 1) {
+      double change = 0.0;
+      for (int j = 0; j < period; ++j) change = std::max(change, std::abs(out.total[j] - previous[j]));
+      if (change < 1e-13) break;
+      previous = out.total;
+      ++lap;
+    }
+  }
+  return out;
+}
+
 namespace {
 
 // The stationary detection probabilities q_b = arrive_b (1 - dead_b) of a non-paralysable detector on the
@@ -226,6 +272,37 @@ void InvertPileUp(const SensorModel& model, const TimeAxis& time, std::span<doub
   });
 }
 
+namespace {
+
+// Replaces the photons of `counts` (signal and background over the exposure) by the detections, afterpulses
+// included; returns the afterpulses among them.
+std::vector<double> ApplyPileUpAndAfterpulses(const SensorModel& model, const TimeAxis& time,
+                                              std::span<double> counts) {
+  const int n = static_cast<int>(counts.size());
+  const double p = model.afterpulsing_probability, bw_ps = SecondsToPicoseconds(time.bin_width_s);
+  const double tau_bins = model.afterpulsing_tau_ns * 1e3 / bw_ps;
+  const int delay_bins = static_cast<int>(std::llround(model.dead_time_ns * 1e3 / bw_ps));
+  const PileUpWindow w = PileUpWindow::Of(model, time);
+  if (p <= 0.0 || !w.active) {  // no afterpulses, or no dead time to lose them in
+    ApplyPileUp(model, time, counts);
+    std::vector<double> after = Afterpulses(counts, p, tau_bins, delay_bins, w.period_bins, w.start);
+    for (int b = 0; b < n; ++b) counts[b] += after[b];
+    return after;
+  }
+  std::vector<double> photons(std::max(w.period_bins, n + std::max(w.start, 0)), w.outside);
+  for (int b = 0; b < n; ++b) photons[w.start + b] = counts[b] / w.pulses;
+  const StationaryDetections d =
+      StationaryDetectionWithAfterpulses(photons, w.dead_bins, delay_bins, p, tau_bins);
+  std::vector<double> after(n);
+  for (int b = 0; b < n; ++b) {
+    counts[b] = d.total[w.start + b] * w.pulses;
+    after[b] = d.afterpulses[w.start + b] * w.pulses;
+  }
+  return after;
+}
+
+}  // namespace
+
 void ExpectedCounts(const SensorModel& model, const TimeAxis& time, int measurement,
                     std::span<const float> intensity, bool convolve_irf, std::span<double> out,
                     SensorSimulationSummary* summary) {
@@ -243,23 +320,11 @@ void ExpectedCounts(const SensorModel& model, const TimeAxis& time, int measurem
     x[b] += background;
   }
   double lambda_sum = signal_sum + background * n;
-  // Dead time and pile-up per pulse; the window's place in the laser period, in bins: pile-up and
-  // afterpulses fold over the period.
-  const PileUpWindow window = PileUpWindow::Of(model, time);
+  // Dead time, pile-up and afterpulses per pulse, folded over the laser period.
   std::vector<double> det = x;
-  ApplyPileUp(model, time, det);
-  double det_sum = 0.0;
-  for (double v : det) det_sum += v;
-  double after_sum = 0.0;
-  if (model.afterpulsing_probability > 0.0) {
-    const std::vector<double> after = Afterpulses(
-        det, model.afterpulsing_probability, model.afterpulsing_tau_ns * 1e3 / bw_ps,
-        static_cast<int>(std::llround(model.dead_time_ns * 1e3 / bw_ps)), window.period_bins, window.start);
-    for (int b = 0; b < n; ++b) {
-      det[b] += after[b];
-      after_sum += after[b];
-    }
-  }
+  const std::vector<double> after = ApplyPileUpAndAfterpulses(model, time, det);
+  double det_sum = 0.0, after_sum = 0.0;
+  for (int b = 0; b < n; ++b) det_sum += det[b] - after[b], after_sum += after[b];
   std::copy(det.begin(), det.end(), out.begin());
   if (summary) {
     summary->expected_signal_counts += signal_sum;

@@ -1,10 +1,11 @@
 // Sensor response: the expected counts a detector records (DESIGN.md section 2):
 //   lambda_b = gain_m * (I conv IRF)(t - time_offset_m) + background + dark counts,
-//   plus afterpulses (each detection triggers one with probability p after an exponential delay tau,
-//   cascading, wrapping into later laser periods), then dead time / pile-up (Coates 1968, extended to a
-//   steady pulse train: a detection in bin b needs no earlier detection within the dead time, in this pulse
-//   or an earlier one), then Poisson. The inverse of the pile-up (InvertStationaryDetection) lives here too,
-//   beside its forward model, for reconstruction's correction.
+//   then dead time / pile-up (Coates 1968, extended to a steady pulse train: a detection in bin b needs no
+//   earlier detection within the dead time, in this pulse or an earlier one) with afterpulses (each
+//   detection triggers one with probability p after an exponential delay tau, cascading, wrapping into later
+//   laser periods, lost in a later detection's dead time as photons are), then Poisson. The inverse of the
+//   pile-up (InvertStationaryDetection) lives here too, beside its forward model, for reconstruction's
+//   correction.
 // Counts are per scan point over SensorModel::exposure_s, i.e. over N = laser_repetition_rate_hz *
 // exposure_s pulses; pile-up is computed per pulse from lambda_b / N.
 // The photon-by-photon sampler of the same model is sim/photon_sampler.h.
@@ -65,6 +66,21 @@ void ConvolveIrf(const Irf& irf, const TimeAxis& time, std::span<double> histogr
 // holds every detection (a measured histogram) and one generation is their expected afterpulses.
 std::vector<double> Afterpulses(std::span<const double> det, double p, double tau_bins, int dead_bins,
                                 int period_bins, int window_start, bool cascade = true);
+
+// Detections per pulse over one whole laser period (bins 0..P-1, `photons_per_pulse` the photons per pulse
+// arriving in each) of a non-paralysable detector with afterpulsing, as the photon sampler has it: every
+// detection (afterpulses too) triggers an afterpulse with probability p at its recovery, `delay_bins` (the
+// dead time) later, plus Exp(tau); photons and afterpulses are lost while an earlier detection (within
+// `dead_bins`, counting the own bin as StationaryDetectionProbability does) holds the detector dead. An
+// afterpulse firing s bins after its trigger's recovery is lost when anything arrived since that recovery
+// (s < delay, the detector was alive then) or when the detector is dead at its bin (s >= delay). Solved by
+// marching the expected values around the period until they repeat. `total` includes `afterpulses`.
+struct StationaryDetections {
+  std::vector<double> total, afterpulses;
+};
+StationaryDetections StationaryDetectionWithAfterpulses(std::span<const double> photons_per_pulse,
+                                                        int dead_bins, int delay_bins, double p,
+                                                        double tau_bins);
 
 // Coates (1968) pile-up: detection probabilities per pulse from the expected photons per pulse and bin, for
 // a dead time of `dead_bins` bins (>= bins: at most one detection per pulse).

@@ -155,6 +155,36 @@ TEST(PhotonSampler, BackgroundOutsideAShortWindowCausesDeadTimeAsInTheStationary
   EXPECT_GT(sampled / photons, 0.94);
 }
 
+// Afterpulses are lost in a later detection's dead time as photons are, in the stationary model as in the
+// sampler: a strong peak (0.5 photons per pulse), afterpulsing 30 % with a 20 ns tail and a 60 ns dead time
+// in a 100 ns period, so that many afterpulses fire while the detector is dead. The sampler's histogram over
+// the whole period is ExpectedCounts' within its Poisson noise; afterpulses added to the piled-up photons
+// unblocked (as ExpectedCounts did) are far off.
+TEST(PhotonSampler, ExpectedCountsMatchTheSamplerWithStrongAfterpulsingAndALongDeadTime) {
+  SensorModel m = SensorModel::Ideal();
+  m.dead_time_ns = 60;
+  m.afterpulsing_probability = 0.3;
+  m.afterpulsing_tau_ns = 20;
+  m.exposure_s = 0.1;                                                // 1e6 pulses at 10 MHz
+  const TimeAxis axis{400, PicosecondsToSeconds(250.0), 0.0, false};  // the whole period
+  std::vector<double> per_pulse(400, 1e-4);
+  for (int b = 0; b < 400; ++b) per_pulse[b] += 0.5 * std::exp(-0.5 * std::pow((b - 40) / 2.0, 2)) / 5.013;
+  const ExpectedAndSampled r = ExpectAndSample(m, axis, per_pulse, 31);
+  double chi2 = 0;
+  for (int b = 0; b < 400; ++b) chi2 += std::pow(r.sampled[b] - r.expected[b], 2) / r.expected[b];
+  EXPECT_LT(chi2 / 400, 1.25) << "sampled " << Sum(r.sampled) << ", expected " << Sum(r.expected);
+  EXPECT_NEAR(Sum(r.expected) / Sum(r.sampled), 1.0, 3 / std::sqrt(Sum(r.sampled)));
+  std::vector<double> unblocked(400);
+  for (int b = 0; b < 400; ++b) unblocked[b] = per_pulse[b] * r.pulses;
+  ApplyPileUp(m, axis, unblocked);
+  const std::vector<double> after = Afterpulses(unblocked, 0.3, 80.0, 240, 400, 0);
+  for (int b = 0; b < 400; ++b) unblocked[b] += after[b];
+  RecordProperty("reduced_chi2", std::to_string(chi2 / 400));
+  RecordProperty("expected_over_sampled", std::to_string(Sum(r.expected) / Sum(r.sampled)));
+  RecordProperty("unblocked_over_sampled", std::to_string(Sum(unblocked) / Sum(r.sampled)));
+  EXPECT_GT(Sum(unblocked) / Sum(r.sampled), 1.03) << "the blocking of afterpulses must matter here";
+}
+
 TEST(PhotonSampler, DeadTimeCarriesAcrossPulses) {
   SensorModel m = SensorModel::Ideal();
   m.laser_repetition_rate_hz = 1e9;  // 1 ns period, a 3.2 ns window would not fit: use 8 bins
