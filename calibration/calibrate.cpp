@@ -59,6 +59,18 @@ Status CalibrateOptions::Validate() const {
 
 namespace {
 
+// Issue 11's accuracy targets are 3-sigma bounds: an estimate whose relative sigma is above a third of its
+// target (`what` is within `target` of the truth, both fractions) gets a warning saying how much longer to
+// record (the sigma falls as one over the square root of the counts).
+void WarnIfShort(const std::string& input, const std::string& what, double sigma, double target,
+                 CalibrationPart* part) {
+  if (!(sigma > target / 3)) return;
+  part->warnings.push_back(fmt::format(
+      "{}: {} is determined to +-{:.2g} %; reaching {:.3g} % (3 sigma) needs a recording about {:.3g} times "
+      "longer",
+      input, what, 100 * sigma, 100 * target, std::pow(sigma / (target / 3), 2)));
+}
+
 nlohmann::json IrfJson(const Irf& irf) {
   SensorModel m;
   m.irf = irf;
@@ -121,6 +133,7 @@ Result<CalibrationPart> CalibrateAfterpulsingFromTail(const CalibrateOptions& o,
   part.uncertainty["afterpulsing_probability"] = fit.probability_sigma;
   part.uncertainty["afterpulsing_tau_ns"] = fit.tau_sigma_ns;
   part.report = fmt::format("channel {}, T3 tail after the peak: {}", h.channel, fit.BriefReport());
+  WarnIfShort(o.input, "the afterpulsing probability", fit.probability_sigma / fit.probability, 0.10, &part);
   std::vector<double> t(h.counts.size());
   for (size_t k = 0; k < t.size(); ++k) t[k] = (k + 0.5) * h.bin_width_ps;
   part.plot = FitPlot{fmt::format("afterpulsing from the T3 tail, channel {}", h.channel),
@@ -147,16 +160,20 @@ Result<CalibrationPart> CalibrateFromGaps(const CalibrateOptions& o) {
     case CalibrationKind::kDeadTime:
       part.sensor_model["dead_time_ns"] = fit.dead_time_ns;
       part.uncertainty["dead_time_ns"] = fit.dead_time_sigma_ns;
+      WarnIfShort(o.input, "the dead time", fit.dead_time_sigma_ns / fit.dead_time_ns, 0.05, &part);
       break;
     case CalibrationKind::kAfterpulsing:
       part.sensor_model["afterpulsing_probability"] = fit.afterpulsing_probability;
       part.sensor_model["afterpulsing_tau_ns"] = fit.afterpulsing_tau_ns;
       part.uncertainty["afterpulsing_probability"] = fit.afterpulsing_sigma;
       part.uncertainty["afterpulsing_tau_ns"] = fit.afterpulsing_tau_sigma_ns;
+      WarnIfShort(o.input, "the afterpulsing probability",
+                  fit.afterpulsing_sigma / fit.afterpulsing_probability, 0.10, &part);
       break;
     default:  // kDark
       part.sensor_model["dark_count_rate_hz"] = fit.rate_hz;
       part.uncertainty["dark_count_rate_hz"] = fit.rate_sigma_hz;
+      WarnIfShort(o.input, "the dark count rate", fit.rate_sigma_hz / fit.rate_hz, 0.05, &part);
       break;
   }
   part.report = fmt::format("channel {}: {}", d.channel, fit.BriefReport());
@@ -185,6 +202,7 @@ Result<CalibrationPart> CalibrateIrf(const CalibrateOptions& o) {
     part.uncertainty["irf"]["tail2_fraction"] = fit->uncertainty.tail2_fraction;
   }
   part.report = h.what + ": " + fit->BriefReport();
+  WarnIfShort(o.input, "the FWHM", fit->fwhm_sigma_ps / fit->fwhm_ps, 0.03, &part);
   part.plot = FitPlot{fmt::format("irf ({}): {}", IrfModelName(fit->irf.model), h.what),
                       "time (ps)",
                       "counts per bin",
@@ -192,6 +210,17 @@ Result<CalibrationPart> CalibrateIrf(const CalibrateOptions& o) {
                       h.counts,
                       fit->model_counts};
   return part;
+}
+
+// The capture the timing and gain kinds need; a file that is not one says so.
+Result<Capture> ReadCaptureFor(const CalibrateOptions& o) {
+  auto c = ReadCapture(o.input);
+  if (!c.ok())
+    return Status(c.status().code(),
+                  fmt::format("{}; --kind {} needs a capture (histograms per scan point: .h5, a capture .mat or a "
+                              "galvo folder)",
+                              c.status().message(), CalibrationKindName(o.kind)));
+  return c;
 }
 
 // The time of the wall return of measurement m in the capture's time axis (0 where the axis starts at the
@@ -223,7 +252,7 @@ std::pair<int, int> PeakAndWidth(const std::vector<double>& h) {
 
 Result<CalibrationPart> CalibrateTiming(const CalibrateOptions& o, const SensorModel& current,
                                         bool irf_calibrated) {
-  UMBRA_ASSIGN_OR_RETURN(Capture c, ReadCapture(o.input));
+  UMBRA_ASSIGN_OR_RETURN(Capture c, ReadCaptureFor(o));
   if (!o.wall_geometry.is_null()) {
     UMBRA_ASSIGN_OR_RETURN(
         c.geometry, GeometryWithCalibration(c.geometry, o.wall_geometry, "the calibration's galvo geometry"));
@@ -324,15 +353,14 @@ Result<CalibrationPart> CalibrateTiming(const CalibrateOptions& o, const SensorM
   }
   part.uncertainty["time_offset_ps"] = sigmas;
   part.extra["time_zero_ps"] = zeros;
+  std::vector<double> sorted_sigmas = sigmas;
+  std::nth_element(sorted_sigmas.begin(), sorted_sigmas.begin() + nm / 2, sorted_sigmas.end());
+  const double median_sigma = sorted_sigmas[nm / 2];
   part.report = fmt::format(
       "{} points, shape from {}: time zero mean {:.2f} ps, spread (rms) {:.2f} ps, drift {:.4f} ps per "
-      "point, "
-      "median uncertainty {:.2f} ps",
-      nm, shape_from, mean_zero, std::sqrt(rms), drift, [&] {
-        std::vector<double> s = sigmas;
-        std::nth_element(s.begin(), s.begin() + s.size() / 2, s.end());
-        return s[s.size() / 2];
-      }());
+      "point, median uncertainty {:.2f} ps",
+      nm, shape_from, mean_zero, std::sqrt(rms), drift, median_sigma);
+  WarnIfShort(o.input, "the median point's time zero (in bins)", median_sigma / bin_ps, 0.25, &part);
   part.plot = FitPlot{"timing: the points' direct returns and fits, summed aligned",
                       "time from the return's bin (ps)",
                       "counts per bin",
@@ -343,7 +371,7 @@ Result<CalibrationPart> CalibrateTiming(const CalibrateOptions& o, const SensorM
 }
 
 Result<CalibrationPart> CalibrateGain(const CalibrateOptions& o) {
-  UMBRA_ASSIGN_OR_RETURN(const Capture c, ReadCapture(o.input));
+  UMBRA_ASSIGN_OR_RETURN(const Capture c, ReadCaptureFor(o));
   const int nm = c.num_measurements();
   std::vector<double> totals(nm, 0.0);
   double mean = 0;
@@ -402,6 +430,8 @@ Result<GalvoFitSummary> FitGalvoPath(const GalvoCalibrationScans& g, const Galvo
   // +0.5 V/deg on Y. The time axis carries the lab's absolute time zero (record.txt distances), held.
   o.initial.gain_x_deg_per_v = -4.0, o.initial.gain_y_deg_per_v = 4.0;
   o.initial.orientation = g.orientation;
+  // That time zero is a whole number of bins (delta_p): its rounding, uniform over a bin, is its error.
+  o.time_zero_sigma_ps = g.bin_width_ps / std::sqrt(12.0);
   // The times cannot separate the mirror separation from the distance, nor the tilt from the X offset
   // (docs/calibration.md): both held at the given values unless asked.
   o.initial.mirror_separation_m = options.galvo_mirror_separation_m;

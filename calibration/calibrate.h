@@ -54,6 +54,9 @@ struct CalibrationPart {
   nlohmann::json extra = nlohmann::json::object();         // further top-level keys (time_zero_ps)
   std::optional<FitPlot> plot;
   std::string report;
+  // One line per estimate determined worse than a third of its accuracy target (docs/calibration.md): the
+  // recording is too short to reach it.
+  std::vector<std::string> warnings;
 };
 
 // `current` is the model cal.json holds so far (`irf_calibrated`: its IRF came from a calibration).

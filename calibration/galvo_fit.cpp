@@ -1,8 +1,10 @@
 #include "calibration/galvo_fit.h"
 
+#include <Eigen/QR>
 #include <ceres/ceres.h>
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -74,6 +76,25 @@ GalvoModel Unpack(const double* p, const Eigen::Vector3d& mirror, const Eigen::M
   return m;
 }
 
+// Adds the held time zero's error to the fitted parameters' uncertainty: shifting it by dt shifts every
+// residual by -dt, which moves the solution by dt * x, x the least-squares solution of J x = 1 (J the
+// residuals' Jacobian in the free parameters, at the solution).
+void AddHeldTimeZero(ceres::Problem& problem, const std::vector<int>& held, int n,
+                     const GalvoFitOptions& options, std::array<double, kNumParameters>& sigma) {
+  ceres::CRSMatrix crs;
+  problem.Evaluate(ceres::Problem::EvaluateOptions{}, nullptr, nullptr, nullptr, &crs);
+  Eigen::MatrixXd jacobian = Eigen::MatrixXd::Zero(crs.num_rows, crs.num_cols);
+  for (int r = 0; r < crs.num_rows; ++r)
+    for (int i = crs.rows[r]; i < crs.rows[r + 1]; ++i) jacobian(r, crs.cols[i]) = crs.values[i];
+  const Eigen::VectorXd x = jacobian.colPivHouseholderQr().solve(Eigen::VectorXd::Ones(n));
+  // The tangent space (SubsetManifold) holds the free parameters in order.
+  for (int k = 0, column = 0; k < kNumParameters; ++k) {
+    if (std::find(held.begin(), held.end(), k) != held.end()) continue;
+    sigma[k] = std::hypot(sigma[k], x[column++] * options.time_zero_sigma_ps);
+  }
+  sigma[6] = options.time_zero_sigma_ps;
+}
+
 }  // namespace
 
 drivers::GalvoGeometry GalvoModel::Geometry() const {
@@ -103,6 +124,7 @@ Status GalvoFitOptions::Validate() const {
     return InvalidArgumentError("galvo fit: the galvo must look at the wall (z = 0) from its side");
   if (initial.gain_x_deg_per_v == 0 || initial.gain_y_deg_per_v == 0)
     return InvalidArgumentError("galvo fit: the initial gains must not be zero");
+  if (!(time_zero_sigma_ps >= 0)) return InvalidArgumentError("galvo fit: time_zero_sigma_ps must be >= 0");
   return Status::Ok();
 }
 
@@ -186,6 +208,7 @@ Result<GalvoFitSummary> FitGalvo(const std::vector<Eigen::Vector2d>& volts,
     for (int k = 0; k < kNumParameters; ++k)
       sigma[k] = std::sqrt(std::max(0.0, c[k * kNumParameters + k] * noise_var));
   }
+  if (!options.fit_time_zero && options.time_zero_sigma_ps > 0) AddHeldTimeZero(problem, held, n, options, sigma);
   s.uncertainty = Unpack(sigma.data(), Eigen::Vector3d::Zero(), Eigen::Matrix3d::Zero());
   return s;
 }

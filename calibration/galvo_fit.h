@@ -48,6 +48,9 @@ struct GalvoModel {
 struct GalvoFitOptions {
   GalvoModel initial;          // the starting point: nominal gains, the mirror's x, y (held), a guess of z
   bool fit_time_zero = false;  // otherwise `initial.time_zero_ps` is held
+  // The held time zero's one standard deviation (from the timing calibration that gave it): a time zero
+  // off by dt moves the fit as times off by -dt would, and that is added to the others' uncertainty.
+  double time_zero_sigma_ps = 0.0;
   bool fit_skew = true;
   bool fit_separation = true;
   bool fit_tilt = true;

@@ -51,7 +51,7 @@ Result<GalvoPathScan> ReadPath(const std::filesystem::path& folder, const std::s
   std::vector<double> h(bins);
   for (int k = 0; k < kSteps; ++k) {
     for (size_t b = 0; b < bins; ++b) h[b] = counts.values[k + rows * b];
-    const double centroid = DirectReturnCentroidBins(h);
+    const double centroid = DirectReturnCentroid(h).bins;
     s.times_ps.push_back(std::isnan(centroid) ? centroid : (kStartBins + centroid) * kBinWidthPs);
     s.volts.emplace_back(volts.at(0, k), volts.at(1, k));
     s.measurement.push_back(MeasurementOfStep(k));
@@ -77,19 +77,26 @@ Result<GalvoPathScan> ReadPath(const std::filesystem::path& folder, const std::s
 
 }  // namespace
 
-double DirectReturnCentroidBins(std::span<const double> h) {
+DirectReturnTime DirectReturnCentroid(std::span<const double> h) {
+  constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
   const int bins = static_cast<int>(h.size());
-  if (bins == 0) return std::numeric_limits<double>::quiet_NaN();
+  if (bins == 0) return {kNaN, kNaN};
   const int peak = static_cast<int>(std::max_element(h.begin(), h.end()) - h.begin());
   std::vector<double> sorted(h.begin(), h.end());
   std::nth_element(sorted.begin(), sorted.begin() + bins / 2, sorted.end());
   const double floor = sorted[bins / 2];
+  const int from = std::max(0, peak - 2), to = std::min(bins - 1, peak + 2);
   double sum = 0, moment = 0;
-  for (int b = std::max(0, peak - 2); b <= std::min(bins - 1, peak + 2); ++b) {
+  for (int b = from; b <= to; ++b) {
     const double c = std::max(0.0, h[b] - floor);
     sum += c, moment += c * (b + 0.5);
   }
-  return sum >= kMinCounts ? moment / sum : std::numeric_limits<double>::quiet_NaN();
+  if (!(sum >= kMinCounts)) return {kNaN, kNaN};
+  const double centre = moment / sum;
+  double variance = 0;  // of the centroid: each bin's count Poisson
+  for (int b = from; b <= to; ++b)
+    if (h[b] > floor) variance += h[b] * (b + 0.5 - centre) * (b + 0.5 - centre);
+  return {centre, std::sqrt(variance) / sum};
 }
 
 Result<GalvoCalibrationScans> ReadGalvoCalibrationScans(const std::string& folder_path) {

@@ -33,10 +33,15 @@ struct GalvoCalibrationScans {
 };
 
 // A direct return's time in bins from the axis' start: the centroid of the counts above the median within
-// 2 bins of the maximum (bin b is centred at b + 0.5); NaN where fewer than 10 counts are there.
-double DirectReturnCentroidBins(std::span<const double> histogram);
+// 2 bins of the maximum (bin b is centred at b + 0.5), and its Poisson standard deviation (the counts'
+// spread about it over their square root; the pixel locking of a centroid over few bins is not in it); NaN
+// where fewer than 10 counts are there.
+struct DirectReturnTime {
+  double bins, sigma_bins;
+};
+DirectReturnTime DirectReturnCentroid(std::span<const double> histogram);
 
-// Each step's direct-return time: its DirectReturnCentroidBins plus the axis' start.
+// Each step's direct-return time: its DirectReturnCentroid plus the axis' start.
 Result<GalvoCalibrationScans> ReadGalvoCalibrationScans(const std::string& folder);
 
 }  // namespace umbra::calibration

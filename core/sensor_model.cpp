@@ -101,9 +101,14 @@ double Irf::fwhm_ps() const {
   if (k.empty()) return 0.0;
   const auto peak = std::max_element(k.begin(), k.end());
   const double half = *peak / 2.0;
-  const auto first = std::find_if(k.begin(), k.end(), [&](double v) { return v >= half; });
-  const auto last = std::find_if(k.rbegin(), k.rend(), [&](double v) { return v >= half; });
-  return (std::distance(first, last.base())) * step;
+  // The half-maximum crossings interpolated linearly between the samples (a count of the samples above
+  // half would move in whole steps, 0.5 % of the width, as the shape changes smoothly).
+  const long n = static_cast<long>(k.size());
+  long first = std::distance(k.begin(), std::find_if(k.begin(), k.end(), [&](double v) { return v >= half; }));
+  long last = n - 1 - std::distance(k.rbegin(), std::find_if(k.rbegin(), k.rend(), [&](double v) { return v >= half; }));
+  const double rise = first > 0 ? first - (k[first] - half) / (k[first] - k[first - 1]) : first - 0.5;
+  const double fall = last + 1 < n ? last + (k[last] - half) / (k[last] - k[last + 1]) : last + 0.5;
+  return (fall - rise) * step;
 }
 
 Status Irf::Validate() const {

@@ -1,6 +1,7 @@
 // `umbra calibrate --kind K --in REC --out cal.json [--plot fit.png]`: estimates one part of the sensor
 // model (calibration/calibrate.h lists what each kind needs and sets) and merges it into cal.json
 // ({"sensor_model", "uncertainty"} with the keys of docs/contracts.md), written atomically.
+#include <cstdio>
 #include <filesystem>
 
 #include "calibration/calibrate.h"
@@ -66,6 +67,7 @@ class CalibrateCommand : public Command {
     options_.progress = progress.Callback();
     UMBRA_ASSIGN_OR_RETURN(const calibration::CalibrationPart part,
                            calibration::Calibrate(options_, state.model, state.calibrations.contains("irf")));
+    for (const std::string& w : part.warnings) std::fprintf(stderr, "umbra calibrate: warning: %s\n", w.c_str());
     if (!plot_.empty() && part.plot) UMBRA_RETURN_IF_ERROR(calibration::WriteFitPlot(plot_, *part.plot));
     UMBRA_RETURN_IF_ERROR(calibration::MergeCalibration(output_, options_.kind, options_.input, part));
     nlohmann::json summary = {{"kind", kind_},
@@ -75,6 +77,7 @@ class CalibrateCommand : public Command {
                               {"uncertainty", part.uncertainty},
                               {"report", part.report}};
     if (!plot_.empty()) summary["plot"] = plot_;
+    if (!part.warnings.empty()) summary["warnings"] = part.warnings;
     if (summary["sensor_model"].contains("time_offset_ps")) summary["sensor_model"].erase("time_offset_ps");
     if (summary["uncertainty"].contains("time_offset_ps")) summary["uncertainty"].erase("time_offset_ps");
     PrintSummary(summary, flags);

@@ -4,3 +4,6 @@ target_compile_options(calibration_eval PRIVATE -Wall -Wextra -Wno-unused-parame
 add_executable(galvo_time_zero galvo_time_zero.cpp)
 target_link_libraries(galvo_time_zero PRIVATE umbra_core)
 target_compile_options(galvo_time_zero PRIVATE -Wall -Wextra -Wno-unused-parameter)
+add_executable(recording_sizes recording_sizes.cpp)
+target_link_libraries(recording_sizes PRIVATE umbra_calibration umbra_acquisition)
+target_compile_options(recording_sizes PRIVATE -Wall -Wextra -Wno-unused-parameter)

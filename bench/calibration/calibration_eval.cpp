@@ -1,8 +1,14 @@
 // Accuracy of the calibration estimators on photon-level simulated recordings (the photon sampler of the
 // simulated tagger) of realistic settings, over many seeds: the figures of issue 11 (docs/calibration.md).
 // Prints, per figure, the median and worst relative (or absolute) error against the truth and how often the
-// reported 1-sigma uncertainty covers the truth (about 68 % expected).
-//   calibration_eval [seeds=40] [galvo_seeds=10]
+// reported 1-sigma uncertainty covers the truth (about 68 % expected) and the mean of the errors in their own
+// sigmas (a bias shows as a mean beyond +-3 / sqrt(seeds)).
+//   calibration_eval [seeds=40] [galvo_seeds=10] [short|raw]
+// The recordings have the sizes of real ones (docs/calibration.md): an IRF recording of 3.6e6 counts (the
+// measured jitter.mat holds 3.57e6), per-point direct returns of 1e4 counts (the LCT captures' per-point
+// medians are 1.05e4 - 4.3e4), a T3 tail of 10 s (the HydraHarp T3 file's acquisition time). `short`: the
+// IRF from 1e4 counts and a 2 s T3 tail, what short recordings give; `raw`: the IRF recordings' pile-up
+// left uncorrected.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -20,6 +26,7 @@
 #include "calibration/irf_fit.h"
 #include "core/units.h"
 #include "sim/photon_sampler.h"
+#include "sim/sensor_response.h"
 
 namespace {
 
@@ -30,10 +37,12 @@ struct Figure {
   double limit;
   std::vector<double> errors;
   int covered = 0, with_sigma = 0;
+  double sum_z = 0;  // of (estimate - truth) / sigma
   void Add(double error, double estimate, double truth, double sigma) {
     Add(error);
     ++with_sigma;
     if (std::abs(estimate - truth) <= sigma) ++covered;
+    sum_z += (estimate - truth) / sigma;
   }
   void Add(double error) { errors.push_back(std::abs(error)); }  // a figure without an uncertainty
   // The seed of the largest error, its error in its own standard deviations and a note on it.
@@ -60,7 +69,8 @@ struct Figure {
     std::printf("%-38s %-24s median %-9.4g worst %-9.4g %s", name.c_str(), target.c_str(), median, worst,
                 worst <= limit ? "ok  " : "FAIL");
     if (with_sigma > 0)
-      std::printf("  1-sigma coverage %2d/%d = %.0f %%", covered, with_sigma, 100.0 * covered / with_sigma);
+      std::printf("  1-sigma coverage %2d/%d = %.0f %%, mean error %+.2f sigma (+-%.2f)", covered, with_sigma,
+                  100.0 * covered / with_sigma, sum_z / with_sigma, 1 / std::sqrt(with_sigma));
     std::printf("\n");
   }
 };
@@ -92,9 +102,13 @@ calibration::GalvoModel GalvoTruth() {
 
 // One direct return recorded photon by photon: the round trip `round_trip_ps` (sub-bin exact: the photons
 // enter on a 1 ps axis, split linearly between two bins), `pulses` pulses of `photons_per_pulse`,
-// histogrammed in the lab's 32 ps bins from `start_ps`, timed by the galvo kind's centroid estimator.
-double RecordedReturnPs(const SensorModel& detector, double round_trip_ps, double photons_per_pulse,
-                        std::int64_t pulses, std::uint64_t seed) {
+// histogrammed in the lab's 32 ps bins from `start_ps`, timed by the galvo kind's centroid estimator (ps,
+// with its Poisson sigma).
+struct TimedReturn {
+  double ps, sigma_ps;
+};
+TimedReturn RecordedReturnPs(const SensorModel& detector, double round_trip_ps, double photons_per_pulse,
+                             std::int64_t pulses, std::uint64_t seed) {
   constexpr double kStartPs = 7500.0, kFinePs = 1.0, kCoarsePs = 32.0;
   constexpr int kFine = 3200, kCoarse = 100;
   TimeAxis fine;
@@ -109,7 +123,7 @@ double RecordedReturnPs(const SensorModel& detector, double round_trip_ps, doubl
   sim::PhotonSamplerOptions o;
   o.seed = seed;
   auto sampler = sim::PhotonSampler::Create(signal, fine, detector, 0, o);
-  if (!sampler.ok()) return std::numeric_limits<double>::quiet_NaN();
+  if (!sampler.ok()) return {std::numeric_limits<double>::quiet_NaN(), 0.0};
   std::vector<sim::PhotonEvent> events;
   sampler->Next(pulses, &events);
   std::vector<double> h(kCoarse, 0.0);
@@ -117,7 +131,8 @@ double RecordedReturnPs(const SensorModel& detector, double round_trip_ps, doubl
     const double b = std::floor((e.time_ps - kStartPs) / kCoarsePs);
     if (b >= 0 && b < kCoarse) h[static_cast<size_t>(b)] += 1.0;
   }
-  return kStartPs + calibration::DirectReturnCentroidBins(h) * kCoarsePs;
+  const calibration::DirectReturnTime c = calibration::DirectReturnCentroid(h);
+  return {kStartPs + c.bins * kCoarsePs, c.sigma_bins * kCoarsePs};
 }
 
 struct GalvoEvaluation {
@@ -127,34 +142,44 @@ struct GalvoEvaluation {
 
 // A 16 x 16 calibration scan over +-2 V, 10^5 pulses of 1 % photons per step (about 10^3 counts); the time
 // zero from one reference return at a known distance timed the same way (as record.txt's distance checks);
-// the fit started from the data sheet's 4 deg/V and a 1.0 m distance.
+// the fit started from the data sheet's 4 deg/V and a 1.0 m distance. The time zero's sigma: the reference's
+// Poisson sigma and the centroid's pixel locking, which depends on where in a bin a return falls and so
+// scatters the steps' times beyond their Poisson sigma: the residuals' variance less the steps' mean
+// Poisson variance.
 std::optional<GalvoEvaluation> EvaluateGalvo(const SensorModel& detector, int seed) {
   const calibration::GalvoModel truth = GalvoTruth();
   const drivers::GalvoGeometry g = truth.Geometry();
   const auto round_trip_ps = [&](double vx, double vy) { return truth.RoundTripPs(vx, vy); };
   // The reference: a known 8400 ps round trip recorded with 10^6 pulses.
   const double reference_ps = 8400.0 + 7.3 * seed;
-  const double time_zero_ps =
-      RecordedReturnPs(detector, reference_ps, 0.01, 1'000'000, 9000 + seed) - reference_ps;
+  const TimedReturn reference =
+      RecordedReturnPs(detector, reference_ps, 0.01, 1'000'000, 9000 + seed);
   std::vector<Eigen::Vector2d> volts;
   std::vector<double> times;
   std::vector<Eigen::Vector3d> points;
+  double poisson_variance = 0;
   for (int i = 0; i < 16; ++i)
     for (int j = 0; j < 16; ++j) {
       const double vx = -2.0 + 4.0 * i / 15, vy = -2.0 + 4.0 * j / 15;
-      const double t =
+      const TimedReturn t =
           RecordedReturnPs(detector, round_trip_ps(vx, vy), 0.01, 100'000, 100'000ull * seed + 16 * i + j);
-      if (std::isnan(t)) continue;
-      volts.emplace_back(vx, vy), times.push_back(t);
+      if (std::isnan(t.ps)) continue;
+      volts.emplace_back(vx, vy), times.push_back(t.ps);
       points.push_back(g.AnglesToWall(truth.Angles(vx, vy)));
+      poisson_variance += t.sigma_ps * t.sigma_ps;
     }
+  poisson_variance /= std::max<size_t>(1, times.size());
   calibration::GalvoFitOptions o;
   o.initial.mirror_position = Eigen::Vector3d(0.03, -0.02, -1.0);
   o.initial.mirror_separation_m = 0.012;
   o.initial.gain_x_deg_per_v = -4.0, o.initial.gain_y_deg_per_v = 4.0;
-  o.initial.time_zero_ps = time_zero_ps;
+  o.initial.time_zero_ps = reference.ps - reference_ps;
   o.fit_separation = false, o.fit_tilt = false;
   auto fit = calibration::FitGalvo(volts, times, o);
+  if (!fit.ok()) return std::nullopt;
+  const double locking_variance = std::max(0.0, fit->rms_residual_ps * fit->rms_residual_ps - poisson_variance);
+  o.time_zero_sigma_ps = std::sqrt(reference.sigma_ps * reference.sigma_ps + locking_variance);
+  fit = calibration::FitGalvo(volts, times, o);
   if (!fit.ok()) return std::nullopt;
   GalvoEvaluation e;
   double sum = 0;
@@ -199,14 +224,21 @@ std::string AgainstTruth(std::span<const double> t, std::span<const double> coun
 int main(int argc, char** argv) {
   const int seeds = argc > 1 ? std::atoi(argv[1]) : 40;
   const int galvo_seeds = argc > 2 ? std::atoi(argv[2]) : 10;
-  Figure fwhm{"IRF FWHM (EMG, 1 % per pulse, 0.1 s)", "within 3 % relative", 0.03, {}};
-  Figure fwhm2{"IRF FWHM (two EMGs, same)", "within 3 % relative", 0.03, {}};
-  Figure zero{"time zero (fixed shape, 4 ps bins)", "within 1 ps (1/4 bin)", 1.0, {}};
-  Figure zero16{"time zero (fixed shape, 16 ps bins)", "within 4 ps (1/4 bin)", 4.0, {}};
+  const bool short_recordings = argc > 3 && std::string(argv[3]) == "short";
+  const bool raw_pile_up = argc > 3 && std::string(argv[3]) == "raw";
+  // 1 % photons per pulse at 10 MHz: 3.6e8 pulses (36 s) give the 3.6e6 counts of jitter.mat.
+  const std::int64_t irf_pulses = short_recordings ? 1'000'000 : 360'000'000;
+  const std::int64_t tail_pulses = short_recordings ? 20'000'000 : 100'000'000;
+  const std::string irf_size = short_recordings ? "1e4 counts" : "3.6e6 counts";
+  Figure fwhm{"IRF FWHM (EMG, " + irf_size + ")", "within 3 % relative", 0.03, {}};
+  Figure fwhm2{"IRF FWHM (two EMGs, " + irf_size + ")", "within 3 % relative", 0.03, {}};
+  Figure zero{"time zero (1e4 counts, 4 ps bins)", "within 1 ps (1/4 bin)", 1.0, {}};
+  Figure zero16{"time zero (1e4 counts, 16 ps bins)", "within 4 ps (1/4 bin)", 4.0, {}};
   Figure dead{"dead time (1 MHz steady, 0.5 s)", "within 5 % relative", 0.05, {}};
   Figure after{"afterpulsing probability (same)", "within 10 % relative", 0.10, {}};
   Figure dark{"dark count rate (laser off, 2 s)", "within 5 % relative", 0.05, {}};
-  Figure tail{"afterpulsing from a T3 tail (5 %, 2 s)", "within 10 % relative", 0.10, {}};
+  Figure tail{short_recordings ? "afterpulsing from a T3 tail (5 %, 2 s)" : "afterpulsing from a T3 tail (5 %, 10 s)",
+              "within 10 % relative", 0.10, {}};
   Figure galvo{"galvo mapping rms (16x16, 1e3 counts)", "within 1 mm", 1.0, {}};
   Figure galvo_worst{"galvo mapping, worst point", "(1 mm, read per point)", 1.0, {}};
   Figure galvo_distance{"galvo mirror distance (mm)", "(no target; coverage)", 1e9, {}};
@@ -230,20 +262,31 @@ int main(int argc, char** argv) {
     options.seed = 1000 + seed;
     auto h = sim::SampleHistogram(per_pulse, time, m, pulses, options);
     if (!h.ok()) return std::fprintf(stderr, "%s\n", h.status().message().c_str()), 1;
-    auto irf = calibration::FitIrf(t, *h);
+    // The IRF recording: the same return (short: the same histogram) over `irf_pulses`.
+    SensorModel long_exposure = m;
+    long_exposure.exposure_s = irf_pulses / m.laser_repetition_rate_hz;
+    options.seed = (short_recordings ? 1000 : 7000) + seed;
+    auto hi = sim::SampleHistogram(per_pulse, time, long_exposure, irf_pulses, options);
+    if (!hi.ok()) return 1;
+    // At 1 % per pulse the dead time drops the response's later part by up to 1 % (Coates): at 3.6e6 counts
+    // a -0.2 % FWHM bias, -3 sigma. The recording's pulses and dead time are known, so the pile-up is
+    // corrected first (sim::InvertPileUp, reconstruction's CoatesCorrect); `raw` leaves it in.
+    if (!raw_pile_up) sim::InvertPileUp(long_exposure, time, *hi);
+    auto irf = calibration::FitIrf(t, *hi);
     if (!irf.ok()) return std::fprintf(stderr, "%s\n", irf.status().message().c_str()), 1;
     fwhm.Add(irf->fwhm_ps / true_fwhm - 1, irf->fwhm_ps, true_fwhm, irf->fwhm_sigma_ps);
     // Two tails: a 25 ps fast and a 150 ps slow one holding 20 %.
     {
-      SensorModel two = m;
+      SensorModel two = long_exposure;
       two.irf.model = IrfModel::kEmg2;
       two.irf.sigma_ps = 15.0;
       two.irf.tau_ps = 25.0;
       two.irf.tau2_ps = 150.0;
       two.irf.tail2_fraction = 0.2;
-      options.seed = 4000 + seed;
-      auto h2 = sim::SampleHistogram(per_pulse, time, two, pulses, options);
+      options.seed = (short_recordings ? 4000 : 8000) + seed;
+      auto h2 = sim::SampleHistogram(per_pulse, time, two, irf_pulses, options);
       if (!h2.ok()) return 1;
+      if (!raw_pile_up) sim::InvertPileUp(two, time, *h2);
       calibration::IrfFitOptions o2;
       o2.model = IrfModel::kEmg2;
       auto f2 = calibration::FitIrf(t, *h2, o2);
@@ -313,14 +356,13 @@ int main(int argc, char** argv) {
     dark.Add(d->rate_hz / off.dark_count_rate_hz - 1, d->rate_hz, off.dark_count_rate_hz, d->rate_sigma_hz);
 
     // Afterpulsing from the tail after a strong peak: T3 microtimes over the whole period (100 ps bins),
-    // 5 % photons per pulse for 2 s.
+    // 5 % photons per pulse for `tail_pulses`.
     {
       TimeAxis period;
       period.bins = 1000, period.bin_width_s = 100e-12, period.start_s = 0.0;
       std::vector<double> peak(period.bins, 0.0);
       peak[100] = 0.05;
       SensorModel exposed = truth;
-      const std::int64_t tail_pulses = 20'000'000;
       exposed.exposure_s = tail_pulses / truth.laser_repetition_rate_hz;
       options.seed = 6000 + seed;
       auto ht = sim::SampleHistogram(peak, period, exposed, tail_pulses, options);

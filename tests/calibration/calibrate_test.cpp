@@ -3,6 +3,7 @@
 // real recordings of ../shared/data.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -47,6 +48,7 @@ TEST(Calibrate, DeadTimeThenAfterpulsingMergeIntoOneFile) {
   auto r = testing::RunUmbra({"calibrate", "--kind", "deadtime", "--in", dir.file("steady.ptu"), "--out", cal,
                               "--plot", dir.file("deadtime.png")});
   ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.err.find("warning"), std::string::npos) << "0.3 s give the dead time to 5 % at 3 sigma: " << r.err;
   r = testing::RunUmbra(
       {"calibrate", "--kind", "afterpulsing", "--in", dir.file("steady.ptu"), "--out", cal});
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -100,7 +102,8 @@ void WriteStrongPeakT3Ptu(const std::string& path, const SensorModel& m, std::in
 }
 
 // `--kind afterpulsing` on a T3 recording: the tail after its strong peak, with cal.json's dead time; without
-// a dead time in cal.json, the error says to calibrate it first.
+// a dead time in cal.json, the error says to calibrate it first; a recording too short for the accuracy
+// target is warned about.
 TEST(Calibrate, AfterpulsingFromTheTailOfAT3Recording) {
   testing::TempDir dir;
   WriteStrongPeakT3Ptu(dir.file("peak.ptu"), testing::CalibrationDetector(), 20'000'000, 31);
@@ -115,6 +118,11 @@ TEST(Calibrate, AfterpulsingFromTheTailOfAT3Recording) {
   r = testing::RunUmbra({"calibrate", "--kind", "afterpulsing", "--in", dir.file("peak.ptu"), "--out", cal,
                          "--plot", dir.file("tail.png")});
   ASSERT_EQ(r.exit_code, 0) << r.err;
+  // 2 s give p to +-4.5 %, where 10 % at 3 sigma needs 3.3 %: a warning says how much longer to record.
+  EXPECT_NE(r.err.find("warning: " + dir.file("peak.ptu") + ": the afterpulsing probability is determined to"),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("times longer"), std::string::npos) << r.err;
   auto j = ReadJsonFile(cal);
   ASSERT_TRUE(j.ok());
   const double p = (*j)["sensor_model"]["afterpulsing_probability"].get<double>();
@@ -271,6 +279,45 @@ TEST(Calibrate, WrongRecordingsSayWhatIsNeeded) {
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("needs the galvo folder"), std::string::npos) << r.err;
   EXPECT_FALSE(std::filesystem::exists(dir.file("cal.json")));
+}
+
+// Every kind given a recording too short for it: exit 1, one line on stderr naming the file and what to
+// record, and the existing cal.json left as it was.
+TEST(Calibrate, TooShortRecordingsOfEveryKindAreOneLineNamingTheFile) {
+  testing::TempDir dir;
+  const SensorModel truth = testing::CalibrationDetector();
+  WriteSteadyLightPtu(dir.file("brief.ptu"), truth, 1e6, 0.001, 3);  // about 1000 detections
+  WriteStrongPeakT3Ptu(dir.file("weak.ptu"), truth, 100'000, 4);    // a peak of about 5000 counts
+  WriteStrongPeakT3Ptu(dir.file("few.ptu"), truth, 400, 5);         // about 20 counts
+  const std::string cal = dir.file("cal.json");
+  CalibrationPart dead;
+  dead.sensor_model["dead_time_ns"] = 40.0;
+  ASSERT_TRUE(MergeCalibration(cal, CalibrationKind::kDeadTime, "bench", dead).ok());
+  auto before = ReadJsonFile(cal);
+  ASSERT_TRUE(before.ok());
+  struct Case {
+    const char* kind;
+    std::string input, needed;
+  };
+  const std::vector<Case> cases = {
+      {"deadtime", dir.file("brief.ptu"), "record longer under steady light"},
+      {"afterpulsing", dir.file("brief.ptu"), "record longer under steady light"},
+      {"dark", dir.file("brief.ptu"), "record longer under steady light"},
+      {"afterpulsing", dir.file("weak.ptu"), "a T3 recording of a strong peak (at least 10000 counts)"},
+      {"irf", dir.file("few.ptu"), "record the direct return longer"},
+      {"timing", dir.file("brief.ptu"), "--kind timing needs a capture"},
+      {"gain", dir.file("brief.ptu"), "--kind gain needs a capture"},
+  };
+  for (const Case& c : cases) {
+    const auto r = testing::RunUmbra({"calibrate", "--kind", c.kind, "--in", c.input, "--out", cal});
+    EXPECT_EQ(r.exit_code, 1) << c.kind << " " << c.input;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << c.kind << ": " << r.err;
+    EXPECT_NE(r.err.find(c.input), std::string::npos) << c.kind << ": " << r.err;
+    EXPECT_NE(r.err.find(c.needed), std::string::npos) << c.kind << ": " << r.err;
+    auto after = ReadJsonFile(cal);
+    ASSERT_TRUE(after.ok());
+    EXPECT_EQ(*after, *before) << c.kind;
+  }
 }
 
 TEST(Calibrate, MeasuredJitterHistogram) {

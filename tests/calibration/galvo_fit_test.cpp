@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 
 #include "core/units.h"
@@ -108,6 +109,31 @@ TEST(GalvoFit, FreeSeparationAndTiltAreReportedAsPoorlyDetermined) {
   EXPECT_NEAR(s->rms_residual_ps, 5.0, 0.5);
   EXPECT_FALSE(s->uncertainty.mirror_separation_m < 0.1) << s->BriefReport();
   EXPECT_FALSE(s->uncertainty.tilt_deg < 1.0) << s->BriefReport();
+}
+
+// A held time zero off by dt moves the fit as a refit with it dt away does: its sigma adds exactly that
+// sensitivity, in quadrature, to the distance's and the gains' sigmas.
+TEST(GalvoFit, HeldTimeZeroSigmaIsPropagated) {
+  const Recording r = Simulate(/*noise_ps=*/5.0, /*time_zero_ps=*/1234.0, 4);
+  GalvoFitOptions o = NominalStart();
+  o.initial.time_zero_ps = 1234.0;
+  auto held = FitGalvo(r.volts, r.times_ps, o);
+  o.initial.time_zero_ps = 1236.0;  // 2 ps off
+  auto moved = FitGalvo(r.volts, r.times_ps, o);
+  o.initial.time_zero_ps = 1234.0;
+  o.time_zero_sigma_ps = 2.0;
+  auto widened = FitGalvo(r.volts, r.times_ps, o);
+  ASSERT_TRUE(held.ok() && moved.ok() && widened.ok());
+  const auto added = [](double with, double without) { return std::sqrt(with * with - without * without); };
+  const double dz = moved->model.mirror_position.z() - held->model.mirror_position.z();
+  EXPECT_GT(std::abs(dz), 1e-4) << "2 ps of time zero is 0.3 mm of distance";
+  EXPECT_NEAR(added(widened->uncertainty.mirror_position.z(), held->uncertainty.mirror_position.z()),
+              std::abs(dz), 0.02 * std::abs(dz));
+  EXPECT_NEAR(added(widened->uncertainty.gain_x_deg_per_v, held->uncertainty.gain_x_deg_per_v),
+              std::abs(moved->model.gain_x_deg_per_v - held->model.gain_x_deg_per_v),
+              0.05 * std::abs(moved->model.gain_x_deg_per_v - held->model.gain_x_deg_per_v) + 1e-7);
+  EXPECT_EQ(widened->uncertainty.time_zero_ps, 2.0);
+  EXPECT_EQ(widened->model.mirror_position.z(), held->model.mirror_position.z());
 }
 
 TEST(GalvoFit, TooFewPointsIsAnError) {
