@@ -202,7 +202,9 @@ Result<CalibrationPart> CalibrateIrf(const CalibrateOptions& o) {
     part.uncertainty["irf"]["tail2_fraction"] = fit->uncertainty.tail2_fraction;
   }
   part.report = h.what + ": " + fit->BriefReport();
-  WarnIfShort(o.input, "the FWHM", fit->fwhm_sigma_ps / fit->fwhm_ps, 0.03, &part);
+  // A model that does not describe the response (its sigma scaled by the reduced chi^2) is not helped by a
+  // longer recording.
+  if (fit->reduced_chi2 <= 3) WarnIfShort(o.input, "the FWHM", fit->fwhm_sigma_ps / fit->fwhm_ps, 0.03, &part);
   part.plot = FitPlot{fmt::format("irf ({}): {}", IrfModelName(fit->irf.model), h.what),
                       "time (ps)",
                       "counts per bin",

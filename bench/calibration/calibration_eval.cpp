@@ -262,15 +262,18 @@ int main(int argc, char** argv) {
     options.seed = 1000 + seed;
     auto h = sim::SampleHistogram(per_pulse, time, m, pulses, options);
     if (!h.ok()) return std::fprintf(stderr, "%s\n", h.status().message().c_str()), 1;
-    // The IRF recording: the same return (short: the same histogram) over `irf_pulses`.
+    if (!raw_pile_up) sim::InvertPileUp(m, time, *h);  // as the IRF recording's, below
+    // The IRF recording: the same return (short: the same histogram, before its pile-up correction) over
+    // `irf_pulses`.
     SensorModel long_exposure = m;
     long_exposure.exposure_s = irf_pulses / m.laser_repetition_rate_hz;
     options.seed = (short_recordings ? 1000 : 7000) + seed;
     auto hi = sim::SampleHistogram(per_pulse, time, long_exposure, irf_pulses, options);
     if (!hi.ok()) return 1;
     // At 1 % per pulse the dead time drops the response's later part by up to 1 % (Coates): at 3.6e6 counts
-    // a -0.2 % FWHM bias, -3 sigma. The recording's pulses and dead time are known, so the pile-up is
-    // corrected first (sim::InvertPileUp, reconstruction's CoatesCorrect); `raw` leaves it in.
+    // a -0.2 % FWHM bias, -3 sigma, and the time zeros come out early by 0.4 sigma. The recordings' pulses
+    // and dead time are known, so their pile-up is corrected first (sim::InvertPileUp, reconstruction's
+    // CoatesCorrect); `raw` leaves it in.
     if (!raw_pile_up) sim::InvertPileUp(long_exposure, time, *hi);
     auto irf = calibration::FitIrf(t, *hi);
     if (!irf.ok()) return std::fprintf(stderr, "%s\n", irf.status().message().c_str()), 1;
@@ -328,6 +331,7 @@ int main(int argc, char** argv) {
       options.seed = 5000 + seed;
       auto hc = sim::SampleHistogram(coarse_pulse, coarse, m, pulses, options);
       if (!hc.ok()) return 1;
+      if (!raw_pile_up) sim::InvertPileUp(m, coarse, *hc);
       auto tz = calibration::FitIrf(tc, *hc, fixed);
       if (!tz.ok()) return std::fprintf(stderr, "%s\n", tz.status().message().c_str()), 1;
       zero16.Add(tz->irf.offset_ps - coarse_centre, tz->irf.offset_ps, coarse_centre,
