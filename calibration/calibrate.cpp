@@ -204,7 +204,8 @@ Result<CalibrationPart> CalibrateIrf(const CalibrateOptions& o) {
   part.report = h.what + ": " + fit->BriefReport();
   // A model that does not describe the response (its sigma scaled by the reduced chi^2) is not helped by a
   // longer recording.
-  if (fit->reduced_chi2 <= 3) WarnIfShort(o.input, "the FWHM", fit->fwhm_sigma_ps / fit->fwhm_ps, 0.03, &part);
+  if (fit->reduced_chi2 <= 3)
+    WarnIfShort(o.input, "the FWHM", fit->fwhm_sigma_ps / fit->fwhm_ps, 0.03, &part);
   part.plot = FitPlot{fmt::format("irf ({}): {}", IrfModelName(fit->irf.model), h.what),
                       "time (ps)",
                       "counts per bin",
@@ -218,10 +219,11 @@ Result<CalibrationPart> CalibrateIrf(const CalibrateOptions& o) {
 Result<Capture> ReadCaptureFor(const CalibrateOptions& o) {
   auto c = ReadCapture(o.input);
   if (!c.ok())
-    return Status(c.status().code(),
-                  fmt::format("{}; --kind {} needs a capture (histograms per scan point: .h5, a capture .mat or a "
-                              "galvo folder)",
-                              c.status().message(), CalibrationKindName(o.kind)));
+    return Status(
+        c.status().code(),
+        fmt::format("{}; --kind {} needs a capture (histograms per scan point: .h5, a capture .mat or a "
+                    "galvo folder)",
+                    c.status().message(), CalibrationKindName(o.kind)));
   return c;
 }
 

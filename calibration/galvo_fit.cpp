@@ -1,8 +1,8 @@
 #include "calibration/galvo_fit.h"
 
-#include <Eigen/QR>
 #include <ceres/ceres.h>
 #include <fmt/format.h>
+#include <Eigen/QR>
 
 #include <algorithm>
 #include <cmath>
@@ -208,7 +208,8 @@ Result<GalvoFitSummary> FitGalvo(const std::vector<Eigen::Vector2d>& volts,
     for (int k = 0; k < kNumParameters; ++k)
       sigma[k] = std::sqrt(std::max(0.0, c[k * kNumParameters + k] * noise_var));
   }
-  if (!options.fit_time_zero && options.time_zero_sigma_ps > 0) AddHeldTimeZero(problem, held, n, options, sigma);
+  if (!options.fit_time_zero && options.time_zero_sigma_ps > 0)
+    AddHeldTimeZero(problem, held, n, options, sigma);
   s.uncertainty = Unpack(sigma.data(), Eigen::Vector3d::Zero(), Eigen::Matrix3d::Zero());
   return s;
 }

@@ -104,8 +104,11 @@ double Irf::fwhm_ps() const {
   // The half-maximum crossings interpolated linearly between the samples (a count of the samples above
   // half would move in whole steps, 0.5 % of the width, as the shape changes smoothly).
   const long n = static_cast<long>(k.size());
-  long first = std::distance(k.begin(), std::find_if(k.begin(), k.end(), [&](double v) { return v >= half; }));
-  long last = n - 1 - std::distance(k.rbegin(), std::find_if(k.rbegin(), k.rend(), [&](double v) { return v >= half; }));
+  long first =
+      std::distance(k.begin(), std::find_if(k.begin(), k.end(), [&](double v) { return v >= half; }));
+  long last =
+      n - 1 -
+      std::distance(k.rbegin(), std::find_if(k.rbegin(), k.rend(), [&](double v) { return v >= half; }));
   const double rise = first > 0 ? first - (k[first] - half) / (k[first] - k[first - 1]) : first - 0.5;
   const double fall = last + 1 < n ? last + (k[last] - half) / (k[last] - k[last + 1]) : last + 0.5;
   return (fall - rise) * step;

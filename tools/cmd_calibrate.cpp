@@ -67,7 +67,8 @@ class CalibrateCommand : public Command {
     options_.progress = progress.Callback();
     UMBRA_ASSIGN_OR_RETURN(const calibration::CalibrationPart part,
                            calibration::Calibrate(options_, state.model, state.calibrations.contains("irf")));
-    for (const std::string& w : part.warnings) std::fprintf(stderr, "umbra calibrate: warning: %s\n", w.c_str());
+    for (const std::string& w : part.warnings)
+      std::fprintf(stderr, "umbra calibrate: warning: %s\n", w.c_str());
     if (!plot_.empty() && part.plot) UMBRA_RETURN_IF_ERROR(calibration::WriteFitPlot(plot_, *part.plot));
     UMBRA_RETURN_IF_ERROR(calibration::MergeCalibration(output_, options_.kind, options_.input, part));
     nlohmann::json summary = {{"kind", kind_},

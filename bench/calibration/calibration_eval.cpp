@@ -152,8 +152,7 @@ std::optional<GalvoEvaluation> EvaluateGalvo(const SensorModel& detector, int se
   const auto round_trip_ps = [&](double vx, double vy) { return truth.RoundTripPs(vx, vy); };
   // The reference: a known 8400 ps round trip recorded with 10^6 pulses.
   const double reference_ps = 8400.0 + 7.3 * seed;
-  const TimedReturn reference =
-      RecordedReturnPs(detector, reference_ps, 0.01, 1'000'000, 9000 + seed);
+  const TimedReturn reference = RecordedReturnPs(detector, reference_ps, 0.01, 1'000'000, 9000 + seed);
   std::vector<Eigen::Vector2d> volts;
   std::vector<double> times;
   std::vector<Eigen::Vector3d> points;
@@ -177,7 +176,8 @@ std::optional<GalvoEvaluation> EvaluateGalvo(const SensorModel& detector, int se
   o.fit_separation = false, o.fit_tilt = false;
   auto fit = calibration::FitGalvo(volts, times, o);
   if (!fit.ok()) return std::nullopt;
-  const double locking_variance = std::max(0.0, fit->rms_residual_ps * fit->rms_residual_ps - poisson_variance);
+  const double locking_variance =
+      std::max(0.0, fit->rms_residual_ps * fit->rms_residual_ps - poisson_variance);
   o.time_zero_sigma_ps = std::sqrt(reference.sigma_ps * reference.sigma_ps + locking_variance);
   fit = calibration::FitGalvo(volts, times, o);
   if (!fit.ok()) return std::nullopt;
@@ -237,8 +237,11 @@ int main(int argc, char** argv) {
   Figure dead{"dead time (1 MHz steady, 0.5 s)", "within 5 % relative", 0.05, {}};
   Figure after{"afterpulsing probability (same)", "within 10 % relative", 0.10, {}};
   Figure dark{"dark count rate (laser off, 2 s)", "within 5 % relative", 0.05, {}};
-  Figure tail{short_recordings ? "afterpulsing from a T3 tail (5 %, 2 s)" : "afterpulsing from a T3 tail (5 %, 10 s)",
-              "within 10 % relative", 0.10, {}};
+  Figure tail{
+      short_recordings ? "afterpulsing from a T3 tail (5 %, 2 s)" : "afterpulsing from a T3 tail (5 %, 10 s)",
+      "within 10 % relative",
+      0.10,
+      {}};
   Figure galvo{"galvo mapping rms (16x16, 1e3 counts)", "within 1 mm", 1.0, {}};
   Figure galvo_worst{"galvo mapping, worst point", "(1 mm, read per point)", 1.0, {}};
   Figure galvo_distance{"galvo mirror distance (mm)", "(no target; coverage)", 1e9, {}};

@@ -48,7 +48,8 @@ void DirectReturns(const std::string& path, int direct_bins) {
   }
   std::printf("%s: %zu points, %g ps bins; direct return per point: median %.3g, min %.3g, max %.3g counts\n",
               path.c_str(), direct.size(), SecondsToPicoseconds(c->time.bin_width_s), Median(direct),
-              *std::min_element(direct.begin(), direct.end()), *std::max_element(direct.begin(), direct.end()));
+              *std::min_element(direct.begin(), direct.end()),
+              *std::max_element(direct.begin(), direct.end()));
   if (!before.empty())
     std::printf("  before the direct return (dark counts + ambient): median %.4g counts per bin and point\n",
                 Median(before));
@@ -65,7 +66,8 @@ void PtuHeader(const std::string& path) {
   const auto stopped = info.header.GetInt(path, "TTResult_StopAfter");
   std::printf("%s: %s, %llu records, acquisition time %s ms (stopped after %s ms)\n", path.c_str(),
               info.is_t3() ? "T3" : "T2", static_cast<unsigned long long>(info.num_records),
-              ms.ok() ? std::to_string(*ms).c_str() : "?", stopped.ok() ? std::to_string(*stopped).c_str() : "?");
+              ms.ok() ? std::to_string(*ms).c_str() : "?",
+              stopped.ok() ? std::to_string(*stopped).c_str() : "?");
 }
 
 }  // namespace
@@ -86,6 +88,7 @@ int main(int argc, char** argv) {
   for (const char* name : {"data_s_u", "data_exit_sign", "data_resolution_chart_40cm"})
     DirectReturns(data + "/lct/" + name + ".mat", 600);
   DirectReturns(data + "/galvo-nonconfocal", 0);
-  for (const char* name : {"hydraharp_v2_t3.ptu", "picoharp300_t2.ptu"}) PtuHeader(data + "/picoquant/" + name);
+  for (const char* name : {"hydraharp_v2_t3.ptu", "picoharp300_t2.ptu"})
+    PtuHeader(data + "/picoquant/" + name);
   return 0;
 }

@@ -48,7 +48,8 @@ TEST(Calibrate, DeadTimeThenAfterpulsingMergeIntoOneFile) {
   auto r = testing::RunUmbra({"calibrate", "--kind", "deadtime", "--in", dir.file("steady.ptu"), "--out", cal,
                               "--plot", dir.file("deadtime.png")});
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_EQ(r.err.find("warning"), std::string::npos) << "0.3 s give the dead time to 5 % at 3 sigma: " << r.err;
+  EXPECT_EQ(r.err.find("warning"), std::string::npos)
+      << "0.3 s give the dead time to 5 % at 3 sigma: " << r.err;
   r = testing::RunUmbra(
       {"calibrate", "--kind", "afterpulsing", "--in", dir.file("steady.ptu"), "--out", cal});
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -119,8 +120,9 @@ TEST(Calibrate, AfterpulsingFromTheTailOfAT3Recording) {
                          "--plot", dir.file("tail.png")});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   // 2 s give p to +-4.5 %, where 10 % at 3 sigma needs 3.3 %: a warning says how much longer to record.
-  EXPECT_NE(r.err.find("warning: " + dir.file("peak.ptu") + ": the afterpulsing probability is determined to"),
-            std::string::npos)
+  EXPECT_NE(
+      r.err.find("warning: " + dir.file("peak.ptu") + ": the afterpulsing probability is determined to"),
+      std::string::npos)
       << r.err;
   EXPECT_NE(r.err.find("times longer"), std::string::npos) << r.err;
   auto j = ReadJsonFile(cal);
@@ -287,8 +289,8 @@ TEST(Calibrate, TooShortRecordingsOfEveryKindAreOneLineNamingTheFile) {
   testing::TempDir dir;
   const SensorModel truth = testing::CalibrationDetector();
   WriteSteadyLightPtu(dir.file("brief.ptu"), truth, 1e6, 0.001, 3);  // about 1000 detections
-  WriteStrongPeakT3Ptu(dir.file("weak.ptu"), truth, 100'000, 4);    // a peak of about 5000 counts
-  WriteStrongPeakT3Ptu(dir.file("few.ptu"), truth, 400, 5);         // about 20 counts
+  WriteStrongPeakT3Ptu(dir.file("weak.ptu"), truth, 100'000, 4);     // a peak of about 5000 counts
+  WriteStrongPeakT3Ptu(dir.file("few.ptu"), truth, 400, 5);          // about 20 counts
   const std::string cal = dir.file("cal.json");
   CalibrationPart dead;
   dead.sensor_model["dead_time_ns"] = 40.0;

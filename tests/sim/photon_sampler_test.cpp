@@ -165,7 +165,7 @@ TEST(PhotonSampler, ExpectedCountsMatchTheSamplerWithStrongAfterpulsingAndALongD
   m.dead_time_ns = 60;
   m.afterpulsing_probability = 0.3;
   m.afterpulsing_tau_ns = 20;
-  m.exposure_s = 0.1;                                                // 1e6 pulses at 10 MHz
+  m.exposure_s = 0.1;                                                 // 1e6 pulses at 10 MHz
   const TimeAxis axis{400, PicosecondsToSeconds(250.0), 0.0, false};  // the whole period
   std::vector<double> per_pulse(400, 1e-4);
   for (int b = 0; b < 400; ++b) per_pulse[b] += 0.5 * std::exp(-0.5 * std::pow((b - 40) / 2.0, 2)) / 5.013;
