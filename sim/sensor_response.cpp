@@ -70,35 +70,52 @@ StationaryDetections StationaryDetectionWithAfterpulses(std::span<const double> 
   // Marched bin by bin over successive periods (k the step, k mod P the bin), every quantity from earlier
   // steps, so one lap is one more pulse of the expected detector; stops when a lap repeats the last.
   //   G_k = sum_{s >= 0} q_{k-delay-s} (1 - a) a^s       afterpulses pending at k (the Afterpulses kernel)
-  //   E_k = the part with s < delay, each term times exp(-arrivals since its recovery)
+  //   E_k = the part with s < delay, each term times the chance that nothing arrived since its recovery
   //   afterpulses_k = p (E_k + (1 - D_k) a^delay G_{k-delay}),  photons_k = (1 - e^{-lambda_k}) (1 - D_k)
-  // with D_k the detections within the dead time before k and the arrivals lambda + p G.
+  // with D_k the detections within the dead time before k. What can arrive since a recovery: photons and
+  // the afterpulses of triggers at least two dead times back, p a^delay G_{k-delay} (the detector was alive
+  // at the recovery, so nothing was detected within a dead time before or after the trigger).
   const int period = static_cast<int>(photons.size());
   StationaryDetections out{std::vector<double>(period, 0.0), std::vector<double>(period, 0.0)};
   if (period == 0) return out;
   const int delay = std::max(delay_bins, 0), before = std::max(dead_bins - 1, 0);
   const double a = std::exp(-1.0 / std::max(tau_bins, 1e-12)), a_delay = std::pow(a, delay);
+  std::vector<double> no_photon(period);  // e^{-lambda_b}: no photon in bin b
+  for (int b = 0; b < period; ++b) no_photon[b] = std::exp(-photons[b]);
   const long ring = std::max<long>({period, 2L * delay + 1, before + 1});
-  std::vector<double> q_at(ring, 0.0), pending_at(ring, 0.0), arrivals_at(ring, 0.0);
-  auto past = [ring](const std::vector<double>& v, long j) { return j < 0 ? 0.0 : v[j % ring]; };
+  // Per step: the detections, the pending afterpulses G, and the chance that nothing arrives.
+  // (Steps before the first read the initial values: the ring is longer than any look back.)
+  std::vector<double> q_at(ring, 0.0), pending_at(ring, 0.0), none_at(ring, 1.0);
+  long now = 0;  // k mod ring
+  auto back = [&](long steps) { return now >= steps ? now - steps : now - steps + ring; };
   double pending = 0.0, early = 0.0;
-  double arrived = 0.0;  // arrivals over the last `delay` steps
-  double dead = 0.0;     // detections over the last `before` steps
+  double none_since = 1.0;      // the chance that nothing arrived over the last `delay` steps
+  double dead = 0.0;            // detections over the last `before` steps
+  double none_last_step = 1.0;  // the chance that nothing arrived in the step before
   std::vector<double> previous(period, -1.0);
   for (long k = 0, lap = 0; lap < 5000; ++k) {
     const int b = static_cast<int>(k % period);
-    const double recovered = past(q_at, k - delay);  // detections whose dead time ends now
+    const double recovered = q_at[back(delay)];  // detections whose dead time ends now
     pending = a * pending + (1.0 - a) * recovered;
+    const double late = a_delay * pending_at[back(delay)];  // pending from triggers 2 delays back
     if (delay > 0)
-      early = std::max(0.0, a * std::exp(-past(arrivals_at, k - 1)) * early + (1.0 - a) * recovered -
-                                (1.0 - a) * a_delay * past(q_at, k - 2L * delay) * std::exp(-arrived));
+      early = std::max(0.0, a * none_last_step * early + (1.0 - a) * recovered -
+                                (1.0 - a) * a_delay * q_at[back(2L * delay)] * none_since);
     const double alive = std::max(0.0, 1.0 - dead);
-    const double after = p * ((delay > 0 ? early : 0.0) + alive * a_delay * past(pending_at, k - delay));
-    const double q = -std::expm1(-photons[b]) * alive + after;
-    const double arrival = photons[b] + p * a_delay * past(pending_at, k - delay);
-    dead = std::max(0.0, dead + q - past(q_at, k - before));
-    arrived = std::max(0.0, arrived + arrival - past(arrivals_at, k - delay));
-    q_at[k % ring] = q, pending_at[k % ring] = pending, arrivals_at[k % ring] = arrival;
+    const double after = p * ((delay > 0 ? early : 0.0) + alive * late);
+    const double q = (1.0 - no_photon[b]) * alive + after;
+    none_last_step = no_photon[b] * std::max(0.0, 1.0 - p * late);
+    if (before > 0) dead = std::max(0.0, dead + q - q_at[back(before)]);
+    const double leaving = none_at[back(delay)];
+    q_at[now] = q, pending_at[now] = pending, none_at[now] = none_last_step;
+    if (delay > 0) {  // the window moves on by one step; recomputed once a lap against rounding
+      none_since = leaving > 0.0 ? none_since * none_last_step / leaving : 0.0;
+      if (b == period - 1) {
+        none_since = 1.0;
+        for (long j = 0; j < delay; ++j) none_since *= none_at[back(j)];
+      }
+    }
+    if (++now == ring) now = 0;
     out.total[b] = q, out.afterpulses[b] = after;
     if (b == period - 1) {
       double change = 0.0;
