@@ -22,6 +22,8 @@ umbra_add_library(recon
     diagnose/sensor_effects.cpp
     diagnose/transport_effects.cpp
     synthesis/blob_field.cpp
+    synthesis/blob_split.cpp
+    synthesis/first_return_seeds.cpp
     synthesis/level_set_mesh.cpp
     synthesis/synthesis_method.cpp
     synthesis/synthesis_objective.cpp

@@ -86,6 +86,8 @@ class ReconstructCommand : public Command {
                    "synthesis: upper bound of the blob size, metres (0: the wall spacing)");
     sub.add_option("--eta", synthesis_.eta,
                    "synthesis: weight of the area regulariser (< 0: from the noise)");
+    sub.add_flag("--per-blob-albedo", synthesis_.per_blob_albedo,
+                 "synthesis: fit an albedo per blob (surfaces whose parts differ in albedo)");
     sub.add_option("--loss", synthesis_.loss, "synthesis: poisson | l2")
         ->transform(CLI::CheckedTransformer(
             std::map<std::string, recon::synthesis::SynthesisLoss>{

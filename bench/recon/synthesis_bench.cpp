@@ -7,6 +7,8 @@
 //   synthesis_bench [--scene builtin:plate|builtin:sphere|builtin:mannequin|PLY] [--depth M] [--size M]
 //                   [--tilt DEG] [--nonconfocal] [--photons N | --rel-noise R] [--seed S] [--threads N]
 //                   [--levels L] [--iterations N] [--sigma0 M] [--eta E] [--grow-passes N] [--true-area]
+//                   [--split-renders N] [--per-blob-albedo] [--init lct|fbp|first-return]
+//                   [--score-grid N]  (also score both on an N x N raster: lct resampled, the fitted mesh)
 //                   [--l2] [--grid N] [--bins N]
 //                   [--glossy KS] [--albedo A] [--path-traced BOUNCES]
 //                   [--masks]  (print the coverage maps: depth error in mm, o missed, + excess)
@@ -66,13 +68,32 @@ void Print(const char* name, const recon::Evaluation& e, double seconds, double 
               depth, e.excess_fraction, seconds);
 }
 
+// `coarse` (on the pixel centres cx, cy) resampled to the pixel centres fx, fy, nearest neighbour.
+Image Resample(const Image& coarse, const std::vector<double>& cx, const std::vector<double>& cy,
+               const std::vector<double>& fx, const std::vector<double>& fy) {
+  auto nearest = [](const std::vector<double>& c, double v) {
+    return static_cast<int>(std::min_element(c.begin(), c.end(), [v](double a, double b) {
+                              return std::abs(a - v) < std::abs(b - v);
+                            }) -
+                            c.begin());
+  };
+  const int nx = static_cast<int>(fx.size()), ny = static_cast<int>(fy.size());
+  Image fine = Image::Zeros(nx, ny);
+  for (int ix = 0; ix < nx; ++ix)
+    for (int iy = 0; iy < ny; ++iy)
+      fine.at(recon::ImageCol(ix, nx), recon::ImageRow(iy, ny)) =
+          coarse.at(recon::ImageCol(nearest(cx, fx[ix]), static_cast<int>(cx.size())),
+                    recon::ImageRow(nearest(cy, fy[iy]), static_cast<int>(cy.size())));
+  return fine;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   std::string scene = "builtin:plate";
   double depth = 0.5, size = 0.3, tilt = 0, photons = 2e6, rel_noise = 0;
   bool confocal = true, masks = false;
-  int threads = 0, grid = 16, bins = 256;
+  int threads = 0, grid = 16, bins = 256, score_grid = 0;
   std::uint64_t seed = 1;
   recon::synthesis::SynthesisOptions so;
   sim::SceneOptions sc;
@@ -122,6 +143,10 @@ int main(int argc, char** argv) {
       so.projected_area = false;
     else if (a == "--grow-passes")
       so.rim_growth_passes = std::atoi(next());
+    else if (a == "--split-renders")
+      so.split_renders = std::atoi(next());
+    else if (a == "--per-blob-albedo")
+      so.per_blob_albedo = true;
     else if (a == "--sigma0")
       so.sigma0_m = std::atof(next());
     else if (a == "--eta")
@@ -136,6 +161,8 @@ int main(int argc, char** argv) {
       grid = std::atoi(next());
     else if (a == "--bins")
       bins = std::atoi(next());
+    else if (a == "--score-grid")
+      score_grid = std::atoi(next());
     else {
       std::fprintf(stderr, "unknown argument %s\n", a.c_str());
       return 2;
@@ -222,6 +249,20 @@ int main(int argc, char** argv) {
                                v->voxel_size_x() * v->voxel_size_y()),
           0, depth);
   }
+  if (score_grid > 0) {
+    // Both scored on a score_grid^2 raster over the wall: lct's depth map resampled (nearest neighbour),
+    // synthesis's fitted mesh ray-cast from the wall points (what its depth map holds).
+    std::vector<double> f(score_grid);
+    for (int i = 0; i < score_grid; ++i) f[i] = -0.3 + (i + 0.5) * 0.6 / score_grid;
+    const Image truth = recon::TruthDepthMap(*mesh, f, f);
+    const double area = (0.6 / score_grid) * (0.6 / score_grid);
+    const std::string b = std::string(base) + "@" + std::to_string(score_grid);
+    const std::string n = "synthesis@" + std::to_string(score_grid);
+    Print(b.c_str(),
+          recon::EvaluateDepth(Resample(depth_map(*bv, bs.noise_free_volume), bv->x, bv->y, f, f), truth, area),
+          0, depth);
+    Print(n.c_str(), recon::EvaluateDepth(recon::TruthDepthMap(m.surface(), f, f), truth, area), 0, depth);
+  }
   const auto j = s.ToJson();
   std::printf(
       "  blobs %d  triangles %d  iterations %d  renders %d + gradients %d  renders/s %.1f  "
@@ -229,18 +270,26 @@ int main(int argc, char** argv) {
       j["blobs"].get<int>(), j["triangles"].get<int>(), j["iterations"].get<int>(), j["renders"].get<int>(),
       j["gradients"].get<int>(), j["renders_per_s"].get<double>(), j["contributions_per_s"].get<double>(),
       j["residual"].get<double>());
+  if (so.per_blob_albedo) {
+    std::vector<double> a;
+    for (const auto& b : m.field().blobs()) a.push_back(b.albedo);
+    std::sort(a.begin(), a.end());
+    std::printf("  blob albedo (relative) min %.3f  median %.3f  max %.3f\n", a.front(), a[a.size() / 2],
+                a.back());
+  }
   std::printf("  wall %.2f s, CPU %.2f s (target: 120 s wall on 2 cores)\n", s.total_s(), cpu);
   std::printf("  time split:");
   for (const auto& [stage, sec] : s.timings_s) std::printf(" %s %.2f s", stage.c_str(), sec);
   std::printf("\n");
   for (const auto& l : j["levels"])
     std::printf(
-        "  level %d: downsample %d, spacing %.4f m, blobs %d (-%d +%d, rim +%d), %d iterations, cost %.4f -> "
+        "  level %d: downsample %d, spacing %.4f m, blobs %d (-%d +%d, rim +%d, split %d), %d iterations, "
+        "cost %.4f -> "
         "%.4f, "
         "%.2f s\n",
         l["level"].get<int>(), l["time_downsample"].get<int>(), l["mesh_spacing_m"].get<double>(),
         l["blobs"].get<int>(), l["pruned"].get<int>(), l["added"].get<int>(), l["grown"].get<int>(),
-        l["iterations"].get<int>(), l["cost_initial"].get<double>(), l["cost_final"].get<double>(),
+        l["split"].get<int>(), l["iterations"].get<int>(), l["cost_initial"].get<double>(), l["cost_final"].get<double>(),
         l["seconds"].get<double>());
   return 0;
 }

@@ -16,7 +16,8 @@ BlobField::BlobField(std::vector<Blob> blobs, double sigma0, double level)
   BuildGrid();
 }
 
-BlobField BlobField::FromParameters(const double* theta, int num_blobs, double sigma0, double level) {
+BlobField BlobField::FromParameters(const double* theta, int num_blobs, double sigma0, double level,
+                                    const double* log_albedo) {
   BlobField f;
   f.sigma0_ = sigma0;
   f.level_ = level;
@@ -29,6 +30,7 @@ BlobField BlobField::FromParameters(const double* theta, int num_blobs, double s
     f.u_[i] = t[3];
     b.sigma = sigma0 / (1.0 + std::exp(-t[3]));
     b.weight = std::exp(t[4]);
+    b.albedo = log_albedo ? std::exp(log_albedo[i]) : 1.0;
   }
   f.BuildGrid();
   return f;
@@ -45,6 +47,12 @@ std::vector<double> BlobField::Parameters() const {
     t[4] = std::log(blobs_[i].weight);
   }
   return theta;
+}
+
+std::vector<double> BlobField::LogAlbedos() const {
+  std::vector<double> beta(blobs_.size());
+  for (size_t i = 0; i < blobs_.size(); ++i) beta[i] = std::log(blobs_[i].albedo);
+  return beta;
 }
 
 void BlobField::BuildGrid() {
@@ -117,18 +125,53 @@ double BlobField::ValueAndGradient(const Eigen::Vector3d& x, Eigen::Vector3d* gr
   return f;
 }
 
+void BlobField::AddTermDerivative(int b, const Eigen::Vector3d& d, double r2, double s2, double wg,
+                                  double scale, double* grad) const {
+  double* g = grad + kParamsPerBlob * b;
+  const double sigma = blobs_[b].sigma;
+  // dk/dc = wg (x - c) / sigma^2; dk/dsigma = wg r^2 / sigma^3, dsigma/du = sigma (1 - sigma / sigma0);
+  // dk/dv = w g (w = exp(v)).
+  const double a = scale * wg / s2;
+  g[0] += a * d.x();
+  g[1] += a * d.y();
+  g[2] += a * d.z();
+  g[3] += a * r2 * (1.0 - sigma / sigma0_);
+  g[4] += scale * wg;
+}
+
 void BlobField::AccumulateParameterGradient(const Eigen::Vector3d& x, double scale, double* grad) const {
   ForNearby(x, [&](int b, const Eigen::Vector3d& d, double r2, double s2, double wg) {
-    double* g = grad + kParamsPerBlob * b;
-    const double sigma = blobs_[b].sigma;
-    // df/dc = wg (x - c) / sigma^2; df/dsigma = wg r^2 / sigma^3, dsigma/du = sigma (1 - sigma / sigma0);
-    // df/dv = w g (w = exp(v)).
-    const double a = scale * wg / s2;
-    g[0] += a * d.x();
-    g[1] += a * d.y();
-    g[2] += a * d.z();
-    g[3] += a * r2 * (1.0 - sigma / sigma0_);
-    g[4] += scale * wg;
+    AddTermDerivative(b, d, r2, s2, wg, scale, grad);
+  });
+}
+
+double BlobField::Albedo(const Eigen::Vector3d& x, Eigen::Vector3d* gradient) const {
+  double k = 0, ak = 0;
+  Eigen::Vector3d dk = Eigen::Vector3d::Zero(), dak = Eigen::Vector3d::Zero();
+  ForNearby(x, [&](int b, const Eigen::Vector3d& d, double, double s2, double wg) {
+    k += wg, ak += blobs_[b].albedo * wg;
+    dk -= (wg / s2) * d, dak -= (blobs_[b].albedo * wg / s2) * d;
+  });
+  if (!(k > 0)) {
+    if (gradient) gradient->setZero();
+    return 1.0;
+  }
+  const double a = ak / k;
+  if (gradient) *gradient = (dak - a * dk) / k;
+  return a;
+}
+
+void BlobField::AccumulateAlbedoGradient(const Eigen::Vector3d& x, double scale, double* grad,
+                                         double* grad_log_albedo) const {
+  double k = 0, ak = 0;
+  ForNearby(x, [&](int b, const Eigen::Vector3d&, double, double, double wg) {
+    k += wg, ak += blobs_[b].albedo * wg;
+  });
+  if (!(k > 0)) return;
+  const double a = ak / k;
+  ForNearby(x, [&](int b, const Eigen::Vector3d& d, double r2, double s2, double wg) {
+    AddTermDerivative(b, d, r2, s2, wg, scale * (blobs_[b].albedo - a) / k, grad);
+    grad_log_albedo[b] += scale * blobs_[b].albedo * wg / k;
   });
 }
 

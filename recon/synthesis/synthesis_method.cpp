@@ -15,6 +15,9 @@
 #include "core/volume_io.h"
 #include "core/wall_pictures.h"
 #include "recon/internal/timer.h"
+#include "recon/synthesis/blob_region.h"
+#include "recon/synthesis/blob_split.h"
+#include "recon/synthesis/first_return_seeds.h"
 #include "recon/surface.h"
 
 namespace umbra::recon::synthesis {
@@ -36,28 +39,35 @@ double WallSpacing(const ScanGeometry& g) {
 }
 
 // The unconstrained parameters Ceres sees: centres in units of sigma0 (so every parameter is of order one
-// and L-BFGS's first step is sensible), u and v as they are.
+// and L-BFGS's first step is sensible), u and v as they are; with per-blob albedo the log albedos follow.
 class BlobCost final : public ceres::FirstOrderFunction {
  public:
   BlobCost(SynthesisObjective* objective, int blobs, double sigma0)
-      : objective_(objective), blobs_(blobs), sigma0_(sigma0) {}
+      : objective_(objective),
+        blobs_(blobs),
+        sigma0_(sigma0),
+        albedo_(objective->options().per_blob_albedo) {}
   bool Evaluate(const double* p, double* cost, double* gradient) const override {
     std::vector<double> theta(p, p + NumParameters());
-    for (size_t i = 0; i < theta.size(); ++i)
+    const size_t shape = static_cast<size_t>(blobs_) * kParamsPerBlob;
+    for (size_t i = 0; i < shape; ++i)
       if (i % kParamsPerBlob < 3) theta[i] *= sigma0_;
     std::vector<double> g;
-    const BlobField field = BlobField::FromParameters(theta.data(), blobs_, sigma0_);
+    const BlobField field =
+        BlobField::FromParameters(theta.data(), blobs_, sigma0_, 1.0, albedo_ ? theta.data() + shape : nullptr);
     if (!objective_->Evaluate(field, cost, gradient ? &g : nullptr).ok()) return false;
     if (gradient)
-      for (size_t i = 0; i < g.size(); ++i) gradient[i] = g[i] * (i % kParamsPerBlob < 3 ? sigma0_ : 1.0);
+      for (size_t i = 0; i < g.size(); ++i)
+        gradient[i] = g[i] * (i < shape && i % kParamsPerBlob < 3 ? sigma0_ : 1.0);
     return std::isfinite(*cost);
   }
-  int NumParameters() const override { return blobs_ * kParamsPerBlob; }
+  int NumParameters() const override { return blobs_ * (kParamsPerBlob + (albedo_ ? 1 : 0)); }
 
  private:
   SynthesisObjective* objective_;
   int blobs_;
   double sigma0_;
+  bool albedo_;
 };
 
 // Stops L-BFGS once the fit has stopped improving significantly: `patience` consecutive iterations that
@@ -114,6 +124,7 @@ void PlaceFronts(std::vector<Blob>* blobs, const std::vector<double>& target, do
 
 struct LevelReport {
   int level = 0, time_downsample = 1, blobs_in = 0, blobs_pruned = 0, blobs_added = 0, blobs_grown = 0;
+  int blobs_split = 0;
   int iterations = 0;
   double mesh_spacing_m = 0, cost_initial = 0, cost_final = 0, seconds = 0;
   std::string termination;
@@ -125,6 +136,7 @@ struct LevelReport {
             {"pruned", blobs_pruned},
             {"added", blobs_added},
             {"grown", blobs_grown},
+            {"split", blobs_split},
             {"iterations", iterations},
             {"cost_initial", cost_initial},
             {"cost_final", cost_final},
@@ -184,12 +196,14 @@ Result<std::vector<Blob>> AddFromResidual(const BlobField& field, const Capture&
   std::sort(cand.begin(), cand.end(),
             [](const Candidate& a, const Candidate& b) { return a.strength > b.strength; });
   const double sigma = 0.6 * field.sigma0();
+  double albedo = 0;  // the blobs' mean (1 without per-blob albedo)
+  for (const Blob& b : field.blobs()) albedo += b.albedo / field.num_blobs();
   for (const Candidate& c : cand) {
     if (static_cast<int>(added.size()) >= max_new) break;
     bool near = false;
     for (const Blob& b : field.blobs()) near = near || (b.centre - c.centre).norm() < spacing;
     for (const Blob& b : added) near = near || (b.centre - c.centre).norm() < spacing;
-    if (!near) added.push_back({c.centre, sigma, weight});
+    if (!near) added.push_back({c.centre, sigma, weight, albedo > 0 ? albedo : 1.0});
   }
   return added;
 }
@@ -363,12 +377,42 @@ Result<int> GrowRim(SynthesisObjective* objective, double spacing, int max_passe
   return renders;
 }
 
+// The per-blob albedos' start: a few multiplicative (Richardson-Lucy-like) updates a_i <- a_i sum y / sum mu
+// over the blob's region of the data (blob_region.h), normalised to a median of 1, so that the fit does not
+// first bend the shape of a darker part to explain its weaker light. One render per update.
+Status StartAlbedos(SynthesisObjective* objective, BlobField* field) {
+  const std::vector<float>& y = objective->observed().histograms;
+  for (int update = 0; update < 3; ++update) {
+    double value = 0;
+    ObjectiveEvaluation ev;
+    UMBRA_RETURN_IF_ERROR(objective->Evaluate(*field, &value, nullptr, &ev));
+    std::vector<Blob> blobs = field->blobs();
+    std::vector<double> ratio(blobs.size(), 1.0);
+    for (size_t i = 0; i < blobs.size(); ++i) {
+      double observed = 0, predicted = 0;
+      ForEachBinOfBlob(objective->observed(), blobs[i], [&](size_t k) {
+        observed += y[k];
+        predicted += ev.predicted[k];
+      });
+      if (observed > 0 && predicted > 0) ratio[i] = observed / predicted;
+    }
+    for (size_t i = 0; i < blobs.size(); ++i) blobs[i].albedo *= ratio[i];
+    std::vector<double> sorted;
+    for (const Blob& b : blobs) sorted.push_back(b.albedo);
+    std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+    for (Blob& b : blobs) b.albedo /= sorted[sorted.size() / 2];
+    *field = BlobField(blobs, field->sigma0(), field->level());
+  }
+  return Status::Ok();
+}
+
 }  // namespace
 
 Status SynthesisOptions::Validate() const {
   if (sigma0_m < 0) return InvalidArgumentError("synthesis: sigma0 must be > 0 (or 0 for the default)");
   if (levels < 1 || levels > 4) return InvalidArgumentError("synthesis: levels must be in 1..4");
   if (iterations_per_level < 0) return InvalidArgumentError("synthesis: iterations must be >= 0");
+  if (split_renders < 0) return InvalidArgumentError("synthesis: split renders must be >= 0");
   if (rim_growth_passes < 0) return InvalidArgumentError("synthesis: rim growth passes must be >= 0");
   if (max_blobs < 1) return InvalidArgumentError("synthesis: max_blobs must be >= 1");
   return Status::Ok();
@@ -424,6 +468,7 @@ Result<Volume> SynthesisMethod::Reconstruct(const Capture& capture, const ReconO
   oo.loss = options_.loss;
   oo.projected_area = options_.projected_area;
   oo.material = options_.material;
+  oo.per_blob_albedo = options_.per_blob_albedo;
   oo.threads = threads;
   oo.use_sensor_model = options.use_sensor_model;
   oo.gate_m = options.gate_m;
@@ -442,9 +487,11 @@ Result<Volume> SynthesisMethod::Reconstruct(const Capture& capture, const ReconO
   probe.reset();
 
   // Initialisation from a baseline's depth map.
-  const std::string init = !options_.initialisation.empty() ? options_.initialisation
-                           : capture.geometry.is_confocal() ? "lct"
-                                                            : "fbp";
+  // The baseline also reconstructs the residual (blob additions) and gives the output raster.
+  const bool own_seeds = options_.initialisation == "first-return";
+  const std::string init = !options_.initialisation.empty() && !own_seeds ? options_.initialisation
+                           : capture.geometry.is_confocal()               ? "lct"
+                                                                          : "fbp";
   UMBRA_ASSIGN_OR_RETURN(auto baseline, MakeMethod(init));
   ReconOptions bo = options;
   ReconSummary bsum;
@@ -453,28 +500,43 @@ Result<Volume> SynthesisMethod::Reconstruct(const Capture& capture, const ReconO
   SurfaceOptions seed_surface;
   seed_surface.threshold = options_.init_threshold;
   const DepthMap depth = ExtractDepthMap(*bvol, seed_surface);
+  // Seeds: the baseline's surface points on a lattice of at most max_blobs sites, or, where the baseline
+  // found no surface (coarse scans or bins; or when asked for), the capture's own first returns.
   std::vector<Eigen::Vector3d> seeds;
-  for (int ix = 0; ix < bvol->nx; ++ix)
-    for (int iy = 0; iy < bvol->ny; ++iy) {
-      const float z = depth.depth.at(ImageCol(ix, bvol->nx), ImageRow(iy, bvol->ny));
-      if (std::isfinite(z)) seeds.emplace_back(bvol->x[ix], bvol->y[iy], z);
-    }
-  if (seeds.empty()) return InvalidArgumentError("synthesis: the baseline reconstruction found no surface");
-  const int stride =
-      static_cast<int>(std::ceil(std::sqrt(static_cast<double>(seeds.size()) / options_.max_blobs)));
+  double seed_spacing = 0;
+  std::string seeded_from = init;
+  if (!own_seeds) {
+    int found = 0;
+    for (float z : depth.depth.pixels) found += std::isfinite(z);
+    const int stride = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(found) / options_.max_blobs)));
+    seed_spacing = std::max(bvol->voxel_size_x(), bvol->voxel_size_y()) * std::max(1, stride);
+    for (int ix = 0; found > 0 && ix < bvol->nx; ix += stride)
+      for (int iy = 0; iy < bvol->ny; iy += stride) {
+        const float z = depth.depth.at(ImageCol(ix, bvol->nx), ImageRow(iy, bvol->ny));
+        if (std::isfinite(z)) seeds.emplace_back(bvol->x[ix], bvol->y[iy], z);
+      }
+  }
+  if (seeds.empty()) {
+    std::vector<FirstReturnSeed> first = FirstReturnSeeds(capture);
+    std::stable_sort(first.begin(), first.end(),
+                     [](const FirstReturnSeed& a, const FirstReturnSeed& b) { return a.signal > b.signal; });
+    if (static_cast<int>(first.size()) > options_.max_blobs) first.resize(options_.max_blobs);
+    for (const FirstReturnSeed& f : first) seeds.push_back(f.point);
+    seed_spacing = par.sigma0_m;
+    seeded_from = "first-return";
+  }
+  if (seeds.empty())
+    return InvalidArgumentError(
+        "synthesis: neither the baseline reconstruction nor the capture's first returns show a surface");
   std::vector<Blob> blobs;
   std::vector<double> target;
-  const double seed_spacing = std::max(bvol->voxel_size_x(), bvol->voxel_size_y()) * stride;
   const double sigma = 0.6 * par.sigma0_m;
   // Alone, a blob's level set is a sphere of half the seed spacing.
   const double weight = std::exp(0.125 * seed_spacing * seed_spacing / (sigma * sigma));
-  for (int ix = 0; ix < bvol->nx; ix += stride)
-    for (int iy = 0; iy < bvol->ny; iy += stride) {
-      const float z = depth.depth.at(ImageCol(ix, bvol->nx), ImageRow(iy, bvol->ny));
-      if (!std::isfinite(z)) continue;
-      blobs.push_back({Eigen::Vector3d(bvol->x[ix], bvol->y[iy], z + 0.5 * seed_spacing), sigma, weight});
-      target.push_back(z);
-    }
+  for (const Eigen::Vector3d& p : seeds) {
+    blobs.push_back({p + Eigen::Vector3d(0, 0, 0.5 * seed_spacing), sigma, weight});
+    target.push_back(p.z());
+  }
   PlaceFronts(&blobs, target, par.sigma0_m);
   field_ = BlobField(blobs, par.sigma0_m);
   summary->AddTiming("baseline", timer.Lap());
@@ -501,10 +563,17 @@ Result<Volume> SynthesisMethod::Reconstruct(const Capture& capture, const ReconO
     oo.mesh_spacing = rep.mesh_spacing_m;
     oo.path_tolerance_bins = level == options_.levels - 1 ? 0.25 : 0.5;
     UMBRA_ASSIGN_OR_RETURN(objective, SynthesisObjective::Make(capture, oo));
+    if (level == 0 && options_.per_blob_albedo)
+      UMBRA_RETURN_IF_ERROR(StartAlbedos(objective.get(), &field_));
     rep.blobs_in = field_.num_blobs();
     std::vector<double> p = field_.Parameters();
-    for (size_t i = 0; i < p.size(); ++i)
+    const size_t shape = p.size();
+    for (size_t i = 0; i < shape; ++i)
       if (i % kParamsPerBlob < 3) p[i] /= par.sigma0_m;
+    if (options_.per_blob_albedo) {
+      const std::vector<double> beta = field_.LogAlbedos();
+      p.insert(p.end(), beta.begin(), beta.end());
+    }
     ceres::GradientProblem problem(new BlobCost(objective.get(), field_.num_blobs(), par.sigma0_m));
     ceres::GradientProblemSolver::Options so;
     so.line_search_direction_type = ceres::LBFGS;
@@ -521,9 +590,10 @@ Result<Volume> SynthesisMethod::Reconstruct(const Capture& capture, const ReconO
     ceres::Solve(so, problem, p.data(), &ss);
     if (ss.termination_type == ceres::FAILURE)
       return InternalError(fmt::format("synthesis: the optimiser failed at level {}: {}", level, ss.message));
-    for (size_t i = 0; i < p.size(); ++i)
+    for (size_t i = 0; i < shape; ++i)
       if (i % kParamsPerBlob < 3) p[i] *= par.sigma0_m;
-    field_ = BlobField::FromParameters(p.data(), field_.num_blobs(), par.sigma0_m);
+    field_ = BlobField::FromParameters(p.data(), field_.num_blobs(), par.sigma0_m, 1.0,
+                                       options_.per_blob_albedo ? p.data() + shape : nullptr);
     rep.iterations = static_cast<int>(ss.iterations.size()) - 1;
     rep.cost_initial = ss.initial_cost;
     rep.cost_final = ss.final_cost;
@@ -556,6 +626,16 @@ Result<Volume> SynthesisMethod::Reconstruct(const Capture& capture, const ReconO
                                     &field_)
                                 .status());
       rep.blobs_grown = field_.num_blobs() - before;
+      if (options_.split_renders > 0) {
+        ObjectiveEvaluation grown;
+        UMBRA_RETURN_IF_ERROR(objective->Evaluate(field_, &value, nullptr, &grown));
+        BlobSplitOptions split;
+        split.max_renders = options_.split_renders;
+        split.max_blobs = options_.max_blobs;
+        UMBRA_ASSIGN_OR_RETURN(const BlobSplitReport sr,
+                               SplitWhereResidualIsLarge(objective.get(), grown.predicted, split, &field_));
+        rep.blobs_split = sr.split;
+      }
     }
     const ObjectiveCounters& c = objective->counters();
     render_s += c.render_s, gradient_s += c.gradient_s, meshing_s += c.meshing_s, loss_s += c.loss_s;
@@ -606,7 +686,7 @@ Result<Volume> SynthesisMethod::Reconstruct(const Capture& capture, const ReconO
   summary->parameters["loss"] = SynthesisLossName(options_.loss);
   summary->parameters["levels"] = options_.levels;
   summary->parameters["iterations_per_level"] = options_.iterations_per_level;
-  summary->parameters["initialisation"] = init;
+  summary->parameters["initialisation"] = seeded_from;
   nlohmann::json levels = nlohmann::json::array();
   for (const auto& r : reports) levels.push_back(r.ToJson());
   summary->fit = {

@@ -34,14 +34,18 @@ struct SynthesisOptions {
   SynthesisLoss loss = SynthesisLoss::kPoisson;
   bool projected_area = true;  // regularise the area projected on the wall (SynthesisObjectiveOptions)
   Material material;           // BRDF the fitted surface is rendered with (SynthesisObjectiveOptions)
+  bool per_blob_albedo = false;  // fit an albedo per blob (SynthesisObjectiveOptions)
   int levels = 2;              // coarse-to-fine levels (the last at full time resolution)
   // L-BFGS iterations per level at most; a level stops earlier once three iterations in a row gained less
   // than one unit of deviance each.
   int iterations_per_level = 100;
   int max_blobs = 400;
   int rim_growth_passes = 1;     // passes of blob additions beyond the rim between levels (0: none)
+  int split_renders = 30;        // renders for the residual-driven splits between levels (0: none)
   double init_threshold = 0.25;  // depth-map threshold (fraction of the baseline's peak) for the seeds
-  std::string initialisation;    // baseline method for the initial blobs; empty: lct when confocal, else fbp
+  // Baseline method for the initial blobs (empty: lct when confocal, else fbp), or "first-return": seeds
+  // from the capture's first returns (first_return_seeds.h), also taken where the baseline finds nothing.
+  std::string initialisation;
   Status Validate() const;
 };
 

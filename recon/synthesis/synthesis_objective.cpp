@@ -194,15 +194,31 @@ double SynthesisObjective::Deviance(const std::vector<double>& a, double s,
   for (size_t i = 0; i < a.size(); ++i) {
     if (!used_[i]) continue;
     const double mu = s * a[i] + b, y = y_[i];
-    if (options_.loss == SynthesisLoss::kL2) {
-      dev += (y - mu) * (y - mu);
-      if (dD_da) (*dD_da)[i] = -2.0 * s * (y - mu);
-    } else {
-      dev += 2.0 * ((y > 0 ? y * std::log(y / mu) : 0.0) - (y - mu));
-      if (dD_da) (*dD_da)[i] = 2.0 * s * (1.0 - y / mu);
-    }
+    dev += BinDeviance(i, mu);
+    if (dD_da) (*dD_da)[i] = options_.loss == SynthesisLoss::kL2 ? -2.0 * s * (y - mu) : 2.0 * s * (1.0 - y / mu);
   }
   return dev / d0_;
+}
+
+double SynthesisObjective::ExpectedBinDeviance(size_t i, double mu) const {
+  if (!used_[i]) return 0.0;
+  if (options_.loss == SynthesisLoss::kL2) return mu;
+  if (mu > 30) return 1.0 + 1.0 / (6.0 * mu);  // the deviance's Bartlett correction
+  // sum_y P(y | mu) 2 [y ln(y / mu) - (y - mu)] over the y that carry the probability.
+  double p = std::exp(-mu), e = 0;
+  const int last = static_cast<int>(std::ceil(mu + 12.0 * std::sqrt(mu) + 12.0));
+  for (int y = 0; y <= last; ++y) {
+    e += p * 2.0 * ((y > 0 ? y * std::log(y / mu) : 0.0) - (y - mu));
+    p *= mu / (y + 1);
+  }
+  return e;
+}
+
+double SynthesisObjective::BinDeviance(size_t i, double mu) const {
+  if (!used_[i]) return 0.0;
+  const double y = y_[i];
+  if (options_.loss == SynthesisLoss::kL2) return (y - mu) * (y - mu);
+  return 2.0 * ((y > 0 ? y * std::log(y / mu) : 0.0) - (y - mu));
 }
 
 Status SynthesisObjective::Evaluate(const BlobField& field, double* value, std::vector<double>* gradient,
@@ -214,6 +230,13 @@ Status SynthesisObjective::Evaluate(const BlobField& field, double* value, std::
   if (lsm.mesh.faces.empty())
     return InvalidArgumentError("synthesis: the blob field's level set is empty (no surface)");
   lsm.mesh.material = options_.material;
+  std::vector<Eigen::Vector3d> albedo_gradient;  // grad A at each vertex (per-blob albedo)
+  if (options_.per_blob_albedo) {
+    lsm.mesh.vertex_albedo.resize(lsm.mesh.vertices.size());
+    albedo_gradient.resize(lsm.mesh.vertices.size());
+    for (size_t v = 0; v < lsm.mesh.vertices.size(); ++v)
+      lsm.mesh.vertex_albedo[v] = field.Albedo(lsm.mesh.vertices[v], &albedo_gradient[v]);
+  }
 
   t0 = std::chrono::steady_clock::now();
   sim::RenderSummary rs;
@@ -250,13 +273,23 @@ Status SynthesisObjective::Evaluate(const BlobField& field, double* value, std::
         dL_dH[i] = static_cast<float>(gain_[m] * dD_da[i] / d0_);
       }
     std::vector<Eigen::Vector3d> dL_dx;
-    UMBRA_RETURN_IF_ERROR(
-        renderer_->RenderWithGradient(lsm.mesh, render_target_, dL_dH, &dL_dx, nullptr, &rs));
+    std::vector<double> dL_dalbedo;
+    UMBRA_RETURN_IF_ERROR(renderer_->RenderWithGradient(
+        lsm.mesh, render_target_, dL_dH, &dL_dx, options_.per_blob_albedo ? &dL_dalbedo : nullptr, &rs));
     ++counters_.gradients;
     counters_.gradient_s += Since(t0);
     counters_.contributions += rs.contributions;
     for (size_t v = 0; v < dL_dx.size(); ++v) dL_dx[v] += (options_.eta / wall_area_) * dA[v];
-    gradient->assign(static_cast<size_t>(field.num_blobs()) * kParamsPerBlob, 0.0);
+    const size_t shape = static_cast<size_t>(field.num_blobs()) * kParamsPerBlob;
+    gradient->assign(shape + (options_.per_blob_albedo ? field.num_blobs() : 0), 0.0);
+    if (options_.per_blob_albedo)
+      // A vertex's albedo A(x_v(theta), theta): directly through the blobs, and through the vertex moving
+      // (the chain below, which takes grad A dL/dA as part of dL/dx).
+      for (size_t v = 0; v < dL_dx.size(); ++v) {
+        dL_dx[v] += dL_dalbedo[v] * albedo_gradient[v];
+        field.AccumulateAlbedoGradient(lsm.mesh.vertices[v], dL_dalbedo[v], gradient->data(),
+                                       gradient->data() + shape);
+      }
     ChainVertexGradient(field, lsm, dL_dx, gradient->data());
   }
   if (details) {

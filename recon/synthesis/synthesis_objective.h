@@ -36,6 +36,9 @@ struct SynthesisObjectiveOptions {
   bool projected_area = true;
   Material
       material;  // BRDF the fitted surface is rendered with (Lambertian unless the scene is known glossy)
+  // Albedo per blob (BlobField::Albedo, rendered per vertex): the gradient then has N more entries, d/dbeta
+  // (log albedo) of every blob after the kParamsPerBlob N shape entries. Off: one albedo (the scale).
+  bool per_blob_albedo = false;
   double mesh_spacing = 0.01;  // level-set grid spacing (metres)
   int time_downsample = 1;     // sum this many bins of the capture (coarse-to-fine levels)
   double gate_m = 0.0;         // bins whose optical path (wall legs removed) ends below this are left out
@@ -68,12 +71,19 @@ class SynthesisObjective {
   static Result<std::unique_ptr<SynthesisObjective>> Make(const Capture& capture,
                                                           const SynthesisObjectiveOptions& options);
 
-  // J of `field`, its gradient (kParamsPerBlob per blob) when `gradient` is non-null, and the mesh and
+  // J of `field`, its gradient (kParamsPerBlob per blob, then one per blob with per_blob_albedo) when
+  // `gradient` is non-null, and the mesh and
   // prediction when `details` is non-null. InvalidArgument when the level set is empty.
   Status Evaluate(const BlobField& field, double* value, std::vector<double>* gradient,
                   ObjectiveEvaluation* details = nullptr);
 
   const Capture& observed() const { return observed_; }  // on the objective's (downsampled) time axis
+  // The deviance of bin i (the capture's layout on the objective's time axis) under the prediction mu, not
+  // normalised (0 for gated bins): about 1 per counted bin where the model is right (Poisson).
+  double BinDeviance(size_t i, double mu) const;
+  // Its expectation when the counts are Poisson(mu) (the model exact): 1 + 1/(6 mu) for large mu, much
+  // less where mu is a fraction of a count; mu for the sum of squares.
+  double ExpectedBinDeviance(size_t i, double mu) const;
   double no_surface_deviance() const { return d0_; }
   double wall_area() const { return wall_area_; }
   const SynthesisObjectiveOptions& options() const { return options_; }

@@ -49,6 +49,39 @@ TEST(BlobField, ParameterGradientMatchesFiniteDifferences) {
   }
 }
 
+TEST(BlobField, AlbedoGradientMatchesFiniteDifferences) {
+  std::vector<Blob> blobs = FourBlobs().blobs();
+  for (size_t i = 0; i < blobs.size(); ++i) blobs[i].albedo = 0.4 + 0.25 * static_cast<double>(i);
+  const BlobField field(blobs, 0.05);
+  const std::vector<double> theta = field.Parameters(), beta = field.LogAlbedos();
+  for (const Eigen::Vector3d& x : {Eigen::Vector3d(0.0, 0.0, 0.48), Eigen::Vector3d(0.03, 0.02, 0.52)}) {
+    std::vector<double> grad(theta.size(), 0.0), grad_beta(beta.size(), 0.0);
+    field.AccumulateAlbedoGradient(x, 1.0, grad.data(), grad_beta.data());
+    Eigen::Vector3d gx;
+    const double a = field.Albedo(x, &gx);
+    EXPECT_GT(a, 0.4);
+    EXPECT_LT(a, 1.15);
+    const double h = 1e-6;
+    for (size_t i = 0; i < theta.size() + beta.size(); ++i) {
+      std::vector<double> tp = theta, tm = theta, bp = beta, bm = beta;
+      if (i < theta.size())
+        tp[i] += h, tm[i] -= h;
+      else
+        bp[i - theta.size()] += h, bm[i - theta.size()] -= h;
+      const double fd = (BlobField::FromParameters(tp.data(), 4, 0.05, 1.0, bp.data()).Albedo(x, nullptr) -
+                         BlobField::FromParameters(tm.data(), 4, 0.05, 1.0, bm.data()).Albedo(x, nullptr)) /
+                        (2 * h);
+      const double g = i < theta.size() ? grad[i] : grad_beta[i - theta.size()];
+      EXPECT_NEAR(g, fd, 1e-6 * (1 + std::abs(fd))) << "parameter " << i;
+    }
+    for (int k = 0; k < 3; ++k) {
+      Eigen::Vector3d p = x, m = x;
+      p[k] += 1e-7, m[k] -= 1e-7;
+      EXPECT_NEAR(gx[k], (field.Albedo(p, nullptr) - field.Albedo(m, nullptr)) / 2e-7, 1e-5 * (1 + gx.norm()));
+    }
+  }
+}
+
 TEST(LevelSetMesh, VerticesLieOnTheLevelSetAndNormalsPointOut) {
   // One blob: the level set is the sphere of radius sigma sqrt(2 ln(w / level)).
   const double sigma = 0.04, w = 3.0;
@@ -97,17 +130,30 @@ Capture PlateCapture(bool with_background) {
   return c;
 }
 
-void CheckObjectiveGradient(SynthesisLoss loss, bool background) {
+void CheckObjectiveGradient(SynthesisLoss loss, bool background, bool per_blob_albedo = false) {
   const Capture c = PlateCapture(background);
   SynthesisObjectiveOptions oo;
   oo.loss = loss;
   oo.eta = 0.05;
   oo.mesh_spacing = 0.02;
+  oo.per_blob_albedo = per_blob_albedo;
   oo.float_kernel = false;  // the double kernel: finite differences need the last digits
   auto obj = SynthesisObjective::Make(c, oo);
   ASSERT_TRUE(obj.ok()) << obj.status().ToString();
-  const BlobField field = FourBlobs();
-  const std::vector<double> theta = field.Parameters();
+  std::vector<Blob> blobs = FourBlobs().blobs();
+  if (per_blob_albedo)
+    for (size_t i = 0; i < blobs.size(); ++i) blobs[i].albedo = 0.5 + 0.3 * static_cast<double>(i);
+  const BlobField field(blobs, FourBlobs().sigma0());
+  std::vector<double> theta = field.Parameters();
+  const size_t shape = theta.size();
+  if (per_blob_albedo) {
+    const std::vector<double> beta = field.LogAlbedos();
+    theta.insert(theta.end(), beta.begin(), beta.end());
+  }
+  auto make = [&](const std::vector<double>& t) {
+    return BlobField::FromParameters(t.data(), 4, field.sigma0(), 1.0,
+                                     per_blob_albedo ? t.data() + shape : nullptr);
+  };
   double value = 0;
   std::vector<double> grad;
   ASSERT_TRUE((*obj)->Evaluate(field, &value, &grad).ok());
@@ -121,11 +167,12 @@ void CheckObjectiveGradient(SynthesisLoss loss, bool background) {
     std::vector<double> p = theta, m = theta;
     p[i] += h, m[i] -= h;
     double vp = 0, vm = 0;
-    ASSERT_TRUE((*obj)->Evaluate(BlobField::FromParameters(p.data(), 4, field.sigma0()), &vp, nullptr).ok());
-    ASSERT_TRUE((*obj)->Evaluate(BlobField::FromParameters(m.data(), 4, field.sigma0()), &vm, nullptr).ok());
+    ASSERT_TRUE((*obj)->Evaluate(make(p), &vp, nullptr).ok());
+    ASSERT_TRUE((*obj)->Evaluate(make(m), &vm, nullptr).ok());
     const double fd = (vp - vm) / (2 * h);
     EXPECT_NEAR(grad[i], fd, 2e-3 * max_g + 1e-3 * std::abs(fd))
-        << SynthesisLossName(loss) << " parameter " << i << " (blob " << i / kParamsPerBlob << ")";
+        << SynthesisLossName(loss) << " parameter " << i
+        << (i < shape ? " (blob " + std::to_string(i / kParamsPerBlob) + ")" : " (log albedo)");
   }
 }
 
@@ -134,6 +181,9 @@ TEST(SynthesisObjective, GradientMatchesFiniteDifferencesPoisson) {
 }
 TEST(SynthesisObjective, GradientMatchesFiniteDifferencesPoissonWithBackground) {
   CheckObjectiveGradient(SynthesisLoss::kPoisson, true);
+}
+TEST(SynthesisObjective, GradientMatchesFiniteDifferencesPerBlobAlbedo) {
+  CheckObjectiveGradient(SynthesisLoss::kPoisson, true, /*per_blob_albedo=*/true);
 }
 TEST(SynthesisObjective, GradientMatchesFiniteDifferencesL2) {
   CheckObjectiveGradient(SynthesisLoss::kL2, true);
@@ -190,6 +240,8 @@ TEST(LevelSetMesh, AreaGradientChainMatchesFiniteDifferences) {
 #include "recon/evaluate.h"
 #include "recon/method.h"
 #include "recon/surface.h"
+#include "recon/synthesis/blob_split.h"
+#include "recon/synthesis/first_return_seeds.h"
 #include "recon/synthesis/synthesis_method.h"
 #include "sim/sensor_response.h"
 #include "tests/support/test_support.h"
@@ -202,21 +254,14 @@ struct Scene {
   Capture capture;
 };
 
-// 16 x 16 x 256 captures of the shared renderer, 32 ps bins, a 60 ps FWHM IRF, photon counts (Poisson)
-// with `photons` expected signal counts in all.
-Scene MakeCapture(const std::string& spec, double depth, double size, double tilt_deg, bool confocal,
-                  double photons = 2e6, std::uint64_t seed = 1) {
-  sim::SceneOptions so;
-  so.depth_m = depth;
-  so.size_m = size;
-  so.tilt_deg = tilt_deg;
+// 16 x 16 x 256 captures (or grid x grid) of the shared renderer, 32 ps bins, a 60 ps FWHM IRF, photon
+// counts (Poisson) with `photons` expected signal counts in all.
+Scene CaptureOf(const Mesh& truth, bool confocal, double photons = 2e6, std::uint64_t seed = 1, int grid = 16) {
   Scene s;
-  auto mesh = sim::MakeScene(spec, so);
-  EXPECT_TRUE(mesh.ok()) << mesh.status().ToString();
-  s.truth = *mesh;
+  s.truth = truth;
   Capture& c = s.capture;
-  c.geometry = confocal ? ScanGeometry::ConfocalGrid({16, 16}, 0.6)
-                        : ScanGeometry::SingleLaserGrid(Eigen::Vector3d(0.05, 0.0, 0.0), {16, 16}, 0.6);
+  c.geometry = confocal ? ScanGeometry::ConfocalGrid({grid, grid}, 0.6)
+                        : ScanGeometry::SingleLaserGrid(Eigen::Vector3d(0.05, 0.0, 0.0), {grid, grid}, 0.6);
   c.time = TimeAxis{256, PicosecondsToSeconds(32.0), 0.0, false};
   EXPECT_TRUE(sim::RenderTransients(s.truth, sim::RenderOptions{}, &c).ok());
   double total = 0;
@@ -230,6 +275,21 @@ Scene MakeCapture(const std::string& spec, double depth, double size, double til
   sso.seed = seed;
   EXPECT_TRUE(sim::SimulateSensor(sm, sso, &c).ok());
   return s;
+}
+
+Mesh MakeMesh(const std::string& spec, double depth, double size, double tilt_deg) {
+  sim::SceneOptions so;
+  so.depth_m = depth;
+  so.size_m = size;
+  so.tilt_deg = tilt_deg;
+  auto mesh = sim::MakeScene(spec, so);
+  EXPECT_TRUE(mesh.ok()) << mesh.status().ToString();
+  return mesh.ok() ? *mesh : Mesh{};
+}
+
+Scene MakeCapture(const std::string& spec, double depth, double size, double tilt_deg, bool confocal,
+                  double photons = 2e6, std::uint64_t seed = 1) {
+  return CaptureOf(MakeMesh(spec, depth, size, tilt_deg), confocal, photons, seed);
 }
 
 // The surface as `umbra reconstruct` extracts it: noise-aware for a baseline, as is for the fitted model.
@@ -423,6 +483,106 @@ TEST(SynthesisMethod, BadInputGetsAClearError) {
     ASSERT_FALSE(r.ok());
     EXPECT_NE(r.status().message().find("planar relay wall"), std::string::npos) << r.status().ToString();
   }
+}
+
+// The first returns of a plate facing the wall lie on it: the seeds in front of the plate at its depth.
+TEST(FirstReturnSeeds, LieOnAPlateFacingTheWall) {
+  const Scene s = MakeCapture("builtin:plate", 0.5, 0.4, 0, true);
+  const std::vector<FirstReturnSeed> seeds = FirstReturnSeeds(s.capture);
+  int in_front = 0;
+  for (const FirstReturnSeed& f : seeds) {
+    EXPECT_GT(f.signal, 0);
+    if (std::abs(f.point.x()) > 0.15 || std::abs(f.point.y()) > 0.15) continue;
+    ++in_front;
+    EXPECT_NEAR(f.point.z(), 0.5, 0.01) << f.point.transpose();  // a bin is 4.8 mm of depth
+  }
+  EXPECT_GE(in_front, 64);  // 8 x 8 of the 16 x 16 scan points lie in front of the plate
+}
+
+// A 2 x 2 scan: lct finds no surface, synthesis starts from the capture's first returns and fits one.
+TEST(SynthesisMethod, CoarseScanWithoutABaselineSurface) {
+  const Scene s = CaptureOf(MakeMesh("builtin:mannequin", 0.5, 0.5, 0), true, 2e6, 8, /*grid=*/2);
+  SynthesisOptions o = Coarse();
+  SynthesisMethod m(o);
+  ReconSummary summary;
+  auto v = m.Reconstruct(s.capture, ReconOptions{}, &summary);
+  ASSERT_TRUE(v.ok()) << v.status().ToString();
+  EXPECT_EQ(summary.parameters["initialisation"], "first-return");
+  // Scored on the 16 x 16 raster of the reference scan (the 2 x 2 raster's pixel centres miss the
+  // mannequin): the fitted mesh ray-cast from the wall points, as its depth map holds it.
+  std::vector<double> f(16);
+  for (int i = 0; i < 16; ++i) f[i] = -0.3 + (i + 0.5) * 0.6 / 16;
+  const Evaluation e =
+      EvaluateDepth(TruthDepthMap(m.surface(), f, f), TruthDepthMap(s.truth, f, f), 0.6 / 16 * 0.6 / 16);
+  EXPECT_GE(e.coverage, 0.7) << e.ToJson().dump();
+  EXPECT_LE(e.median_abs_depth_error_m, 0.015 * 0.5) << e.ToJson().dump();
+}
+
+// Two plates side by side, one blob over both: its region of the data keeps a large residual, and a split
+// along the plates' axis (x) lowers the objective.
+TEST(BlobSplit, SplitsABlobOverTwoLobes) {
+  Mesh two = MakeMesh("builtin:plate", 0.5, 0.1, 0);
+  Mesh right = two;
+  two.Translate(Eigen::Vector3d(-0.08, 0, 0));
+  right.Translate(Eigen::Vector3d(0.08, 0, 0));
+  two.Append(right);
+  Scene s = CaptureOf(two, true, 1e6, 9, /*grid=*/8);
+  SynthesisObjectiveOptions oo;
+  oo.eta = 1e-3;
+  oo.mesh_spacing = 0.02;
+  auto obj = SynthesisObjective::Make(s.capture, oo);
+  ASSERT_TRUE(obj.ok()) << obj.status().ToString();
+  BlobField field({{Eigen::Vector3d(0, 0, 0.55), 0.06, 2.0}}, 0.075);
+  double before = 0;
+  ObjectiveEvaluation ev;
+  ASSERT_TRUE((*obj)->Evaluate(field, &before, nullptr, &ev).ok());
+  EXPECT_GT(BlobResidualScore(**obj, field, ev.predicted)[0], BlobSplitOptions{}.min_z);
+  auto r = SplitWhereResidualIsLarge(obj->get(), ev.predicted, BlobSplitOptions{}, &field);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_EQ(r->split, 1);
+  ASSERT_EQ(field.num_blobs(), 2);
+  EXPECT_GT(std::abs(field.blobs()[0].centre.x() - field.blobs()[1].centre.x()), 0.02);
+  EXPECT_NEAR(field.blobs()[0].centre.y(), field.blobs()[1].centre.y(), 1e-12);
+  double after = 0;
+  ASSERT_TRUE((*obj)->Evaluate(field, &after, nullptr).ok());
+  EXPECT_LT(after, before);
+}
+
+// Two patches of albedo 1 and 0.4: the fitted albedo ratio between them within 20 %.
+TEST(SynthesisMethod, PerBlobAlbedoOfTwoPatches) {
+  Mesh patches = MakeMesh("builtin:plate", 0.5, 0.2, 0);
+  Mesh dark = patches;
+  patches.Translate(Eigen::Vector3d(-0.12, 0, 0));
+  dark.Translate(Eigen::Vector3d(0.12, 0, 0));
+  dark.albedo = 0.4;
+  patches.Append(dark);
+  const Scene s = CaptureOf(patches, true, 2e6, 10);
+  SynthesisOptions o;
+  o.iterations_per_level = 50;
+  o.per_blob_albedo = true;
+  SynthesisMethod m(o);
+  auto v = m.Reconstruct(s.capture, ReconOptions{}, nullptr);
+  ASSERT_TRUE(v.ok()) << v.status().ToString();
+  // The albedo the renderer sees: A at the fitted mesh's faces, weighted by their area facing the wall.
+  double sum[2] = {0, 0}, area[2] = {0, 0};
+  const Mesh& fitted = m.surface();
+  for (int f = 0; f < fitted.num_faces(); ++f) {
+    const Eigen::Vector3i& t = fitted.faces[f];
+    const Eigen::Vector3d a = fitted.vertices[t[0]], b = fitted.vertices[t[1]], c = fitted.vertices[t[2]];
+    const Eigen::Vector3d centroid = (a + b + c) / 3.0;
+    const double facing = 0.5 * std::abs((b - a).cross(c - a).z());
+    if (std::abs(centroid.x()) < 0.04) continue;  // the gap between the patches
+    const int k = centroid.x() > 0;
+    sum[k] += facing * m.field().Albedo(centroid, nullptr);
+    area[k] += facing;
+  }
+  ASSERT_GT(area[0], 0);
+  ASSERT_GT(area[1], 0);
+  const double ratio = (sum[1] / area[1]) / (sum[0] / area[0]);
+  EXPECT_NEAR(ratio, 0.4, 0.2 * 0.4) << "bright " << sum[0] / area[0];
+  std::printf("fitted albedo ratio %.3f (truth 0.4)\n", ratio);
+  const Evaluation e = Evaluate(*v, s.truth, /*noise_free=*/true);
+  EXPECT_GE(e.coverage, 0.9) << e.ToJson().dump();
 }
 
 }  // namespace
