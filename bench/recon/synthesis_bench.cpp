@@ -72,10 +72,10 @@ void Print(const char* name, const recon::Evaluation& e, double seconds, double 
 Image Resample(const Image& coarse, const std::vector<double>& cx, const std::vector<double>& cy,
                const std::vector<double>& fx, const std::vector<double>& fy) {
   auto nearest = [](const std::vector<double>& c, double v) {
-    return static_cast<int>(std::min_element(c.begin(), c.end(), [v](double a, double b) {
-                              return std::abs(a - v) < std::abs(b - v);
-                            }) -
-                            c.begin());
+    return static_cast<int>(
+        std::min_element(c.begin(), c.end(),
+                         [v](double a, double b) { return std::abs(a - v) < std::abs(b - v); }) -
+        c.begin());
   };
   const int nx = static_cast<int>(fx.size()), ny = static_cast<int>(fy.size());
   Image fine = Image::Zeros(nx, ny);
@@ -258,9 +258,10 @@ int main(int argc, char** argv) {
     const double area = (0.6 / score_grid) * (0.6 / score_grid);
     const std::string b = std::string(base) + "@" + std::to_string(score_grid);
     const std::string n = "synthesis@" + std::to_string(score_grid);
-    Print(b.c_str(),
-          recon::EvaluateDepth(Resample(depth_map(*bv, bs.noise_free_volume), bv->x, bv->y, f, f), truth, area),
-          0, depth);
+    Print(
+        b.c_str(),
+        recon::EvaluateDepth(Resample(depth_map(*bv, bs.noise_free_volume), bv->x, bv->y, f, f), truth, area),
+        0, depth);
     Print(n.c_str(), recon::EvaluateDepth(recon::TruthDepthMap(m.surface(), f, f), truth, area), 0, depth);
   }
   const auto j = s.ToJson();
@@ -289,7 +290,7 @@ int main(int argc, char** argv) {
         "%.2f s\n",
         l["level"].get<int>(), l["time_downsample"].get<int>(), l["mesh_spacing_m"].get<double>(),
         l["blobs"].get<int>(), l["pruned"].get<int>(), l["added"].get<int>(), l["grown"].get<int>(),
-        l["split"].get<int>(), l["iterations"].get<int>(), l["cost_initial"].get<double>(), l["cost_final"].get<double>(),
-        l["seconds"].get<double>());
+        l["split"].get<int>(), l["iterations"].get<int>(), l["cost_initial"].get<double>(),
+        l["cost_final"].get<double>(), l["seconds"].get<double>());
   return 0;
 }

@@ -9,7 +9,7 @@
 namespace umbra::recon::synthesis {
 
 std::vector<double> BlobResidualScore(const SynthesisObjective& objective, const BlobField& field,
-                                       const std::vector<float>& predicted) {
+                                      const std::vector<float>& predicted) {
   std::vector<double> score(field.num_blobs(), 0.0);
   std::vector<double> bin_deviance(predicted.size()), bin_expected(predicted.size());
   for (size_t k = 0; k < predicted.size(); ++k) {

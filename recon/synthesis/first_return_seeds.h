@@ -17,7 +17,7 @@ namespace umbra::recon::synthesis {
 
 struct FirstReturnSeed {
   Eigen::Vector3d point = Eigen::Vector3d::Zero();  // on the wall-facing side of the hidden scene
-  double signal = 0;                               // counts above the background in the measurement
+  double signal = 0;                                // counts above the background in the measurement
 };
 
 // Measurements whose peak exceeds the background (the median bin of the capture) by less than five

@@ -15,10 +15,10 @@
 #include "core/volume_io.h"
 #include "core/wall_pictures.h"
 #include "recon/internal/timer.h"
+#include "recon/surface.h"
 #include "recon/synthesis/blob_region.h"
 #include "recon/synthesis/blob_split.h"
 #include "recon/synthesis/first_return_seeds.h"
-#include "recon/surface.h"
 
 namespace umbra::recon::synthesis {
 namespace {
@@ -53,8 +53,8 @@ class BlobCost final : public ceres::FirstOrderFunction {
     for (size_t i = 0; i < shape; ++i)
       if (i % kParamsPerBlob < 3) theta[i] *= sigma0_;
     std::vector<double> g;
-    const BlobField field =
-        BlobField::FromParameters(theta.data(), blobs_, sigma0_, 1.0, albedo_ ? theta.data() + shape : nullptr);
+    const BlobField field = BlobField::FromParameters(theta.data(), blobs_, sigma0_, 1.0,
+                                                      albedo_ ? theta.data() + shape : nullptr);
     if (!objective_->Evaluate(field, cost, gradient ? &g : nullptr).ok()) return false;
     if (gradient)
       for (size_t i = 0; i < g.size(); ++i)
@@ -508,7 +508,8 @@ Result<Volume> SynthesisMethod::Reconstruct(const Capture& capture, const ReconO
   if (!own_seeds) {
     int found = 0;
     for (float z : depth.depth.pixels) found += std::isfinite(z);
-    const int stride = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(found) / options_.max_blobs)));
+    const int stride =
+        static_cast<int>(std::ceil(std::sqrt(static_cast<double>(found) / options_.max_blobs)));
     seed_spacing = std::max(bvol->voxel_size_x(), bvol->voxel_size_y()) * std::max(1, stride);
     for (int ix = 0; found > 0 && ix < bvol->nx; ix += stride)
       for (int iy = 0; iy < bvol->ny; iy += stride) {
@@ -563,8 +564,7 @@ Result<Volume> SynthesisMethod::Reconstruct(const Capture& capture, const ReconO
     oo.mesh_spacing = rep.mesh_spacing_m;
     oo.path_tolerance_bins = level == options_.levels - 1 ? 0.25 : 0.5;
     UMBRA_ASSIGN_OR_RETURN(objective, SynthesisObjective::Make(capture, oo));
-    if (level == 0 && options_.per_blob_albedo)
-      UMBRA_RETURN_IF_ERROR(StartAlbedos(objective.get(), &field_));
+    if (level == 0 && options_.per_blob_albedo) UMBRA_RETURN_IF_ERROR(StartAlbedos(objective.get(), &field_));
     rep.blobs_in = field_.num_blobs();
     std::vector<double> p = field_.Parameters();
     const size_t shape = p.size();

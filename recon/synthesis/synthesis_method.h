@@ -32,10 +32,10 @@ struct SynthesisOptions {
   double sigma0_m = 0.0;
   double eta = -1.0;  // < 0: derived
   SynthesisLoss loss = SynthesisLoss::kPoisson;
-  bool projected_area = true;  // regularise the area projected on the wall (SynthesisObjectiveOptions)
-  Material material;           // BRDF the fitted surface is rendered with (SynthesisObjectiveOptions)
+  bool projected_area = true;    // regularise the area projected on the wall (SynthesisObjectiveOptions)
+  Material material;             // BRDF the fitted surface is rendered with (SynthesisObjectiveOptions)
   bool per_blob_albedo = false;  // fit an albedo per blob (SynthesisObjectiveOptions)
-  int levels = 2;              // coarse-to-fine levels (the last at full time resolution)
+  int levels = 2;                // coarse-to-fine levels (the last at full time resolution)
   // L-BFGS iterations per level at most; a level stops earlier once three iterations in a row gained less
   // than one unit of deviance each.
   int iterations_per_level = 100;

@@ -195,7 +195,8 @@ double SynthesisObjective::Deviance(const std::vector<double>& a, double s,
     if (!used_[i]) continue;
     const double mu = s * a[i] + b, y = y_[i];
     dev += BinDeviance(i, mu);
-    if (dD_da) (*dD_da)[i] = options_.loss == SynthesisLoss::kL2 ? -2.0 * s * (y - mu) : 2.0 * s * (1.0 - y / mu);
+    if (dD_da)
+      (*dD_da)[i] = options_.loss == SynthesisLoss::kL2 ? -2.0 * s * (y - mu) : 2.0 * s * (1.0 - y / mu);
   }
   return dev / d0_;
 }

@@ -77,7 +77,8 @@ TEST(BlobField, AlbedoGradientMatchesFiniteDifferences) {
     for (int k = 0; k < 3; ++k) {
       Eigen::Vector3d p = x, m = x;
       p[k] += 1e-7, m[k] -= 1e-7;
-      EXPECT_NEAR(gx[k], (field.Albedo(p, nullptr) - field.Albedo(m, nullptr)) / 2e-7, 1e-5 * (1 + gx.norm()));
+      EXPECT_NEAR(gx[k], (field.Albedo(p, nullptr) - field.Albedo(m, nullptr)) / 2e-7,
+                  1e-5 * (1 + gx.norm()));
     }
   }
 }
@@ -256,7 +257,8 @@ struct Scene {
 
 // 16 x 16 x 256 captures (or grid x grid) of the shared renderer, 32 ps bins, a 60 ps FWHM IRF, photon
 // counts (Poisson) with `photons` expected signal counts in all.
-Scene CaptureOf(const Mesh& truth, bool confocal, double photons = 2e6, std::uint64_t seed = 1, int grid = 16) {
+Scene CaptureOf(const Mesh& truth, bool confocal, double photons = 2e6, std::uint64_t seed = 1,
+                int grid = 16) {
   Scene s;
   s.truth = truth;
   Capture& c = s.capture;
