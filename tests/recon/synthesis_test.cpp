@@ -504,8 +504,7 @@ TEST(FirstReturnSeeds, LieOnAPlateFacingTheWall) {
 // A 2 x 2 scan: lct finds no surface, synthesis starts from the capture's first returns and fits one.
 TEST(SynthesisMethod, CoarseScanWithoutABaselineSurface) {
   const Scene s = CaptureOf(MakeMesh("builtin:mannequin", 0.5, 0.5, 0), true, 2e6, 8, /*grid=*/2);
-  SynthesisOptions o = Coarse();
-  SynthesisMethod m(o);
+  SynthesisMethod m;  // four blobs: the default iterations cost a few seconds (12 leave 1 cm of error)
   ReconSummary summary;
   auto v = m.Reconstruct(s.capture, ReconOptions{}, &summary);
   ASSERT_TRUE(v.ok()) << v.status().ToString();
