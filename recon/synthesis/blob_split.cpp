@@ -50,8 +50,9 @@ Result<BlobSplitReport> SplitWhereResidualIsLarge(SynthesisObjective* objective,
     const double sigma = 0.75 * parent.sigma;
     double best = value;
     std::vector<Blob> chosen;
+    const Eigen::Vector3d lateral[2] = {Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY()};
     for (const double d : {0.5 * parent.sigma, parent.sigma})
-      for (const Eigen::Vector3d e : {Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(0, 1, 0)}) {
+      for (const Eigen::Vector3d& e : lateral) {
         const double weight = 0.5 * parent.weight * std::exp(0.5 * d * d / (sigma * sigma));
         std::vector<Blob> trial = blobs;  // the first child in the parent's place, the second appended
         trial[i] = {parent.centre - d * e, sigma, weight, parent.albedo};
