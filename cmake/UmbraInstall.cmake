@@ -8,6 +8,7 @@ install(TARGETS ${umbra_libs} umbra_fftw EXPORT UmbraTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(TARGETS umbra RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS umbra_hdf5_check RUNTIME DESTINATION ${CMAKE_INSTALL_LIBEXECDIR}/umbra)
 install(FILES ${UMBRA_MAN_PAGE} DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
 install(FILES ${UMBRA_BASH_COMPLETION} DESTINATION ${CMAKE_INSTALL_DATADIR}/bash-completion/completions)
 # Headers under a module's internal/ folders are private to the module (docs/architecture.md) and stay out.

@@ -1,3 +1,10 @@
+# umbra_target_options(TARGET): what every target of the project compiles with: includes from the source
+# root ("core/capture.h") and the warnings.
+function(umbra_target_options target)
+  target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR})
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wno-unused-parameter)
+endfunction()
+
 # umbra_add_library(NAME SOURCES ... DEPS ...): one library target per design folder, exported as Umbra::NAME.
 function(umbra_add_library name)
   cmake_parse_arguments(ARG "" "" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
@@ -20,6 +27,6 @@ function(umbra_add_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} umbra_test_support umbra_test_main GTest::gmock)
-  target_compile_options(${name} PRIVATE -Wall -Wextra -Wno-unused-parameter)
+  umbra_target_options(${name})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()

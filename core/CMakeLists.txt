@@ -23,6 +23,7 @@ umbra_add_library(core
     galvo_io.cpp
     hdf5_file.cpp
     hdf5_header_check.cpp
+    hdf5_header_read.cpp
     image.cpp
     json_fields.cpp
     json_io.cpp
@@ -53,6 +54,17 @@ umbra_add_library(core
 )
 # The version string exists once: project(VERSION) in the top CMakeLists.txt.
 set_source_files_properties(version.cpp PROPERTIES COMPILE_DEFINITIONS UMBRA_VERSION="${PROJECT_VERSION}")
+# The HDF5 header check's child (core/internal/hdf5_header_check.h): a small executable the readers start
+# with posix_spawn, found in the build tree, else at its installed path (a forked child where neither is).
+include(GNUInstallDirs)
+add_executable(umbra_hdf5_check hdf5_header_checker.cpp hdf5_header_read.cpp)
+set_target_properties(umbra_hdf5_check PROPERTIES OUTPUT_NAME umbra-hdf5-check)
+umbra_target_options(umbra_hdf5_check)
+target_link_libraries(umbra_hdf5_check PRIVATE HDF5::HDF5)
+add_dependencies(umbra_core umbra_hdf5_check)
+set(UMBRA_HDF5_CHECKER_INSTALLED "${CMAKE_INSTALL_FULL_LIBEXECDIR}/umbra/umbra-hdf5-check")
+set_source_files_properties(hdf5_header_check.cpp PROPERTIES COMPILE_DEFINITIONS
+  "UMBRA_HDF5_CHECKER_INSTALLED=\"${UMBRA_HDF5_CHECKER_INSTALLED}\";UMBRA_HDF5_CHECKER_BUILT=\"$<TARGET_FILE:umbra_hdf5_check>\"")
 # MPI (cmake/UmbraMpi.cmake): only core/mpi_communicator.cpp and the session that starts it see MPI.
 if(UMBRA_MPI)
   target_sources(umbra_core PRIVATE mpi_communicator.cpp)

@@ -1,14 +1,15 @@
 #include "core/internal/hdf5_header_check.h"
 
 #include <fcntl.h>
-#include <hdf5.h>
 #include <poll.h>
 #include <signal.h>
+#include <spawn.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 #include <mutex>
 #include <optional>
@@ -16,38 +17,13 @@
 
 #include <fmt/format.h>
 
+#include "core/internal/hdf5_header_read.h"
+
+extern char** environ;
+
 namespace umbra::h5 {
 
 namespace {
-
-herr_t ReadAttributeHeader(hid_t object, const char* name, const H5A_info_t*, void*) {
-  const hid_t a = H5Aopen(object, name, H5P_DEFAULT);
-  if (a < 0) return 0;
-  const hid_t type = H5Aget_type(a), space = H5Aget_space(a);
-  if (type >= 0) H5Tclose(type);
-  if (space >= 0) H5Sclose(space);
-  H5Aclose(a);
-  return 0;
-}
-
-herr_t ReadObjectHeader(hid_t location, const char* name, const H5O_info_t* info, void*) {
-  const hid_t object = H5Oopen(location, name, H5P_DEFAULT);
-  if (object < 0) return 0;
-  if (info->type == H5O_TYPE_DATASET) {
-    const hid_t type = H5Dget_type(object), space = H5Dget_space(object), plist = H5Dget_create_plist(object);
-    if (type >= 0) H5Tclose(type);
-    if (space >= 0) H5Sclose(space);
-    if (plist >= 0) {
-      H5Pget_layout(plist);
-      H5Pget_nfilters(plist);
-      H5Pclose(plist);
-    }
-  }
-  hsize_t at = 0;
-  H5Aiterate2(object, H5_INDEX_NAME, H5_ITER_NATIVE, &at, ReadAttributeHeader, nullptr);
-  H5Oclose(object);
-  return 0;
-}
 
 // The file last found sound, by identity: a reader opening the same unchanged file again (format detection,
 // then the read) does not pay for a second child.
@@ -60,46 +36,14 @@ std::optional<FileIdentity> Identity(const std::string& path) {
 std::mutex g_mutex;
 std::optional<FileIdentity> g_last_sound;
 
-int ReadHeaders(const std::string& path) {
-  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-  const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-  if (f >= 0) H5Ovisit(f, H5_INDEX_NAME, H5_ITER_NATIVE, ReadObjectHeader, nullptr);
-  return 0;  // a file the library refuses cleanly is the reader's to report
-}
-
-}  // namespace
-
-Status CheckHeadersInChild(const std::string& path, int seconds) {
-  const std::optional<FileIdentity> identity = Identity(path);
-  {
-    std::lock_guard<std::mutex> lock(g_mutex);
-    if (identity && identity == g_last_sound) return Status::Ok();
-  }
-  UMBRA_RETURN_IF_ERROR(CheckInChild(path, seconds, ReadHeaders));
-  std::lock_guard<std::mutex> lock(g_mutex);
-  g_last_sound = identity;
-  return Status::Ok();
-}
-
-Status CheckInChild(const std::string& path, int seconds, int (*work)(const std::string& path)) {
-  int fds[2];
-  if (pipe2(fds, O_CLOEXEC) != 0) return Status::Ok();
-  const pid_t child = fork();
-  if (child == 0) {
-    close(fds[0]);
-    _exit(work(path));  // no destructors, no atexit handlers: the parent's state is the parent's
-  }
-  close(fds[1]);
-  if (child < 0) {
-    close(fds[0]);
-    return Status::Ok();
-  }
-  // The child's end of the pipe closes when it exits; poll bounds the wait.
-  pollfd pfd{fds[0], POLLIN, 0};
+// Waits for `child` (started with the write end of the pipe whose read end is `pipe_read`: the end closes
+// when the child exits, so poll bounds the wait) and turns how it ended into the check's status.
+Status WaitForChild(pid_t child, int pipe_read, const std::string& path, int seconds) {
+  pollfd pfd{pipe_read, POLLIN, 0};
   int ready = 0;
   while ((ready = poll(&pfd, 1, seconds * 1000)) < 0 && errno == EINTR) {
   }
-  close(fds[0]);
+  close(pipe_read);
   if (ready == 0) kill(child, SIGKILL);
   int status = 0;
   pid_t waited = 0;
@@ -121,6 +65,79 @@ Status CheckInChild(const std::string& path, int seconds, int (*work)(const std:
                     "headers, exit code {})",
                     path, WEXITSTATUS(status)));
   return Status::Ok();
+}
+
+}  // namespace
+
+std::string CheckerPath() {
+  for (const char* path : {UMBRA_HDF5_CHECKER_BUILT, UMBRA_HDF5_CHECKER_INSTALLED})
+    if (access(path, X_OK) == 0) return path;
+  return "";
+}
+
+std::size_t ResidentBytes() {
+  std::FILE* f = std::fopen("/proc/self/statm", "r");
+  if (!f) return 0;
+  unsigned long size = 0, resident = 0;
+  const bool read = std::fscanf(f, "%lu %lu", &size, &resident) == 2;
+  std::fclose(f);
+  return read ? resident * static_cast<std::size_t>(sysconf(_SC_PAGESIZE)) : 0;
+}
+
+ChildStart ChildStartFor(std::size_t resident_bytes) {
+  static const std::string checker = CheckerPath();
+  return resident_bytes > kSpawnAboveResidentBytes && !checker.empty() ? ChildStart::kSpawned
+                                                                       : ChildStart::kForked;
+}
+
+Status CheckHeadersInChild(const std::string& path, int seconds) {
+  const std::optional<FileIdentity> identity = Identity(path);
+  {
+    std::lock_guard<std::mutex> lock(g_mutex);
+    if (identity && identity == g_last_sound) return Status::Ok();
+  }
+  UMBRA_RETURN_IF_ERROR(ChildStartFor(ResidentBytes()) == ChildStart::kSpawned
+                            ? CheckInSpawnedChild(CheckerPath(), path, seconds)
+                            : CheckInChild(path, seconds, ReadAllHeaders));
+  std::lock_guard<std::mutex> lock(g_mutex);
+  g_last_sound = identity;
+  return Status::Ok();
+}
+
+Status CheckInSpawnedChild(const std::string& checker, const std::string& path, int seconds) {
+  int fds[2];
+  if (pipe2(fds, O_CLOEXEC) != 0) return Status::Ok();
+  // The pipe's write end becomes the checker's stdout (it prints nothing there); stderr stays the
+  // reader's, so a sanitizer's report of the checker is seen.
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_adddup2(&actions, fds[1], STDOUT_FILENO);
+  char* argv[] = {const_cast<char*>(checker.c_str()), const_cast<char*>(path.c_str()), nullptr};
+  pid_t child = -1;
+  const int spawned = posix_spawn(&child, checker.c_str(), &actions, nullptr, argv, environ);
+  posix_spawn_file_actions_destroy(&actions);
+  close(fds[1]);
+  if (spawned != 0) {
+    close(fds[0]);
+    return Status::Ok();
+  }
+  return WaitForChild(child, fds[0], path, seconds);
+}
+
+Status CheckInChild(const std::string& path, int seconds, int (*work)(const std::string& path)) {
+  int fds[2];
+  if (pipe2(fds, O_CLOEXEC) != 0) return Status::Ok();
+  const pid_t child = fork();
+  if (child == 0) {
+    close(fds[0]);
+    _exit(work(path));  // no destructors, no atexit handlers: the parent's state is the parent's
+  }
+  close(fds[1]);
+  if (child < 0) {
+    close(fds[0]);
+    return Status::Ok();
+  }
+  return WaitForChild(child, fds[0], path, seconds);
 }
 
 }  // namespace umbra::h5

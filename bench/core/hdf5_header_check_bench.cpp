@@ -1,8 +1,9 @@
-// What the forked header check costs (core/internal/hdf5_header_check.h, issue 18): its time alone and
-// ReadCapture's (one check: the format detection's open checks, the read's finds the file unchanged) on
-// native captures of three sizes, in a small process and with 1 GiB resident (fork copies the page tables:
-// a Python session holding data). Each timed call first touches another file so that the check runs.
-// Usage: hdf5_header_check_bench [REPEATS]
+// What the HDF5 header check costs (core/internal/hdf5_header_check.h, issue 18): its time alone, with the
+// checker executable spawned and in a forked child (the readers take the fork in a small process, the spawn
+// above 256 MiB resident), and ReadCapture's (one check: the format detection's open checks, the read's finds
+// the file unchanged) on native captures of three sizes, in a small process and with 1 GiB resident (fork
+// copies the page tables: a Python session holding data). Each timed call first touches another file so that
+// the check runs. Usage: hdf5_header_check_bench [REPEATS]
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -14,6 +15,7 @@
 
 #include "core/capture_io.h"
 #include "core/internal/hdf5_header_check.h"
+#include "core/internal/hdf5_header_read.h"
 
 namespace {
 
@@ -39,6 +41,12 @@ int main(int argc, char** argv) {
   const int repeats = argc > 1 ? std::max(1, std::atoi(argv[1])) : 21;
   const std::filesystem::path dir = std::filesystem::temp_directory_path() / "umbra-header-check-bench";
   std::filesystem::create_directories(dir);
+  const std::string checker = h5::CheckerPath();
+  if (checker.empty()) {
+    std::fprintf(stderr,
+                 "hdf5_header_check_bench: no umbra-hdf5-check executable (build umbra_hdf5_check)\n");
+    return 1;
+  }
   std::vector<char> resident;
   for (const bool big_process : {false, true}) {
     if (big_process) resident.assign(size_t{1} << 30, 1);
@@ -53,16 +61,22 @@ int main(int argc, char** argv) {
       auto check_other = [&] {  // untimed: the next check of `path` is not skipped
         if (!h5::CheckHeadersInChild(other).ok()) std::abort();
       };
-      const double check = MedianMs(repeats, check_other, [&] {
-        if (!h5::CheckHeadersInChild(path).ok()) std::abort();
+      const double spawned = MedianMs(repeats, check_other, [&] {
+        if (!h5::CheckInSpawnedChild(checker, path, 30).ok()) std::abort();
       });
+      const double forked = MedianMs(repeats, check_other, [&] {
+        if (!h5::CheckInChild(path, 30, h5::ReadAllHeaders).ok()) std::abort();
+      });
+      const bool spawns = h5::ChildStartFor(h5::ResidentBytes()) == h5::ChildStart::kSpawned;
       const double read = MedianMs(repeats, check_other, [&] {
         if (!ReadCapture(path).ok()) std::abort();
       });
       std::printf(
-          "%s  %2dx%-2d x 2048 (%6.1f MB): check %6.2f ms, ReadCapture %8.2f ms (the check = %4.1f%%)\n",
+          "%s  %2dx%-2d x 2048 (%6.1f MB): check spawned %6.2f ms, forked %6.2f ms; ReadCapture %8.2f ms "
+          "(its check, %s = %4.1f%%)\n",
           big_process ? "1 GiB resident" : "small process ", side, side,
-          std::filesystem::file_size(path) / 1e6, check, read, 100 * check / read);
+          std::filesystem::file_size(path) / 1e6, spawned, forked, read, spawns ? "spawned" : "forked",
+          100 * (spawns ? spawned : forked) / read);
     }
   }
   std::filesystem::remove_all(dir);

@@ -1,5 +1,5 @@
-// The forked header check before every HDF5 read (core/internal/hdf5_header_check.h) on files the HDF5
-// fuzzer found to crash libhdf5 1.10 (tests/core/fuzz/library_faults/): one clear error naming the file,
+// The header check in a child process before every HDF5 read (core/internal/hdf5_header_check.h) on files the
+// HDF5 fuzzer found to crash libhdf5 1.10 (tests/core/fuzz/library_faults/): one clear error naming the file,
 // not a crash of the reader; good files pass.
 #include <gtest/gtest.h>
 #include <sys/stat.h>
@@ -40,6 +40,30 @@ TEST(Hdf5HeaderCheck, AChildCrashOrFailureBecomesOneError) {
   testing::ExpectOneLineNaming(h5::CheckInChild(good, 5, [](const std::string&) { return 3; }), "volume.h5",
                                "exit code 3");
   EXPECT_TRUE(h5::CheckInChild(good, 5, [](const std::string&) { return 0; }).ok());
+}
+
+TEST(Hdf5HeaderCheck, ALargeProcessSpawnsTheCheckerExecutable) {
+  // The build tree's umbra-hdf5-check is found: a process holding much memory spawns it, a small one forks.
+  const std::string checker = h5::CheckerPath();
+  ASSERT_FALSE(checker.empty());
+  EXPECT_EQ(h5::ChildStartFor(std::size_t{1} << 30), h5::ChildStart::kSpawned);
+  EXPECT_EQ(h5::ChildStartFor(std::size_t{16} << 20), h5::ChildStart::kForked);
+  const std::string good = std::string(UMBRA_HDF5_FUZZ_SEEDS) + "/volume.h5";
+  EXPECT_TRUE(h5::CheckInSpawnedChild(checker, good, 30).ok());
+  // A checker that dies of a signal, fails or hangs: one error naming the file.
+  testing::TempDir dir;
+  auto script = [&](const std::string& name, const std::string& body) {
+    const std::string path = dir.file(name);
+    testing::WriteTextFile(path, "#!/bin/sh\n" + body + "\n");
+    std::filesystem::permissions(path, std::filesystem::perms::owner_all);
+    return path;
+  };
+  testing::ExpectOneLineNaming(h5::CheckInSpawnedChild(script("crash", "kill -SEGV $$"), good, 5),
+                               "volume.h5", "crashed reading its object headers: Segmentation fault");
+  testing::ExpectOneLineNaming(h5::CheckInSpawnedChild(script("fail", "exit 3"), good, 5), "volume.h5",
+                               "exit code 3");
+  testing::ExpectOneLineNaming(h5::CheckInSpawnedChild(script("hang", "exec sleep 10"), good, 1), "volume.h5",
+                               "did not finish");
 }
 
 TEST(Hdf5HeaderCheck, AFileThatCrashedTheLibraryIsRefused) {
