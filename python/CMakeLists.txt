@@ -11,8 +11,7 @@ pybind11_add_module(_umbra MODULE NO_EXTRAS
   calibrate.cpp
   diagnose.cpp
 )
-target_include_directories(_umbra PRIVATE ${PROJECT_SOURCE_DIR})
-target_compile_options(_umbra PRIVATE -Wall -Wextra -Wno-unused-parameter)
+umbra_target_options(_umbra)
 target_link_libraries(_umbra PRIVATE umbra_core umbra_sim umbra_recon umbra_acquisition umbra_calibration)
 set(umbra_package_dir ${PROJECT_BINARY_DIR}/python/umbra)
 set_target_properties(_umbra PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${umbra_package_dir})

@@ -83,7 +83,7 @@ Result<Volume> BackprojectionMethod::Reconstruct(const Capture& capture, const R
   UMBRA_ASSIGN_OR_RETURN(MethodRun run, MethodRun::Start(capture, options));
   auto& [timer, prep, threads] = run;
   const Bounds bounds = run.bounds(options);
-  const int n = options.voxels > 0 ? options.voxels : 64;
+  const int n = MethodRun::voxels(options);
   const Result<ConfocalCube> cube = run.ConfocalCubeIfGrid(/*bins_pow2=*/true);
   if (summary) summary->AddTiming("preprocess", timer.Lap());
 

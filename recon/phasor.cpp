@@ -184,7 +184,7 @@ Result<Volume> PhasorMethod::Reconstruct(const Capture& capture, const ReconOpti
   UMBRA_ASSIGN_OR_RETURN(MethodRun run, MethodRun::Start(capture, options));
   auto& [timer, prep, threads] = run;
   const Bounds bounds = run.bounds(options);
-  const int nz = options.voxels > 0 ? options.voxels : 64;
+  const int nz = MethodRun::voxels(options);
   nlohmann::json used = prep.used;
 
   // Confocal regular grids take the fast propagator.
@@ -215,7 +215,7 @@ Result<Volume> PhasorMethod::Reconstruct(const Capture& capture, const ReconOpti
     vol.values.assign(static_cast<size_t>(vol.nx) * vol.ny * nz, 0.0f);
     UMBRA_RETURN_IF_ERROR(ConfocalRsd(*cube, pulse, vol.z, ix0, iy0, threads, options.progress, &vol, &used));
   } else {
-    const int nxy = options.voxels > 0 ? options.voxels : 64;
+    const int nxy = MethodRun::voxels(options);
     vol = Volume::Zeros(bounds, nxy, nxy, nz);
     UMBRA_RETURN_IF_ERROR(PairRsd(prep, pulse, threads, options.progress, &vol, &used));
   }

@@ -17,8 +17,7 @@ add_executable(umbra
   batch_manifest.cpp
   cmd_batch.cpp
 )
-target_include_directories(umbra PRIVATE ${PROJECT_SOURCE_DIR})
-target_compile_options(umbra PRIVATE -Wall -Wextra -Wno-unused-parameter)
+umbra_target_options(umbra)
 target_link_libraries(umbra PRIVATE umbra_core CLI11::CLI11
   $<TARGET_NAME_IF_EXISTS:umbra_sim>
   $<TARGET_NAME_IF_EXISTS:umbra_acquisition>

@@ -80,7 +80,7 @@ CLI::Validator XyzOption(const char* flag) {
 class SimulateCommand : public Command {
  public:
   void Setup(CLI::App& sub) override {
-    sub.add_option("--scene", scene_,
+    sub.add_option("--scene", options_.scene,
                    "MESH.ply|MESH.obj|builtin:NAME (T, S, L, plate, sphere, bowl, mannequin)")
         ->required();
     sub.add_flag("--confocal", confocal_,
@@ -92,7 +92,7 @@ class SimulateCommand : public Command {
     sub.add_option("--grid", grid_, "sensor (and confocal) grid NxM; cell centres -S/2 + (i + 0.5) S/N")
         ->default_val("32x32")
         ->check(ParsedBy([](const std::string& t) { return ParseGrid(t, "--grid"); }, "NxM"));
-    sub.add_option("--wall-size", wall_size_m_, "side of the scanned wall square in metres")
+    sub.add_option("--wall-size", options_.wall_size_m, "side of the scanned wall square in metres")
         ->default_val(1.0);
     sub.add_option("--bins", bins_, "time bins per histogram")->default_val(512);
     sub.add_option("--bin-width-ps", bin_width_ps_, "bin width in picoseconds")->default_val(16.0);
@@ -110,22 +110,24 @@ class SimulateCommand : public Command {
     sub.add_option("--sensor", sensor_path_,
                    "sensor model JSON (docs/contracts.md); default: the standard model");
     sub.add_option(
-           "--photons", photons_,
+           "--photons", options_.photons,
            "expected detected signal photons per scan point, averaged over the scan points (scales the "
            "rendered intensity before the sensor model)")
         ->default_val(1e5);
-    sub.add_option("--seed", seed_, "random seed (sensor noise, path tracer)")
+    sub.add_option("--seed", options_.seed, "random seed (sensor noise, path tracer)")
         ->default_val(0)
         ->check(NonNegativeReal());
     sub.add_flag(
-        "--noiseless", noiseless_,
+        "--noiseless", options_.noiseless,
         "write the expected histograms (float) instead of sampled counts; without --sensor a perfect "
         "detector");
     sub.add_option("--out", out_, "output capture (native HDF5)")->required();
-    sub.add_option("--depth", scene_options_.depth_m, "distance of the scene centre from the wall (m)")
+    sub.add_option("--depth", options_.scene_options.depth_m,
+                   "distance of the scene centre from the wall (m)")
         ->default_val(0.5);
-    sub.add_option("--scene-size", scene_options_.size_m, "extent of a built-in scene (m)")->default_val(0.5);
-    sub.add_option("--tilt", scene_options_.tilt_deg, "rotation about the vertical axis (degrees)")
+    sub.add_option("--scene-size", options_.scene_options.size_m, "extent of a built-in scene (m)")
+        ->default_val(0.5);
+    sub.add_option("--tilt", options_.scene_options.tilt_deg, "rotation about the vertical axis (degrees)")
         ->default_val(0.0);
     sub.add_option("--offset", offset_, "translation x,y,z of the scene (m)")
         ->default_val("0,0,0")
@@ -134,20 +136,22 @@ class SimulateCommand : public Command {
     sub.add_option("--brdf", brdf_, "lambertian | blinn_phong | ggx")
         ->default_val("lambertian")
         ->check(ParsedBy(ParseBrdf, "BRDF"));
-    sub.add_option("--specular", scene_options_.material.specular, "weight of the glossy lobe")
+    sub.add_option("--specular", options_.scene_options.material.specular, "weight of the glossy lobe")
         ->default_val(0.0);
-    sub.add_option("--shininess", scene_options_.material.shininess, "Blinn-Phong exponent")
+    sub.add_option("--shininess", options_.scene_options.material.shininess, "Blinn-Phong exponent")
         ->default_val(50.0);
-    sub.add_option("--roughness", scene_options_.material.roughness, "GGX roughness alpha")->default_val(0.3);
-    sub.add_flag("--visibility", visibility_, "self-occlusion in the fast renderer (Embree)");
-    sub.add_option("--bounces", bounces_,
+    sub.add_option("--roughness", options_.scene_options.material.roughness, "GGX roughness alpha")
+        ->default_val(0.3);
+    sub.add_flag("--visibility", options_.visibility, "self-occlusion in the fast renderer (Embree)");
+    sub.add_option("--bounces", options_.bounces,
                    "3: fast three-bounce renderer; more: path tracer with interreflections")
         ->default_val(3);
-    sub.add_option("--samples", samples_, "path tracer: subpaths per laser point")->default_val(1 << 20);
-    sub.add_option("--max-subpaths", max_subpaths_,
+    sub.add_option("--samples", options_.samples, "path tracer: subpaths per laser point")
+        ->default_val(1 << 20);
+    sub.add_option("--max-subpaths", options_.max_subpaths,
                    "path tracer: refuse renders of more subpaths in all (samples x laser points); raise it "
                    "for a long render")
-        ->default_val(max_subpaths_);
+        ->default_val(options_.max_subpaths);
     sub.add_option("--streak-png", streak_png_, "PNG of one grid row over time (default: OUT_streak.png)");
     AddViewOption(sub, &view_);
     sub.add_option("--streak-row", streak_row_,
@@ -161,14 +165,14 @@ class SimulateCommand : public Command {
   Status Run(const CommonFlags& flags) override {
     // Parse and check everything before any work.
     UMBRA_ASSIGN_OR_RETURN(const GridSize grid, ParseGrid(grid_, "--grid"));
-    UMBRA_ASSIGN_OR_RETURN(scene_options_.offset, ParseVector(offset_, "--offset"));
+    UMBRA_ASSIGN_OR_RETURN(options_.scene_options.offset, ParseVector(offset_, "--offset"));
     UMBRA_ASSIGN_OR_RETURN(const Eigen::Vector3d laser_origin, ParseVector(laser_origin_, "--laser-origin"));
     UMBRA_ASSIGN_OR_RETURN(const Eigen::Vector3d sensor_origin,
                            ParseVector(sensor_origin_, "--sensor-origin"));
-    UMBRA_ASSIGN_OR_RETURN(scene_options_.material.brdf, ParseBrdf(brdf_));
+    UMBRA_ASSIGN_OR_RETURN(options_.scene_options.material.brdf, ParseBrdf(brdf_));
     if (albedo_) {
-      scene_options_.albedo = *albedo_;
-      scene_options_.override_file_albedo = true;
+      options_.scene_options.albedo = *albedo_;
+      options_.scene_options.override_file_albedo = true;
     }
     if (confocal_ && !laser_grid_.empty())
       return InvalidArgumentError("--confocal and --laser-grid exclude each other");
@@ -179,37 +183,25 @@ class SimulateCommand : public Command {
     const std::string png =
         !streak_png_.empty() ? streak_png_
                              : (std::filesystem::path(out_).replace_extension("").string() + "_streak.png");
-    UMBRA_RETURN_IF_ERROR(CheckOutputPaths(
-        {{scene_.rfind("builtin:", 0) == 0 ? "" : scene_, "--scene"}, {sensor_path_, "--sensor"}},
-        {{out_, "--out"}, {png, "--streak-png"}, {scene_out_, "--scene-out"}}));
+    UMBRA_RETURN_IF_ERROR(
+        CheckOutputPaths({{options_.scene.rfind("builtin:", 0) == 0 ? "" : options_.scene, "--scene"},
+                          {sensor_path_, "--sensor"}},
+                         {{out_, "--out"}, {png, "--streak-png"}, {scene_out_, "--scene-out"}}));
     UMBRA_RETURN_IF_ERROR(
         CheckNotOverwriting({{out_, "--out"}, {png, "--streak-png"}, {scene_out_, "--scene-out"}}, force_));
-    SensorModel sensor = noiseless_ ? SensorModel::Ideal() : SensorModel{};
-    if (!sensor_path_.empty()) {
-      UMBRA_ASSIGN_OR_RETURN(sensor, ReadSensorModelFile(sensor_path_));
-    }
-
-    sim::SimulateOptions options;
-    options.scene = scene_;
-    options.scene_options = scene_options_;
+    sim::SimulateOptions options = options_;  // what the flags bound directly, then the parsed rest
     options.grid = grid;
     if (!laser_grid_.empty()) {
       UMBRA_ASSIGN_OR_RETURN(options.laser_grid, ParseGrid(laser_grid_, "--laser-grid"));
     }
-    options.wall_size_m = wall_size_m_;
     options.time =
         TimeAxis{bins_, PicosecondsToSeconds(bin_width_ps_), PicosecondsToSeconds(t_start_ps_), wall_legs_};
     options.laser_origin = laser_origin;
     options.sensor_origin = sensor_origin;
-    options.sensor = sensor;
     options.sensor_model_file = sensor_path_;
-    options.photons = photons_;
-    options.seed = seed_;
-    options.noiseless = noiseless_;
-    options.visibility = visibility_;
-    options.bounces = bounces_;
-    options.samples = samples_;
-    options.max_subpaths = max_subpaths_;
+    if (!sensor_path_.empty()) {
+      UMBRA_ASSIGN_OR_RETURN(options.sensor, ReadSensorModelFile(sensor_path_));
+    }
     UMBRA_RETURN_IF_ERROR(options.Validate());
     StageProgress progress("simulate", flags.progress_silenced());
     options.progress = progress.Callback();
@@ -243,8 +235,8 @@ class SimulateCommand : public Command {
                   {"expected_signal_counts", ss.expected_signal_counts},
                   {"expected_background_counts", ss.expected_background_counts},
                   {"total_counts", ss.total_counts},
-                  {"noiseless", noiseless_},
-                  {"seed", seed_}},
+                  {"noiseless", options.noiseless},
+                  {"seed", options.seed}},
                  flags);
     return Status::Ok();
   }
@@ -263,7 +255,7 @@ class SimulateCommand : public Command {
             fmt::format("{} {:.6g}: expected a positive value up to {:g}{}", flag, v, hi, unit));
       return Status::Ok();
     };
-    UMBRA_RETURN_IF_ERROR(positive(wall_size_m_, 1000, "--wall-size", " m"));
+    UMBRA_RETURN_IF_ERROR(positive(options_.wall_size_m, 1000, "--wall-size", " m"));
     if (bins_ <= 0 || bins_ > TimeAxis::kMaxBins)
       return InvalidArgumentError(fmt::format("--bins {}: expected 1..{}", bins_, TimeAxis::kMaxBins));
     UMBRA_RETURN_IF_ERROR(
@@ -274,33 +266,32 @@ class SimulateCommand : public Command {
       return InvalidArgumentError(
           fmt::format("--bins x --bin-width-ps spans {:.6g} ps, more than the limit of {:g} ps",
                       bins_ * bin_width_ps_, max_time_ps));
-    UMBRA_RETURN_IF_ERROR(positive(photons_, 1e12, "--photons", " photons per point"));
-    UMBRA_RETURN_IF_ERROR(positive(scene_options_.depth_m, 1000, "--depth", " m"));
-    UMBRA_RETURN_IF_ERROR(positive(scene_options_.size_m, 1000, "--scene-size", " m"));
-    UMBRA_RETURN_IF_ERROR(in(scene_options_.tilt_deg, -360, 360, "--tilt", " degrees"));
+    UMBRA_RETURN_IF_ERROR(positive(options_.photons, 1e12, "--photons", " photons per point"));
+    UMBRA_RETURN_IF_ERROR(positive(options_.scene_options.depth_m, 1000, "--depth", " m"));
+    UMBRA_RETURN_IF_ERROR(positive(options_.scene_options.size_m, 1000, "--scene-size", " m"));
+    UMBRA_RETURN_IF_ERROR(in(options_.scene_options.tilt_deg, -360, 360, "--tilt", " degrees"));
     if (albedo_) UMBRA_RETURN_IF_ERROR(in(*albedo_, 0, 1, "--albedo", ""));
-    UMBRA_RETURN_IF_ERROR(in(scene_options_.material.specular, 0, 1, "--specular", ""));
-    UMBRA_RETURN_IF_ERROR(in(scene_options_.material.shininess, 0, 1e6, "--shininess", ""));
-    UMBRA_RETURN_IF_ERROR(positive(scene_options_.material.roughness, 1, "--roughness", " (GGX alpha)"));
-    if (bounces_ < 3 || bounces_ > 64)
-      return InvalidArgumentError(fmt::format("--bounces {}: expected 3..64", bounces_));
-    if (samples_ < 1)
-      return InvalidArgumentError(fmt::format("--samples {}: expected a positive count", samples_));
+    UMBRA_RETURN_IF_ERROR(in(options_.scene_options.material.specular, 0, 1, "--specular", ""));
+    UMBRA_RETURN_IF_ERROR(in(options_.scene_options.material.shininess, 0, 1e6, "--shininess", ""));
+    UMBRA_RETURN_IF_ERROR(
+        positive(options_.scene_options.material.roughness, 1, "--roughness", " (GGX alpha)"));
+    if (options_.bounces < 3 || options_.bounces > 64)
+      return InvalidArgumentError(fmt::format("--bounces {}: expected 3..64", options_.bounces));
+    if (options_.samples < 1)
+      return InvalidArgumentError(fmt::format("--samples {}: expected a positive count", options_.samples));
     return Status::Ok();
   }
 
-  std::string scene_, grid_, laser_grid_, offset_, laser_origin_, sensor_origin_, sensor_path_, out_, brdf_,
+  // The pipeline's options the flags set as they are; the rest are parsed into it in Run.
+  sim::SimulateOptions options_;
+  std::string grid_, laser_grid_, offset_, laser_origin_, sensor_origin_, sensor_path_, out_, brdf_,
       streak_png_, scene_out_;
-  bool confocal_ = false, wall_legs_ = false, noiseless_ = false, visibility_ = false, force_ = false;
-  double wall_size_m_ = 1.0, bin_width_ps_ = 16.0, t_start_ps_ = 0.0, photons_ = 1e5;
-  int bins_ = 512, bounces_ = 3;
-  std::int64_t samples_ = 1 << 20;
-  std::int64_t max_subpaths_ = std::int64_t{1} << 32;
-  std::uint64_t seed_ = 0;
+  bool confocal_ = false, wall_legs_ = false, force_ = false;
+  double bin_width_ps_ = 16.0, t_start_ps_ = 0.0;
+  int bins_ = 512;
   std::optional<double> albedo_;
   std::optional<int> streak_row_;
   PictureView view_ = PictureView::kWall;
-  sim::SceneOptions scene_options_;
 };
 
 }  // namespace

@@ -20,6 +20,7 @@
 #include "calibration/irf_fit.h"
 #include "core/units.h"
 #include "sim/photon_sampler.h"
+#include "tests/calibration/galvo_truth.h"
 
 namespace {
 
@@ -78,18 +79,6 @@ SensorModel Detector() {
   return m;
 }
 
-// The galvo of the evaluation: a pair 12 mm apart (the data sheet's, held), 1.25 m from the wall, the wall
-// tilted by 0.8 deg (the fit folds it into the X offset), gains near the data sheet's 4 deg/V.
-calibration::GalvoModel GalvoTruth() {
-  calibration::GalvoModel t;
-  t.mirror_position = Eigen::Vector3d(0.03, -0.02, -1.25);
-  t.mirror_separation_m = 0.012;
-  t.tilt_deg = 0.8;
-  t.gain_x_deg_per_v = -3.9, t.gain_y_deg_per_v = 4.1;
-  t.offset_x_deg = 0.7, t.offset_y_deg = -0.4, t.skew_deg_per_v = 0.02;
-  return t;
-}
-
 // One direct return recorded photon by photon: the round trip `round_trip_ps` (sub-bin exact: the photons
 // enter on a 1 ps axis, split linearly between two bins), `pulses` pulses of `photons_per_pulse`,
 // histogrammed in the lab's 32 ps bins from `start_ps`, timed by the galvo kind's centroid estimator.
@@ -129,7 +118,7 @@ struct GalvoEvaluation {
 // zero from one reference return at a known distance timed the same way (as record.txt's distance checks);
 // the fit started from the data sheet's 4 deg/V and a 1.0 m distance.
 std::optional<GalvoEvaluation> EvaluateGalvo(const SensorModel& detector, int seed) {
-  const calibration::GalvoModel truth = GalvoTruth();
+  const calibration::GalvoModel truth = testing::GalvoTruth();
   const drivers::GalvoGeometry g = truth.Geometry();
   const auto round_trip_ps = [&](double vx, double vy) { return truth.RoundTripPs(vx, vy); };
   // The reference: a known 8400 ps round trip recorded with 10^6 pulses.
@@ -338,7 +327,7 @@ int main(int argc, char** argv) {
   for (int seed = 0; seed < galvo_seeds; ++seed) {
     const auto e = EvaluateGalvo(truth, seed);
     if (!e) return std::fprintf(stderr, "galvo fit failed (seed %d)\n", seed), 1;
-    const calibration::GalvoModel t = GalvoTruth();
+    const calibration::GalvoModel t = testing::GalvoTruth();
     galvo.Add(e->rms_mm);
     galvo_worst.Add(e->worst_mm);
     galvo_distance.Add((e->fit.model.mirror_position.z() - t.mirror_position.z()) * 1e3,

@@ -28,30 +28,31 @@ const char* RecordKindName(RecordKind kind) {
   return "invalid";
 }
 
-std::uint32_t MaxTimeField(RecordLayout layout) {
+namespace {
+
+// The largest value of each layout's timetag/nsync field and of its dtime field (0: none).
+struct FieldMaxima {
+  std::uint32_t time, dtime;
+};
+FieldMaxima Maxima(RecordLayout layout) {
   switch (layout) {
     case RecordLayout::kPicoHarpT2:
-      return 0x0FFFFFFFu;
+      return {0x0FFFFFFFu, 0};
     case RecordLayout::kPicoHarpT3:
-      return 0xFFFFu;
+      return {0xFFFFu, 0xFFFu};
     case RecordLayout::kHydraHarpT2:
-      return 0x1FFFFFFu;
+      return {0x1FFFFFFu, 0};
     case RecordLayout::kHydraHarpT3:
-      return 0x3FFu;
+      return {0x3FFu, 0x7FFFu};
   }
-  return 0;
+  return {0, 0};
 }
 
-std::uint32_t MaxDtime(RecordLayout layout) {
-  switch (layout) {
-    case RecordLayout::kPicoHarpT3:
-      return 0xFFFu;
-    case RecordLayout::kHydraHarpT3:
-      return 0x7FFFu;
-    default:
-      return 0;
-  }
-}
+}  // namespace
+
+std::uint32_t MaxTimeField(RecordLayout layout) { return Maxima(layout).time; }
+
+std::uint32_t MaxDtime(RecordLayout layout) { return Maxima(layout).dtime; }
 
 std::uint32_t MaxOverflowCount(const RecordFormat& format) {
   return format.counted_overflows ? MaxTimeField(format.layout) : 1;

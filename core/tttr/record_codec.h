@@ -34,6 +34,26 @@ struct RawRecord {
 // (channels 0..4 in T2, 1..4 in T3), the HydraHarp layout a 6-bit field.
 inline constexpr int kPicoHarpMaxChannel = 4;
 
+// The HydraHarp layouts (T2 and T3) share their record kinds: bit 31 clear, a photon on the 6-bit channel
+// field (bits 25..30); set, a special record: channel 0x3F an overflow, 1..15 markers, 0 the sync (T2 only).
+inline void ClassifyHydraHarpRecord(std::uint32_t r, bool t2, RawRecord* out) {
+  const auto channel = static_cast<std::uint8_t>((r >> 25) & 0x3Fu);
+  if ((r >> 31) == 0) {
+    out->kind = RecordKind::kPhoton;
+    out->channel = channel;
+  } else if (channel == 0x3F) {
+    out->kind = RecordKind::kOverflow;
+  } else if (t2 && channel == 0) {
+    out->kind = RecordKind::kSync;
+  } else if (channel >= 1 && channel <= 15) {
+    out->kind = RecordKind::kMarker;
+    out->markers = channel;
+  } else {
+    out->kind = RecordKind::kInvalid;
+    out->channel = channel;
+  }
+}
+
 inline RawRecord DecodeRecord(RecordLayout layout, std::uint32_t r) {
   RawRecord out;
   switch (layout) {
@@ -64,43 +84,15 @@ inline RawRecord DecodeRecord(RecordLayout layout, std::uint32_t r) {
       }
       return out;
     }
-    case RecordLayout::kHydraHarpT2: {
-      const auto channel = static_cast<std::uint8_t>((r >> 25) & 0x3Fu);
+    case RecordLayout::kHydraHarpT2:
       out.time = r & 0x1FFFFFFu;
-      if ((r >> 31) == 0) {
-        out.kind = RecordKind::kPhoton;
-        out.channel = channel;
-      } else if (channel == 0x3F) {
-        out.kind = RecordKind::kOverflow;
-      } else if (channel == 0) {
-        out.kind = RecordKind::kSync;
-      } else if (channel <= 15) {
-        out.kind = RecordKind::kMarker;
-        out.markers = channel;
-      } else {
-        out.kind = RecordKind::kInvalid;
-        out.channel = channel;
-      }
+      ClassifyHydraHarpRecord(r, /*t2=*/true, &out);
       return out;
-    }
-    case RecordLayout::kHydraHarpT3: {
-      const auto channel = static_cast<std::uint8_t>((r >> 25) & 0x3Fu);
+    case RecordLayout::kHydraHarpT3:
       out.time = r & 0x3FFu;
       out.dtime = static_cast<std::uint16_t>((r >> 10) & 0x7FFFu);  // kept for special records too
-      if ((r >> 31) == 0) {
-        out.kind = RecordKind::kPhoton;
-        out.channel = channel;
-      } else if (channel == 0x3F) {
-        out.kind = RecordKind::kOverflow;
-      } else if (channel >= 1 && channel <= 15) {
-        out.kind = RecordKind::kMarker;
-        out.markers = channel;
-      } else {
-        out.kind = RecordKind::kInvalid;
-        out.channel = channel;
-      }
+      ClassifyHydraHarpRecord(r, /*t2=*/false, &out);
       return out;
-    }
   }
   return out;
 }

@@ -22,6 +22,8 @@ struct MethodRun {
   static Result<MethodRun> Start(const Capture& capture, const ReconOptions& options);
   // The region to reconstruct: the option, else the default of the prepared capture (DefaultBounds).
   Bounds bounds(const ReconOptions& options) const;
+  // Voxels per axis of a method that samples its own grid: the option, else 64.
+  static int voxels(const ReconOptions& options) { return options.voxels > 0 ? options.voxels : 64; }
   // The confocal cube of a confocal grid; an error for other layouts (methods with a confocal fast path).
   Result<ConfocalCube> ConfocalCubeIfGrid(bool bins_pow2) const;
   // Sets the summary's method, threads, "total" timing (after the method's own stages) and `used`.

@@ -10,6 +10,7 @@
 
 #include "core/units.h"
 #include "drivers/galvo_scanner.h"
+#include "tests/calibration/galvo_truth.h"
 
 namespace umbra::calibration {
 namespace {
@@ -20,20 +21,9 @@ struct Recording {
   std::vector<Eigen::Vector3d> truth;
 };
 
-// The truth: a galvo pair 12 mm apart, 1.25 m from a wall tilted by 0.8 deg.
-GalvoModel Truth() {
-  GalvoModel t;
-  t.mirror_position = Eigen::Vector3d(0.03, -0.02, -1.25);
-  t.mirror_separation_m = 0.012;
-  t.tilt_deg = 0.8;
-  t.gain_x_deg_per_v = -3.9, t.gain_y_deg_per_v = 4.1;
-  t.offset_x_deg = 0.7, t.offset_y_deg = -0.4, t.skew_deg_per_v = 0.02;
-  return t;
-}
-
 // A 32 x 32 scan over +-2 V; the truth through the simulated galvo's geometry.
 Recording Simulate(double noise_ps, double time_zero_ps, unsigned seed) {
-  const GalvoModel truth = Truth();
+  const GalvoModel truth = testing::GalvoTruth();
   const drivers::GalvoGeometry g = truth.Geometry();
   std::mt19937 rng(seed);
   std::normal_distribution<double> noise(0.0, noise_ps);

@@ -75,14 +75,10 @@ std::string EnumMemberName(hid_t file, const char* dataset) {
   return name;
 }
 
-std::vector<hsize_t> DatasetShape(hid_t file, const char* dataset) {
-  hid_t d = H5Dopen2(file, dataset, H5P_DEFAULT);
-  hid_t s = H5Dget_space(d);
-  std::vector<hsize_t> dims(H5Sget_simple_extent_ndims(s));
-  H5Sget_simple_extent_dims(s, dims.data(), nullptr);
-  H5Sclose(s);
-  H5Dclose(d);
-  return dims;
+std::vector<hsize_t> DatasetShape(const std::string& path, const char* dataset) {
+  auto info = h5::File::OpenReadOnly(path)->Info(dataset);
+  EXPECT_TRUE(info.ok()) << dataset;
+  return info.ok() ? info->shape : std::vector<hsize_t>{};
 }
 
 TEST(TalLayout, DatasetsShapesEnumsAndMetres) {
@@ -94,9 +90,9 @@ TEST(TalLayout, DatasetsShapesEnumsAndMetres) {
   EXPECT_EQ(EnumMemberName(f, "H_format"), "T_Lx_Ly_Sx_Sy");
   EXPECT_EQ(EnumMemberName(f, "sensor_grid_format"), "X_Y_3");
   EXPECT_EQ(EnumMemberName(f, "laser_grid_format"), "X_Y_3");
-  EXPECT_EQ(DatasetShape(f, "H"), (std::vector<hsize_t>{7, 2, 2, 3, 2}));
-  EXPECT_EQ(DatasetShape(f, "sensor_grid_xyz"), (std::vector<hsize_t>{3, 2, 3}));
-  EXPECT_EQ(DatasetShape(f, "laser_grid_normals"), (std::vector<hsize_t>{2, 2, 3}));
+  EXPECT_EQ(DatasetShape(dir.file("c.h5"), "H"), (std::vector<hsize_t>{7, 2, 2, 3, 2}));
+  EXPECT_EQ(DatasetShape(dir.file("c.h5"), "sensor_grid_xyz"), (std::vector<hsize_t>{3, 2, 3}));
+  EXPECT_EQ(DatasetShape(dir.file("c.h5"), "laser_grid_normals"), (std::vector<hsize_t>{2, 2, 3}));
   // The raw counts differ from these histograms: an attribute of H's shape.
   hid_t raw = H5Aopen_by_name(f, "/", "umbra_raw_counts", H5P_DEFAULT, H5P_DEFAULT);
   ASSERT_GE(raw, 0);
@@ -126,7 +122,8 @@ TEST(TalLayout, PairListOnAGridKeepsTalsPairedGridShape) {
   ASSERT_TRUE(WriteCapture(FullCapture(ScanLayout::kPairList), dir.file("c.h5")).ok());
   hid_t f = H5Fopen(dir.file("c.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   EXPECT_EQ(EnumMemberName(f, "H_format"), "T_Sx_Sy");
-  EXPECT_EQ(DatasetShape(f, "laser_grid_xyz"), DatasetShape(f, "sensor_grid_xyz"));
+  EXPECT_EQ(DatasetShape(dir.file("c.h5"), "laser_grid_xyz"),
+            DatasetShape(dir.file("c.h5"), "sensor_grid_xyz"));
   H5Fclose(f);
 }
 
@@ -429,8 +426,8 @@ TEST(TalRead, PairListStaysAList) {
   ASSERT_TRUE(WriteCapture(*c, dir.file("back.h5")).ok());
   hid_t f = H5Fopen(dir.file("back.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   EXPECT_EQ(EnumMemberName(f, "H_format"), "T_Si");
-  EXPECT_EQ(DatasetShape(f, "H"), (std::vector<hsize_t>{4, 6}));
-  EXPECT_EQ(DatasetShape(f, "laser_grid_xyz"), (std::vector<hsize_t>{6, 3}));
+  EXPECT_EQ(DatasetShape(dir.file("back.h5"), "H"), (std::vector<hsize_t>{4, 6}));
+  EXPECT_EQ(DatasetShape(dir.file("back.h5"), "laser_grid_xyz"), (std::vector<hsize_t>{6, 3}));
   H5Fclose(f);
   auto again = ReadCapture(dir.file("back.h5"));
   ASSERT_TRUE(again.ok());

@@ -11,41 +11,35 @@ namespace {
 using testing::RelativeL2;
 using testing::Sum;
 
-// Fast renderer and path tracer at three bounces on the same scene and capture.
-double FastVersusPathTraced(const Mesh& mesh, Capture capture, std::int64_t samples) {
+// Fast renderer and path tracer at three bounces on the same built-in scene and capture.
+double FastVersusPathTraced(const std::string& scene, const SceneOptions& so, Capture capture,
+                            std::int64_t samples) {
+  auto mesh = MakeScene(scene, so);
+  EXPECT_TRUE(mesh.ok()) << scene;
+  if (!mesh.ok()) return 1.0;
   Capture fast = capture, traced = capture;
-  EXPECT_TRUE(RenderTransients(mesh, {}, &fast, nullptr).ok());
+  EXPECT_TRUE(RenderTransients(*mesh, {}, &fast, nullptr).ok());
   PathTracerOptions o;
   o.samples_per_laser_point = samples;
   o.seed = 3;
-  EXPECT_TRUE(PathTraceTransients(mesh, o, &traced, nullptr).ok());
+  EXPECT_TRUE(PathTraceTransients(*mesh, o, &traced, nullptr).ok());
   return RelativeL2(traced.histograms, fast.histograms);
 }
 
 TEST(PathTracer, MatchesTheFastRendererOnATiltedPlate) {
-  SceneOptions so;
-  so.tilt_deg = 30;
-  so.depth_m = 0.5;
-  so.size_m = 0.4;
-  auto plate = MakeScene("builtin:plate", so);
-  ASSERT_TRUE(plate.ok());
+  const SceneOptions tilted{.depth_m = 0.5, .size_m = 0.4, .tilt_deg = 30};
   Capture c = testing::ConfocalCapture(3, 0.8, 96, 0.01, 0.7);
-  EXPECT_LT(FastVersusPathTraced(*plate, c, 1 << 17), 0.02);
+  EXPECT_LT(FastVersusPathTraced("builtin:plate", tilted, c, 1 << 17), 0.02);
   // Non-confocal too (one laser, several sensors).
   Capture nc = Capture::Zeros(ScanGeometry::SingleLaserGrid({0.2, 0.1, 0.0}, {3, 3}, 0.8),
                               TimeAxis::FromPath(96, 0.01, 0.7, false));
-  EXPECT_LT(FastVersusPathTraced(*plate, nc, 1 << 18), 0.02);
+  EXPECT_LT(FastVersusPathTraced("builtin:plate", tilted, nc, 1 << 18), 0.02);
 }
 
 TEST(PathTracer, MatchesTheFastRendererOnASphere) {
-  SceneOptions so;
-  so.depth_m = 0.6;
-  so.size_m = 0.3;
-  so.sphere_subdivisions = 2;
-  auto sphere = MakeScene("builtin:sphere", so);
-  ASSERT_TRUE(sphere.ok());
-  Capture c = testing::ConfocalCapture(3, 0.8, 64, 0.01, 0.8);
-  EXPECT_LT(FastVersusPathTraced(*sphere, c, 1 << 17), 0.02);
+  EXPECT_LT(FastVersusPathTraced("builtin:sphere", {.depth_m = 0.6, .size_m = 0.3, .sphere_subdivisions = 2},
+                                 testing::ConfocalCapture(3, 0.8, 64, 0.01, 0.8), 1 << 17),
+            0.02);
 }
 
 TEST(PathTracer, MatchesTheFastRendererForAGlossyPlate) {
@@ -54,10 +48,9 @@ TEST(PathTracer, MatchesTheFastRendererForAGlossyPlate) {
   so.material.brdf = BrdfModel::kBlinnPhong;
   so.material.specular = 0.5;
   so.material.shininess = 10;
-  auto plate = MakeScene("builtin:plate", so);
-  ASSERT_TRUE(plate.ok());
-  Capture c = testing::ConfocalCapture(2, 0.6, 96, 0.01, 0.8);
-  EXPECT_LT(FastVersusPathTraced(*plate, c, 1 << 17), 0.03);
+  EXPECT_LT(
+      FastVersusPathTraced("builtin:plate", so, testing::ConfocalCapture(2, 0.6, 96, 0.01, 0.8), 1 << 17),
+      0.03);
 }
 
 TEST(PathTracer, InterreflectionsAddLightInABowl) {

@@ -22,10 +22,7 @@ namespace fs = std::filesystem;
 
 // A rendered plate capture and its mesh in `dir`.
 void WritePlate(const testing::TempDir& dir) {
-  sim::SceneOptions so;
-  so.depth_m = 0.5;
-  so.size_m = 0.3;
-  auto mesh = sim::MakeScene("builtin:plate", so);
+  auto mesh = sim::MakeScene("builtin:plate", {.depth_m = 0.5, .size_m = 0.3});
   ASSERT_TRUE(mesh.ok());
   Capture c;
   c.geometry = ScanGeometry::ConfocalGrid({24, 24}, 0.6);
