@@ -34,12 +34,5 @@ umbra_add_test(core_test
 target_compile_definitions(core_test PRIVATE UMBRA_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
                                               UMBRA_HDF5_FUZZ_SEEDS="${CMAKE_CURRENT_SOURCE_DIR}/fuzz/seeds")
 
-# libFuzzer run of the HDF5 readers for a bounded time (fuzz/run_hdf5_fuzzer.sh builds it with clang++ when
-# installed; exit code 77, no clang, marks the test skipped).
-find_program(UMBRA_CLANGXX NAMES clang++ clang++-14)
-if(UMBRA_CLANGXX)
-  add_test(NAME core_hdf5_fuzz
-    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_hdf5_fuzzer.sh ${PROJECT_SOURCE_DIR}
-            ${CMAKE_CURRENT_BINARY_DIR}/hdf5_fuzz 10)
-  set_tests_properties(core_hdf5_fuzz PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900 LABELS fuzz)
-endif()
+# libFuzzer run of the HDF5 readers for a bounded time (fuzz/run_hdf5_fuzzer.sh).
+umbra_add_fuzz_test(core_hdf5_fuzz fuzz/run_hdf5_fuzzer.sh ${CMAKE_CURRENT_BINARY_DIR}/hdf5_fuzz 10)

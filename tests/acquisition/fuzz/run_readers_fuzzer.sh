@@ -1,19 +1,14 @@
 #!/bin/sh
 # Builds the libFuzzer target for the mesh, sensor model, scan plan and .mat layout readers with clang++
-# (-fsanitize=fuzzer,address,undefined) and runs it for a bounded time on a seed corpus of good files.
+# (-fsanitize=fuzzer,address,undefined; build_fuzzer.sh) and runs it for a bounded time on a seed corpus
+# of good files.
 # Usage: run_readers_fuzzer.sh SOURCE_DIR WORK_DIR SECONDS
 # Exit status: 0 when the fuzzer found nothing in the time given, 1 when it found a fault (-error_exitcode:
 # libFuzzer's default, 77, is the code CTest reads as skipped).
 set -eu
-src=$1
-work=$2
-seconds=$3
+src=$1 work=$2 seconds=$3
 . "$src/tests/acquisition/fuzz/build_fuzzer.sh"
-build_fuzzer "$src" "$work" "$work/readers_fuzzer" \
-  "core/status.cpp core/atomic_file.cpp core/communicator.cpp core/file_paths.cpp core/json_fields.cpp core/mesh.cpp core/mesh_io.cpp
-  core/sensor_model.cpp core/scan_geometry.cpp core/time_axis.cpp core/mat_v5_layout.cpp acquisition/scan_plan.cpp
-  tests/acquisition/fuzz/readers_fuzz_target.cpp tests/acquisition/fuzz/readers_fuzzer.cpp" \
-  "-I/usr/include/eigen3 -I/usr/include/hdf5/serial" "-lfmt -lz"
+build_fuzzer "$src" "$work" readers_fuzzer
 
 # Seeds: the first byte picks the reader (0 PLY, 1 OBJ, 2 sensor model, 3 scan plan, 4 .mat layout).
 printf '\000ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 1\n1 0 1\n0 1 1\n3 0 1 2\n' \
@@ -26,5 +21,5 @@ printf '\003{"mode": "confocal", "grid": [3, 2], "wall_size_m": 0.6, "dwell_s": 
 for m in "$src"/tests/acquisition/fuzz/seeds/*.mat; do
   [ -f "$m" ] && { printf '\004'; cat "$m"; } > "$work/corpus/$(basename "$m")"
 done
-exec "$work/readers_fuzzer" -max_total_time="$seconds" -max_len=65536 -rss_limit_mb=2048 -timeout=10 \
+exec "$fuzzer" -max_total_time="$seconds" -max_len=65536 -rss_limit_mb=2048 -timeout=10 \
   -error_exitcode=1 -print_final_stats=1 -artifact_prefix="$work/" "$work/corpus"
