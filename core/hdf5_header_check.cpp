@@ -75,19 +75,24 @@ std::string CheckerPath() {
   return "";
 }
 
-std::size_t ResidentBytes() {
-  std::FILE* f = std::fopen("/proc/self/statm", "r");
+std::size_t SmallPageResidentBytes() {
+  // /proc/self/smaps_rollup: "Rss:" and "AnonHugePages:" in kB, one sum over all mappings.
+  std::FILE* f = std::fopen("/proc/self/smaps_rollup", "r");
   if (!f) return 0;
-  unsigned long size = 0, resident = 0;
-  const bool read = std::fscanf(f, "%lu %lu", &size, &resident) == 2;
+  char line[256];
+  unsigned long rss_kb = 0, huge_kb = 0, kb = 0;
+  while (std::fgets(line, sizeof(line), f)) {
+    if (std::sscanf(line, "Rss: %lu kB", &kb) == 1) rss_kb = kb;
+    if (std::sscanf(line, "AnonHugePages: %lu kB", &kb) == 1) huge_kb = kb;
+  }
   std::fclose(f);
-  return read ? resident * static_cast<std::size_t>(sysconf(_SC_PAGESIZE)) : 0;
+  return rss_kb > huge_kb ? (rss_kb - huge_kb) * std::size_t{1024} : 0;
 }
 
-ChildStart ChildStartFor(std::size_t resident_bytes) {
+ChildStart ChildStartFor(std::size_t small_page_bytes) {
   static const std::string checker = CheckerPath();
-  return resident_bytes > kSpawnAboveResidentBytes && !checker.empty() ? ChildStart::kSpawned
-                                                                       : ChildStart::kForked;
+  return small_page_bytes > kSpawnAboveSmallPageBytes && !checker.empty() ? ChildStart::kSpawned
+                                                                          : ChildStart::kForked;
 }
 
 Status CheckHeadersInChild(const std::string& path, int seconds) {
@@ -96,7 +101,7 @@ Status CheckHeadersInChild(const std::string& path, int seconds) {
     std::lock_guard<std::mutex> lock(g_mutex);
     if (identity && identity == g_last_sound) return Status::Ok();
   }
-  UMBRA_RETURN_IF_ERROR(ChildStartFor(ResidentBytes()) == ChildStart::kSpawned
+  UMBRA_RETURN_IF_ERROR(ChildStartFor(SmallPageResidentBytes()) == ChildStart::kSpawned
                             ? CheckInSpawnedChild(CheckerPath(), path, seconds)
                             : CheckInChild(path, seconds, ReadAllHeaders));
   std::lock_guard<std::mutex> lock(g_mutex);

@@ -1,9 +1,10 @@
-// What the HDF5 header check costs (core/internal/hdf5_header_check.h, issue 18): its time alone, with the
-// checker executable spawned and in a forked child (the readers take the fork in a small process, the spawn
-// above 256 MiB resident), and ReadCapture's (one check: the format detection's open checks, the read's finds
-// the file unchanged) on native captures of three sizes, in a small process and with 1 GiB resident (fork
-// copies the page tables: a Python session holding data). Each timed call first touches another file so that
-// the check runs. Usage: hdf5_header_check_bench [REPEATS]
+// What the HDF5 header check costs (core/internal/hdf5_header_check.h, issues 16 and 18): its time alone,
+// with the checker executable spawned and in a forked child (the readers fork in a small process and spawn
+// above 256 MiB resident in small pages), and ReadCapture's (one check: the format detection's open checks,
+// the read's finds the file unchanged) on native captures of three sizes, in a small process and with 1 GiB
+// resident in 4 KiB pages (fork copies their page tables). Each timed call first touches another file so
+// that the check runs.
+// Usage: hdf5_header_check_bench [REPEATS]
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -67,7 +68,7 @@ int main(int argc, char** argv) {
       const double forked = MedianMs(repeats, check_other, [&] {
         if (!h5::CheckInChild(path, 30, h5::ReadAllHeaders).ok()) std::abort();
       });
-      const bool spawns = h5::ChildStartFor(h5::ResidentBytes()) == h5::ChildStart::kSpawned;
+      const bool spawns = h5::ChildStartFor(h5::SmallPageResidentBytes()) == h5::ChildStart::kSpawned;
       const double read = MedianMs(repeats, check_other, [&] {
         if (!ReadCapture(path).ok()) std::abort();
       });

@@ -48,6 +48,7 @@ TEST(Hdf5HeaderCheck, ALargeProcessSpawnsTheCheckerExecutable) {
   ASSERT_FALSE(checker.empty());
   EXPECT_EQ(h5::ChildStartFor(std::size_t{1} << 30), h5::ChildStart::kSpawned);
   EXPECT_EQ(h5::ChildStartFor(std::size_t{16} << 20), h5::ChildStart::kForked);
+  EXPECT_GT(h5::SmallPageResidentBytes(), 0u);  // this process, from /proc/self/smaps_rollup
   const std::string good = std::string(UMBRA_HDF5_FUZZ_SEEDS) + "/volume.h5";
   EXPECT_TRUE(h5::CheckInSpawnedChild(checker, good, 30).ok());
   // A checker that dies of a signal, fails or hangs: one error naming the file.
