@@ -24,9 +24,9 @@ function(umbra_add_fuzzer name library)
   target_link_libraries(${name} PRIVATE ${library})
 endfunction()
 
-set(dir ${PROJECT_SOURCE_DIR}/tests)
-umbra_add_fuzzer(hdf5_fuzzer umbra_core ${dir}/core/fuzz/hdf5_fuzzer.cpp ${dir}/core/fuzz/hdf5_fuzz_target.cpp)
-umbra_add_fuzzer(ptu_fuzzer umbra_acquisition_readers ${dir}/acquisition/fuzz/ptu_fuzzer.cpp
-                 ${dir}/acquisition/fuzz/ptu_fuzz_target.cpp)
-umbra_add_fuzzer(readers_fuzzer umbra_acquisition_readers ${dir}/acquisition/fuzz/readers_fuzzer.cpp
-                 ${dir}/acquisition/fuzz/readers_fuzz_target.cpp)
+set(fuzz_dir ${PROJECT_SOURCE_DIR}/tests)
+umbra_add_fuzzer(hdf5_fuzzer umbra_core ${fuzz_dir}/core/fuzz/hdf5_fuzzer.cpp ${fuzz_dir}/core/fuzz/hdf5_fuzz_target.cpp)
+umbra_add_fuzzer(ptu_fuzzer umbra_acquisition_readers ${fuzz_dir}/acquisition/fuzz/ptu_fuzzer.cpp
+                 ${fuzz_dir}/acquisition/fuzz/ptu_fuzz_target.cpp)
+umbra_add_fuzzer(readers_fuzzer umbra_acquisition_readers ${fuzz_dir}/acquisition/fuzz/readers_fuzzer.cpp
+                 ${fuzz_dir}/acquisition/fuzz/readers_fuzz_target.cpp)
