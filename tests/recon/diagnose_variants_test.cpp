@@ -63,11 +63,12 @@ const EffectFinding& Only(const DiagnosisSummary& s, const std::string& name, co
 class Seeded : public ::testing::TestWithParam<int> {};
 
 TEST_P(Seeded, NamesATailFractionOfTheResponse) {
-  // 30 % of the response in a 150 ps exponential tail behind a fast EMG (3 ps): a SPAD's diffusion tail.
+  // 30 % of the response in a 150 ps exponential tail behind the nominal Gaussian (an EMG of a negligible
+  // 0.1 ps tail; a fast part with a tail of its own is also a later mean: time_offset would name that).
   ConcealedCase c = Small(GetParam());
   c.point_truth = [](int, SensorModel* s) {
     s->irf.model = IrfModel::kEmg2;
-    s->irf.tau_ps = 3.0;
+    s->irf.tau_ps = 0.1;
     s->irf.tau2_ps = 150.0;
     s->irf.tail2_fraction = 0.3;
   };
