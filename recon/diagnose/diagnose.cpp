@@ -21,8 +21,9 @@ std::vector<std::unique_ptr<Effect>> AllEffects() {
 // Whether `e` is among `wanted` ("name" or "name/variant"; none: every effect is).
 bool Wanted(const Effect& e, const std::vector<std::string>& wanted) {
   if (wanted.empty()) return true;
-  return std::any_of(wanted.begin(), wanted.end(),
-                     [&](const std::string& w) { return w == e.name() || w == e.name() + "/" + e.variant(); });
+  return std::any_of(wanted.begin(), wanted.end(), [&](const std::string& w) {
+    return w == e.name() || w == e.name() + "/" + e.variant();
+  });
 }
 
 // One round of the albedo nuisance on the model of `effects` at `fit`'s parameters, written into
@@ -35,8 +36,8 @@ Status RefitAlbedo(ForwardData* data, AlbedoNuisance* albedo, std::span<const do
   albedo->Update(*data, PredictAll(*data, model, fit->scale, transport),
                  PredictAll(*data, model, 0.0, transport));
   albedo->ApplyTo(capture_gain, &data->base);
-  UMBRA_ASSIGN_OR_RETURN(*fit,
-                         FitEffects(*data, effects, fit->params, options, std::vector<bool>(effects.size(), true)));
+  UMBRA_ASSIGN_OR_RETURN(
+      *fit, FitEffects(*data, effects, fit->params, options, std::vector<bool>(effects.size(), true)));
   return Status::Ok();
 }
 

@@ -110,8 +110,8 @@ std::string DiagnosisMarkdown(const DiagnosisSummary& s, const nlohmann::json& i
                       f.accepted ? "yes" : "no");
   }
   for (const UntestedEffect& u : s.untested)
-    md += fmt::format("\nNot tested: `{}`: {}.\n", u.variant.empty() ? u.name : u.name + " (" + u.variant + ")",
-                      u.reason);
+    md += fmt::format("\nNot tested: `{}`: {}.\n",
+                      u.variant.empty() ? u.name : u.name + " (" + u.variant + ")", u.reason);
   md +=
       "\n## Where the base model misfits\n\nDeviance per bin (about 1 where the model fits) and relative "
       "excess of counts (recorded - predicted) / predicted, by time relative to each point's first "

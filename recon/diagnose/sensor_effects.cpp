@@ -345,8 +345,8 @@ class GainDrift final : public Effect {
   }
   std::string Untestable(const EffectContext& c) const override {
     if (c.scan_drift.empty()) return "the capture holds no acquisition order";
-    const bool left = std::any_of(c.scan_drift.begin(), c.scan_drift.end(),
-                                  [](double s) { return std::abs(s) > 1e-6; });
+    const bool left =
+        std::any_of(c.scan_drift.begin(), c.scan_drift.end(), [](double s) { return std::abs(s) > 1e-6; });
     return left ? "" : "the scan order is a smooth pattern over the wall (a raster), which albedo explains";
   }
   void Apply(std::span<const double> p, const EffectContext& c, SensorModel* model) const override {

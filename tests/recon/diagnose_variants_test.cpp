@@ -8,6 +8,7 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <cstdio>
 #include <random>
 #include <string>
 
@@ -26,7 +27,8 @@ ConcealedCase Small(int seed) {
   return c;
 }
 
-DiagnosisSummary DiagnoseWith(const ConcealedCase& c, std::vector<std::string> effects, int albedo_degree = 2) {
+DiagnosisSummary DiagnoseWith(const ConcealedCase& c, std::vector<std::string> effects,
+                              int albedo_degree = 2) {
   auto cc = testing::MakeConcealedCapture(c);
   EXPECT_TRUE(cc.ok()) << cc.status().message();
   if (!cc.ok()) return {};
@@ -53,6 +55,7 @@ std::string Table(const DiagnosisSummary& s) {
 // The accepted effect (the only one): its form and fitted values.
 const EffectFinding& Only(const DiagnosisSummary& s, const std::string& name, const std::string& variant) {
   static const EffectFinding none;
+  std::printf("%s\n", Table(s).c_str());  // the fitted values, for docs/diagnosis.md
   EXPECT_EQ(s.verdict, std::vector<std::string>{name}) << Table(s);
   if (s.verdict.size() != 1) return none;
   EXPECT_EQ(s.effects[0].variant, variant) << Table(s);
@@ -72,7 +75,8 @@ TEST_P(Seeded, NamesATailFractionOfTheResponse) {
     s->irf.tau2_ps = 150.0;
     s->irf.tail2_fraction = 0.3;
   };
-  const DiagnosisSummary s = DiagnoseWith(c, {"temporal_blur", "afterpulsing", "background", "time_offset/global"});
+  const DiagnosisSummary s =
+      DiagnoseWith(c, {"temporal_blur", "afterpulsing", "background", "time_offset/global"});
   const EffectFinding& f = Only(s, "temporal_blur", "tail_fraction");
   ASSERT_EQ(f.values.size(), 2u);
   EXPECT_NEAR(f.values[0], 0.3, 0.2 * 0.3) << Table(s);
@@ -115,8 +119,9 @@ TEST_P(Seeded, NamesAScaledAndRotatedGalvoMapping) {
 }
 
 TEST_P(Seeded, AcceptsNoVariantOnACleanRecording) {
-  const DiagnosisSummary s = DiagnoseWith(Small(GetParam()), {"temporal_blur/tail_fraction", "time_offset/per_point",
-                                                     "geometry_error/similarity", "gain_drift"});
+  const DiagnosisSummary s = DiagnoseWith(
+      Small(GetParam()),
+      {"temporal_blur/tail_fraction", "time_offset/per_point", "geometry_error/similarity", "gain_drift"});
   EXPECT_TRUE(s.verdict.empty()) << Table(s);
   EXPECT_TRUE(s.untested.empty()) << Table(s);
 }
