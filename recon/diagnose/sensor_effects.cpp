@@ -48,6 +48,9 @@ void ConvolveIrf(Irf* irf, double step_ps, double lo_ps, double hi_ps, Mass mass
 // Ghioni et al. 2007; cf. shared/data/irf/jitter.mat, fitted by two EMGs in docs/calibration.md).
 class TemporalBlur final : public Effect {
  public:
+  // The longest tail_fraction tail: 0.5 ns, where a SPAD's afterpulses (after its hold-off) begin; the
+  // afterpulsing effect's delays start there, so a signal-proportional tail gets one name either way.
+  static constexpr double kMaxTailPs = 500.0;
   enum class Shape { kGaussian, kExponentialTail, kBox, kTailFraction };
   explicit TemporalBlur(Shape shape) : shape_(shape) {}
   std::string name() const override { return "temporal_blur"; }
@@ -73,9 +76,16 @@ class TemporalBlur final : public Effect {
         return {{"tail_ps", "ps", 0.0, 40.0 * w, {0.5 * w, 2.0 * w, 5.0 * w, 15.0 * w}}};
       case Shape::kBox:
         return {{"box_width_ps", "ps", 0.0, 20.0 * w, {1.0 * w, 3.0 * w, 6.0 * w}}};
-      case Shape::kTailFraction:
+      case Shape::kTailFraction: {
+        // A response's tail ends where afterpulsing's delays begin (kMaxTailPs).
+        const auto start = [&](double bins) { return std::min(bins * w, 0.8 * kMaxTailPs); };
         return {{"tail_fraction", "1", 0.0, 1.0, {0.0, 0.1, 0.3}},
-                {"tail_ps", "ps", 0.5 * w, 100.0 * w, {5.0 * w, 2.0 * w, 15.0 * w, 40.0 * w}}};
+                {"tail_ps",
+                 "ps",
+                 std::min(0.5 * w, 0.1 * kMaxTailPs),
+                 kMaxTailPs,
+                 {start(5.0), start(2.0), start(15.0)}}};
+      }
     }
     return {};
   }
@@ -296,12 +306,13 @@ class Background final : public Effect {
 
 // Afterpulses: each detection triggers another with probability p after an exponential delay tau. A
 // SPAD's afterpulses come from traps released after its hold-off (tens of ns; a delay below 0.5 ns would
-// be a tail of the response itself, temporal_blur tail_fraction), so tau starts at 0.5 ns.
+// be a tail of the response itself, temporal_blur tail_fraction), so tau starts at 0.5 ns (kMaxTailPs).
 class Afterpulsing final : public Effect {
  public:
   std::string name() const override { return "afterpulsing"; }
   std::vector<EffectParameter> parameters(const EffectContext&) const override {
-    return {{"probability", "1", 0.0, 0.5, {0.01}}, {"tau_ns", "ns", 0.5, 1000.0, {1.0, 3.0, 30.0}}};
+    return {{"probability", "1", 0.0, 0.5, {0.01}},
+            {"tau_ns", "ns", 1e-3 * TemporalBlur::kMaxTailPs, 1000.0, {1.0, 3.0, 30.0}}};
   }
   void Apply(std::span<const double> p, const EffectContext&, SensorModel* model) const override {
     model->afterpulsing_probability = std::clamp(p[0], 0.0, 0.999);
