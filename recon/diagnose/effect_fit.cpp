@@ -202,9 +202,13 @@ Result<FitSummary> FitEffects(const ForwardData& data, std::span<const Effect* c
   MatchTotal(data, packing, x);
 
   ceres::Problem problem;
+  // Derivatives of a re-rendered transport take steps of 1e-4 of a parameter (Ceres' 1e-6 sits near the
+  // renderer's rounding and gave steps the fit then rejected), the others Ceres' default.
+  ceres::NumericDiffOptions diff;
+  if (packing.renders) diff.relative_step_size = 1e-4;
   for (int m = 0; m < data.measurements; ++m) {
     auto* cost = new ceres::DynamicNumericDiffCostFunction<MeasurementResidual, ceres::FORWARD>(
-        new MeasurementResidual{&data, &packing, m});
+        new MeasurementResidual{&data, &packing, m}, ceres::TAKE_OWNERSHIP, diff);
     cost->AddParameterBlock(packing.size);
     cost->SetNumResiduals(data.time.bins);
     problem.AddResidualBlock(cost, nullptr, x.data());
@@ -224,10 +228,14 @@ Result<FitSummary> FitEffects(const ForwardData& data, std::span<const Effect* c
   so.linear_solver_type = ceres::DENSE_QR;
   so.max_num_iterations = options.max_iterations;
   so.num_threads = options.threads > 0 ? options.threads : omp_get_max_threads();
-  // A fit that re-renders stops once a step changes the deviance by less than 1e-7 of itself (1e-3 at 1e4
+  // A fit that re-renders stops once a step changes the deviance by less than 1e-5 of itself (0.2 at 2e4
   // bins), far below any BIC difference that decides; the others are cheap enough to polish further.
-  so.function_tolerance = packing.renders ? 1e-7 : 1e-9;
-  so.parameter_tolerance = packing.renders ? 1e-6 : 1e-9;
+  so.function_tolerance = packing.renders ? 1e-5 : 1e-9;
+  so.parameter_tolerance = packing.renders ? 1e-4 : 1e-9;
+  // With parameter bounds Ceres follows each trust-region step by a projected line search, whose every
+  // point costs a residual and a Jacobian evaluation (three renders for two parameters); a fit that
+  // re-renders takes the plain step (one render) and lets the trust region shrink instead.
+  if (packing.renders) so.max_num_line_search_step_size_iterations = 0;
   so.logging_type = ceres::SILENT;
   ceres::Solver::Summary summary;
   ceres::Solve(so, &problem, &summary);

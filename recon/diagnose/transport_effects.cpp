@@ -90,7 +90,7 @@ class Interreflection final : public Effect {
 
  private:
   static constexpr int kMaxBounces = 6;
-  static constexpr std::int64_t kSamplesPerLaserPoint = 1 << 18;
+  static constexpr std::int64_t kSamplesPerLaserPoint = 1 << 16;
 
   // The 4th to 6th bounces of the nominal scene (unit scale like the renderer), traced on first use; their
   // share of the `three_bounce` transport is kept for the description.

@@ -31,7 +31,7 @@ Result<ConcealedCapture> MakeConcealedCapture(const ConcealedCase& c) {
   if (c.path_traced_bounces > 0) {
     sim::PathTracerOptions po;
     po.max_bounces = c.path_traced_bounces;
-    po.samples_per_laser_point = 1 << 20;
+    po.samples_per_laser_point = 1 << 18;
     po.seed = c.seed;
     UMBRA_RETURN_IF_ERROR(sim::PathTraceTransients(fine, po, &cap));
   } else {

@@ -227,9 +227,11 @@ TEST_P(ConcealedInterreflection, NamesInterreflectionsInABowl) {
 
 // Controls: a convex scene path-traced to six bounces (nothing bounces twice) and the bowl path-traced
 // to three (the effect could add light, the recording has none).
-TEST_P(ConcealedInterreflection, AcceptsNothingOnAConvexSceneOrThreeBounces) {
+TEST_P(ConcealedInterreflection, AcceptsNothingOnAConvexScene) {
   const DiagnosisSummary convex = DiagnoseWithVisibility(PathTraced("builtin:sphere", 6, GetParam()));
   EXPECT_TRUE(convex.verdict.empty()) << Verdict(convex);
+}
+TEST_P(ConcealedInterreflection, AcceptsNothingOnThreeBounces) {
   const DiagnosisSummary three = DiagnoseWithVisibility(PathTraced("builtin:bowl", 3, GetParam()));
   EXPECT_TRUE(three.verdict.empty()) << Verdict(three);
   EXPECT_LT(three.base_deviance / (three.measurements * three.bins), 1.2);
