@@ -54,9 +54,10 @@ Result<DiagnosisSummary> Diagnose(const Capture& capture, const Mesh& scene, con
       std::vector<const Effect*> trial = accepted;
       trial.push_back(all[i].get());
       std::vector<std::vector<double>> init = current.params;
-      // From the second round on, the effect starts where it was fitted in the round before (on fewer
-      // effects) instead of searching its starts again: near the optimum, a few steps (and renders) do.
-      if (round > 0) init.push_back(findings[i].values);
+      // From the second round on, a transport effect starts where it was fitted in the round before (on
+      // fewer effects) instead of searching its starts again: each start costs a render. (A sensor effect
+      // searches again: its starts are cheap, and its last fit may be a poor start on top of a new effect.)
+      if (round > 0 && all[i]->changes_transport()) init.push_back(findings[i].values);
       // The accepted transport effects stay where they were fitted during a trial (one render per trial
       // instead of one per step); the accepted set is refitted jointly below.
       std::vector<bool> held(trial.size(), false);
