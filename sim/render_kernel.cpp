@@ -217,14 +217,21 @@ namespace {
 
 constexpr int kAdjointChunk = 64;
 
+// Bins of the adjoint's first pass: most elements cover at most this many (kAdjointBins for the rest).
+constexpr int kNarrowBins = 4;
+
 // One measurement of LambertianAdjoint: the forward quantities of ShadeElement in double, then the reverse
 // pass by hand. Bin fractions are CDF differences F_q = C(x_{q+1}) - C(x_q) at edges x_q = fa + q, so
-// sum_q g_q F_q = g_{K-1} + sum_{q=1}^{K-1} C(x_q) (g_{q-1} - g_q), differentiated in the sorted path values.
-template <bool kConfocal, bool kVisibility>
-[[gnu::always_inline]] inline void AdjointMeasurement(const AdjointArrays& E, int begin, int count,
-                                                      const MeasurementPoint& mp, const double* gm, int bins,
-                                                      const float* vl, const float* vs, double* acc,
-                                                      int* slow) {
+// sum_q g_q F_q = g_{K-1} + sum_{q=1}^{K-1} C(x_q) (g_{q-1} - g_q), differentiated in the sorted path values,
+// over K = kBins bins from fa (edges at or beyond the last path value have C = 1 and telescope, so any K
+// that covers the element gives the same sums up to rounding). Loop index j is chunk element index[j]
+// when kIndexed (the second pass over the elements the first found wider than kNarrowBins), else j. Sets
+// wide[j] for valid pairs that cover more than kBins bins (or start before the padding); those add nothing.
+template <bool kConfocal, bool kVisibility, int kBins, bool kIndexed>
+[[gnu::always_inline]] inline void AdjointMeasurement(const AdjointArrays& E, int begin, const int* index,
+                                                      int count, const MeasurementPoint& mp, const double* gm,
+                                                      int bins, const float* vl, const float* vs, double* acc,
+                                                      int* wide_out) {
   const double lx = mp.l.x(), ly = mp.l.y(), lz = mp.l.z();
   const double sx = mp.s.x(), sy = mp.s.y(), sz = mp.s.z();
   const double nlx = mp.nl.x(), nly = mp.nl.y(), nlz = mp.nl.z();
@@ -256,7 +263,9 @@ template <bool kConfocal, bool kVisibility>
     }
   };
 #pragma omp simd simdlen(8)
-  for (int i = 0; i < count; ++i) {
+  for (int j = 0; j < count; ++j) {
+    int i = j;
+    if constexpr (kIndexed) i = index[j];
     const double dlx = cx[i] - lx, dly = cy[i] - ly, dlz = cz[i] - lz;
     const double q1 = dlx * dlx + dly * dly + dlz * dlz;
     const double cl = nlx * dlx + nly * dly + nlz * dlz;
@@ -301,17 +310,17 @@ template <bool kConfocal, bool kVisibility>
       s0 = c ? s1 : s0, s1 = c ? t : s1, i0 = c ? i1 : i0, i1 = c ? ti : i1;
     }
     const double fa = std::floor(std::max(s0, -4.0));
-    const long wide = long{s2 > fa + kAdjointBins} | long{s0 < -double(kAdjointPad)} | long{fa > fbins};
+    const long wide = long{s2 > fa + kBins} | long{s0 < -double(kAdjointPad)} | long{fa > fbins};
     const double span = s2 - s0, d1 = s1 - s0, d2 = s2 - s1;
     const double k1 = d1 > 0.0 ? 1.0 / (span * d1) : 0.0;
     const double k2 = d2 > 0.0 ? 1.0 / (span * d2) : 0.0;
     const int b0 = static_cast<int>(std::min(std::max(fa, -double(kAdjointPad)), fbins));
-    double gq[kAdjointBins];
+    double gq[kBins];
 #pragma GCC unroll 8
-    for (int q = 0; q < kAdjointBins; ++q) gq[q] = g[b0 + q];
-    double S = gq[kAdjointBins - 1], dA = 0.0, dB = 0.0, dC = 0.0;
+    for (int q = 0; q < kBins; ++q) gq[q] = g[b0 + q];
+    double S = gq[kBins - 1], dA = 0.0, dB = 0.0, dC = 0.0;
 #pragma GCC unroll 8
-    for (int q = 1; q < kAdjointBins; ++q) {
+    for (int q = 1; q < kBins; ++q) {
       const double x = fa + q;
       const double dg = gq[q - 1] - gq[q];
       const double tr = x - s0, Cr = tr * tr * k1;
@@ -351,8 +360,27 @@ template <bool kConfocal, bool kVisibility>
     A[14 * kAdjointChunk] += ok ? dp2 * L2.ux : 0.0;
     A[15 * kAdjointChunk] += ok ? dp2 * L2.uy : 0.0;
     A[16 * kAdjointChunk] += ok ? dp2 * L2.uz : 0.0;
-    slow[i] = static_cast<int>(valid & wide);
+    wide_out[j] = static_cast<int>(valid & wide);
   }
+}
+
+// AdjointMeasurement for the measurement's kind (confocal or not, with visibility or not).
+template <int kBins, bool kIndexed>
+[[gnu::always_inline]] inline void AdjointPass(const AdjointArrays& E, int begin, const int* index, int count,
+                                               const MeasurementPoint& mp, const double* gm, int bins,
+                                               const float* vl, const float* vs, double* acc, int* wide_out) {
+  if (mp.confocal && vl)
+    AdjointMeasurement<true, true, kBins, kIndexed>(E, begin, index, count, mp, gm, bins, vl, vs, acc,
+                                                    wide_out);
+  else if (mp.confocal)
+    AdjointMeasurement<true, false, kBins, kIndexed>(E, begin, index, count, mp, gm, bins, vl, vs, acc,
+                                                     wide_out);
+  else if (vl)
+    AdjointMeasurement<false, true, kBins, kIndexed>(E, begin, index, count, mp, gm, bins, vl, vs, acc,
+                                                     wide_out);
+  else
+    AdjointMeasurement<false, false, kBins, kIndexed>(E, begin, index, count, mp, gm, bins, vl, vs, acc,
+                                                      wide_out);
 }
 
 }  // namespace
@@ -363,22 +391,21 @@ namespace {
     const double* g, int bins, const float* laser_visibility, const float* sensor_visibility, int ne,
     double* acc, std::vector<std::pair<int, int>>* fallback) {
   const int stride = AdjointRowStride(bins);
-  alignas(64) int slow[kAdjointChunk];
+  alignas(64) int wider[kAdjointChunk], slow[kAdjointChunk], list[kAdjointChunk];
   for (int m = 0; m < measurements; ++m) {
     const MeasurementPoint& mp = points[m];
     const double* gm = g + static_cast<size_t>(m) * stride;
     const float* vl = laser_visibility ? laser_visibility + static_cast<size_t>(mp.laser) * ne : nullptr;
     const float* vs = sensor_visibility ? sensor_visibility + static_cast<size_t>(mp.sensor) * ne : nullptr;
-    if (mp.confocal && vl)
-      AdjointMeasurement<true, true>(elements, begin, count, mp, gm, bins, vl, vs, acc, slow);
-    else if (mp.confocal)
-      AdjointMeasurement<true, false>(elements, begin, count, mp, gm, bins, vl, vs, acc, slow);
-    else if (vl)
-      AdjointMeasurement<false, true>(elements, begin, count, mp, gm, bins, vl, vs, acc, slow);
-    else
-      AdjointMeasurement<false, false>(elements, begin, count, mp, gm, bins, vl, vs, acc, slow);
+    // Every element over kNarrowBins, then the ones wider than that over kAdjointBins.
+    AdjointPass<kNarrowBins, false>(elements, begin, list, count, mp, gm, bins, vl, vs, acc, wider);
+    int n = 0;
     for (int i = 0; i < count; ++i)
-      if (slow[i]) fallback->emplace_back(begin + i, m);
+      if (wider[i]) list[n++] = i;
+    if (n == 0) continue;
+    AdjointPass<kAdjointBins, true>(elements, begin, list, n, mp, gm, bins, vl, vs, acc, slow);
+    for (int j = 0; j < n; ++j)
+      if (slow[j]) fallback->emplace_back(begin + list[j], m);
   }
 }
 

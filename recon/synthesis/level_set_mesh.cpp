@@ -36,6 +36,54 @@ Eigen::Vector3d EdgeRoot(const BlobField& field, const Eigen::Vector3d& a, int a
   return x;
 }
 
+// f at the nodes lo + h (ix, iy, iz) of an n.x() x n.y() x n.z() grid (Volume::index order), blob by blob:
+// each blob adds w exp(-r^2 / 2 sigma^2) to the nodes within its cut-off (the terms BlobField::Value sums),
+// the Gaussian factored per axis, instead of searching the blobs near every node. Threads own planes of x
+// and every node sums its blobs in blob order, so the values do not depend on the thread count.
+std::vector<double> SampleField(const BlobField& field, const Eigen::Vector3d& lo, double h,
+                                const Eigen::Vector3i& n) {
+  // Per blob and axis: the first node within the cut-off, and the offsets^2 and Gaussian factors from there.
+  struct Axis {
+    int first = 0, count = 0;
+    std::vector<double> d2, g;
+  };
+  const std::vector<Blob>& blobs = field.blobs();
+  std::vector<std::array<Axis, 3>> axes(blobs.size());
+  for (size_t b = 0; b < blobs.size(); ++b) {
+    const double reach = BlobField::kCutoffSigmas * blobs[b].sigma;
+    for (int a = 0; a < 3; ++a) {
+      const double c = blobs[b].centre[a];
+      Axis& ax = axes[b][a];
+      ax.first = std::max(0, static_cast<int>(std::floor((c - reach - lo[a]) / h)));
+      const int last = std::min(n[a] - 1, static_cast<int>(std::ceil((c + reach - lo[a]) / h)));
+      ax.count = std::max(0, last - ax.first + 1);
+      for (int i = 0; i < ax.count; ++i) {
+        const double d = lo[a] + h * (ax.first + i) - c;
+        ax.d2.push_back(d * d);
+        ax.g.push_back(std::exp(-0.5 * d * d / (blobs[b].sigma * blobs[b].sigma)));
+      }
+    }
+  }
+  std::vector<double> values(static_cast<size_t>(n.x()) * n.y() * n.z(), 0.0);
+#pragma omp parallel for schedule(static)
+  for (int ix = 0; ix < n.x(); ++ix)
+    for (size_t b = 0; b < blobs.size(); ++b) {
+      const Axis &X = axes[b][0], &Y = axes[b][1], &Z = axes[b][2];
+      const int i = ix - X.first;
+      if (i < 0 || i >= X.count) continue;
+      const double r2max =
+          BlobField::kCutoffSigmas * BlobField::kCutoffSigmas * blobs[b].sigma * blobs[b].sigma;
+      const double wx = blobs[b].weight * X.g[i];
+      for (int j = 0; j < Y.count; ++j) {
+        const double dxy = X.d2[i] + Y.d2[j], wxy = wx * Y.g[j];
+        double* row = values.data() + (static_cast<size_t>(ix) * n.y() + Y.first + j) * n.z() + Z.first;
+#pragma omp simd
+        for (int k = 0; k < Z.count; ++k) row[k] += dxy + Z.d2[k] <= r2max ? wxy * Z.g[k] : 0.0;
+      }
+    }
+  return values;
+}
+
 }  // namespace
 
 Status LevelSetMeshOptions::Validate() const {
@@ -60,12 +108,7 @@ LevelSetMesh MeshLevelSet(const BlobField& field, const LevelSetMeshOptions& opt
   v = Volume::Zeros(Bounds{lo.x() - 0.5 * h, lo.x() + (nx - 0.5) * h, lo.y() - 0.5 * h,
                            lo.y() + (ny - 0.5) * h, lo.z() - 0.5 * h, lo.z() + (nz - 0.5) * h},
                     nx, ny, nz);
-  std::vector<double> values(v.values.size());
-#pragma omp parallel for schedule(static)
-  for (int ix = 0; ix < nx; ++ix)
-    for (int iy = 0; iy < ny; ++iy)
-      for (int iz = 0; iz < nz; ++iz)
-        values[v.index(ix, iy, iz)] = field.Value(lo + h * Eigen::Vector3d(ix, iy, iz));
+  const std::vector<double> values = SampleField(field, lo, h, Eigen::Vector3i(nx, ny, nz));
   for (size_t i = 0; i < values.size(); ++i) v.values[i] = static_cast<float>(values[i]);
 
   const double level = field.level();

@@ -74,6 +74,22 @@ TEST(LevelSetMesh, VerticesLieOnTheLevelSetAndNormalsPointOut) {
   for (int f = 0; f < front.mesh.num_faces(); ++f) EXPECT_LT(front.mesh.face_normal(f).z(), 0.7);
 }
 
+// The grid the mesher samples (blob by blob, the Gaussian factored per axis) holds f at every node, blobs
+// of different widths and nodes beyond some blobs' cut-off included.
+TEST(LevelSetMesh, GridSamplesAreTheFieldAtTheNodes) {
+  const BlobField field = FourBlobs();
+  LevelSetMeshOptions o;
+  o.spacing = 0.0073;  // no node at exactly the 5-sigma cut-off of a blob (where a term appears)
+  const Volume& v = MeshLevelSet(field, o).samples;
+  ASSERT_GT(v.values.size(), 1000u);
+  for (int ix = 0; ix < v.nx; ++ix)
+    for (int iy = 0; iy < v.ny; ++iy)
+      for (int iz = 0; iz < v.nz; ++iz) {
+        const double f = field.Value(Eigen::Vector3d(v.x[ix], v.y[iy], v.z[iz]));
+        ASSERT_NEAR(v.at(ix, iy, iz), f, 1e-6 * (1 + f)) << ix << " " << iy << " " << iz;
+      }
+}
+
 // A confocal 8x8 capture of a tilted plate (the "measurement") with a Gaussian IRF and a background.
 Capture PlateCapture(bool with_background) {
   sim::SceneOptions so;
