@@ -44,7 +44,7 @@ if [ "${SYNTHESIS:-0}" = 1 ]; then
     dir="$OUT/${name}_synthesis"
     /usr/bin/time -f "$name synthesis: %U s user + %S s sys CPU, %e s wall" \
       "$UMBRA" reconstruct --method synthesis --in "$input" --out "$dir" --quiet --force "$@" > /dev/null
-    for f in mip depth streaks; do cp "$dir/$f.png" "$IMAGES/${name}_synthesis_$f.png"; done
+    for f in mip depth; do cp "$dir/$f.png" "$IMAGES/${name}_synthesis_$f.png"; done
   }
   # The paper's preparation: 4 ps summed to 16 ps, the first 600 native bins (0.72 m of path) gated.
   timed exit_sign "$DATA/lct/data_exit_sign.mat" --downsample 4 --gate 0.72
