@@ -28,16 +28,16 @@ std::vector<double> BlobResidualScore(const SynthesisObjective& objective, const
 }
 
 Result<BlobSplitReport> SplitWhereResidualIsLarge(SynthesisObjective* objective,
-                                                  const std::vector<float>& predicted,
                                                   const BlobSplitOptions& options, BlobField* field) {
   BlobSplitReport report;
-  const std::vector<double> score = BlobResidualScore(*objective, *field, predicted);
+  double value = 0;
+  ObjectiveEvaluation current;
+  UMBRA_RETURN_IF_ERROR(objective->Evaluate(*field, &value, nullptr, &current));
+  ++report.renders;
+  const std::vector<double> score = BlobResidualScore(*objective, *field, current.predicted);
   std::vector<int> order(field->num_blobs());
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return score[a] > score[b]; });
-  double value = 0;
-  UMBRA_RETURN_IF_ERROR(objective->Evaluate(*field, &value, nullptr));
-  ++report.renders;
   std::vector<Blob> blobs = field->blobs();
   for (int i : order) {
     if (score[i] < options.min_z || report.renders + 4 > options.max_renders ||

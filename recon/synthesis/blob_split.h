@@ -31,10 +31,9 @@ struct BlobSplitReport {
 std::vector<double> BlobResidualScore(const SynthesisObjective& objective, const BlobField& field,
                                       const std::vector<float>& predicted);
 
-// Tries the split of the blobs with the largest score (above min_z, largest first) and keeps those
-// that lower the objective.
+// Renders `field` once, then tries the split of the blobs with the largest score under that rendering
+// (above min_z, largest first) and keeps those that lower the objective.
 Result<BlobSplitReport> SplitWhereResidualIsLarge(SynthesisObjective* objective,
-                                                  const std::vector<float>& predicted,
                                                   const BlobSplitOptions& options, BlobField* field);
 
 }  // namespace umbra::recon::synthesis

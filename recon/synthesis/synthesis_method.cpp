@@ -627,13 +627,11 @@ Result<Volume> SynthesisMethod::Reconstruct(const Capture& capture, const ReconO
                                 .status());
       rep.blobs_grown = field_.num_blobs() - before;
       if (options_.split_renders > 0) {
-        ObjectiveEvaluation grown;
-        UMBRA_RETURN_IF_ERROR(objective->Evaluate(field_, &value, nullptr, &grown));
         BlobSplitOptions split;
         split.max_renders = options_.split_renders;
         split.max_blobs = options_.max_blobs;
         UMBRA_ASSIGN_OR_RETURN(const BlobSplitReport sr,
-                               SplitWhereResidualIsLarge(objective.get(), grown.predicted, split, &field_));
+                               SplitWhereResidualIsLarge(objective.get(), split, &field_));
         rep.blobs_split = sr.split;
       }
     }

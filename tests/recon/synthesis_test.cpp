@@ -554,7 +554,7 @@ TEST(BlobSplit, SplitsABlobOverTwoLobes) {
   ObjectiveEvaluation ev;
   ASSERT_TRUE((*obj)->Evaluate(field, &before, nullptr, &ev).ok());
   EXPECT_GT(BlobResidualScore(**obj, field, ev.predicted)[0], BlobSplitOptions{}.min_z);
-  auto r = SplitWhereResidualIsLarge(obj->get(), ev.predicted, BlobSplitOptions{}, &field);
+  auto r = SplitWhereResidualIsLarge(obj->get(), BlobSplitOptions{}, &field);
   ASSERT_TRUE(r.ok()) << r.status().ToString();
   EXPECT_EQ(r->split, 1);
   ASSERT_EQ(field.num_blobs(), 2);
