@@ -6,7 +6,7 @@
 // the model lacks); --albedo scales the scene's albedo.
 //   synthesis_bench [--scene builtin:plate|builtin:sphere|builtin:mannequin|PLY] [--depth M] [--size M]
 //                   [--tilt DEG] [--nonconfocal] [--photons N | --rel-noise R] [--seed S] [--threads N]
-//                   [--levels L] [--iterations N] [--sigma0 M] [--eta E] [--grow-passes N] [--true-area]
+//                   [--levels L] [--final-refits N] [--iterations N] [--sigma0 M] [--eta E] [--grow-passes N] [--true-area]
 //                   [--split-renders N] [--per-blob-albedo] [--init lct|fbp|first-return]
 //                   [--score-grid N]  (also score both on an N x N raster: lct resampled, the fitted mesh)
 //                   [--l2] [--grid N] [--bins N]
@@ -137,6 +137,8 @@ int main(int argc, char** argv) {
       threads = std::atoi(next());
     else if (a == "--levels")
       so.levels = std::atoi(next());
+    else if (a == "--final-refits")
+      so.final_refits = std::atoi(next());
     else if (a == "--iterations")
       so.iterations_per_level = std::atoi(next());
     else if (a == "--true-area")
@@ -271,6 +273,11 @@ int main(int argc, char** argv) {
       j["blobs"].get<int>(), j["triangles"].get<int>(), j["iterations"].get<int>(), j["renders"].get<int>(),
       j["gradients"].get<int>(), j["renders_per_s"].get<double>(), j["contributions_per_s"].get<double>(),
       j["residual"].get<double>());
+  // eta is the noise floor of the residual (bins with counts / D0): residual / eta near 1 is a fit that
+  // leaves only noise.
+  const double eta = j["parameters"]["eta"].get<double>();
+  std::printf("  sigma0 %.4f m  eta %.3g  residual / eta %.2f\n", j["parameters"]["sigma0_m"].get<double>(),
+              eta, j["residual"].get<double>() / eta);
   if (so.per_blob_albedo) {
     std::vector<double> a;
     for (const auto& b : m.field().blobs()) a.push_back(b.albedo);
@@ -284,11 +291,11 @@ int main(int argc, char** argv) {
   std::printf("\n");
   for (const auto& l : j["levels"])
     std::printf(
-        "  level %d: downsample %d, spacing %.4f m, blobs %d (-%d +%d, rim +%d, split %d), %d iterations, "
+        "  level %d%s: downsample %d, spacing %.4f m, blobs %d (-%d +%d, rim +%d, split %d), %d iterations, "
         "cost %.4f -> "
         "%.4f, "
         "%.2f s\n",
-        l["level"].get<int>(), l["time_downsample"].get<int>(), l["mesh_spacing_m"].get<double>(),
+        l["level"].get<int>(), l["refit"].get<bool>() ? " (refit)" : "", l["time_downsample"].get<int>(), l["mesh_spacing_m"].get<double>(),
         l["blobs"].get<int>(), l["pruned"].get<int>(), l["added"].get<int>(), l["grown"].get<int>(),
         l["split"].get<int>(), l["iterations"].get<int>(), l["cost_initial"].get<double>(),
         l["cost_final"].get<double>(), l["seconds"].get<double>());

@@ -126,10 +126,12 @@ struct LevelReport {
   int level = 0, time_downsample = 1, blobs_in = 0, blobs_pruned = 0, blobs_added = 0, blobs_grown = 0;
   int blobs_split = 0;
   int iterations = 0;
+  bool refit = false;  // the last level fitted again after its moves
   double mesh_spacing_m = 0, cost_initial = 0, cost_final = 0, seconds = 0;
   std::string termination;
   nlohmann::json ToJson() const {
     return {{"level", level},
+            {"refit", refit},
             {"time_downsample", time_downsample},
             {"mesh_spacing_m", mesh_spacing_m},
             {"blobs", blobs_in},
@@ -312,9 +314,10 @@ Result<int> PruneUnsupportedRim(SynthesisObjective* objective, double spacing, i
 // objective itself): the residual seen through a baseline misses weak rim light (a sphere's flanks, at 60
 // degrees to the wall, reflect a quarter of a facing patch's light), and seeds exist only where the baseline
 // had surface. Each empty site of the seed lattice next to a rim blob (fewer than 8 neighbours) is tried
-// with a copy of that blob moved there, at its depth and at the depth the line through the opposite
-// neighbour extrapolates (curved surfaces recede at the rim); the better is kept when it lowers the
-// objective. One render per trial, within `max_renders`. Returns the renders made.
+// with a copy of that blob moved there, at its depth, at the depth the line through the opposite neighbour
+// extrapolates and at the depth the parabola through the two opposite neighbours extrapolates (curved
+// surfaces recede at the rim, a sphere's ever faster); the best is kept when it lowers the objective. One
+// render per distinct depth, within `max_renders`. Returns the renders made.
 Result<int> GrowRim(SynthesisObjective* objective, double spacing, int max_passes, int max_renders,
                     BlobField* field) {
   int renders = 0;
@@ -331,7 +334,7 @@ Result<int> GrowRim(SynthesisObjective* objective, double spacing, int max_passe
       return false;
     };
     std::vector<Blob> sites;  // rim blobs' copies at the empty sites next to them
-    std::vector<double> extrapolated_z;
+    std::vector<std::vector<double>> depths;  // the depths tried per site
     for (size_t i = 0; i < before; ++i) {
       int neighbours = 0;
       for (size_t j = 0; j < before; ++j)
@@ -346,19 +349,30 @@ Result<int> GrowRim(SynthesisObjective* objective, double spacing, int max_passe
           bool taken = occupied(site.centre);
           for (const Blob& o : sites) taken = taken || lateral(o.centre, site.centre) < 0.75 * spacing;
           if (taken) continue;
-          double z = site.centre.z();
-          for (size_t j = 0; j < before; ++j)
-            if (lateral(blobs[j].centre, blobs[i].centre - step) < 0.25 * spacing)
-              z = 2 * blobs[i].centre.z() - blobs[j].centre.z();
+          // The depths of the blobs one and two steps back along the line (NaN where there is none).
+          double back[2] = {NAN, NAN};
+          for (int k = 0; k < 2; ++k)
+            for (size_t j = 0; j < before; ++j)
+              if (lateral(blobs[j].centre, blobs[i].centre - (k + 1) * step) < 0.25 * spacing)
+                back[k] = blobs[j].centre.z();
+          const double z0 = site.centre.z();
+          std::vector<double> tried = {z0};
+          auto add = [&](double z) {  // unless within a tenth of the spacing of one already tried
+            bool near = !std::isfinite(z);
+            for (double t : tried) near = near || std::abs(z - t) < 0.1 * spacing;
+            if (!near) tried.push_back(z);
+          };
+          add(2 * z0 - back[0]);                // the line through the blob and its neighbour
+          add(3 * z0 - 3 * back[0] + back[1]);  // the parabola through three: a receding curved rim
           sites.push_back(site);
-          extrapolated_z.push_back(z);
+          depths.push_back(tried);
         }
     }
-    for (size_t k = 0; k < sites.size() && renders + 2 <= max_renders; ++k) {
+    for (size_t k = 0; k < sites.size() && renders + static_cast<int>(depths[k].size()) <= max_renders; ++k) {
       if (occupied(sites[k].centre)) continue;
       double best = value;
       Blob chosen;
-      for (const double z : {sites[k].centre.z(), extrapolated_z[k]}) {
+      for (const double z : depths[k]) {
         Blob trial_blob = sites[k];
         trial_blob.centre.z() = z;
         std::vector<Blob> trial = blobs;
@@ -367,7 +381,6 @@ Result<int> GrowRim(SynthesisObjective* objective, double spacing, int max_passe
         UMBRA_RETURN_IF_ERROR(objective->Evaluate(BlobField(trial, field->sigma0()), &v, nullptr));
         ++renders;
         if (v < best) best = v, chosen = trial_blob;
-        if (extrapolated_z[k] == sites[k].centre.z()) break;
       }
       if (best < value) blobs.push_back(chosen), value = best;
     }
@@ -413,6 +426,7 @@ Status SynthesisOptions::Validate() const {
   if (levels < 1 || levels > 4) return InvalidArgumentError("synthesis: levels must be in 1..4");
   if (iterations_per_level < 0) return InvalidArgumentError("synthesis: iterations must be >= 0");
   if (split_renders < 0) return InvalidArgumentError("synthesis: split renders must be >= 0");
+  if (final_refits < 0) return InvalidArgumentError("synthesis: final refits must be >= 0");
   if (rim_growth_passes < 0) return InvalidArgumentError("synthesis: rim growth passes must be >= 0");
   if (max_blobs < 1) return InvalidArgumentError("synthesis: max_blobs must be >= 1");
   return Status::Ok();
@@ -547,13 +561,18 @@ Result<Volume> SynthesisMethod::Reconstruct(const Capture& capture, const ReconO
   long renders = 0, gradients = 0, iterations = 0;
   std::vector<LevelReport> reports;
   ProgressCounter fit_progress(options.progress, "fit",
-                               static_cast<long>(options_.levels) * options_.iterations_per_level);
+                               static_cast<long>(options_.levels + options_.final_refits) * options_.iterations_per_level);
   FitProgress fit_callback(&fit_progress);
   std::unique_ptr<SynthesisObjective> objective;
   ObjectiveEvaluation final_eval;
-  for (int level = 0; level < options_.levels; ++level) {
+  // Fits: one per level, then the last level again after each round of moves that changed the field, at
+  // most final_refits times (the moves at the finest level need a refit to be judged against the others).
+  const int last_level = options_.levels - 1;
+  for (int fit = 0; fit <= last_level + options_.final_refits; ++fit) {
+    const int level = std::min(fit, last_level);
     LevelReport rep;
     rep.level = level;
+    rep.refit = fit > level;
     int ds = 1 << (2 * (options_.levels - 1 - level));
     while (ds > 1 && capture.time.bins / (ds * options.downsample) < 32) ds /= 2;
     ds *= options.downsample;
@@ -600,8 +619,9 @@ Result<Volume> SynthesisMethod::Reconstruct(const Capture& capture, const ReconO
     rep.termination = ss.message;
     iterations += rep.iterations;
 
-    // Prune and add (not after the last level: the result is the optimum just found).
-    if (level + 1 < options_.levels) {
+    // Prune, add, grow and split, except after the last fit (the result is the optimum just found).
+    bool changed = false;
+    if (fit < last_level + options_.final_refits) {
       double value = 0;
       ObjectiveEvaluation ev;
       UMBRA_RETURN_IF_ERROR(objective->Evaluate(field_, &value, nullptr, &ev));
@@ -634,6 +654,7 @@ Result<Volume> SynthesisMethod::Reconstruct(const Capture& capture, const ReconO
                                SplitWhereResidualIsLarge(objective.get(), split, &field_));
         rep.blobs_split = sr.split;
       }
+      changed = rep.blobs_pruned + rep.blobs_added + rep.blobs_grown + rep.blobs_split > 0;
     }
     const ObjectiveCounters& c = objective->counters();
     render_s += c.render_s, gradient_s += c.gradient_s, meshing_s += c.meshing_s, loss_s += c.loss_s;
@@ -641,6 +662,7 @@ Result<Volume> SynthesisMethod::Reconstruct(const Capture& capture, const ReconO
     rep.seconds = timer.Total() - t_level;
     solver_s += rep.seconds - c.render_s - c.gradient_s - c.meshing_s - c.loss_s;
     reports.push_back(rep);
+    if (level == last_level && !changed) break;  // nothing moved: refitting would find the same optimum
   }
   timer.Lap();
   // Rim blobs the data do not support (two passes: the outer rim, then the one it uncovers), within the
@@ -683,6 +705,7 @@ Result<Volume> SynthesisMethod::Reconstruct(const Capture& capture, const ReconO
   summary->parameters = par.ToJson();
   summary->parameters["loss"] = SynthesisLossName(options_.loss);
   summary->parameters["levels"] = options_.levels;
+  summary->parameters["final_refits"] = options_.final_refits;
   summary->parameters["iterations_per_level"] = options_.iterations_per_level;
   summary->parameters["initialisation"] = seeded_from;
   nlohmann::json levels = nlohmann::json::array();

@@ -36,10 +36,15 @@ struct SynthesisOptions {
   Material material;             // BRDF the fitted surface is rendered with (SynthesisObjectiveOptions)
   bool per_blob_albedo = false;  // fit an albedo per blob (SynthesisObjectiveOptions)
   int levels = 2;                // coarse-to-fine levels (the last at full time resolution)
-  // L-BFGS iterations per level at most; a level stops earlier once three iterations in a row gained less
-  // than one unit of deviance each.
-  int iterations_per_level = 100;
+  // L-BFGS iterations per level at most, a safety bound: a level stops once three iterations in a row
+  // gained less than one unit of deviance each (or by Ceres' tolerances). A cap of 100 stopped the
+  // spheres' last level with thousands of units still to gain (docs/synthesis.md, Quality).
+  int iterations_per_level = 500;
   int max_blobs = 400;
+  // After the last level: its moves (prune, add, grow the rim, split) and a refit of the same level, at
+  // most this many times, while the moves change the field. The rim growth is judged by one render per
+  // trial blob; only a refit tells whether the next ring out is supported (a sphere's receding flanks).
+  int final_refits = 1;
   int rim_growth_passes = 1;     // passes of blob additions beyond the rim between levels (0: none)
   int split_renders = 30;        // renders for the residual-driven splits between levels (0: none)
   double init_threshold = 0.25;  // depth-map threshold (fraction of the baseline's peak) for the seeds
