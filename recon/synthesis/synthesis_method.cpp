@@ -597,7 +597,10 @@ Result<Volume> SynthesisMethod::Reconstruct(const Capture& capture, const ReconO
     ceres::GradientProblemSolver::Options so;
     so.line_search_direction_type = ceres::LBFGS;
     so.max_num_iterations = options_.iterations_per_level;
-    so.function_tolerance = 1e-5;
+    // The stop is StopWhenInsignificant's (below): Ceres' relative function tolerance fires on one stalled
+    // iteration (|dJ|/J < 1e-5 is a fraction of one unit of deviance on these captures) while the next
+    // ones still gain thousands of units; it stopped the spheres' levels early.
+    so.function_tolerance = 0;
     so.gradient_tolerance = 1e-9;
     so.parameter_tolerance = 1e-7;
     so.logging_type = ceres::SILENT;
