@@ -382,6 +382,14 @@ TEST(SynthesisMethod, SphereConfocal) {
   EXPECT_GE(c.synthesis.coverage, 0.9) << c.synthesis.ToJson().dump();
   EXPECT_GE(c.synthesis.coverage, c.baseline.coverage);
   EXPECT_LE(c.synthesis.median_abs_depth_error_m, 0.01 * 0.42) << c.synthesis.ToJson().dump();
+  // Every level ends by the significance rule or a stalled line search, never by Ceres' relative function
+  // tolerance (which stopped this sphere's last level after one stalled iteration, thousands of deviance
+  // units short), nor at the safety cap.
+  for (const auto& level : c.report["levels"]) {
+    const std::string t = level["termination"].get<std::string>();
+    EXPECT_EQ(t.find("Function tolerance"), std::string::npos) << t;
+    EXPECT_LT(level["iterations"].get<int>(), SynthesisOptions{}.iterations_per_level) << t;
+  }
 }
 
 TEST(SynthesisMethod, MannequinConfocal) {
