@@ -6,7 +6,8 @@
 // the model lacks); --albedo scales the scene's albedo.
 //   synthesis_bench [--scene builtin:plate|builtin:sphere|builtin:mannequin|PLY] [--depth M] [--size M]
 //                   [--tilt DEG] [--nonconfocal] [--photons N | --rel-noise R] [--seed S] [--threads N]
-//                   [--levels L] [--final-refits N] [--iterations N] [--sigma0 M] [--eta E] [--grow-passes N] [--true-area]
+//                   [--levels L] [--final-refits N] [--iterations N] [--sigma0 M] [--eta E] [--grow-passes N]
+//                   [--true-area]
 //                   [--split-renders N] [--per-blob-albedo] [--init lct|fbp|first-return]
 //                   [--score-grid N]  (also score both on an N x N raster: lct resampled, the fitted mesh)
 //                   [--l2] [--grid N] [--bins N]
@@ -295,9 +296,10 @@ int main(int argc, char** argv) {
         "cost %.4f -> "
         "%.4f, "
         "%.2f s (%s)\n",
-        l["level"].get<int>(), l["refit"].get<bool>() ? " (refit)" : "", l["time_downsample"].get<int>(), l["mesh_spacing_m"].get<double>(),
-        l["blobs"].get<int>(), l["pruned"].get<int>(), l["added"].get<int>(), l["grown"].get<int>(),
-        l["split"].get<int>(), l["iterations"].get<int>(), l["cost_initial"].get<double>(),
-        l["cost_final"].get<double>(), l["seconds"].get<double>(), l["termination"].get<std::string>().c_str());
+        l["level"].get<int>(), l["refit"].get<bool>() ? " (refit)" : "", l["time_downsample"].get<int>(),
+        l["mesh_spacing_m"].get<double>(), l["blobs"].get<int>(), l["pruned"].get<int>(),
+        l["added"].get<int>(), l["grown"].get<int>(), l["split"].get<int>(), l["iterations"].get<int>(),
+        l["cost_initial"].get<double>(), l["cost_final"].get<double>(), l["seconds"].get<double>(),
+        l["termination"].get<std::string>().c_str());
   return 0;
 }

@@ -333,7 +333,7 @@ Result<int> GrowRim(SynthesisObjective* objective, double spacing, int max_passe
         if (lateral(b.centre, p) < 0.75 * spacing) return true;
       return false;
     };
-    std::vector<Blob> sites;  // rim blobs' copies at the empty sites next to them
+    std::vector<Blob> sites;                  // rim blobs' copies at the empty sites next to them
     std::vector<std::vector<double>> depths;  // the depths tried per site
     for (size_t i = 0; i < before; ++i) {
       int neighbours = 0;
@@ -560,8 +560,9 @@ Result<Volume> SynthesisMethod::Reconstruct(const Capture& capture, const ReconO
   double render_s = 0, gradient_s = 0, meshing_s = 0, loss_s = 0, solver_s = 0, contributions = 0;
   long renders = 0, gradients = 0, iterations = 0;
   std::vector<LevelReport> reports;
-  ProgressCounter fit_progress(options.progress, "fit",
-                               static_cast<long>(options_.levels + options_.final_refits) * options_.iterations_per_level);
+  ProgressCounter fit_progress(
+      options.progress, "fit",
+      static_cast<long>(options_.levels + options_.final_refits) * options_.iterations_per_level);
   FitProgress fit_callback(&fit_progress);
   std::unique_ptr<SynthesisObjective> objective;
   ObjectiveEvaluation final_eval;
