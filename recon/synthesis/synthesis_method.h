@@ -7,7 +7,8 @@
 //      one unit of deviance (or the iteration cap), then prunes blobs too weak to reach the level, adds
 //      blobs where the residual shows light the model lacks (at the depth of the residual's peak) and
 //      grows the rim: blobs on empty lattice sites next to rim blobs, kept where they lower the objective.
-//      After the last level, rim blobs the data do not support (removing one does not raise the objective)
+//      After the last level the same moves, and the last level fitted again if they changed the field
+//      (final_refits). Then rim blobs the data do not support (removing one does not raise the objective)
 //      are removed.
 //   3. Output: volume.h5 is the wall-facing band of the final level set (along each column, at every front
 //      crossing, 0.5 + 0.5 cos toward the wall times a Gaussian of the distance along z to the crossing, so
