@@ -13,9 +13,11 @@ umbra_add_library(recon
     preprocess.cpp
     surface.cpp
     time_profile.cpp
+    diagnose/albedo.cpp
     diagnose/diagnose.cpp
     diagnose/effect_fit.cpp
     diagnose/forward_model.cpp
+    diagnose/geometry_similarity.cpp
     diagnose/locate.cpp
     diagnose/reduce_capture.cpp
     diagnose/report_files.cpp

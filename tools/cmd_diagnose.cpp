@@ -35,6 +35,11 @@ class DiagnoseCommand : public Command {
     sub.add_option("--min-deviance-share", options_.min_deviance_share,
                    "... and removes at least this share of the deviance (0.005)");
     sub.add_option("--max-effects", options_.max_effects, "at most this many accepted effects (3)");
+    sub.add_option("--albedo-degree", options_.albedo_degree,
+                   "degree of the base model's albedo polynomial over the wall (2; 0: none)");
+    sub.add_option("--effects", options_.effects,
+                   "the effects tried, name or name/variant, comma-separated (all)")
+        ->delimiter(',');
     sub.add_option("--point-step", reduce_.point_step, "diagnose every k-th point of a confocal grid (1)");
     sub.add_option("--downsample", reduce_.time_downsample, "sum this many time bins first (1)");
     sub.add_option("--first-bin", reduce_.first_bin,
@@ -64,6 +69,8 @@ class DiagnoseCommand : public Command {
                                    {"point_step", reduce_.point_step},
                                    {"downsample", reduce_.time_downsample},
                                    {"first_bin", reduce_.first_bin},
+                                   {"albedo_degree", options_.albedo_degree},
+                                   {"effects", options_.effects},
                                    {"view", PictureViewName(view_)}};
     UMBRA_RETURN_IF_ERROR(recon::diagnose::WriteDiagnosis(out_, capture, *summary, inputs, view_));
     nlohmann::json brief = {{"out", out_},

@@ -4,9 +4,44 @@
 #include <chrono>
 #include <cmath>
 
+#include "recon/diagnose/albedo.h"
 #include "recon/diagnose/locate.h"
 
 namespace umbra::recon::diagnose {
+namespace {
+
+// Every effect in the order they are tried.
+std::vector<std::unique_ptr<Effect>> AllEffects() {
+  std::vector<std::unique_ptr<Effect>> all = MakeSensorEffects();
+  for (std::unique_ptr<Effect>& e : MakeTransportEffects()) all.push_back(std::move(e));
+  all.push_back(MakeGeometrySimilarity());
+  return all;
+}
+
+// Whether `e` is among `wanted` ("name" or "name/variant"; none: every effect is).
+bool Wanted(const Effect& e, const std::vector<std::string>& wanted) {
+  if (wanted.empty()) return true;
+  return std::any_of(wanted.begin(), wanted.end(), [&](const std::string& w) {
+    return w == e.name() || w == e.name() + "/" + e.variant();
+  });
+}
+
+// One round of the albedo nuisance on the model of `effects` at `fit`'s parameters, written into
+// data->base's gain; then the scale refitted, the effects held where they are.
+Status RefitAlbedo(ForwardData* data, AlbedoNuisance* albedo, std::span<const double> capture_gain,
+                   std::span<const Effect* const> effects, const FitOptions& options, FitSummary* fit) {
+  if (albedo->terms() == 0) return Status::Ok();
+  UMBRA_ASSIGN_OR_RETURN(const std::vector<double> transport, TransportWith(*data, effects, fit->params));
+  const SensorModel model = ApplyEffects(*data, effects, fit->params);
+  albedo->Update(*data, PredictAll(*data, model, fit->scale, transport),
+                 PredictAll(*data, model, 0.0, transport));
+  albedo->ApplyTo(capture_gain, &data->base);
+  UMBRA_ASSIGN_OR_RETURN(
+      *fit, FitEffects(*data, effects, fit->params, options, std::vector<bool>(effects.size(), true)));
+  return Status::Ok();
+}
+
+}  // namespace
 
 Status DiagnoseOptions::Validate() const {
   UMBRA_RETURN_IF_ERROR(accuracy.Validate());
@@ -15,6 +50,12 @@ Status DiagnoseOptions::Validate() const {
   if (!(min_deviance_share >= 0.0 && min_deviance_share < 1.0))
     return InvalidArgumentError("diagnose: min_deviance_share must be in [0, 1)");
   if (max_effects < 0) return InvalidArgumentError("diagnose: max_effects must be >= 0");
+  if (albedo_degree < 0 || albedo_degree > 4)
+    return InvalidArgumentError("diagnose: albedo_degree must be in [0, 4]");
+  const std::vector<std::unique_ptr<Effect>> all = AllEffects();
+  for (const std::string& w : effects)
+    if (std::none_of(all.begin(), all.end(), [&](const auto& e) { return Wanted(*e, {w}); }))
+      return InvalidArgumentError("diagnose: no effect named '" + w + "' (name or name/variant)");
   return Status::Ok();
 }
 
@@ -24,33 +65,45 @@ Result<DiagnosisSummary> Diagnose(const Capture& capture, const Mesh& scene, con
   UMBRA_RETURN_IF_ERROR(capture.Validate());
   DiagnosisSummary s;
   UMBRA_ASSIGN_OR_RETURN(s.data, PrepareForwardData(capture, scene, options.accuracy));
-  const ForwardData& data = s.data;
+  ForwardData& data = s.data;
   s.measurements = data.measurements;
   s.bins = data.time.bins;
   const double log_n = std::log(static_cast<double>(data.counts.size()));
+  AlbedoNuisance albedo(data.scene.geometry, data.measurements, options.albedo_degree);
+  const std::vector<double> capture_gain = data.base.gain;
+  if (capture.acquisition_order.size() == static_cast<size_t>(data.measurements))
+    data.context.scan_drift = albedo.ScanOrderBeyondAlbedo(data.context.scan_position);
 
-  // Base fit: the scale alone on the capture's sensor model.
-  UMBRA_ASSIGN_OR_RETURN(const FitSummary base, FitEffects(data, {}, {}, options.fit));
+  // Base fit: the scale on the capture's sensor model, with the albedo nuisance (two rounds).
+  UMBRA_ASSIGN_OR_RETURN(FitSummary base, FitEffects(data, {}, {}, options.fit));
+  for (int i = 0; i < 2; ++i)
+    UMBRA_RETURN_IF_ERROR(RefitAlbedo(&data, &albedo, capture_gain, {}, options.fit, &base));
   s.base_deviance = base.deviance;
   s.base_scale = base.scale;
   s.predicted_before = PredictAll(data, data.base, base.scale);
   s.location = LocateMismatch(data, s.predicted_before);
 
   // Forward selection by BIC.
-  std::vector<std::unique_ptr<Effect>> all = MakeSensorEffects();
-  for (std::unique_ptr<Effect>& e : MakeTransportEffects()) all.push_back(std::move(e));
+  const std::vector<std::unique_ptr<Effect>> all = AllEffects();
   std::vector<const Effect*> accepted;
   std::vector<int> accepted_index;  // into all / findings
   FitSummary current = base;
   std::vector<EffectFinding> findings(all.size());
-  std::vector<bool> taken(all.size(), false);
+  std::vector<bool> taken(all.size(), false);  // accepted, not asked for, or untestable
+  for (size_t i = 0; i < all.size(); ++i) {
+    taken[i] = !Wanted(*all[i], options.effects);
+    const std::string why = all[i]->Untestable(data.context);
+    if (taken[i] || why.empty()) continue;
+    s.untested.push_back({all[i]->name(), all[i]->variant(), why});
+    taken[i] = true;
+  }
   for (int round = 0; round <= options.max_effects; ++round) {
     int best = -1;
     FitSummary best_fit;
     ProgressCounter tried(options.progress, "effects tried, round " + std::to_string(round + 1),
                           static_cast<long>(std::count(taken.begin(), taken.end(), false)));
     for (size_t i = 0; i < all.size(); ++i) {
-      if (taken[i] || all[i]->parameters(data.context).empty()) continue;  // (per_row: a point list)
+      if (taken[i]) continue;
       std::vector<const Effect*> trial = accepted;
       trial.push_back(all[i].get());
       std::vector<std::vector<double>> init = current.params;
@@ -91,15 +144,19 @@ Result<DiagnosisSummary> Diagnose(const Capture& capture, const Mesh& scene, con
     accepted_index.push_back(best);
     s.verdict.push_back(all[best]->name());
     current = std::move(best_fit);
+    UMBRA_RETURN_IF_ERROR(RefitAlbedo(&data, &albedo, capture_gain, accepted, options.fit, &current));
   }
-  // The accepted effects fitted together (the last accepted fit already is that refit unless it held a
-  // transport effect), and their final parameters reported.
+  // The accepted effects fitted together on the albedo nuisance of the last round (without a nuisance the
+  // last accepted fit already is that refit unless it held a transport effect), and their final parameters
+  // reported.
   const bool held_any =
       std::any_of(accepted.begin(), accepted.size() > 1 ? accepted.end() - 1 : accepted.begin(),
                   [](const Effect* e) { return e->changes_scene(); });
-  if (held_any) {
+  if (!accepted.empty() && (held_any || albedo.terms() > 0)) {
     UMBRA_ASSIGN_OR_RETURN(current, FitEffects(data, accepted, current.params, options.fit));
   }
+  s.albedo_terms = albedo.names();
+  s.albedo_coefficients = albedo.coefficients();
   s.final_params = current.params;
   s.final_scale = current.scale;
   s.final_deviance = current.deviance;
@@ -141,15 +198,24 @@ nlohmann::json DiagnosisToJson(const DiagnosisSummary& s) {
                        {"description", f.sentence}});
     if (!f.variant.empty()) effects.back()["shape"] = f.variant;
   }
+  nlohmann::json untested = nlohmann::json::array();
+  for (const UntestedEffect& u : s.untested) {
+    untested.push_back({{"name", u.name}, {"reason", u.reason}});
+    if (!u.variant.empty()) untested.back()["shape"] = u.variant;
+  }
+  nlohmann::json albedo = nlohmann::json::object();
+  for (size_t j = 0; j < s.albedo_terms.size(); ++j) albedo[s.albedo_terms[j]] = s.albedo_coefficients[j];
   const double bins = static_cast<double>(s.measurements) * s.bins;
   return {{"effects", effects},
           {"verdict", s.verdict},
+          {"untested", untested},
           {"measurements", s.measurements},
           {"bins", s.bins},
           {"base",
            {{"deviance", s.base_deviance},
             {"deviance_per_bin", s.base_deviance / bins},
-            {"scale", s.base_scale}}},
+            {"scale", s.base_scale},
+            {"albedo_log_gain", albedo}}},
           {"final",
            {{"deviance", s.final_deviance},
             {"deviance_per_bin", s.final_deviance / bins},

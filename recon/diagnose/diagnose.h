@@ -29,6 +29,11 @@ struct DiagnoseOptions {
   // time offset 25 of BIC (0.2 % of the deviance). Real effects worth naming explain far more.
   double min_deviance_share = 0.005;
   int max_effects = 3;
+  // Degree of the base model's albedo nuisance: a polynomial over the wall of the log gain per point
+  // (albedo.h; 0: none).
+  int albedo_degree = 2;
+  // The effects tried, each "name" (all its forms) or "name/variant" (effect.h); empty: all of them.
+  std::vector<std::string> effects;
   ProgressCallback progress;  // the effects tried in each selection round
   Status Validate() const;
 };
@@ -46,6 +51,11 @@ struct EffectFinding {
   std::string sentence;  // plain description of the fitted effect
 };
 
+// An effect the capture cannot test (effect.h: Untestable), with the reason.
+struct UntestedEffect {
+  std::string name, variant, reason;
+};
+
 struct DiagnosisSummary {
   int measurements = 0, bins = 0;
   double base_deviance = 0.0;
@@ -53,6 +63,11 @@ struct DiagnosisSummary {
   double base_scale = 0.0, final_scale = 0.0;
   std::vector<EffectFinding> effects;  // ranked: accepted first in acceptance order, then by delta_bic
   std::vector<std::string> verdict;    // accepted effect names
+  std::vector<UntestedEffect> untested;
+  // The base model's albedo nuisance (albedo.h) after the final refit: term names and coefficients of the
+  // log gain.
+  std::vector<std::string> albedo_terms;
+  std::vector<double> albedo_coefficients;
   std::vector<std::vector<double>> final_params;  // of the verdict's effects after the joint refit
   nlohmann::json location;                        // where the base model's residual concentrates (locate.h)
   std::vector<double> predicted_before, predicted_after;  // expected counts, measurement-major

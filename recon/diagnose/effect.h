@@ -36,6 +36,9 @@ struct EffectContext {
   int measurements = 0;
   std::vector<double> scan_position;  // per measurement: its place in the acquisition order, in [0, 1]
   std::vector<int> row;               // per measurement: its scan-grid row (y index; 0 for point lists)
+  // Per measurement: its scan position less what an albedo pattern over the wall explains (albedo.h); empty
+  // where the capture holds no acquisition order (then nothing distinguishes drift from space).
+  std::vector<double> scan_drift;
 };
 
 // What the transport is rendered from: the scene mesh (with its material) and the capture's wall points.
@@ -52,6 +55,8 @@ class Effect {
   // otherwise. At most one variant of a name is accepted.
   virtual std::string variant() const { return ""; }
   virtual std::vector<EffectParameter> parameters(const EffectContext& context) const = 0;
+  // Why the effect cannot be tested on this capture (empty: it can); such an effect is not tried.
+  virtual std::string Untestable(const EffectContext& /*context*/) const { return ""; }
   int parameter_count(const EffectContext& context) const {
     return static_cast<int>(parameters(context).size());
   }
@@ -75,13 +80,17 @@ class Effect {
   virtual std::string Describe(std::span<const double> params, const EffectContext& context) const = 0;
 };
 
-// The sensor-side effects, in the order they are tried: temporal_blur (gaussian, exponential_tail, box),
-// time_offset (global, per_row), background,
-// afterpulsing, pile_up, gain_drift (sensor_effects.cpp).
+// The sensor-side effects, in the order they are tried: temporal_blur (gaussian, exponential_tail, box,
+// tail_fraction), time_offset (global, per_row, per_point), background, afterpulsing, pile_up, gain_drift
+// (sensor_effects.cpp).
 std::vector<std::unique_ptr<Effect>> MakeSensorEffects();
 
 // The transport effects, in the order they are tried: geometry_error, non_lambertian, interreflection
 // (transport_effects.cpp).
 std::vector<std::unique_ptr<Effect>> MakeTransportEffects();
+
+// geometry_error as a similarity transform of the wall points (shift, scale, rotation in the wall plane;
+// geometry_similarity.cpp), tried after the shift.
+std::unique_ptr<Effect> MakeGeometrySimilarity();
 
 }  // namespace umbra::recon::diagnose

@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+
 #include "core/atomic_file.h"
 #include "core/capture_io.h"
 #include "core/file_paths.h"
@@ -52,6 +54,20 @@ std::string Label(const EffectFinding& f) {
   return f.variant.empty() ? f.name : fmt::format("{} ({})", f.name, f.variant);
 }
 
+// "name = value unit, ..."; more than six values (one per row or point) as their range.
+std::string ParameterList(const EffectFinding& f) {
+  const auto unit = [](const EffectParameter& p) { return p.unit == "1" ? "" : " " + p.unit; };
+  if (f.values.size() > 6) {
+    const auto [lo, hi] = std::minmax_element(f.values.begin(), f.values.end());
+    return fmt::format("{} values from {:.4g} to {:.4g}{}", f.values.size(), *lo, *hi, unit(f.parameters[0]));
+  }
+  std::string params;
+  for (size_t j = 0; j < f.parameters.size(); ++j)
+    params += fmt::format("{}{} = {:.4g}{}", j ? ", " : "", f.parameters[j].name, f.values[j],
+                          unit(f.parameters[j]));
+  return params;
+}
+
 }  // namespace
 
 std::string DiagnosisMarkdown(const DiagnosisSummary& s, const nlohmann::json& inputs) {
@@ -61,8 +77,15 @@ std::string DiagnosisMarkdown(const DiagnosisSummary& s, const nlohmann::json& i
                     inputs.value("scene", "?"), s.measurements, s.bins);
   md += fmt::format(
       "Base model (three-bounce Lambertian + the capture's sensor model, scale fitted): "
-      "deviance {:.1f} ({:.3f} per bin).\n\n",
+      "deviance {:.1f} ({:.3f} per bin).",
       s.base_deviance, s.base_deviance / bins);
+  if (!s.albedo_terms.empty()) {
+    md += " Its albedo nuisance (log gain per point over the wall, u and v in [-1, 1]):";
+    for (size_t j = 0; j < s.albedo_terms.size(); ++j)
+      md += fmt::format("{} {:+.3f} {}", j ? "," : "", s.albedo_coefficients[j], s.albedo_terms[j]);
+    md += ".";
+  }
+  md += "\n\n";
   if (s.verdict.empty()) {
     md += "**Verdict: the model explains the recording; no effect is significant.**\n\n";
   } else {
@@ -81,15 +104,14 @@ std::string DiagnosisMarkdown(const DiagnosisSummary& s, const nlohmann::json& i
       "## Effects, ranked\n\n| effect | parameters | deviance before | after | share of base residual | "
       "delta BIC | accepted |\n| --- | --- | --- | --- | --- | --- | --- |\n";
   for (const EffectFinding& f : s.effects) {
-    std::string params;
-    for (size_t j = 0; j < f.parameters.size(); ++j)
-      params += fmt::format("{}{} = {:.4g}{}", j ? ", " : "", f.parameters[j].name, f.values[j],
-                            f.parameters[j].unit == "1" ? "" : " " + f.parameters[j].unit);
-    md += fmt::format("| {} | {} | {:.1f} | {:.1f} | {:.1f} % | {:.1f} | {} |\n", Label(f), params,
+    md += fmt::format("| {} | {} | {:.1f} | {:.1f} | {:.1f} % | {:.1f} | {} |\n", Label(f), ParameterList(f),
                       f.deviance_before, f.deviance_after,
                       100.0 * (f.deviance_before - f.deviance_after) / s.base_deviance, f.delta_bic,
                       f.accepted ? "yes" : "no");
   }
+  for (const UntestedEffect& u : s.untested)
+    md += fmt::format("\nNot tested: `{}`: {}.\n",
+                      u.variant.empty() ? u.name : u.name + " (" + u.variant + ")", u.reason);
   md +=
       "\n## Where the base model misfits\n\nDeviance per bin (about 1 where the model fits) and relative "
       "excess of counts (recorded - predicted) / predicted, by time relative to each point's first "

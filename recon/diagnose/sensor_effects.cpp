@@ -41,16 +41,31 @@ void ConvolveIrf(Irf* irf, double step_ps, double lo_ps, double hi_ps, Mass mass
   irf->table_start_ps += k0 * s;
 }
 
-// The IRF wider than modelled, by one of three shapes: a Gaussian jitter (independent jitters add in
-// variance), an exponential tail (the slow diffusion tail of a SPAD: carriers absorbed outside the
-// depletion layer, Ghioni et al. 2007) or a box of a few bins (a timing window, a smeared sync).
+// The IRF wider than modelled, by one of four shapes: a Gaussian jitter (independent jitters add in
+// variance), an exponential tail on the whole response, a box of a few bins (a timing window, a smeared
+// sync), or a tail holding a fraction of the response: a two-component IRF, the fast response plus a slow
+// exponential (the diffusion tail of a SPAD: carriers absorbed outside the depletion layer drift in late,
+// Ghioni et al. 2007; cf. shared/data/irf/jitter.mat, fitted by two EMGs in docs/calibration.md).
 class TemporalBlur final : public Effect {
  public:
-  enum class Shape { kGaussian, kExponentialTail, kBox };
+  // The longest tail_fraction tail: 0.5 ns, where a SPAD's afterpulses (after its hold-off) begin; the
+  // afterpulsing effect's delays start there, so a signal-proportional tail gets one name either way.
+  static constexpr double kMaxTailPs = 500.0;
+  enum class Shape { kGaussian, kExponentialTail, kBox, kTailFraction };
   explicit TemporalBlur(Shape shape) : shape_(shape) {}
   std::string name() const override { return "temporal_blur"; }
   std::string variant() const override {
-    return shape_ == Shape::kGaussian ? "gaussian" : shape_ == Shape::kBox ? "box" : "exponential_tail";
+    switch (shape_) {
+      case Shape::kGaussian:
+        return "gaussian";
+      case Shape::kExponentialTail:
+        return "exponential_tail";
+      case Shape::kBox:
+        return "box";
+      case Shape::kTailFraction:
+        return "tail_fraction";
+    }
+    return {};
   }
   std::vector<EffectParameter> parameters(const EffectContext& c) const override {
     const double w = c.bin_width_ps;
@@ -61,12 +76,26 @@ class TemporalBlur final : public Effect {
         return {{"tail_ps", "ps", 0.0, 40.0 * w, {0.5 * w, 2.0 * w, 5.0 * w, 15.0 * w}}};
       case Shape::kBox:
         return {{"box_width_ps", "ps", 0.0, 20.0 * w, {1.0 * w, 3.0 * w, 6.0 * w}}};
+      case Shape::kTailFraction: {
+        // A response's tail ends where afterpulsing's delays begin (kMaxTailPs).
+        const auto start = [&](double bins) { return std::min(bins * w, 0.8 * kMaxTailPs); };
+        return {{"tail_fraction", "1", 0.0, 1.0, {0.0, 0.1, 0.3}},
+                {"tail_ps",
+                 "ps",
+                 std::min(0.5 * w, 0.1 * kMaxTailPs),
+                 kMaxTailPs,
+                 {start(5.0), start(2.0), start(15.0)}}};
+      }
     }
     return {};
   }
   void Apply(std::span<const double> p, const EffectContext& c, SensorModel* model) const override {
     const double x = std::max(p[0], 0.0);
     Irf& irf = model->irf;
+    if (shape_ == Shape::kTailFraction) {
+      ApplyTailFraction(std::min(x, 1.0), std::max(p[1], 1e-3), c.bin_width_ps / 8.0, &irf);
+      return;
+    }
     const double step = c.bin_width_ps / 8.0;  // of an analytic IRF made a table
     switch (shape_) {
       case Shape::kGaussian: {
@@ -98,6 +127,8 @@ class TemporalBlur final : public Effect {
         });
         return;
       }
+      case Shape::kTailFraction:
+        return;
     }
   }
   std::string Describe(std::span<const double> p, const EffectContext& c) const override {
@@ -118,11 +149,35 @@ class TemporalBlur final : public Effect {
             "the recording is blurred in time by about {:.1f} bins ({:.0f} ps) more than the model: "
             "modelled as a box IRF",
             bins, p[0]);
+      case Shape::kTailFraction:
+        return fmt::format(
+            "a share of {:.2f} of the response arrives late, in a slow exponential tail of {:.0f} ps "
+            "({:.1f} bins) after the fast part: a two-component IRF (a SPAD's diffusion tail)",
+            p[0], p[1], p[1] / c.bin_width_ps);
     }
     return {};
   }
 
  private:
+  // The response becomes (1 - f) fast + f (fast convolved with an exponential of mean tau): an analytic
+  // Gaussian or EMG becomes exactly IrfModel::kEmg2 (the bin-integrated IRF code the simulator uses; a
+  // Gaussian's fast part is an EMG of a negligible 1e-3 sigma tail), a table (or an EMG2 already) is
+  // convolved with the kernel (1 - f) delta + f exponential.
+  static void ApplyTailFraction(double f, double tau, double step, Irf* irf) {
+    if (f <= 0.0) return;
+    if (irf->model == IrfModel::kGaussian || irf->model == IrfModel::kEmg) {
+      if (irf->model == IrfModel::kGaussian) irf->tau_ps = 1e-3 * std::max(irf->sigma_ps, 1e-3);
+      irf->model = IrfModel::kEmg2;
+      irf->tau2_ps = tau;
+      irf->tail2_fraction = f;
+      return;
+    }
+    const auto cdf = [tau](double t) { return t <= 0.0 ? 0.0 : 1.0 - std::exp(-t / tau); };
+    ConvolveIrf(irf, step, 0.0, 10.0 * tau, [&](double a, double b) {
+      return (1.0 - f) * (a <= 0.0 && 0.0 < b ? 1.0 : 0.0) + f * (cdf(b) - cdf(a));
+    });
+  }
+
   Shape shape_;
 };
 
@@ -177,6 +232,9 @@ class RowTimeOffset final : public Effect {
           {fmt::format("row{}_offset_ps", r), "ps", -40.0 * w, 40.0 * w, Range(-6.0 * w, 6.0 * w, 1.5 * w)});
     return p;
   }
+  std::string Untestable(const EffectContext& c) const override {
+    return parameters(c).empty() ? "the capture is a list of points, not a grid of rows" : "";
+  }
   void Apply(std::span<const double> p, const EffectContext& c, SensorModel* model) const override {
     AddTimeOffsets(c, model, [&](int m) { return p[c.row[m]]; });
   }
@@ -186,6 +244,45 @@ class RowTimeOffset final : public Effect {
         "each scan row arrives at its own delay, from {:.1f} ps to {:.1f} ps ({:.2f} bins apart): a "
         "timing offset per row",
         *lo, *hi, (*hi - *lo) / c.bin_width_ps);
+  }
+};
+
+// A delay of its own for every point (galvo path lengths, a wall off its nominal plane, sync jitter
+// between points): one parameter per point, so BIC charges it one ln(n) per point; capped in points.
+class PointTimeOffset final : public Effect {
+ public:
+  static constexpr int kMaxPoints = 1024;
+  std::string name() const override { return "time_offset"; }
+  std::string variant() const override { return "per_point"; }
+  std::vector<EffectParameter> parameters(const EffectContext& c) const override {
+    const double w = c.bin_width_ps;
+    std::vector<EffectParameter> p;
+    for (int m = 0; c.measurements <= kMaxPoints && m < c.measurements; ++m)
+      p.push_back({fmt::format("point{}_offset_ps", m),
+                   "ps",
+                   -40.0 * w,
+                   40.0 * w,
+                   {0.0, -1.5 * w, 1.5 * w, -3.0 * w, 3.0 * w}});
+    return p;
+  }
+  std::string Untestable(const EffectContext& c) const override {
+    return c.measurements > kMaxPoints
+               ? fmt::format("more than {} points for one offset each (diagnose fewer: --point-step)",
+                             kMaxPoints)
+               : "";
+  }
+  void Apply(std::span<const double> p, const EffectContext& c, SensorModel* model) const override {
+    AddTimeOffsets(c, model, [&](int m) { return p[m]; });
+  }
+  std::string Describe(std::span<const double> p, const EffectContext& c) const override {
+    double mean = 0.0, square = 0.0;
+    for (double x : p) mean += x / p.size();
+    for (double x : p) square += (x - mean) * (x - mean) / p.size();
+    const auto [lo, hi] = std::minmax_element(p.begin(), p.end());
+    return fmt::format(
+        "each point arrives at its own delay: {:.1f} ps rms ({:.2f} bins) about a mean of {:.1f} ps, from "
+        "{:.1f} ps to {:.1f} ps: a timing offset per point",
+        std::sqrt(square), std::sqrt(square) / c.bin_width_ps, mean, *lo, *hi);
   }
 };
 
@@ -207,12 +304,15 @@ class Background final : public Effect {
   }
 };
 
-// Afterpulses: each detection triggers another with probability p after an exponential delay tau.
+// Afterpulses: each detection triggers another with probability p after an exponential delay tau. A
+// SPAD's afterpulses come from traps released after its hold-off (tens of ns; a delay below 0.5 ns would
+// be a tail of the response itself, temporal_blur tail_fraction), so tau starts at 0.5 ns (kMaxTailPs).
 class Afterpulsing final : public Effect {
  public:
   std::string name() const override { return "afterpulsing"; }
   std::vector<EffectParameter> parameters(const EffectContext&) const override {
-    return {{"probability", "1", 0.0, 0.5, {0.01}}, {"tau_ns", "ns", 0.1, 1000.0, {0.3, 1.0, 3.0, 30.0}}};
+    return {{"probability", "1", 0.0, 0.5, {0.01}},
+            {"tau_ns", "ns", 1e-3 * TemporalBlur::kMaxTailPs, 1000.0, {1.0, 3.0, 30.0}}};
   }
   void Apply(std::span<const double> p, const EffectContext&, SensorModel* model) const override {
     model->afterpulsing_probability = std::clamp(p[0], 0.0, 0.999);
@@ -244,16 +344,25 @@ class PileUp final : public Effect {
   }
 };
 
-// Gain changing linearly over the scan (laser power or detector efficiency drift).
+// Gain changing linearly over the scan order (laser power or detector efficiency drift), modelled on the
+// part of the scan order that the base model's albedo nuisance cannot explain (albedo.h): its projection
+// onto the albedo polynomial is absorbed there, so the nuisance and the drift together make the drift.
 class GainDrift final : public Effect {
  public:
   std::string name() const override { return "gain_drift"; }
-  std::vector<EffectParameter> parameters(const EffectContext&) const override {
+  std::vector<EffectParameter> parameters(const EffectContext& c) const override {
+    if (!Untestable(c).empty()) return {};
     return {{"relative_change", "1", -0.9, 0.9, {0.0}}};
+  }
+  std::string Untestable(const EffectContext& c) const override {
+    if (c.scan_drift.empty()) return "the capture holds no acquisition order";
+    const bool left =
+        std::any_of(c.scan_drift.begin(), c.scan_drift.end(), [](double s) { return std::abs(s) > 1e-6; });
+    return left ? "" : "the scan order is a smooth pattern over the wall (a raster), which albedo explains";
   }
   void Apply(std::span<const double> p, const EffectContext& c, SensorModel* model) const override {
     if (model->gain.empty()) model->gain.assign(c.measurements, 1.0);
-    for (int m = 0; m < c.measurements; ++m) model->gain[m] *= 1.0 + p[0] * (c.scan_position[m] - 0.5);
+    for (int m = 0; m < c.measurements; ++m) model->gain[m] *= 1.0 + p[0] * c.scan_drift[m];
   }
   std::string Describe(std::span<const double> p, const EffectContext&) const override {
     return fmt::format("the signal {} by {:.1f} % from the first to the last scan point: a gain drift",
@@ -268,8 +377,10 @@ std::vector<std::unique_ptr<Effect>> MakeSensorEffects() {
   e.push_back(std::make_unique<TemporalBlur>(TemporalBlur::Shape::kGaussian));
   e.push_back(std::make_unique<TemporalBlur>(TemporalBlur::Shape::kExponentialTail));
   e.push_back(std::make_unique<TemporalBlur>(TemporalBlur::Shape::kBox));
+  e.push_back(std::make_unique<TemporalBlur>(TemporalBlur::Shape::kTailFraction));
   e.push_back(std::make_unique<TimeOffset>());
   e.push_back(std::make_unique<RowTimeOffset>());
+  e.push_back(std::make_unique<PointTimeOffset>());
   e.push_back(std::make_unique<Background>());
   e.push_back(std::make_unique<Afterpulsing>());
   e.push_back(std::make_unique<PileUp>());

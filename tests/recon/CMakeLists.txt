@@ -12,4 +12,6 @@ umbra_add_test(recon_test SOURCES ${recon_test_sources} DEPS ${recon_test_deps})
 # The mismatch diagnosis (recon/diagnose) on recordings with concealed effects.
 if(TARGET umbra_sim)
   umbra_add_test(recon_diagnose_test SOURCES diagnose_test.cpp diagnose_cli_test.cpp reduce_capture_test.cpp concealed_capture.cpp DEPS umbra_recon umbra_sim)
+  # The effect variants for real captures (tail fraction, per-point offset, similarity, albedo nuisance).
+  umbra_add_test(recon_diagnose_variants_test SOURCES diagnose_variants_test.cpp concealed_capture.cpp DEPS umbra_recon umbra_sim)
 endif()

@@ -28,6 +28,7 @@ Result<ConcealedCapture> MakeConcealedCapture(const ConcealedCase& c) {
   const ScanGeometry nominal_geometry = cap.geometry;
   for (auto* points : {&cap.geometry.laser_points, &cap.geometry.sensor_points})
     for (Eigen::Vector3d& p : *points) p += Eigen::Vector3d(c.wall_shift_x_m, c.wall_shift_y_m, 0.0);
+  if (c.render_geometry) c.render_geometry(&cap.geometry);
   if (c.path_traced_bounces > 0) {
     sim::PathTracerOptions po;
     po.max_bounces = c.path_traced_bounces;
@@ -69,6 +70,16 @@ Result<ConcealedCapture> MakeConcealedCapture(const ConcealedCase& c) {
   truth.afterpulsing_tau_ns = c.afterpulsing_tau_ns;
   truth.dead_time_ns = c.dead_time_ns;
   const int nm = cap.num_measurements();
+  std::vector<int> step_of(nm);  // place of each measurement (x-major index x * grid + y) in the scan
+  for (int m = 0; m < nm; ++m) step_of[m] = m;
+  if (c.serpentine_order) {
+    for (int y = 0, k = 0; y < c.grid; ++y)
+      for (int i = 0; i < c.grid; ++i, ++k) {
+        const int x = y % 2 == 0 ? i : c.grid - 1 - i;
+        step_of[x * c.grid + y] = k;
+        cap.acquisition_order.push_back(x * c.grid + y);
+      }
+  }
 
   const auto pulses =
       static_cast<std::int64_t>(std::llround(nominal.laser_repetition_rate_hz * nominal.exposure_s));
@@ -80,7 +91,8 @@ Result<ConcealedCapture> MakeConcealedCapture(const ConcealedCase& c) {
     SensorModel point = truth;
     point.time_offset_ps = {c.time_offset_ps + (m % c.grid % 2 == 1 ? 0.5 : -0.5) * c.row_alternation_ps +
                             (c.row_offsets_ps.empty() ? 0.0 : c.row_offsets_ps[m % c.grid])};
-    point.gain = {1.0 + c.gain_drift * (static_cast<double>(m) / (nm - 1) - 0.5)};
+    point.gain = {1.0 + c.gain_drift * (static_cast<double>(step_of[m]) / (nm - 1) - 0.5)};
+    if (c.point_truth) c.point_truth(m, &point);
     sim::PhotonSamplerOptions po;
     po.seed = c.seed * 1000003 + static_cast<std::uint64_t>(m);
     UMBRA_ASSIGN_OR_RETURN(const std::vector<double> h,

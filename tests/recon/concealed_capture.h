@@ -7,6 +7,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -39,11 +40,18 @@ struct ConcealedCase {
   double afterpulsing_tau_ns = 1.0;
   double dead_time_ns = 0.0;
   double gain_drift = 0.0;  // relative change from the first to the last point of the scan
+  // The file's acquisition order: a serpentine over the grid rows (row y scanned along x, the direction
+  // flipping every row), which the gain drift follows; false: the file holds none (drift in index order).
+  bool serpentine_order = true;
   // Rendered at wall points shifted by this (metres) from the ones the file holds.
   double wall_shift_x_m = 0.0, wall_shift_y_m = 0.0;
   // A glossy plate (Blinn-Phong weight and exponent; 0: Lambertian).
   double specular = 0.0;
   double shininess = 50.0;
+  // Hooks (empty: none): change the truth sensor model of point m (after the fields above), the wall points
+  // the data are rendered at.
+  std::function<void(int, SensorModel*)> point_truth;
+  std::function<void(ScanGeometry*)> render_geometry;
 };
 
 struct ConcealedCapture {
