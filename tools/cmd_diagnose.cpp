@@ -36,9 +36,10 @@ class DiagnoseCommand : public Command {
                    "... and removes at least this share of the deviance (0.005)");
     sub.add_option("--max-effects", options_.max_effects, "at most this many accepted effects (3)");
     sub.add_option("--albedo-degree", options_.albedo_degree,
-                   "degree of the base model's albedo polynomial over the wall (2; 0: none)");
+                   "degree of the albedo polynomial over the wall, fitted with every model (2; 0: none)");
     sub.add_option("--effects", options_.effects,
-                   "the effects tried, name or name/variant, comma-separated (all)")
+                   "the effects tried, name or name/variant, comma-separated (all but "
+                   "time_offset/per_point and geometry_error/similarity, tried only when named)")
         ->delimiter(',');
     sub.add_option("--point-step", reduce_.point_step, "diagnose every k-th point of a confocal grid (1)");
     sub.add_option("--downsample", reduce_.time_downsample, "sum this many time bins first (1)");

@@ -1,11 +1,12 @@
-// The albedo nuisance of the base fit: the hidden scene's reflectance (and the mesh's extent) differs from
-// the given mesh's smoothly across the scan, so the base model carries a per-point gain exp(sum_j c_j
-// phi_j(u, v)), a polynomial over the wall coordinates (u, v in [-1, 1]) of its log, fitted by Poisson
-// likelihood (Fisher scoring; the counts are linear in the gain). A spatial albedo difference is then
-// absorbed by the base model instead of being named `gain_drift`, which is fitted on what is left of the
-// scan order: its component orthogonal to the polynomial (ScanOrderBeyondAlbedo). In a serpentine scan that
-// is the fast-axis ramp whose direction flips every row, which no smooth albedo pattern has; in a raster
-// scan nothing is left (a drift over a raster is a linear gradient over the wall: not identifiable).
+// The albedo nuisance of the diagnosis: the hidden scene's reflectance (and the mesh's extent) differs from
+// the given mesh's smoothly across the scan, so every fit carries a per-point gain exp(sum_j c_j
+// phi_j(u, v)), a polynomial over the wall coordinates (u, v in [-1, 1]) of its log, its coefficients free
+// beside the effects' parameters (effect_fit.h), in the base fit and in every trial alike. A spatial albedo
+// difference is then absorbed by the model instead of being named `gain_drift`, which is fitted on what is
+// left of the scan order: its component orthogonal to the polynomial (ScanOrderBeyondAlbedo). In a
+// serpentine scan that is the fast-axis ramp whose direction flips every row, which no smooth albedo
+// pattern has; in a raster scan nothing is left (a drift over a raster is a linear gradient over the wall:
+// not identifiable).
 #pragma once
 
 #include <span>
@@ -14,26 +15,24 @@
 
 #include "core/scan_geometry.h"
 #include "core/sensor_model.h"
-#include "recon/diagnose/forward_model.h"
 
 namespace umbra::recon::diagnose {
 
 class AlbedoNuisance {
  public:
+  AlbedoNuisance() = default;  // no terms
   // Polynomial terms of total degree 1..`degree` (0: none) over the wall coordinates of each measurement
   // (confocal: its point; non-confocal: the midpoint of its laser and sensor points).
   AlbedoNuisance(const ScanGeometry& geometry, int measurements, int degree);
 
   int terms() const { return static_cast<int>(names_.size()); }
   const std::vector<std::string>& names() const { return names_; }  // "u", "v", "u*v", "u^2", ...
-  const std::vector<double>& coefficients() const { return coefficients_; }
-
-  // One round of fitting: the coefficients updated by Fisher scoring on `predicted` (the current model's
-  // expected counts, whose gain includes the current nuisance) and `background` (the same model's counts at
-  // zero scale), with the scale free alongside. The gain it implies is written into `model` (the gain of
-  // `capture_gain` times the nuisance).
-  void Update(const ForwardData& data, std::span<const double> predicted, std::span<const double> background);
-  void ApplyTo(std::span<const double> capture_gain, SensorModel* model) const;
+  // The terms' values at measurement m.
+  std::span<const double> basis(int m) const { return phi_[m]; }
+  // The log gain of measurement m for `coefficients` (one per term).
+  double LogGain(std::span<const double> coefficients, int m) const;
+  // Multiplies `model`'s gain per point by the nuisance's for `coefficients`.
+  void ApplyTo(std::span<const double> coefficients, SensorModel* model) const;
 
   // `scan_position` (per measurement, in [0, 1]) minus its least-squares fit by a constant and the
   // polynomial terms: the part of the scan order no albedo pattern explains.
@@ -42,7 +41,6 @@ class AlbedoNuisance {
  private:
   std::vector<std::string> names_;
   std::vector<std::vector<double>> phi_;  // [measurement][term]
-  std::vector<double> coefficients_;
 };
 
 }  // namespace umbra::recon::diagnose

@@ -18,27 +18,12 @@ std::vector<std::unique_ptr<Effect>> AllEffects() {
   return all;
 }
 
-// Whether `e` is among `wanted` ("name" or "name/variant"; none: every effect is).
+// Whether `e` is among `wanted` ("name" or "name/variant"; none: every effect tried by default is).
 bool Wanted(const Effect& e, const std::vector<std::string>& wanted) {
-  if (wanted.empty()) return true;
+  if (wanted.empty()) return e.tried_by_default();
   return std::any_of(wanted.begin(), wanted.end(), [&](const std::string& w) {
     return w == e.name() || w == e.name() + "/" + e.variant();
   });
-}
-
-// One round of the albedo nuisance on the model of `effects` at `fit`'s parameters, written into
-// data->base's gain; then the scale refitted, the effects held where they are.
-Status RefitAlbedo(ForwardData* data, AlbedoNuisance* albedo, std::span<const double> capture_gain,
-                   std::span<const Effect* const> effects, const FitOptions& options, FitSummary* fit) {
-  if (albedo->terms() == 0) return Status::Ok();
-  UMBRA_ASSIGN_OR_RETURN(const std::vector<double> transport, TransportWith(*data, effects, fit->params));
-  const SensorModel model = ApplyEffects(*data, effects, fit->params);
-  albedo->Update(*data, PredictAll(*data, model, fit->scale, transport),
-                 PredictAll(*data, model, 0.0, transport));
-  albedo->ApplyTo(capture_gain, &data->base);
-  UMBRA_ASSIGN_OR_RETURN(
-      *fit, FitEffects(*data, effects, fit->params, options, std::vector<bool>(effects.size(), true)));
-  return Status::Ok();
 }
 
 }  // namespace
@@ -69,18 +54,15 @@ Result<DiagnosisSummary> Diagnose(const Capture& capture, const Mesh& scene, con
   s.measurements = data.measurements;
   s.bins = data.time.bins;
   const double log_n = std::log(static_cast<double>(data.counts.size()));
-  AlbedoNuisance albedo(data.scene.geometry, data.measurements, options.albedo_degree);
-  const std::vector<double> capture_gain = data.base.gain;
+  const AlbedoNuisance albedo(data.scene.geometry, data.measurements, options.albedo_degree);
   if (capture.acquisition_order.size() == static_cast<size_t>(data.measurements))
     data.context.scan_drift = albedo.ScanOrderBeyondAlbedo(data.context.scan_position);
 
-  // Base fit: the scale on the capture's sensor model, with the albedo nuisance (two rounds).
-  UMBRA_ASSIGN_OR_RETURN(FitSummary base, FitEffects(data, {}, {}, options.fit));
-  for (int i = 0; i < 2; ++i)
-    UMBRA_RETURN_IF_ERROR(RefitAlbedo(&data, &albedo, capture_gain, {}, options.fit, &base));
+  // Base fit: the scale on the capture's sensor model, with the albedo nuisance.
+  UMBRA_ASSIGN_OR_RETURN(FitSummary base, FitEffects(data, {}, {}, options.fit, {}, albedo));
   s.base_deviance = base.deviance;
   s.base_scale = base.scale;
-  s.predicted_before = PredictAll(data, data.base, base.scale);
+  s.predicted_before = PredictAll(data, FittedModel(data, {}, base, albedo), base.scale);
   s.location = LocateMismatch(data, s.predicted_before);
 
   // Forward selection by BIC.
@@ -112,10 +94,12 @@ Result<DiagnosisSummary> Diagnose(const Capture& capture, const Mesh& scene, con
       // searches again: its starts are cheap, and its last fit may be a poor start on top of a new effect.)
       if (round > 0 && all[i]->changes_transport()) init.push_back(findings[i].values);
       // The accepted transport effects stay where they were fitted during a trial (one render per trial
-      // instead of one per step); the accepted set is refitted jointly below.
+      // instead of one per step); the accepted set is refitted jointly below. The albedo nuisance is
+      // refitted with the trial's effect, so that each trial extends a model fitted with the same freedom.
       std::vector<bool> held(trial.size(), false);
       for (size_t a = 0; a < accepted.size(); ++a) held[a] = accepted[a]->changes_scene();
-      UMBRA_ASSIGN_OR_RETURN(FitSummary fit, FitEffects(data, trial, init, options.fit, held));
+      UMBRA_ASSIGN_OR_RETURN(FitSummary fit,
+                             FitEffects(data, trial, init, options.fit, held, albedo, current.albedo));
       tried.Add();
       EffectFinding& f = findings[i];
       f.name = all[i]->name();
@@ -144,19 +128,19 @@ Result<DiagnosisSummary> Diagnose(const Capture& capture, const Mesh& scene, con
     accepted_index.push_back(best);
     s.verdict.push_back(all[best]->name());
     current = std::move(best_fit);
-    UMBRA_RETURN_IF_ERROR(RefitAlbedo(&data, &albedo, capture_gain, accepted, options.fit, &current));
   }
-  // The accepted effects fitted together on the albedo nuisance of the last round (without a nuisance the
-  // last accepted fit already is that refit unless it held a transport effect), and their final parameters
-  // reported.
+  // The accepted effects fitted together (the last accepted fit already is that refit unless it held a
+  // transport effect), and their final parameters reported.
   const bool held_any =
       std::any_of(accepted.begin(), accepted.size() > 1 ? accepted.end() - 1 : accepted.begin(),
                   [](const Effect* e) { return e->changes_scene(); });
-  if (!accepted.empty() && (held_any || albedo.terms() > 0)) {
-    UMBRA_ASSIGN_OR_RETURN(current, FitEffects(data, accepted, current.params, options.fit));
+  if (held_any) {
+    UMBRA_ASSIGN_OR_RETURN(current,
+                           FitEffects(data, accepted, current.params, options.fit, {}, albedo, current.albedo));
   }
   s.albedo_terms = albedo.names();
-  s.albedo_coefficients = albedo.coefficients();
+  s.base_albedo = base.albedo;
+  s.final_albedo = current.albedo;
   s.final_params = current.params;
   s.final_scale = current.scale;
   s.final_deviance = current.deviance;
@@ -167,7 +151,7 @@ Result<DiagnosisSummary> Diagnose(const Capture& capture, const Mesh& scene, con
   }
   const std::vector<std::vector<double>>& p = current.params;
   UMBRA_ASSIGN_OR_RETURN(const std::vector<double> transport, TransportWith(data, accepted, p));
-  s.predicted_after = PredictAll(data, ApplyEffects(data, accepted, p), current.scale, transport);
+  s.predicted_after = PredictAll(data, FittedModel(data, accepted, current, albedo), current.scale, transport);
   // Ranked: accepted in acceptance order, then the rest by delta_bic.
   for (int i : accepted_index) s.effects.push_back(findings[i]);
   std::vector<EffectFinding> rest;
@@ -203,8 +187,11 @@ nlohmann::json DiagnosisToJson(const DiagnosisSummary& s) {
     untested.push_back({{"name", u.name}, {"reason", u.reason}});
     if (!u.variant.empty()) untested.back()["shape"] = u.variant;
   }
-  nlohmann::json albedo = nlohmann::json::object();
-  for (size_t j = 0; j < s.albedo_terms.size(); ++j) albedo[s.albedo_terms[j]] = s.albedo_coefficients[j];
+  const auto albedo = [&](const std::vector<double>& coefficients) {
+    nlohmann::json a = nlohmann::json::object();
+    for (size_t j = 0; j < s.albedo_terms.size(); ++j) a[s.albedo_terms[j]] = coefficients[j];
+    return a;
+  };
   const double bins = static_cast<double>(s.measurements) * s.bins;
   return {{"effects", effects},
           {"verdict", s.verdict},
@@ -215,11 +202,12 @@ nlohmann::json DiagnosisToJson(const DiagnosisSummary& s) {
            {{"deviance", s.base_deviance},
             {"deviance_per_bin", s.base_deviance / bins},
             {"scale", s.base_scale},
-            {"albedo_log_gain", albedo}}},
+            {"albedo_log_gain", albedo(s.base_albedo)}}},
           {"final",
            {{"deviance", s.final_deviance},
             {"deviance_per_bin", s.final_deviance / bins},
-            {"scale", s.final_scale}}},
+            {"scale", s.final_scale},
+            {"albedo_log_gain", albedo(s.final_albedo)}}},
           {"location", s.location},
           {"timings_s", {{"total", s.seconds}}}};
 }

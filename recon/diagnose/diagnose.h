@@ -29,10 +29,11 @@ struct DiagnoseOptions {
   // time offset 25 of BIC (0.2 % of the deviance). Real effects worth naming explain far more.
   double min_deviance_share = 0.005;
   int max_effects = 3;
-  // Degree of the base model's albedo nuisance: a polynomial over the wall of the log gain per point
-  // (albedo.h; 0: none).
+  // Degree of the albedo nuisance, fitted in the base model and in every trial: a polynomial over the wall
+  // of the log gain per point (albedo.h; 0: none).
   int albedo_degree = 2;
-  // The effects tried, each "name" (all its forms) or "name/variant" (effect.h); empty: all of them.
+  // The effects tried, each "name" (all its forms) or "name/variant" (effect.h); empty: all those tried by
+  // default (all but time_offset/per_point and geometry_error/similarity: effect.h tried_by_default).
   std::vector<std::string> effects;
   ProgressCallback progress;  // the effects tried in each selection round
   Status Validate() const;
@@ -64,10 +65,10 @@ struct DiagnosisSummary {
   std::vector<EffectFinding> effects;  // ranked: accepted first in acceptance order, then by delta_bic
   std::vector<std::string> verdict;    // accepted effect names
   std::vector<UntestedEffect> untested;
-  // The base model's albedo nuisance (albedo.h) after the final refit: term names and coefficients of the
-  // log gain.
+  // The albedo nuisance (albedo.h): term names, and coefficients of the log gain in the base fit and after
+  // the final refit.
   std::vector<std::string> albedo_terms;
-  std::vector<double> albedo_coefficients;
+  std::vector<double> base_albedo, final_albedo;
   std::vector<std::vector<double>> final_params;  // of the verdict's effects after the joint refit
   nlohmann::json location;                        // where the base model's residual concentrates (locate.h)
   std::vector<double> predicted_before, predicted_after;  // expected counts, measurement-major

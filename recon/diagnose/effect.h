@@ -55,6 +55,12 @@ class Effect {
   // otherwise. At most one variant of a name is accepted.
   virtual std::string variant() const { return ""; }
   virtual std::vector<EffectParameter> parameters(const EffectContext& context) const = 0;
+  // Whether the diagnosis tries the effect when no effects are named (DiagnoseOptions::effects). The
+  // flexible forms (a time offset per point, a similarity of the wall points) are not: with a parameter per
+  // point, or ones that trade with the spatial shape of other effects, they buy a share of any residual
+  // the base model leaves (a concealed glossy lobe, a shifted wall, pile-up) and would be named beside or
+  // instead of it. They are tried where asked for by name.
+  virtual bool tried_by_default() const { return true; }
   // Why the effect cannot be tested on this capture (empty: it can); such an effect is not tried.
   virtual std::string Untestable(const EffectContext& /*context*/) const { return ""; }
   int parameter_count(const EffectContext& context) const {
@@ -81,7 +87,7 @@ class Effect {
 };
 
 // The sensor-side effects, in the order they are tried: temporal_blur (gaussian, exponential_tail, box,
-// tail_fraction), time_offset (global, per_row, per_point), background, afterpulsing, pile_up, gain_drift
+// tail_fraction), time_offset (global, per_row, per_point: not tried by default), background, afterpulsing, pile_up, gain_drift
 // (sensor_effects.cpp).
 std::vector<std::unique_ptr<Effect>> MakeSensorEffects();
 
@@ -90,7 +96,7 @@ std::vector<std::unique_ptr<Effect>> MakeSensorEffects();
 std::vector<std::unique_ptr<Effect>> MakeTransportEffects();
 
 // geometry_error as a similarity transform of the wall points (shift, scale, rotation in the wall plane;
-// geometry_similarity.cpp), tried after the shift.
+// geometry_similarity.cpp), tried after the shift where asked for (not tried by default).
 std::unique_ptr<Effect> MakeGeometrySimilarity();
 
 }  // namespace umbra::recon::diagnose

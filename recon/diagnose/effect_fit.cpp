@@ -55,6 +55,8 @@ struct Packing {
   int size = 1;
   bool renders = false;  // some effect changes the transport
   TransportCache* cache = nullptr;
+  const AlbedoNuisance* albedo = nullptr;
+  std::vector<double> albedo_coefficients;  // where the whole-capture evaluations (Model) take them
 
   // The transport at x (empty: data.transport).
   Result<Transport> TransportAt(const ForwardData& data, const double* x) const {
@@ -62,8 +64,15 @@ struct Packing {
     return cache->Get(data, effects, Unpack(x));
   }
 
-  SensorModel Model(const ForwardData& data, const double* x) const {
+  // The effects' model at x without the albedo nuisance (the residual blocks add its log gain to the
+  // log scale), and with it at albedo_coefficients.
+  SensorModel EffectsModel(const ForwardData& data, const double* x) const {
     return ApplyEffects(data, effects, Unpack(x));
+  }
+  SensorModel Model(const ForwardData& data, const double* x) const {
+    SensorModel model = EffectsModel(data, x);
+    albedo->ApplyTo(albedo_coefficients, &model);
+    return model;
   }
   std::vector<std::vector<double>> Unpack(const double* x) const {
     std::vector<std::vector<double>> p(effects.size());
@@ -81,7 +90,7 @@ struct MeasurementResidual {
   const Packing* packing;
   int m;
   bool operator()(double const* const* x, double* residuals) const {
-    const SensorModel model = packing->Model(*data, x[0]);
+    const SensorModel model = packing->EffectsModel(*data, x[0]);
     const Result<Transport> transport = packing->TransportAt(*data, x[0]);
     if (!transport.ok()) return false;
     const int n = data->time.bins;
@@ -91,6 +100,42 @@ struct MeasurementResidual {
     for (int b = 0; b < n; ++b) residuals[b] = DevianceResidual(k[b], lambda[b]);
     return true;
   }
+};
+
+// A measurement's residuals with the albedo nuisance: parameter blocks x (as MeasurementResidual's) and
+// the nuisance's coefficients c. The nuisance multiplies the point's signal as the scale does (both act
+// before the sensor's nonlinearity), so `inner` is evaluated at x with x[0] + log gain, and the derivative
+// by c_j is the one by x[0] times the term phi_j of the point.
+class WithAlbedo final : public ceres::CostFunction {
+ public:
+  WithAlbedo(ceres::CostFunction* inner, std::span<const double> basis, int x_size)
+      : inner_(inner), basis_(basis.begin(), basis.end()), x_size_(x_size) {
+    set_num_residuals(inner->num_residuals());
+    mutable_parameter_block_sizes()->push_back(x_size);
+    mutable_parameter_block_sizes()->push_back(static_cast<int>(basis_.size()));
+  }
+  bool Evaluate(double const* const* p, double* residuals, double** jacobians) const override {
+    std::vector<double> x(p[0], p[0] + x_size_);
+    for (size_t j = 0; j < basis_.size(); ++j) x[0] += basis_[j] * p[1][j];
+    const double* at[] = {x.data()};
+    const bool derive = jacobians != nullptr && (jacobians[0] != nullptr || jacobians[1] != nullptr);
+    const int n = num_residuals();
+    std::vector<double> dx(derive ? static_cast<size_t>(n) * x_size_ : 0);
+    double* dx_blocks[] = {dx.data()};
+    if (!inner_->Evaluate(at, residuals, derive ? dx_blocks : nullptr)) return false;
+    if (!derive) return true;
+    if (jacobians[0] != nullptr) std::copy(dx.begin(), dx.end(), jacobians[0]);
+    if (jacobians[1] != nullptr)
+      for (int b = 0; b < n; ++b)
+        for (size_t j = 0; j < basis_.size(); ++j)
+          jacobians[1][b * basis_.size() + j] = dx[static_cast<size_t>(b) * x_size_] * basis_[j];
+    return true;
+  }
+
+ private:
+  std::unique_ptr<ceres::CostFunction> inner_;
+  std::vector<double> basis_;
+  int x_size_;
 };
 
 std::vector<double> PredictAt(const ForwardData& data, const Packing& packing, const std::vector<double>& x,
@@ -157,16 +202,23 @@ double ClosedFormScale(const ForwardData& data, const SensorModel& model) {
 
 Result<FitSummary> FitEffects(const ForwardData& data, std::span<const Effect* const> effects,
                               std::span<const std::vector<double>> initial, const FitOptions& options,
-                              const std::vector<bool>& held) {
+                              const std::vector<bool>& held, const AlbedoNuisance& albedo,
+                              std::span<const double> albedo_start) {
   UMBRA_RETURN_IF_ERROR(options.Validate());
+  if (!albedo_start.empty() && albedo_start.size() != static_cast<size_t>(albedo.terms()))
+    return InvalidArgumentError("diagnose: the albedo nuisance's start has the wrong number of terms");
   const auto is_held = [&](size_t i) { return i < held.size() && held[i]; };
   for (size_t i = 0; i < effects.size(); ++i)
     if (is_held(i) &&
         (i >= initial.size() || initial[i].size() != effects[i]->parameters(data.context).size()))
       return InvalidArgumentError("diagnose: an effect held in a fit needs its initial parameters");
   TransportCache cache;
-  Packing packing{effects, {}, 1};
+  Packing packing;
+  packing.effects = effects;
   packing.cache = &cache;
+  packing.albedo = &albedo;
+  packing.albedo_coefficients.assign(albedo.terms(), 0.0);
+  std::copy(albedo_start.begin(), albedo_start.end(), packing.albedo_coefficients.begin());
   for (const Effect* e : effects) packing.renders = packing.renders || e->changes_transport();
   std::vector<std::vector<EffectParameter>> params(effects.size());
   for (size_t i = 0; i < effects.size(); ++i) {
@@ -177,7 +229,9 @@ Result<FitSummary> FitEffects(const ForwardData& data, std::span<const Effect* c
   // Starting point: given initial values, else the best of each effect's starts (each trial with the scale
   // matched to the recorded total).
   std::vector<double> x(packing.size, 0.0);
-  x[0] = std::log(ClosedFormScale(data, data.base));
+  SensorModel nominal = data.base;
+  albedo.ApplyTo(packing.albedo_coefficients, &nominal);
+  x[0] = std::log(ClosedFormScale(data, nominal));
   for (size_t i = 0; i < effects.size(); ++i)
     for (size_t j = 0; j < params[i].size(); ++j) x[packing.offset[i] + j] = params[i][j].starts.front();
   for (size_t i = 0; i < effects.size(); ++i) {
@@ -206,12 +260,16 @@ Result<FitSummary> FitEffects(const ForwardData& data, std::span<const Effect* c
   // renderer's rounding and gave steps the fit then rejected), the others Ceres' default.
   ceres::NumericDiffOptions diff;
   if (packing.renders) diff.relative_step_size = 1e-4;
+  std::vector<double>& c = packing.albedo_coefficients;
   for (int m = 0; m < data.measurements; ++m) {
     auto* cost = new ceres::DynamicNumericDiffCostFunction<MeasurementResidual, ceres::FORWARD>(
         new MeasurementResidual{&data, &packing, m}, ceres::TAKE_OWNERSHIP, diff);
     cost->AddParameterBlock(packing.size);
     cost->SetNumResiduals(data.time.bins);
-    problem.AddResidualBlock(cost, nullptr, x.data());
+    if (c.empty())
+      problem.AddResidualBlock(cost, nullptr, x.data());
+    else
+      problem.AddResidualBlock(new WithAlbedo(cost, albedo.basis(m), packing.size), nullptr, x.data(), c.data());
   }
   for (size_t i = 0; i < effects.size(); ++i)
     for (size_t j = 0; j < params[i].size(); ++j) {
@@ -244,10 +302,18 @@ Result<FitSummary> FitEffects(const ForwardData& data, std::span<const Effect* c
   FitSummary s;
   s.scale = std::exp(x[0]);
   s.params = packing.Unpack(x.data());
+  s.albedo = c;
   s.deviance = DevianceAt(data, packing, x);
   s.iterations = static_cast<int>(summary.iterations.size());
   s.converged = summary.termination_type == ceres::CONVERGENCE;
   return s;
+}
+
+SensorModel FittedModel(const ForwardData& data, std::span<const Effect* const> effects,
+                        const FitSummary& fit, const AlbedoNuisance& albedo) {
+  SensorModel model = ApplyEffects(data, effects, fit.params);
+  albedo.ApplyTo(fit.albedo, &model);
+  return model;
 }
 
 }  // namespace umbra::recon::diagnose

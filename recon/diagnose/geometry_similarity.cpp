@@ -16,6 +16,7 @@ class GeometrySimilarity final : public Effect {
  public:
   std::string name() const override { return "geometry_error"; }
   std::string variant() const override { return "similarity"; }
+  bool tried_by_default() const override { return false; }  // trades with other effects (effect.h)
   std::vector<EffectParameter> parameters(const EffectContext&) const override {
     return {{"shift_x_mm", "mm", -250.0, 250.0, {0.0, -50.0, 50.0}},
             {"shift_y_mm", "mm", -250.0, 250.0, {0.0, -50.0, 50.0}},

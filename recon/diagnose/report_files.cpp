@@ -82,7 +82,7 @@ std::string DiagnosisMarkdown(const DiagnosisSummary& s, const nlohmann::json& i
   if (!s.albedo_terms.empty()) {
     md += " Its albedo nuisance (log gain per point over the wall, u and v in [-1, 1]):";
     for (size_t j = 0; j < s.albedo_terms.size(); ++j)
-      md += fmt::format("{} {:+.3f} {}", j ? "," : "", s.albedo_coefficients[j], s.albedo_terms[j]);
+      md += fmt::format("{} {:+.3f} {}", j ? "," : "", s.base_albedo[j], s.albedo_terms[j]);
     md += ".";
   }
   md += "\n\n";

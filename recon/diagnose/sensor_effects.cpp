@@ -254,6 +254,7 @@ class PointTimeOffset final : public Effect {
   static constexpr int kMaxPoints = 1024;
   std::string name() const override { return "time_offset"; }
   std::string variant() const override { return "per_point"; }
+  bool tried_by_default() const override { return false; }  // one parameter per point (effect.h)
   std::vector<EffectParameter> parameters(const EffectContext& c) const override {
     const double w = c.bin_width_ps;
     std::vector<EffectParameter> p;

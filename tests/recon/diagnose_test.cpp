@@ -49,6 +49,11 @@ TEST_P(Control, AcceptsNothingOnACleanRecording) {
   const DiagnosisSummary s = DiagnoseCase(c);
   EXPECT_TRUE(s.verdict.empty()) << Verdict(s);
   EXPECT_LT(s.base_deviance / (s.measurements * s.bins), 1.2);
+  // The flexible forms are tried only when named (effect.h: tried_by_default).
+  for (const EffectFinding& f : s.effects) {
+    EXPECT_NE(f.variant, "per_point") << Verdict(s);
+    EXPECT_NE(f.variant, "similarity") << Verdict(s);
+  }
 }
 INSTANTIATE_TEST_SUITE_P(Seeds, Control, ::testing::Values(1, 2));
 
