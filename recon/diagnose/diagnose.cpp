@@ -135,8 +135,8 @@ Result<DiagnosisSummary> Diagnose(const Capture& capture, const Mesh& scene, con
       std::any_of(accepted.begin(), accepted.size() > 1 ? accepted.end() - 1 : accepted.begin(),
                   [](const Effect* e) { return e->changes_scene(); });
   if (held_any) {
-    UMBRA_ASSIGN_OR_RETURN(current,
-                           FitEffects(data, accepted, current.params, options.fit, {}, albedo, current.albedo));
+    UMBRA_ASSIGN_OR_RETURN(
+        current, FitEffects(data, accepted, current.params, options.fit, {}, albedo, current.albedo));
   }
   s.albedo_terms = albedo.names();
   s.base_albedo = base.albedo;
@@ -151,7 +151,8 @@ Result<DiagnosisSummary> Diagnose(const Capture& capture, const Mesh& scene, con
   }
   const std::vector<std::vector<double>>& p = current.params;
   UMBRA_ASSIGN_OR_RETURN(const std::vector<double> transport, TransportWith(data, accepted, p));
-  s.predicted_after = PredictAll(data, FittedModel(data, accepted, current, albedo), current.scale, transport);
+  s.predicted_after =
+      PredictAll(data, FittedModel(data, accepted, current, albedo), current.scale, transport);
   // Ranked: accepted in acceptance order, then the rest by delta_bic.
   for (int i : accepted_index) s.effects.push_back(findings[i]);
   std::vector<EffectFinding> rest;

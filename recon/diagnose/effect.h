@@ -87,8 +87,8 @@ class Effect {
 };
 
 // The sensor-side effects, in the order they are tried: temporal_blur (gaussian, exponential_tail, box,
-// tail_fraction), time_offset (global, per_row, per_point: not tried by default), background, afterpulsing, pile_up, gain_drift
-// (sensor_effects.cpp).
+// tail_fraction), time_offset (global, per_row, per_point: not tried by default), background, afterpulsing,
+// pile_up, gain_drift (sensor_effects.cpp).
 std::vector<std::unique_ptr<Effect>> MakeSensorEffects();
 
 // The transport effects, in the order they are tried: geometry_error, non_lambertian, interreflection

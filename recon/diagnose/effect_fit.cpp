@@ -269,7 +269,8 @@ Result<FitSummary> FitEffects(const ForwardData& data, std::span<const Effect* c
     if (c.empty())
       problem.AddResidualBlock(cost, nullptr, x.data());
     else
-      problem.AddResidualBlock(new WithAlbedo(cost, albedo.basis(m), packing.size), nullptr, x.data(), c.data());
+      problem.AddResidualBlock(new WithAlbedo(cost, albedo.basis(m), packing.size), nullptr, x.data(),
+                               c.data());
   }
   for (size_t i = 0; i < effects.size(); ++i)
     for (size_t j = 0; j < params[i].size(); ++j) {
