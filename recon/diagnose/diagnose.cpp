@@ -4,9 +4,29 @@
 #include <chrono>
 #include <cmath>
 
+#include "recon/diagnose/albedo.h"
 #include "recon/diagnose/locate.h"
 
 namespace umbra::recon::diagnose {
+namespace {
+
+// Every effect in the order they are tried.
+std::vector<std::unique_ptr<Effect>> AllEffects() {
+  std::vector<std::unique_ptr<Effect>> all = MakeSensorEffects();
+  for (std::unique_ptr<Effect>& e : MakeTransportEffects()) all.push_back(std::move(e));
+  all.push_back(MakeGeometrySimilarity());
+  return all;
+}
+
+// Whether `e` is among `wanted` ("name" or "name/variant"; none: every effect tried by default is).
+bool Wanted(const Effect& e, const std::vector<std::string>& wanted) {
+  if (wanted.empty()) return e.tried_by_default();
+  return std::any_of(wanted.begin(), wanted.end(), [&](const std::string& w) {
+    return w == e.name() || w == e.name() + "/" + e.variant();
+  });
+}
+
+}  // namespace
 
 Status DiagnoseOptions::Validate() const {
   UMBRA_RETURN_IF_ERROR(accuracy.Validate());
@@ -15,6 +35,12 @@ Status DiagnoseOptions::Validate() const {
   if (!(min_deviance_share >= 0.0 && min_deviance_share < 1.0))
     return InvalidArgumentError("diagnose: min_deviance_share must be in [0, 1)");
   if (max_effects < 0) return InvalidArgumentError("diagnose: max_effects must be >= 0");
+  if (albedo_degree < 0 || albedo_degree > 4)
+    return InvalidArgumentError("diagnose: albedo_degree must be in [0, 4]");
+  const std::vector<std::unique_ptr<Effect>> all = AllEffects();
+  for (const std::string& w : effects)
+    if (std::none_of(all.begin(), all.end(), [&](const auto& e) { return Wanted(*e, {w}); }))
+      return InvalidArgumentError("diagnose: no effect named '" + w + "' (name or name/variant)");
   return Status::Ok();
 }
 
@@ -24,33 +50,42 @@ Result<DiagnosisSummary> Diagnose(const Capture& capture, const Mesh& scene, con
   UMBRA_RETURN_IF_ERROR(capture.Validate());
   DiagnosisSummary s;
   UMBRA_ASSIGN_OR_RETURN(s.data, PrepareForwardData(capture, scene, options.accuracy));
-  const ForwardData& data = s.data;
+  ForwardData& data = s.data;
   s.measurements = data.measurements;
   s.bins = data.time.bins;
   const double log_n = std::log(static_cast<double>(data.counts.size()));
+  const AlbedoNuisance albedo(data.scene.geometry, data.measurements, options.albedo_degree);
+  if (capture.acquisition_order.size() == static_cast<size_t>(data.measurements))
+    data.context.scan_drift = albedo.ScanOrderBeyondAlbedo(data.context.scan_position);
 
-  // Base fit: the scale alone on the capture's sensor model.
-  UMBRA_ASSIGN_OR_RETURN(const FitSummary base, FitEffects(data, {}, {}, options.fit));
+  // Base fit: the scale on the capture's sensor model, with the albedo nuisance.
+  UMBRA_ASSIGN_OR_RETURN(FitSummary base, FitEffects(data, {}, {}, options.fit, {}, albedo));
   s.base_deviance = base.deviance;
   s.base_scale = base.scale;
-  s.predicted_before = PredictAll(data, data.base, base.scale);
+  s.predicted_before = PredictAll(data, FittedModel(data, {}, base, albedo), base.scale);
   s.location = LocateMismatch(data, s.predicted_before);
 
   // Forward selection by BIC.
-  std::vector<std::unique_ptr<Effect>> all = MakeSensorEffects();
-  for (std::unique_ptr<Effect>& e : MakeTransportEffects()) all.push_back(std::move(e));
+  const std::vector<std::unique_ptr<Effect>> all = AllEffects();
   std::vector<const Effect*> accepted;
   std::vector<int> accepted_index;  // into all / findings
   FitSummary current = base;
   std::vector<EffectFinding> findings(all.size());
-  std::vector<bool> taken(all.size(), false);
+  std::vector<bool> taken(all.size(), false);  // accepted, not asked for, or untestable
+  for (size_t i = 0; i < all.size(); ++i) {
+    taken[i] = !Wanted(*all[i], options.effects);
+    const std::string why = all[i]->Untestable(data.context);
+    if (taken[i] || why.empty()) continue;
+    s.untested.push_back({all[i]->name(), all[i]->variant(), why});
+    taken[i] = true;
+  }
   for (int round = 0; round <= options.max_effects; ++round) {
     int best = -1;
     FitSummary best_fit;
     ProgressCounter tried(options.progress, "effects tried, round " + std::to_string(round + 1),
                           static_cast<long>(std::count(taken.begin(), taken.end(), false)));
     for (size_t i = 0; i < all.size(); ++i) {
-      if (taken[i] || all[i]->parameters(data.context).empty()) continue;  // (per_row: a point list)
+      if (taken[i]) continue;
       std::vector<const Effect*> trial = accepted;
       trial.push_back(all[i].get());
       std::vector<std::vector<double>> init = current.params;
@@ -59,10 +94,12 @@ Result<DiagnosisSummary> Diagnose(const Capture& capture, const Mesh& scene, con
       // searches again: its starts are cheap, and its last fit may be a poor start on top of a new effect.)
       if (round > 0 && all[i]->changes_transport()) init.push_back(findings[i].values);
       // The accepted transport effects stay where they were fitted during a trial (one render per trial
-      // instead of one per step); the accepted set is refitted jointly below.
+      // instead of one per step); the accepted set is refitted jointly below. The albedo nuisance is
+      // refitted with the trial's effect, so that each trial extends a model fitted with the same freedom.
       std::vector<bool> held(trial.size(), false);
       for (size_t a = 0; a < accepted.size(); ++a) held[a] = accepted[a]->changes_scene();
-      UMBRA_ASSIGN_OR_RETURN(FitSummary fit, FitEffects(data, trial, init, options.fit, held));
+      UMBRA_ASSIGN_OR_RETURN(FitSummary fit,
+                             FitEffects(data, trial, init, options.fit, held, albedo, current.albedo));
       tried.Add();
       EffectFinding& f = findings[i];
       f.name = all[i]->name();
@@ -98,8 +135,12 @@ Result<DiagnosisSummary> Diagnose(const Capture& capture, const Mesh& scene, con
       std::any_of(accepted.begin(), accepted.size() > 1 ? accepted.end() - 1 : accepted.begin(),
                   [](const Effect* e) { return e->changes_scene(); });
   if (held_any) {
-    UMBRA_ASSIGN_OR_RETURN(current, FitEffects(data, accepted, current.params, options.fit));
+    UMBRA_ASSIGN_OR_RETURN(
+        current, FitEffects(data, accepted, current.params, options.fit, {}, albedo, current.albedo));
   }
+  s.albedo_terms = albedo.names();
+  s.base_albedo = base.albedo;
+  s.final_albedo = current.albedo;
   s.final_params = current.params;
   s.final_scale = current.scale;
   s.final_deviance = current.deviance;
@@ -110,7 +151,8 @@ Result<DiagnosisSummary> Diagnose(const Capture& capture, const Mesh& scene, con
   }
   const std::vector<std::vector<double>>& p = current.params;
   UMBRA_ASSIGN_OR_RETURN(const std::vector<double> transport, TransportWith(data, accepted, p));
-  s.predicted_after = PredictAll(data, ApplyEffects(data, accepted, p), current.scale, transport);
+  s.predicted_after =
+      PredictAll(data, FittedModel(data, accepted, current, albedo), current.scale, transport);
   // Ranked: accepted in acceptance order, then the rest by delta_bic.
   for (int i : accepted_index) s.effects.push_back(findings[i]);
   std::vector<EffectFinding> rest;
@@ -141,19 +183,32 @@ nlohmann::json DiagnosisToJson(const DiagnosisSummary& s) {
                        {"description", f.sentence}});
     if (!f.variant.empty()) effects.back()["shape"] = f.variant;
   }
+  nlohmann::json untested = nlohmann::json::array();
+  for (const UntestedEffect& u : s.untested) {
+    untested.push_back({{"name", u.name}, {"reason", u.reason}});
+    if (!u.variant.empty()) untested.back()["shape"] = u.variant;
+  }
+  const auto albedo = [&](const std::vector<double>& coefficients) {
+    nlohmann::json a = nlohmann::json::object();
+    for (size_t j = 0; j < s.albedo_terms.size(); ++j) a[s.albedo_terms[j]] = coefficients[j];
+    return a;
+  };
   const double bins = static_cast<double>(s.measurements) * s.bins;
   return {{"effects", effects},
           {"verdict", s.verdict},
+          {"untested", untested},
           {"measurements", s.measurements},
           {"bins", s.bins},
           {"base",
            {{"deviance", s.base_deviance},
             {"deviance_per_bin", s.base_deviance / bins},
-            {"scale", s.base_scale}}},
+            {"scale", s.base_scale},
+            {"albedo_log_gain", albedo(s.base_albedo)}}},
           {"final",
            {{"deviance", s.final_deviance},
             {"deviance_per_bin", s.final_deviance / bins},
-            {"scale", s.final_scale}}},
+            {"scale", s.final_scale},
+            {"albedo_log_gain", albedo(s.final_albedo)}}},
           {"location", s.location},
           {"timings_s", {{"total", s.seconds}}}};
 }
