@@ -65,16 +65,48 @@ std::vector<double> Afterpulses(std::span<const double> det, double p, double ta
   return total;
 }
 
+namespace {
+
+// Successive changes of the march "point the same way" when their cosine is above sqrt(kAligned).
+constexpr double kAligned = 0.998;
+
+// The march's state after a whole lap: per step of the last `ring` steps (oldest first) the detections q,
+// the pending afterpulses G and the chance that nothing arrived, and the early part E of the last step.
+struct MarchState {
+  std::vector<double> q, pending, none;
+  double early = 0.0;
+};
+
+// Moves `state` on by `factor` times its change over the last lap (`from` the state a lap before):
+// the geometric tail sum_{n >= 1} r^n d = d r / (1 - r) of a slowest mode that shrinks by r per lap.
+void ExtrapolateLaps(const MarchState& from, double factor, MarchState& state) {
+  auto extend = [factor](const std::vector<double>& a, std::vector<double>& b, double hi) {
+    for (size_t j = 0; j < b.size(); ++j) b[j] = std::clamp(b[j] + factor * (b[j] - a[j]), 0.0, hi);
+  };
+  const double unbounded = std::numeric_limits<double>::infinity();
+  extend(from.q, state.q, 1.0);
+  extend(from.pending, state.pending, unbounded);
+  extend(from.none, state.none, 1.0);
+  state.early = std::max(0.0, state.early + factor * (state.early - from.early));
+}
+
+}  // namespace
+
 StationaryDetections StationaryDetectionWithAfterpulses(std::span<const double> photons, int dead_bins,
-                                                        int delay_bins, double p, double tau_bins) {
+                                                        int delay_bins, double p, double tau_bins,
+                                                        const StationaryMarch& march) {
   // Marched bin by bin over successive periods (k the step, k mod P the bin), every quantity from earlier
-  // steps, so one lap is one more pulse of the expected detector; stops when a lap repeats the last.
+  // steps, so one lap is one more pulse of the expected detector:
   //   G_k = sum_{s >= 0} q_{k-delay-s} (1 - a) a^s       afterpulses pending at k (the Afterpulses kernel)
   //   E_k = the part with s < delay, each term times the chance that nothing arrived since its recovery
   //   afterpulses_k = p (E_k + (1 - D_k) a^delay G_{k-delay}),  photons_k = (1 - e^{-lambda_k}) (1 - D_k)
   // with D_k the detections within the dead time before k. What can arrive since a recovery: photons and
   // the afterpulses of triggers at least two dead times back, p a^delay G_{k-delay} (the detector was alive
   // at the recovery, so nothing was detected within a dead time before or after the trigger).
+  // Afterpulses pending over a tau of many periods make the laps converge slowly (by about a^P per lap);
+  // where two successive laps shrink the change by the same ratio r, the march jumps over the rest of that
+  // geometric series (Aitken's extrapolation on the whole state) and goes on from there. It stops when the
+  // last lap's change, summed over its geometric tail, is below march.tolerance of every bin.
   const int period = static_cast<int>(photons.size());
   StationaryDetections out{std::vector<double>(period, 0.0), std::vector<double>(period, 0.0)};
   if (period == 0) return out;
@@ -85,45 +117,75 @@ StationaryDetections StationaryDetectionWithAfterpulses(std::span<const double> 
   const long ring = std::max<long>({period, 2L * delay + 1, before + 1});
   // Per step: the detections, the pending afterpulses G, and the chance that nothing arrives.
   // (Steps before the first read the initial values: the ring is longer than any look back.)
-  std::vector<double> q_at(ring, 0.0), pending_at(ring, 0.0), none_at(ring, 1.0);
+  MarchState s{std::vector<double>(ring, 0.0), std::vector<double>(ring, 0.0),
+               std::vector<double>(ring, 1.0)};
+  std::vector<double>&q_at = s.q, &pending_at = s.pending, &none_at = s.none;
   long now = 0;  // k mod ring
   auto back = [&](long steps) { return now >= steps ? now - steps : now - steps + ring; };
-  double pending = 0.0, early = 0.0;
+  double pending = 0.0;
   double none_since = 1.0;      // the chance that nothing arrived over the last `delay` steps
   double dead = 0.0;            // detections over the last `before` steps
   double none_last_step = 1.0;  // the chance that nothing arrived in the step before
   std::vector<double> previous(period, -1.0);
-  for (long k = 0, lap = 0; lap < 5000; ++k) {
+  MarchState lap_before = s;
+  std::vector<double> change_before(period, 0.0);  // the last lap's change per bin
+  double ratio_before = -1.0;                      // and its ratio to the one before
+  int clean_laps = 0;                              // laps marched since the start or an extrapolation
+  long& lap = out.laps;
+  for (long k = 0; lap < march.max_laps; ++k) {
     const int b = static_cast<int>(k % period);
     const double recovered = q_at[back(delay)];  // detections whose dead time ends now
     pending = a * pending + (1.0 - a) * recovered;
     const double late = a_delay * pending_at[back(delay)];  // pending from triggers 2 delays back
     if (delay > 0)
-      early = std::max(0.0, a * none_last_step * early + (1.0 - a) * recovered -
-                                (1.0 - a) * a_delay * q_at[back(2L * delay)] * none_since);
+      s.early = std::max(0.0, a * none_last_step * s.early + (1.0 - a) * recovered -
+                                  (1.0 - a) * a_delay * q_at[back(2L * delay)] * none_since);
     const double alive = std::max(0.0, 1.0 - dead);
-    const double after = p * ((delay > 0 ? early : 0.0) + alive * late);
+    const double after = p * ((delay > 0 ? s.early : 0.0) + alive * late);
     const double q = (1.0 - no_photon[b]) * alive + after;
     none_last_step = no_photon[b] * std::max(0.0, 1.0 - p * late);
     if (before > 0) dead = std::max(0.0, dead + q - q_at[back(before)]);
     const double leaving = none_at[back(delay)];
     q_at[now] = q, pending_at[now] = pending, none_at[now] = none_last_step;
-    if (delay > 0) {  // the window moves on by one step; recomputed once a lap against rounding
+    if (delay > 0)  // the window moves on by one step; recomputed once a lap against rounding
       none_since = leaving > 0.0 ? none_since * none_last_step / leaving : 0.0;
-      if (b == period - 1) {
-        none_since = 1.0;
-        for (long j = 0; j < delay; ++j) none_since *= none_at[back(j)];
-      }
-    }
     if (++now == ring) now = 0;
     out.total[b] = q, out.afterpulses[b] = after;
-    if (b == period - 1) {
-      double change = 0.0;
-      for (int j = 0; j < period; ++j) change = std::max(change, std::abs(out.total[j] - previous[j]));
-      if (change < 1e-13) break;
-      previous = out.total;
-      ++lap;
+    if (b != period - 1) continue;
+    // A lap is complete: the state oldest first, its change d over the period, and the decision to stop
+    // or to extrapolate. After a start or an extrapolation the first lap's d holds the jump, so the ratio
+    // r of d to the d before (its projection on it) counts from the third lap; one slow mode dominates
+    // where successive d point the same way.
+    for (std::vector<double>* v : {&q_at, &pending_at, &none_at})
+      std::rotate(v->begin(), v->begin() + now, v->end());
+    now = 0;
+    double change = 0.0, along = 0.0, length = 0.0, length_before = 0.0;  // change: relative, worst bin
+    for (int j = 0; j < period; ++j) {
+      const double d = out.total[j] - previous[j];
+      if (std::abs(d) > change * out.total[j]) change = std::abs(d) / out.total[j];
+      along += d * change_before[j], length += d * d, length_before += change_before[j] * change_before[j];
+      change_before[j] = d;
     }
+    previous = out.total;
+    ++lap, ++clean_laps;
+    const bool measured = clean_laps >= 3 && length_before > 0.0;
+    const double ratio = measured ? along / length_before : -1.0;
+    const bool aligned = measured && along * along > kAligned * length * length_before;
+    const double r = std::min(ratio, 0.999), tail = r > 0.0 ? r / (1.0 - r) : 0.0;
+    if (change * std::max(1.0, tail) < march.tolerance) break;
+    if (march.extrapolate && clean_laps >= 4 && aligned && ratio > 0.5 && ratio < 1.0 &&
+        std::abs(ratio - ratio_before) < 0.03 * (1.0 - ratio)) {
+      ExtrapolateLaps(lap_before, tail, s);
+      clean_laps = 0;
+    }
+    ratio_before = ratio;
+    lap_before = s;
+    // The running sums from the state (against rounding, and after an extrapolation).
+    pending = pending_at[ring - 1], none_last_step = none_at[ring - 1];
+    dead = 0.0;
+    for (long j = 1; j <= before; ++j) dead += q_at[ring - j];
+    none_since = 1.0;
+    for (long j = 1; j <= delay; ++j) none_since *= none_at[ring - j];
   }
   return out;
 }

@@ -74,13 +74,20 @@ std::vector<double> Afterpulses(std::span<const double> det, double p, double ta
 // `dead_bins`, counting the own bin as StationaryDetectionProbability does) holds the detector dead. An
 // afterpulse firing s bins after its trigger's recovery is lost when anything arrived since that recovery
 // (s < delay, the detector was alive then) or when the detector is dead at its bin (s >= delay). Solved by
-// marching the expected values around the period until they repeat. `total` includes `afterpulses`.
+// marching the expected values around the period until they repeat, jumping over the geometric tail of
+// a slowly converging march (afterpulse delays of many periods). `total` includes `afterpulses`.
 struct StationaryDetections {
   std::vector<double> total, afterpulses;
+  long laps = 0;  // periods marched
+};
+struct StationaryMarch {
+  bool extrapolate = true;   // false: march lap by lap only (the reference the tests compare against)
+  double tolerance = 1e-11;  // relative, in every bin
+  long max_laps = 5000;
 };
 StationaryDetections StationaryDetectionWithAfterpulses(std::span<const double> photons_per_pulse,
                                                         int dead_bins, int delay_bins, double p,
-                                                        double tau_bins);
+                                                        double tau_bins, const StationaryMarch& march = {});
 
 // Coates (1968) pile-up: detection probabilities per pulse from the expected photons per pulse and bin, for
 // a dead time of `dead_bins` bins (>= bins: at most one detection per pulse).
