@@ -63,6 +63,10 @@ class Effect {
   virtual bool changes_transport() const { return false; }
   // Whether ApplyToScene changes the scene (then the fit re-renders it; else only AddToTransport acts).
   virtual bool changes_scene() const { return changes_transport(); }
+  // A scene effect absent at w = 0 whose transport is linear in its parameter w, T(p) = (1 - w) T(absent)
+  // + w T(p with w = 1), returns the index of w (the fit then renders the two ends once and combines
+  // them); -1: none.
+  virtual int linear_weight() const { return -1; }
   // Changes the scene the transport is rendered from (the nominal one, or one other effects changed).
   virtual void ApplyToScene(std::span<const double> /*params*/, RenderScene* /*scene*/) const {}
   // Adds the effect's own transport term for `params` to `transport` (unit scale, measurement-major on

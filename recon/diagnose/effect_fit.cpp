@@ -27,22 +27,60 @@ std::span<const double> Span(const Transport& t) {
 }
 
 // Re-rendered transports by the parameters of the transport effects: the residual blocks of one Ceres
-// evaluation share a parameter vector, so each vector is rendered once.
+// evaluation share a parameter vector, so each vector is rendered once. An effect linear in a weight
+// (Effect::linear_weight) is combined from its two ends, each rendered once: the transport without it and
+// the one at weight 1.
 class TransportCache {
  public:
   Result<Transport> Get(const ForwardData& data, std::span<const Effect* const> effects,
                         std::span<const std::vector<double>> params) {
     std::vector<double> key;
     for (size_t i = 0; i < effects.size(); ++i)
-      if (effects[i]->changes_transport()) key.insert(key.end(), params[i].begin(), params[i].end());
+      if (effects[i]->changes_transport()) {
+        key.push_back(static_cast<double>(i));  // which effect: keys of fewer effects stay apart
+        key.insert(key.end(), params[i].begin(), params[i].end());
+      }
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (auto it = cache_.find(key); it != cache_.end()) return it->second;
+    }
+    UMBRA_ASSIGN_OR_RETURN(Transport t, Linear(data, effects, params));
+    if (!t) {
+      std::lock_guard<std::mutex> lock(mutex_);  // held while rendering: other blocks wait for it
+      if (auto it = cache_.find(key); it != cache_.end()) return it->second;
+      UMBRA_ASSIGN_OR_RETURN(std::vector<double> rendered, TransportWith(data, effects, params));
+      t = std::make_shared<const std::vector<double>>(std::move(rendered));
+    }
     std::lock_guard<std::mutex> lock(mutex_);
-    if (auto it = cache_.find(key); it != cache_.end()) return it->second;
-    UMBRA_ASSIGN_OR_RETURN(std::vector<double> t, TransportWith(data, effects, params));
     if (cache_.size() >= kMaxEntries) cache_.clear();
-    return cache_[key] = std::make_shared<const std::vector<double>>(std::move(t));
+    return cache_[key] = t;
   }
 
  private:
+  // (1 - w) T(without the effect) + w T(w = 1) for the first effect linear in a weight w below 1 (the
+  // renderer's rounding apart, what rendering at w gives); null where there is none.
+  Result<Transport> Linear(const ForwardData& data, std::span<const Effect* const> effects,
+                           std::span<const std::vector<double>> params) {
+    for (size_t i = 0; i < effects.size(); ++i) {
+      const int j = effects[i]->linear_weight();
+      if (j < 0 || params[i][j] >= 1.0) continue;
+      std::vector<const Effect*> others(effects.begin(), effects.end());
+      std::vector<std::vector<double>> others_params(params.begin(), params.end());
+      others.erase(others.begin() + i);
+      others_params.erase(others_params.begin() + i);
+      UMBRA_ASSIGN_OR_RETURN(const Transport without, Get(data, others, others_params));
+      const double w = std::max(params[i][j], 0.0);
+      if (w == 0.0) return without;
+      std::vector<std::vector<double>> at_one(params.begin(), params.end());
+      at_one[i][j] = 1.0;
+      UMBRA_ASSIGN_OR_RETURN(const Transport one, Get(data, effects, at_one));
+      std::vector<double> t(one->size());
+      for (size_t b = 0; b < t.size(); ++b) t[b] = (1.0 - w) * (*without)[b] + w * (*one)[b];
+      return std::make_shared<const std::vector<double>>(std::move(t));
+    }
+    return Transport{};
+  }
+
   static constexpr size_t kMaxEntries = 32;
   std::mutex mutex_;
   std::map<std::vector<double>, Transport> cache_;

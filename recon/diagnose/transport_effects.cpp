@@ -39,7 +39,9 @@ class GeometryError final : public Effect {
 };
 
 // A glossy hidden surface: the Lambertian BRDF replaced by Blinn-Phong, (1 - ks) rho / pi + ks (n + 2) /
-// (2 pi) cos^n(half angle) (core/mesh.h), fitted weight ks and exponent n.
+// (2 pi) cos^n(half angle) (core/mesh.h), fitted weight ks and exponent n. The renderer's weight of each
+// element is this BRDF times a geometric factor of the element alone, so the transport is linear in ks:
+// (1 - ks) times the Lambertian one plus ks times the lobe's alone (ks = 1), rendered once per exponent.
 class NonLambertian final : public Effect {
  public:
   std::string name() const override { return "non_lambertian"; }
@@ -47,6 +49,7 @@ class NonLambertian final : public Effect {
     return {{"specular", "", 0.0, 1.0, {0.0, 0.2, 0.5}}, {"shininess", "", 1.0, 1000.0, {20.0, 5.0, 80.0}}};
   }
   bool changes_transport() const override { return true; }
+  int linear_weight() const override { return 0; }
   void ApplyToScene(std::span<const double> p, RenderScene* scene) const override {
     Material& m = scene->mesh.material;
     m.brdf = BrdfModel::kBlinnPhong;

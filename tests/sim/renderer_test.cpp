@@ -134,6 +134,28 @@ TEST(Renderer, FloatFastPathAgreesWithTheDoubleKernel) {
   EXPECT_LT(RelativeL2(a.histograms, b.histograms), 1e-4);
 }
 
+// The diagnosis' non_lambertian fit combines two renders instead of rendering each glossy weight ks:
+// Blinn-Phong is (1 - ks) Lambertian + ks lobe, and the renderer's element weights are linear in the BRDF.
+TEST(Renderer, GlossyTransportIsLinearInTheSpecularWeight) {
+  const Mesh lambertian = RefineMesh(Square({0.1, 0.0, 0.6}, 0.4, 30.0), 0.05);
+  Capture diffuse = ConfocalCapture(4, 0.8, 512, 0.003, 0.6), lobe = diffuse, mixed = diffuse;
+  RenderOptions o;
+  o.float_kernel = false;
+  ASSERT_TRUE(RenderTransients(lambertian, o, &diffuse, nullptr).ok());
+  Mesh glossy = lambertian;
+  glossy.material.brdf = BrdfModel::kBlinnPhong;
+  glossy.material.shininess = 30.0;
+  glossy.material.specular = 1.0;
+  ASSERT_TRUE(RenderTransients(glossy, o, &lobe, nullptr).ok());
+  glossy.material.specular = 0.3;
+  ASSERT_TRUE(RenderTransients(glossy, o, &mixed, nullptr).ok());
+  std::vector<float> combined(mixed.histograms.size());
+  for (size_t i = 0; i < combined.size(); ++i)
+    combined[i] = static_cast<float>(0.7 * diffuse.histograms[i] + 0.3 * lobe.histograms[i]);
+  EXPECT_LT(RelativeL2(combined, mixed.histograms), 1e-6);
+  EXPECT_GT(RelativeL2(diffuse.histograms, mixed.histograms), 0.05) << "the lobe must matter here";
+}
+
 TEST(Renderer, VisibilityRemovesHiddenSurfaces) {
   Mesh scene = Square({0.0, 0.0, 0.3}, 0.4);   // in front
   scene.Append(Square({0.0, 0.0, 0.6}, 0.1));  // behind it, fully shadowed from the centre point
