@@ -67,8 +67,48 @@ std::vector<double> Afterpulses(std::span<const double> det, double p, double ta
 
 namespace {
 
-// Successive changes of the march "point the same way" when their cosine is above sqrt(kAligned).
-constexpr double kAligned = 0.998;
+// The changes of successive laps of a fixed-point iteration around the period that converges
+// geometrically. r, the ratio of a lap's change d to the one before (its projection on it),
+// gives the change still to come, sum_{n >= 1} r^n d = d r / (1 - r); where successive changes point the
+// same way and r is steady, one slow mode dominates and the iteration may jump over that rest (Aitken's
+// extrapolation). After a start or a jump the first lap's change holds the jump: ratios from the third lap.
+class GeometricTail {
+ public:
+  explicit GeometricTail(size_t bins) : before_(bins, 0.0) {}
+
+  struct Lap {
+    double remaining = 0.0;  // the worst bin's change relative to its value, times the tail (at least 1)
+    double jump = 0.0;       // > 0: extrapolate by this many times the change
+  };
+  // The change `change` of the lap that gave `values`.
+  Lap Next(std::span<const double> change, std::span<const double> values) {
+    double worst = 0.0, along = 0.0, length = 0.0, length_before = 0.0;
+    for (size_t j = 0; j < change.size(); ++j) {
+      const double d = change[j];
+      if (std::abs(d) > worst * values[j]) worst = std::abs(d) / values[j];
+      along += d * before_[j], length += d * d, length_before += before_[j] * before_[j];
+      before_[j] = d;
+    }
+    ++laps_;
+    const bool measured = laps_ >= 3 && length_before > 0.0;
+    const double ratio = measured ? along / length_before : -1.0;
+    const bool aligned = measured && along * along > kAligned * length * length_before;
+    const double r = std::min(ratio, 0.999), tail = r > 0.0 ? r / (1.0 - r) : 0.0;
+    Lap lap{worst * std::max(1.0, tail), 0.0};
+    if (laps_ >= 4 && aligned && ratio > 0.5 && ratio < 1.0 &&
+        std::abs(ratio - ratio_before_) < 0.03 * (1.0 - ratio))
+      lap.jump = tail;
+    ratio_before_ = ratio;
+    return lap;
+  }
+  void Jumped() { laps_ = 0; }
+
+ private:
+  static constexpr double kAligned = 0.998;  // cosine^2 of successive changes that "point the same way"
+  std::vector<double> before_;               // the last lap's change
+  double ratio_before_ = -1.0;
+  int laps_ = 0;  // since the start or the last jump
+};
 
 // The march's state after a whole lap: per step of the last `ring` steps (oldest first) the detections q,
 // the pending afterpulses G and the chance that nothing arrived, and the early part E of the last step.
@@ -126,11 +166,9 @@ StationaryDetections StationaryDetectionWithAfterpulses(std::span<const double> 
   double none_since = 1.0;      // the chance that nothing arrived over the last `delay` steps
   double dead = 0.0;            // detections over the last `before` steps
   double none_last_step = 1.0;  // the chance that nothing arrived in the step before
-  std::vector<double> previous(period, -1.0);
+  std::vector<double> previous(period, -1.0), change(period);
   MarchState lap_before = s;
-  std::vector<double> change_before(period, 0.0);  // the last lap's change per bin
-  double ratio_before = -1.0;                      // and its ratio to the one before
-  int clean_laps = 0;                              // laps marched since the start or an extrapolation
+  GeometricTail tail(period);
   long& lap = out.laps;
   for (long k = 0; lap < march.max_laps; ++k) {
     const int b = static_cast<int>(k % period);
@@ -152,33 +190,19 @@ StationaryDetections StationaryDetectionWithAfterpulses(std::span<const double> 
     if (++now == ring) now = 0;
     out.total[b] = q, out.afterpulses[b] = after;
     if (b != period - 1) continue;
-    // A lap is complete: the state oldest first, its change d over the period, and the decision to stop
-    // or to extrapolate. After a start or an extrapolation the first lap's d holds the jump, so the ratio
-    // r of d to the d before (its projection on it) counts from the third lap; one slow mode dominates
-    // where successive d point the same way.
+    // A lap is complete: the state oldest first, its change, and the decision to stop or to jump.
     for (std::vector<double>* v : {&q_at, &pending_at, &none_at})
       std::rotate(v->begin(), v->begin() + now, v->end());
     now = 0;
-    double change = 0.0, along = 0.0, length = 0.0, length_before = 0.0;  // change: relative, worst bin
-    for (int j = 0; j < period; ++j) {
-      const double d = out.total[j] - previous[j];
-      if (std::abs(d) > change * out.total[j]) change = std::abs(d) / out.total[j];
-      along += d * change_before[j], length += d * d, length_before += change_before[j] * change_before[j];
-      change_before[j] = d;
-    }
+    for (int j = 0; j < period; ++j) change[j] = out.total[j] - previous[j];
     previous = out.total;
-    ++lap, ++clean_laps;
-    const bool measured = clean_laps >= 3 && length_before > 0.0;
-    const double ratio = measured ? along / length_before : -1.0;
-    const bool aligned = measured && along * along > kAligned * length * length_before;
-    const double r = std::min(ratio, 0.999), tail = r > 0.0 ? r / (1.0 - r) : 0.0;
-    if (change * std::max(1.0, tail) < march.tolerance) break;
-    if (march.extrapolate && clean_laps >= 4 && aligned && ratio > 0.5 && ratio < 1.0 &&
-        std::abs(ratio - ratio_before) < 0.03 * (1.0 - ratio)) {
-      ExtrapolateLaps(lap_before, tail, s);
-      clean_laps = 0;
+    ++lap;
+    const GeometricTail::Lap step = tail.Next(change, out.total);
+    if (step.remaining < march.tolerance) break;
+    if (march.extrapolate && step.jump > 0.0) {
+      ExtrapolateLaps(lap_before, step.jump, s);
+      tail.Jumped();
     }
-    ratio_before = ratio;
     lap_before = s;
     // The running sums from the state (against rounding, and after an extrapolation).
     pending = pending_at[ring - 1], none_last_step = none_at[ring - 1];
