@@ -1,6 +1,7 @@
 // Wall time of `umbra diagnose`'s library call on a 16 x 16 x 448 confocal capture with a mesh (issue 12:
 // target under 5 minutes): a tilted plate, sampled photon by photon with a concealed temporal blur of 30 ps
-// (tests/recon/concealed_capture.h). Prints the time of each stage, the verdict and the ratio to the target.
+// (tests/recon/concealed_capture.h). Prints the time of each stage (wall and CPU seconds), the verdict and
+// the ratio to the target.
 //   diagnose_bench [--effect blur|none] [--write DIR]
 // --write DIR also writes the capture (DIR/capture.h5) and the diagnosis' mesh (DIR/plate.ply), for the
 // example in docs/diagnosis.md.
@@ -12,6 +13,7 @@
 
 #include <string>
 
+#include "bench/cpu_seconds.h"
 #include "core/capture_io.h"
 #include "core/mesh_io.h"
 #include "recon/diagnose/diagnose.h"
@@ -44,8 +46,10 @@ int main(int argc, char** argv) {
     }
   }
   const auto t1 = std::chrono::steady_clock::now();
+  const double cpu1 = bench::CpuSeconds();
   auto s = recon::diagnose::Diagnose(cc->capture, cc->scene, recon::diagnose::DiagnoseOptions{});
   const auto t2 = std::chrono::steady_clock::now();
+  const double cpu2 = bench::CpuSeconds();
   if (!s.ok()) {
     std::fprintf(stderr, "diagnose_bench: %s\n", s.status().message().c_str());
     return 1;
@@ -54,8 +58,9 @@ int main(int argc, char** argv) {
   const double diagnose = std::chrono::duration<double>(t2 - t1).count();
   std::printf("capture 16x16x448 (%s), %d threads\n", blur ? "concealed temporal_blur 30 ps" : "clean",
               omp_get_max_threads());
-  std::printf("simulate capture: %.1f s\n", simulate);
-  std::printf("diagnose: %.1f s (target 300 s: %.2fx of it)\n", diagnose, diagnose / 300.0);
+  std::printf("simulate capture: %.1f s (%.1f s CPU)\n", simulate, cpu1);
+  std::printf("diagnose: %.1f s (target 300 s: %.2fx of it), %.1f s CPU\n", diagnose, diagnose / 300.0,
+              cpu2 - cpu1);
   std::printf("verdict:");
   for (const std::string& n : s->verdict) std::printf(" %s", n.c_str());
   std::printf("%s\n", s->verdict.empty() ? " (none)" : "");
