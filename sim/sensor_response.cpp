@@ -74,18 +74,20 @@ namespace {
 // extrapolation). After a start or a jump the first lap's change holds the jump: ratios from the third lap.
 class GeometricTail {
  public:
-  explicit GeometricTail(size_t bins) : before_(bins, 0.0) {}
+  // Converged where the change to come is below relative * value + absolute in every bin.
+  GeometricTail(size_t bins, double relative, double absolute)
+      : before_(bins, 0.0), relative_(relative), absolute_(absolute) {}
 
   struct Lap {
-    double remaining = 0.0;  // the worst bin's change relative to its value, times the tail (at least 1)
-    double jump = 0.0;       // > 0: extrapolate by this many times the change
+    bool converged = false;
+    double jump = 0.0;  // > 0: extrapolate by this many times the change
   };
   // The change `change` of the lap that gave `values`.
   Lap Next(std::span<const double> change, std::span<const double> values) {
-    double worst = 0.0, along = 0.0, length = 0.0, length_before = 0.0;
+    double worst = 0.0, along = 0.0, length = 0.0, length_before = 0.0;  // worst: change / allowed
     for (size_t j = 0; j < change.size(); ++j) {
       const double d = change[j];
-      if (std::abs(d) > worst * values[j]) worst = std::abs(d) / values[j];
+      worst = std::max(worst, std::abs(d) / (relative_ * std::abs(values[j]) + absolute_));
       along += d * before_[j], length += d * d, length_before += before_[j] * before_[j];
       before_[j] = d;
     }
@@ -94,7 +96,7 @@ class GeometricTail {
     const double ratio = measured ? along / length_before : -1.0;
     const bool aligned = measured && along * along > kAligned * length * length_before;
     const double r = std::min(ratio, 0.999), tail = r > 0.0 ? r / (1.0 - r) : 0.0;
-    Lap lap{worst * std::max(1.0, tail), 0.0};
+    Lap lap{worst * std::max(1.0, tail) < 1.0, 0.0};
     if (laps_ >= 4 && aligned && ratio > 0.5 && ratio < 1.0 &&
         std::abs(ratio - ratio_before_) < 0.03 * (1.0 - ratio))
       lap.jump = tail;
@@ -106,6 +108,7 @@ class GeometricTail {
  private:
   static constexpr double kAligned = 0.998;  // cosine^2 of successive changes that "point the same way"
   std::vector<double> before_;               // the last lap's change
+  double relative_, absolute_;
   double ratio_before_ = -1.0;
   int laps_ = 0;  // since the start or the last jump
 };
@@ -146,7 +149,7 @@ StationaryDetections StationaryDetectionWithAfterpulses(std::span<const double> 
   // Afterpulses pending over a tau of many periods make the laps converge slowly (by about a^P per lap);
   // where two successive laps shrink the change by the same ratio r, the march jumps over the rest of that
   // geometric series (Aitken's extrapolation on the whole state) and goes on from there. It stops when the
-  // last lap's change, summed over its geometric tail, is below march.tolerance of every bin.
+  // last lap's change, summed over its geometric tail, is below the march's tolerances in every bin.
   const int period = static_cast<int>(photons.size());
   StationaryDetections out{std::vector<double>(period, 0.0), std::vector<double>(period, 0.0)};
   if (period == 0) return out;
@@ -168,7 +171,7 @@ StationaryDetections StationaryDetectionWithAfterpulses(std::span<const double> 
   double none_last_step = 1.0;  // the chance that nothing arrived in the step before
   std::vector<double> previous(period, -1.0), change(period);
   MarchState lap_before = s;
-  GeometricTail tail(period);
+  GeometricTail tail(period, march.tolerance, march.absolute_tolerance);
   long& lap = out.laps;
   for (long k = 0; lap < march.max_laps; ++k) {
     const int b = static_cast<int>(k % period);
@@ -198,7 +201,7 @@ StationaryDetections StationaryDetectionWithAfterpulses(std::span<const double> 
     previous = out.total;
     ++lap;
     const GeometricTail::Lap step = tail.Next(change, out.total);
-    if (step.remaining < march.tolerance) break;
+    if (step.converged) break;
     if (march.extrapolate && step.jump > 0.0) {
       ExtrapolateLaps(lap_before, step.jump, s);
       tail.Jumped();

@@ -81,8 +81,10 @@ struct StationaryDetections {
   long laps = 0;  // periods marched
 };
 struct StationaryMarch {
-  bool extrapolate = true;   // false: march lap by lap only (the reference the tests compare against)
-  double tolerance = 1e-11;  // relative, in every bin
+  bool extrapolate = true;  // false: march lap by lap only (the reference the tests compare against)
+  // Converged when the change still to come is below tolerance * value + absolute_tolerance in every bin
+  // (detections per pulse).
+  double tolerance = 1e-11, absolute_tolerance = 1e-13;
   long max_laps = 5000;
 };
 StationaryDetections StationaryDetectionWithAfterpulses(std::span<const double> photons_per_pulse,

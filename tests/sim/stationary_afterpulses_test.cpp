@@ -41,14 +41,18 @@ TEST(StationaryAfterpulses, ExtrapolatedMarchEqualsTheLongMarch) {
     StationaryMarch lap_by_lap;
     lap_by_lap.extrapolate = false;
     lap_by_lap.tolerance = 1e-13;
+    lap_by_lap.absolute_tolerance = 1e-17;
     lap_by_lap.max_laps = 100000;
     const StationaryDetections reference =
         StationaryDetectionWithAfterpulses(photons, c.dead_bins, c.dead_bins, c.p, c.tau_bins, lap_by_lap);
     ASSERT_LT(reference.laps, lap_by_lap.max_laps) << "the reference must converge";
+    // Relative to the value, or to 0.01 detections per pulse for fainter bins (the march's own absolute
+    // tolerance is 1e-13 per pulse).
     double worst = 0.0;
     for (size_t b = 0; b < photons.size(); ++b) {
-      worst = std::max(worst, std::abs(fast.total[b] / reference.total[b] - 1.0));
-      worst = std::max(worst, std::abs(fast.afterpulses[b] / reference.afterpulses[b] - 1.0));
+      worst = std::max(worst, std::abs(fast.total[b] - reference.total[b]) / (reference.total[b] + 1e-2));
+      worst = std::max(worst, std::abs(fast.afterpulses[b] - reference.afterpulses[b]) /
+                                  (reference.afterpulses[b] + 1e-2));
     }
     const std::string name = "peak " + std::to_string(c.peak) + " dead " + std::to_string(c.dead_bins) +
                              " p " + std::to_string(c.p) + " tau " + std::to_string(c.tau_bins);
