@@ -65,16 +65,91 @@ std::vector<double> Afterpulses(std::span<const double> det, double p, double ta
   return total;
 }
 
+namespace {
+
+// The changes of successive laps of a fixed-point iteration around the period that converges
+// geometrically. r, the ratio of a lap's change d to the one before (its projection on it),
+// gives the change still to come, sum_{n >= 1} r^n d = d r / (1 - r); where successive changes point the
+// same way and r is steady, one slow mode dominates and the iteration may jump over that rest (Aitken's
+// extrapolation). After a start or a jump the first lap's change holds the jump: ratios from the third lap.
+class GeometricTail {
+ public:
+  // Converged where the change to come is below relative * value + absolute in every bin.
+  GeometricTail(size_t bins, double relative, double absolute)
+      : before_(bins, 0.0), relative_(relative), absolute_(absolute) {}
+
+  struct Lap {
+    bool converged = false;
+    double jump = 0.0;  // > 0: extrapolate by this many times the change
+  };
+  // The change `change` of the lap that gave `values`.
+  Lap Next(std::span<const double> change, std::span<const double> values) {
+    double worst = 0.0, along = 0.0, length = 0.0, length_before = 0.0;  // worst: change / allowed
+    for (size_t j = 0; j < change.size(); ++j) {
+      const double d = change[j];
+      worst = std::max(worst, std::abs(d) / (relative_ * std::abs(values[j]) + absolute_));
+      along += d * before_[j], length += d * d, length_before += before_[j] * before_[j];
+      before_[j] = d;
+    }
+    ++laps_;
+    const bool measured = laps_ >= 3 && length_before > 0.0;
+    const double ratio = measured ? along / length_before : -1.0;
+    const bool aligned = measured && along * along > kAligned * length * length_before;
+    const double r = std::min(ratio, 0.999), tail = r > 0.0 ? r / (1.0 - r) : 0.0;
+    Lap lap{worst * std::max(1.0, tail) < 1.0, 0.0};
+    if (laps_ >= 4 && aligned && ratio > 0.5 && ratio < 1.0 &&
+        std::abs(ratio - ratio_before_) < 0.03 * (1.0 - ratio))
+      lap.jump = tail;
+    ratio_before_ = ratio;
+    return lap;
+  }
+  void Jumped() { laps_ = 0; }
+
+ private:
+  static constexpr double kAligned = 0.998;  // cosine^2 of successive changes that "point the same way"
+  std::vector<double> before_;               // the last lap's change
+  double relative_, absolute_;
+  double ratio_before_ = -1.0;
+  int laps_ = 0;  // since the start or the last jump
+};
+
+// The march's state after a whole lap: per step of the last `ring` steps (oldest first) the detections q,
+// the pending afterpulses G and the chance that nothing arrived, and the early part E of the last step.
+struct MarchState {
+  std::vector<double> q, pending, none;
+  double early = 0.0;
+};
+
+// Moves `state` on by `factor` times its change over the last lap (`from` the state a lap before):
+// the geometric tail sum_{n >= 1} r^n d = d r / (1 - r) of a slowest mode that shrinks by r per lap.
+void ExtrapolateLaps(const MarchState& from, double factor, MarchState& state) {
+  auto extend = [factor](const std::vector<double>& a, std::vector<double>& b, double hi) {
+    for (size_t j = 0; j < b.size(); ++j) b[j] = std::clamp(b[j] + factor * (b[j] - a[j]), 0.0, hi);
+  };
+  const double unbounded = std::numeric_limits<double>::infinity();
+  extend(from.q, state.q, 1.0);
+  extend(from.pending, state.pending, unbounded);
+  extend(from.none, state.none, 1.0);
+  state.early = std::max(0.0, state.early + factor * (state.early - from.early));
+}
+
+}  // namespace
+
 StationaryDetections StationaryDetectionWithAfterpulses(std::span<const double> photons, int dead_bins,
-                                                        int delay_bins, double p, double tau_bins) {
+                                                        int delay_bins, double p, double tau_bins,
+                                                        const StationaryMarch& march) {
   // Marched bin by bin over successive periods (k the step, k mod P the bin), every quantity from earlier
-  // steps, so one lap is one more pulse of the expected detector; stops when a lap repeats the last.
+  // steps, so one lap is one more pulse of the expected detector:
   //   G_k = sum_{s >= 0} q_{k-delay-s} (1 - a) a^s       afterpulses pending at k (the Afterpulses kernel)
   //   E_k = the part with s < delay, each term times the chance that nothing arrived since its recovery
   //   afterpulses_k = p (E_k + (1 - D_k) a^delay G_{k-delay}),  photons_k = (1 - e^{-lambda_k}) (1 - D_k)
   // with D_k the detections within the dead time before k. What can arrive since a recovery: photons and
   // the afterpulses of triggers at least two dead times back, p a^delay G_{k-delay} (the detector was alive
   // at the recovery, so nothing was detected within a dead time before or after the trigger).
+  // Afterpulses pending over a tau of many periods make the laps converge slowly (by about a^P per lap);
+  // where two successive laps shrink the change by the same ratio r, the march jumps over the rest of that
+  // geometric series (Aitken's extrapolation on the whole state) and goes on from there. It stops when the
+  // last lap's change, summed over its geometric tail, is below the march's tolerances in every bin.
   const int period = static_cast<int>(photons.size());
   StationaryDetections out{std::vector<double>(period, 0.0), std::vector<double>(period, 0.0)};
   if (period == 0) return out;
@@ -85,45 +160,59 @@ StationaryDetections StationaryDetectionWithAfterpulses(std::span<const double> 
   const long ring = std::max<long>({period, 2L * delay + 1, before + 1});
   // Per step: the detections, the pending afterpulses G, and the chance that nothing arrives.
   // (Steps before the first read the initial values: the ring is longer than any look back.)
-  std::vector<double> q_at(ring, 0.0), pending_at(ring, 0.0), none_at(ring, 1.0);
+  MarchState s{std::vector<double>(ring, 0.0), std::vector<double>(ring, 0.0),
+               std::vector<double>(ring, 1.0)};
+  std::vector<double>&q_at = s.q, &pending_at = s.pending, &none_at = s.none;
   long now = 0;  // k mod ring
   auto back = [&](long steps) { return now >= steps ? now - steps : now - steps + ring; };
-  double pending = 0.0, early = 0.0;
+  double pending = 0.0;
   double none_since = 1.0;      // the chance that nothing arrived over the last `delay` steps
   double dead = 0.0;            // detections over the last `before` steps
   double none_last_step = 1.0;  // the chance that nothing arrived in the step before
-  std::vector<double> previous(period, -1.0);
-  for (long k = 0, lap = 0; lap < 5000; ++k) {
+  std::vector<double> previous(period, -1.0), change(period);
+  MarchState lap_before = s;
+  GeometricTail tail(period, march.tolerance, march.absolute_tolerance);
+  long& lap = out.laps;
+  for (long k = 0; lap < march.max_laps; ++k) {
     const int b = static_cast<int>(k % period);
     const double recovered = q_at[back(delay)];  // detections whose dead time ends now
     pending = a * pending + (1.0 - a) * recovered;
     const double late = a_delay * pending_at[back(delay)];  // pending from triggers 2 delays back
     if (delay > 0)
-      early = std::max(0.0, a * none_last_step * early + (1.0 - a) * recovered -
-                                (1.0 - a) * a_delay * q_at[back(2L * delay)] * none_since);
+      s.early = std::max(0.0, a * none_last_step * s.early + (1.0 - a) * recovered -
+                                  (1.0 - a) * a_delay * q_at[back(2L * delay)] * none_since);
     const double alive = std::max(0.0, 1.0 - dead);
-    const double after = p * ((delay > 0 ? early : 0.0) + alive * late);
+    const double after = p * ((delay > 0 ? s.early : 0.0) + alive * late);
     const double q = (1.0 - no_photon[b]) * alive + after;
     none_last_step = no_photon[b] * std::max(0.0, 1.0 - p * late);
     if (before > 0) dead = std::max(0.0, dead + q - q_at[back(before)]);
     const double leaving = none_at[back(delay)];
     q_at[now] = q, pending_at[now] = pending, none_at[now] = none_last_step;
-    if (delay > 0) {  // the window moves on by one step; recomputed once a lap against rounding
+    if (delay > 0)  // the window moves on by one step; recomputed once a lap against rounding
       none_since = leaving > 0.0 ? none_since * none_last_step / leaving : 0.0;
-      if (b == period - 1) {
-        none_since = 1.0;
-        for (long j = 0; j < delay; ++j) none_since *= none_at[back(j)];
-      }
-    }
     if (++now == ring) now = 0;
     out.total[b] = q, out.afterpulses[b] = after;
-    if (b == period - 1) {
-      double change = 0.0;
-      for (int j = 0; j < period; ++j) change = std::max(change, std::abs(out.total[j] - previous[j]));
-      if (change < 1e-13) break;
-      previous = out.total;
-      ++lap;
+    if (b != period - 1) continue;
+    // A lap is complete: the state oldest first, its change, and the decision to stop or to jump.
+    for (std::vector<double>* v : {&q_at, &pending_at, &none_at})
+      std::rotate(v->begin(), v->begin() + now, v->end());
+    now = 0;
+    for (int j = 0; j < period; ++j) change[j] = out.total[j] - previous[j];
+    previous = out.total;
+    ++lap;
+    const GeometricTail::Lap step = tail.Next(change, out.total);
+    if (step.converged) break;
+    if (march.extrapolate && step.jump > 0.0) {
+      ExtrapolateLaps(lap_before, step.jump, s);
+      tail.Jumped();
     }
+    lap_before = s;
+    // The running sums from the state (against rounding, and after an extrapolation).
+    pending = pending_at[ring - 1], none_last_step = none_at[ring - 1];
+    dead = 0.0;
+    for (long j = 1; j <= before; ++j) dead += q_at[ring - j];
+    none_since = 1.0;
+    for (long j = 1; j <= delay; ++j) none_since *= none_at[ring - j];
   }
   return out;
 }
