@@ -19,6 +19,7 @@
 #include "recon/synthesis/blob_region.h"
 #include "recon/synthesis/blob_split.h"
 #include "recon/synthesis/first_return_seeds.h"
+#include "recon/synthesis/rim_pruning.h"
 
 namespace umbra::recon::synthesis {
 namespace {
@@ -263,49 +264,6 @@ Volume FrontBand(const BlobField& field, const Volume& grid) {
       }
     }
   return v;
-}
-
-// Blobs on the rim of the fitted surface (fewer than 6 others within 1.5 seed spacings; an interior blob of
-// the seed grid has 8) that the data do not support: removing one does not raise the objective. The level
-// set of a blob union reaches about one blob radius past its outermost centres, and blobs seeded from a
-// baseline's blur or added from the residual's smear spill past the object's rim. Each pass tests the rim,
-// outermost (fewest neighbours) first, one render per blob; passes peel the rim until one removes nothing,
-// within `max_renders` (so that the pruning costs a bounded share of the fit). Returns the renders made.
-Result<int> PruneUnsupportedRim(SynthesisObjective* objective, double spacing, int max_passes,
-                                int max_renders, BlobField* field) {
-  int renders = 0;
-  double value = 0;
-  UMBRA_RETURN_IF_ERROR(objective->Evaluate(*field, &value, nullptr));
-  ++renders;
-  for (int pass = 0; pass < max_passes; ++pass) {
-    std::vector<Blob> blobs = field->blobs();
-    std::vector<int> rim, neighbours(blobs.size(), 0);
-    for (size_t i = 0; i < blobs.size(); ++i) {
-      for (size_t j = 0; j < blobs.size(); ++j)
-        neighbours[i] += j != i && (blobs[i].centre - blobs[j].centre).norm() < 1.5 * spacing;
-      if (neighbours[i] < 6) rim.push_back(static_cast<int>(i));
-    }
-    std::stable_sort(rim.begin(), rim.end(), [&](int a, int b) { return neighbours[a] < neighbours[b]; });
-    std::vector<bool> removed(blobs.size(), false);
-    int removed_count = 0;
-    for (int i : rim) {
-      if (static_cast<int>(blobs.size()) - removed_count <= 1 || renders >= max_renders) break;
-      std::vector<Blob> trial;
-      for (size_t j = 0; j < blobs.size(); ++j)
-        if (!removed[j] && static_cast<int>(j) != i) trial.push_back(blobs[j]);
-      const BlobField candidate(trial, field->sigma0());
-      double v = 0;
-      UMBRA_RETURN_IF_ERROR(objective->Evaluate(candidate, &v, nullptr));
-      ++renders;
-      if (v <= value) removed[i] = true, ++removed_count, value = v;
-    }
-    if (removed_count == 0) break;
-    std::vector<Blob> kept;
-    for (size_t j = 0; j < blobs.size(); ++j)
-      if (!removed[j]) kept.push_back(blobs[j]);
-    *field = BlobField(kept, field->sigma0());
-  }
-  return renders;
 }
 
 // Blobs added beyond the rim where the data ask for them (the "add" of the coarse to fine, tested by the
