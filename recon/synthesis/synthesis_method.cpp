@@ -604,9 +604,12 @@ Result<Volume> SynthesisMethod::Reconstruct(const Capture& capture, const ReconO
   // Rim blobs the data do not support (two passes: the outer rim, then the one it uncovers), within the
   // loop's own cost in renders (a gradient costs about 5.5): at most about doubling the fit's time.
   const int blobs_before_rim = field_.num_blobs();
-  UMBRA_ASSIGN_OR_RETURN(const int rim_renders,
-                         PruneUnsupportedRim(objective.get(), seed_spacing, 2,
-                                             static_cast<int>(renders + 5 * gradients), &field_));
+  RimPruningOptions rim_options;
+  rim_options.spacing = seed_spacing;
+  rim_options.max_trials = static_cast<int>(renders + 5 * gradients);
+  UMBRA_ASSIGN_OR_RETURN(const RimPruningReport rim,
+                         PruneUnsupportedRim(objective.get(), rim_options, &field_));
+  const int rim_renders = rim.full_renders + rim.partial_renders;
   renders += rim_renders;
   const double rim_s = timer.Lap();
   double value = 0;
@@ -655,6 +658,8 @@ Result<Volume> SynthesisMethod::Reconstruct(const Capture& capture, const ReconO
       {"blobs", field_.num_blobs()},
       {"rim_pruned", blobs_before_rim - field_.num_blobs()},
       {"rim_renders", rim_renders},
+      {"rim_full_renders", rim.full_renders},
+      {"rim_rendered_faces", rim.rendered_faces},
       {"triangles", surface_.num_faces()},
       {"renders_per_s", fit_s > 0 ? (renders - rim_renders + gradients) / fit_s : 0.0},  // in the loop
       {"contributions_per_s", fit_s > 0 ? contributions / fit_s : 0.0},

@@ -222,51 +222,72 @@ double SynthesisObjective::BinDeviance(size_t i, double mu) const {
   return 2.0 * ((y > 0 ? y * std::log(y / mu) : 0.0) - (y - mu));
 }
 
-Status SynthesisObjective::Evaluate(const BlobField& field, double* value, std::vector<double>* gradient,
-                                    ObjectiveEvaluation* details) {
-  ++counters_.evaluations;
-  auto t0 = std::chrono::steady_clock::now();
+LevelSetMesh SynthesisObjective::MeshOf(const BlobField& field,
+                                        std::vector<Eigen::Vector3d>* albedo_gradient) {
+  const auto t0 = std::chrono::steady_clock::now();
   LevelSetMesh lsm = MeshLevelSet(field, mesh_options_);
   counters_.meshing_s += Since(t0);
-  if (lsm.mesh.faces.empty())
-    return InvalidArgumentError("synthesis: the blob field's level set is empty (no surface)");
   lsm.mesh.material = options_.material;
-  std::vector<Eigen::Vector3d> albedo_gradient;  // grad A at each vertex (per-blob albedo)
   if (options_.per_blob_albedo) {
     lsm.mesh.vertex_albedo.resize(lsm.mesh.vertices.size());
-    albedo_gradient.resize(lsm.mesh.vertices.size());
+    std::vector<Eigen::Vector3d> grad(lsm.mesh.vertices.size());
     for (size_t v = 0; v < lsm.mesh.vertices.size(); ++v)
-      lsm.mesh.vertex_albedo[v] = field.Albedo(lsm.mesh.vertices[v], &albedo_gradient[v]);
+      lsm.mesh.vertex_albedo[v] = field.Albedo(lsm.mesh.vertices[v], &grad[v]);
+    if (albedo_gradient) *albedo_gradient = std::move(grad);
   }
+  return lsm;
+}
 
-  t0 = std::chrono::steady_clock::now();
+Status SynthesisObjective::Transport(const Mesh& mesh, std::vector<double>* a) {
+  const auto t0 = std::chrono::steady_clock::now();
   sim::RenderSummary rs;
-  UMBRA_RETURN_IF_ERROR(renderer_->Render(lsm.mesh, &render_target_, &rs));
+  UMBRA_RETURN_IF_ERROR(renderer_->Render(mesh, &render_target_, &rs));
   ++counters_.renders;
   counters_.render_s += Since(t0);
   counters_.contributions += rs.contributions;
-
-  t0 = std::chrono::steady_clock::now();
   const int nm = render_target_.num_measurements(), bins = render_target_.time.bins;
-  std::vector<double> a(y_.size());
+  a->resize(y_.size());
   for (int m = 0; m < nm; ++m)
     for (int t = 0; t < bins; ++t) {
       const size_t i = static_cast<size_t>(m) * bins + t;
-      a[i] = gain_[m] * std::max(0.0f, render_target_.histograms[i]);
+      (*a)[i] = gain_[m] * std::max(0.0f, render_target_.histograms[i]);
     }
-  const double s = SolveScale(a);
-  std::vector<double> dD_da;
-  const double data = Deviance(a, s, gradient ? &dD_da : nullptr);
-  std::vector<Eigen::Vector3d> dA;
+  return Status::Ok();
+}
+
+SynthesisObjective::TransportValue SynthesisObjective::ValueOf(const std::vector<double>& a, const Mesh& mesh,
+                                                               bool derivatives) {
+  const auto t0 = std::chrono::steady_clock::now();
+  TransportValue out;
+  out.scale = SolveScale(a);
+  out.data_term = Deviance(a, out.scale, derivatives ? &out.dD_da : nullptr);
   const Eigen::Vector3d wall_normal = Eigen::Vector3d::UnitZ();
   const double area =
-      MeshArea(lsm.mesh, gradient ? &dA : nullptr, options_.projected_area ? &wall_normal : nullptr);
-  const double reg = options_.eta * area / wall_area_;
-  *value = data + reg;
+      MeshArea(mesh, derivatives ? &out.dA : nullptr, options_.projected_area ? &wall_normal : nullptr);
+  out.regulariser = options_.eta * area / wall_area_;
+  out.value = out.data_term + out.regulariser;
   counters_.loss_s += Since(t0);
+  return out;
+}
+
+Status SynthesisObjective::Evaluate(const BlobField& field, double* value, std::vector<double>* gradient,
+                                    ObjectiveEvaluation* details) {
+  ++counters_.evaluations;
+  std::vector<Eigen::Vector3d> albedo_gradient;  // grad A at each vertex (per-blob albedo)
+  LevelSetMesh lsm = MeshOf(field, &albedo_gradient);
+  if (lsm.mesh.faces.empty())
+    return InvalidArgumentError("synthesis: the blob field's level set is empty (no surface)");
+  std::vector<double> a;
+  UMBRA_RETURN_IF_ERROR(Transport(lsm.mesh, &a));
+  TransportValue tv = ValueOf(a, lsm.mesh, gradient != nullptr);
+  const double s = tv.scale;
+  const std::vector<double>& dD_da = tv.dD_da;
+  std::vector<Eigen::Vector3d>& dA = tv.dA;
+  *value = tv.value;
 
   if (gradient) {
-    t0 = std::chrono::steady_clock::now();
+    const auto t0 = std::chrono::steady_clock::now();
+    const int nm = render_target_.num_measurements(), bins = render_target_.time.bins;
     std::vector<float> dL_dH(a.size());
     for (int m = 0; m < nm; ++m)
       for (int t = 0; t < bins; ++t) {
@@ -275,6 +296,7 @@ Status SynthesisObjective::Evaluate(const BlobField& field, double* value, std::
       }
     std::vector<Eigen::Vector3d> dL_dx;
     std::vector<double> dL_dalbedo;
+    sim::RenderSummary rs;
     UMBRA_RETURN_IF_ERROR(renderer_->RenderWithGradient(
         lsm.mesh, render_target_, dL_dH, &dL_dx, options_.per_blob_albedo ? &dL_dalbedo : nullptr, &rs));
     ++counters_.gradients;
@@ -295,8 +317,8 @@ Status SynthesisObjective::Evaluate(const BlobField& field, double* value, std::
   }
   if (details) {
     details->value = *value;
-    details->data_term = data;
-    details->regulariser = reg;
+    details->data_term = tv.data_term;
+    details->regulariser = tv.regulariser;
     details->scale = s;
     details->predicted.resize(a.size());
     for (size_t i = 0; i < a.size(); ++i) details->predicted[i] = static_cast<float>(s * a[i] + background_);

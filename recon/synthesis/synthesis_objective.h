@@ -77,6 +77,23 @@ class SynthesisObjective {
   Status Evaluate(const BlobField& field, double* value, std::vector<double>* gradient,
                   ObjectiveEvaluation* details = nullptr);
 
+  // Evaluate's steps, for callers that update a rendering by parts (rim_pruning.h): with visibility held
+  // fixed H sums over the mesh's faces, so the transport of a changed mesh is that of the old one plus the
+  // transport of the faces gained minus that of the faces lost. The mesh Evaluate renders (material and
+  // per-vertex albedo set, with grad A per vertex in `albedo_gradient` when non-null; no faces when the
+  // level set is empty):
+  LevelSetMesh MeshOf(const BlobField& field, std::vector<Eigen::Vector3d>* albedo_gradient = nullptr);
+  // a_mb = g_m H_mb(mesh), the gain-weighted transport of any mesh (one render, counted):
+  Status Transport(const Mesh& mesh, std::vector<double>* a);
+  // J of a transport and the mesh it came from (the regulariser's area); with `derivatives` dD/da (not
+  // normalised by D0) and the area's vertex gradient as well.
+  struct TransportValue {
+    double value = 0, data_term = 0, regulariser = 0, scale = 0;
+    std::vector<double> dD_da;
+    std::vector<Eigen::Vector3d> dA;
+  };
+  TransportValue ValueOf(const std::vector<double>& a, const Mesh& mesh, bool derivatives);
+
   const Capture& observed() const { return observed_; }  // on the objective's (downsampled) time axis
   // The deviance of bin i (the capture's layout on the objective's time axis) under the prediction mu, not
   // normalised (0 for gated bins): about 1 per counted bin where the model is right (Poisson).
