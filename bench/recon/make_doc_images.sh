@@ -3,8 +3,8 @@
 # the direct return, the depth window, the LCT SNR and the surface's noise floor from each capture), copies
 # the previews into docs/images (docs/reconstruction.md shows them), and shows the one flag that still helps.
 # With SYNTHESIS=1 it also runs synthesis (minutes per capture; docs/synthesis.md, Real data) on the exit
-# sign, the SU and the galvo capture, with the gates it needs (it does not model the direct wall return),
-# and prints each run's CPU and wall seconds. METHODS overrides the baselines run (e.g. METHODS="lct phasor").
+# sign (also with the sensor response diagnosed on it), the SU and the galvo capture, with the gates it
+# needs (it does not model the direct wall return), and prints each run's CPU and wall seconds. METHODS overrides the baselines run (e.g. METHODS="lct phasor").
 # Usage: [SYNTHESIS=1] [METHODS="..."] bench/recon/make_doc_images.sh BUILD_DIR [OUT_DIR]
 set -eu
 BUILD=${1:?build folder}
@@ -44,10 +44,16 @@ if [ "${SYNTHESIS:-0}" = 1 ]; then
     dir="$OUT/${name}_synthesis"
     /usr/bin/time -f "$name synthesis: %U s user + %S s sys CPU, %e s wall" \
       "$UMBRA" reconstruct --method synthesis --in "$input" --out "$dir" --quiet --force "$@" > /dev/null
-    for f in mip depth; do cp "$dir/$f.png" "$IMAGES/${name}_synthesis_$f.png"; done
+    for f in mip depth streaks; do cp "$dir/$f.png" "$IMAGES/${name}_synthesis_$f.png"; done
   }
   # The paper's preparation: 4 ps summed to 16 ps, the first 600 native bins (0.72 m of path) gated.
   timed exit_sign "$DATA/lct/data_exit_sign.mat" --downsample 4 --gate 0.72
+  # The .mat states no sensor response, so the fit renders without one; the same capture with the response
+  # umbra diagnose measured on it (docs/diagnosis.md: a 0.28 share in a 166 ps tail, 0.178 background
+  # counts per 16 ps bin) in exit_sign_sensor.json (docs/synthesis.md, Real data).
+  "$UMBRA" convert "$DATA/lct/data_exit_sign.mat" "$OUT/exit_sign_sensor.h5" --force --quiet \
+    --calibration "$ROOT/bench/recon/exit_sign_sensor.json" > /dev/null
+  timed exit_sign_sensor "$OUT/exit_sign_sensor.h5" --downsample 4 --gate 0.72
   timed s_u "$DATA/lct/data_s_u.mat" --downsample 4 --gate 0.72
   # Gate and region of the baselines' galvo commands (docs/reconstruction.md).
   timed galvo "$DATA/galvo-nonconfocal" --gate 0.4 --volume -1.0,0.5,-0.9,0.9,0.8,1.8 --voxels 64
