@@ -4,7 +4,8 @@
 # the previews into docs/images (docs/reconstruction.md shows them), and shows the one flag that still helps.
 # With SYNTHESIS=1 it also runs synthesis (minutes per capture; docs/synthesis.md, Real data) on the exit
 # sign (also with the sensor response diagnosed on it), the SU and the galvo capture, with the gates it
-# needs (it does not model the direct wall return), and prints each run's CPU and wall seconds. METHODS overrides the baselines run (e.g. METHODS="lct phasor").
+# needs (it does not model the direct wall return), and prints each run's CPU and wall seconds. METHODS
+# overrides the baselines run (e.g. METHODS="lct phasor").
 # Usage: [SYNTHESIS=1] [METHODS="..."] bench/recon/make_doc_images.sh BUILD_DIR [OUT_DIR]
 set -eu
 BUILD=${1:?build folder}
