@@ -7,8 +7,8 @@
 //      one unit of deviance (or the iteration cap), then prunes blobs too weak to reach the level, adds
 //      blobs where the residual shows light the model lacks (at the depth of the residual's peak) and
 //      grows the rim: blobs on empty lattice sites next to rim blobs, kept where they lower the objective.
-//      After the last level the same moves, and the last level fitted again if they changed the field
-//      (final_refits). Then rim blobs the data do not support (removing one does not raise the objective)
+//      Optionally (final_refits) the same moves after the last level and the last level fitted again.
+//      Then rim blobs the data do not support (removing one does not raise the objective)
 //      are removed.
 //   3. Output: volume.h5 is the wall-facing band of the final level set (along each column, at every front
 //      crossing, 0.5 + 0.5 cos toward the wall times a Gaussian of the distance along z to the crossing, so
@@ -45,7 +45,9 @@ struct SynthesisOptions {
   // After the last level: its moves (prune, add, grow the rim, split) and a refit of the same level, at
   // most this many times, while the moves change the field. The rim growth is judged by one render per
   // trial blob; only a refit tells whether the next ring out is supported (a sphere's receding flanks).
-  int final_refits = 1;
+  // Off by default: on the quality table's spheres it moved nothing, and on the 64x64 exit sign it was a
+  // third of the run (docs/synthesis.md, Speed).
+  int final_refits = 0;
   int rim_growth_passes = 1;     // passes of blob additions beyond the rim between levels (0: none)
   int split_renders = 30;        // renders for the residual-driven splits between levels (0: none)
   double init_threshold = 0.25;  // depth-map threshold (fraction of the baseline's peak) for the seeds
