@@ -25,10 +25,12 @@ T IrfCdf(const T& t, const T& sigma, const T& tau, const T& offset, bool emg) {
   return gauss_cdf - exp(-x / tau + sigma * sigma / (2.0 * tau * tau) + log_phi);
 }
 
-// The sum of two EMGs of one Gaussian (IrfModel::kEmg2): weight 1 - w with tail tau, w with tail tau2.
+// The sum of two EMGs of one Gaussian (IrfModel::kEmg2): weight 1 - w with tail tau, w with tail tau2. A
+// tail of 0 is none (the Gaussian, as for kEmg): the EMG's exponent and erfc terms overflow as tau -> 0.
 template <typename T>
 T IrfCdf2(const T& t, const T& sigma, const T& tau, const T& tau2, const T& w, const T& offset) {
-  return (1.0 - w) * IrfCdf(t, sigma, tau, offset, true) + w * IrfCdf(t, sigma, tau2, offset, true);
+  return (1.0 - w) * IrfCdf(t, sigma, tau, offset, tau > T(0.0)) +
+         w * IrfCdf(t, sigma, tau2, offset, tau2 > T(0.0));
 }
 
 }  // namespace umbra

@@ -35,8 +35,7 @@ namespace {
 double AnalyticCdf(const Irf& irf, double t_ps) {
   const double s = std::max(irf.sigma_ps, 1e-9);
   if (irf.model == IrfModel::kEmg2)
-    return IrfCdf2(t_ps, s, std::max(irf.tau_ps, 1e-9), std::max(irf.tau2_ps, 1e-9), irf.tail2_fraction,
-                   irf.offset_ps);
+    return IrfCdf2(t_ps, s, irf.tau_ps, irf.tau2_ps, irf.tail2_fraction, irf.offset_ps);
   const bool emg = irf.model == IrfModel::kEmg && irf.tau_ps > 0.0;
   return IrfCdf(t_ps, s, irf.tau_ps, irf.offset_ps, emg);
 }

@@ -43,6 +43,21 @@ TEST(Irf, EmgHasALateTail) {
   EXPECT_GT(irf.fwhm_ps(), 2.35 * 10);
 }
 
+TEST(Irf, TwoTailModelWithAZeroFastTailIsAGaussianPlusOneTail) {
+  // tau_ps = 0 is valid (no fast tail, as for kEmg); the EMG formula itself overflows as tau -> 0.
+  Irf irf;
+  irf.model = IrfModel::kEmg2;
+  irf.sigma_ps = 25.5;
+  irf.tau_ps = 0;
+  irf.tau2_ps = 166;
+  irf.tail2_fraction = 0.28;
+  double start = 0;
+  for (double v : irf.Discretise(4.0, &start)) ASSERT_TRUE(std::isfinite(v) && v >= 0.0);
+  const auto [sum, mean] = SumAndMean(irf, 4.0);
+  EXPECT_NEAR(sum, 1.0, 1e-9);
+  EXPECT_NEAR(mean, 0.28 * 166, 1.0);  // the mixture's mean: the slow share times its tail
+}
+
 TEST(Irf, ZeroWidthIsADelta) {
   Irf irf;
   irf.sigma_ps = 0;
