@@ -97,9 +97,7 @@ Result<RimPruningReport> PruneUnsupportedRim(SynthesisObjective* objective, cons
     return Status::Ok();
   };
   Surface current;
-  current.lsm = objective->MeshOf(*field);
-  if (current.lsm.mesh.faces.empty())
-    return InvalidArgumentError("synthesis: the blob field's level set is empty (no surface)");
+  UMBRA_ASSIGN_OR_RETURN(current.lsm, objective->MeshOf(*field));
   UMBRA_RETURN_IF_ERROR(render_whole(&current));
   report.trials = 1;
   const double spacing = options.spacing;
@@ -121,9 +119,7 @@ Result<RimPruningReport> PruneUnsupportedRim(SynthesisObjective* objective, cons
       for (size_t j = 0; j < blobs.size(); ++j)
         if (!removed[j] && static_cast<int>(j) != i) trial.push_back(blobs[j]);
       Surface candidate;
-      candidate.lsm = objective->MeshOf(BlobField(trial, field->sigma0()));
-      if (candidate.lsm.mesh.faces.empty())
-        return InvalidArgumentError("synthesis: the blob field's level set is empty (no surface)");
+      UMBRA_ASSIGN_OR_RETURN(candidate.lsm, objective->MeshOf(BlobField(trial, field->sigma0())));
       ++report.trials;
       bool decided = false, keep = false;
       if (options.partial_renders) {

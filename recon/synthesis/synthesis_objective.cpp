@@ -222,11 +222,13 @@ double SynthesisObjective::BinDeviance(size_t i, double mu) const {
   return 2.0 * ((y > 0 ? y * std::log(y / mu) : 0.0) - (y - mu));
 }
 
-LevelSetMesh SynthesisObjective::MeshOf(const BlobField& field,
-                                        std::vector<Eigen::Vector3d>* albedo_gradient) {
+Result<LevelSetMesh> SynthesisObjective::MeshOf(const BlobField& field,
+                                                std::vector<Eigen::Vector3d>* albedo_gradient) {
   const auto t0 = std::chrono::steady_clock::now();
   LevelSetMesh lsm = MeshLevelSet(field, mesh_options_);
   counters_.meshing_s += Since(t0);
+  if (lsm.mesh.faces.empty())
+    return InvalidArgumentError("synthesis: the blob field's level set is empty (no surface)");
   lsm.mesh.material = options_.material;
   if (options_.per_blob_albedo) {
     lsm.mesh.vertex_albedo.resize(lsm.mesh.vertices.size());
@@ -274,9 +276,7 @@ Status SynthesisObjective::Evaluate(const BlobField& field, double* value, std::
                                     ObjectiveEvaluation* details) {
   ++counters_.evaluations;
   std::vector<Eigen::Vector3d> albedo_gradient;  // grad A at each vertex (per-blob albedo)
-  LevelSetMesh lsm = MeshOf(field, &albedo_gradient);
-  if (lsm.mesh.faces.empty())
-    return InvalidArgumentError("synthesis: the blob field's level set is empty (no surface)");
+  UMBRA_ASSIGN_OR_RETURN(LevelSetMesh lsm, MeshOf(field, &albedo_gradient));
   std::vector<double> a;
   UMBRA_RETURN_IF_ERROR(Transport(lsm.mesh, &a));
   TransportValue tv = ValueOf(a, lsm.mesh, gradient != nullptr);

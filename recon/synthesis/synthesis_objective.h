@@ -80,9 +80,10 @@ class SynthesisObjective {
   // Evaluate's steps, for callers that update a rendering by parts (rim_pruning.h): with visibility held
   // fixed H sums over the mesh's faces, so the transport of a changed mesh is that of the old one plus the
   // transport of the faces gained minus that of the faces lost. The mesh Evaluate renders (material and
-  // per-vertex albedo set, with grad A per vertex in `albedo_gradient` when non-null; no faces when the
-  // level set is empty):
-  LevelSetMesh MeshOf(const BlobField& field, std::vector<Eigen::Vector3d>* albedo_gradient = nullptr);
+  // per-vertex albedo set, with grad A per vertex in `albedo_gradient` when non-null; InvalidArgument
+  // when the level set is empty):
+  Result<LevelSetMesh> MeshOf(const BlobField& field,
+                              std::vector<Eigen::Vector3d>* albedo_gradient = nullptr);
   // a_mb = g_m H_mb(mesh), the gain-weighted transport of any mesh (one render, counted):
   Status Transport(const Mesh& mesh, std::vector<double>* a);
   // J of a transport and the mesh it came from (the regulariser's area); with `derivatives` dD/da (not
