@@ -294,12 +294,12 @@ int main(int argc, char** argv) {
     std::printf(
         "  level %d%s: downsample %d, spacing %.4f m, blobs %d (-%d +%d, rim +%d, split %d), %d iterations, "
         "cost %.4f -> "
-        "%.4f, "
+        "%.4f, last 20 iterations gained %.1f deviance units, "
         "%.2f s (%s)\n",
         l["level"].get<int>(), l["refit"].get<bool>() ? " (refit)" : "", l["time_downsample"].get<int>(),
         l["mesh_spacing_m"].get<double>(), l["blobs"].get<int>(), l["pruned"].get<int>(),
         l["added"].get<int>(), l["grown"].get<int>(), l["split"].get<int>(), l["iterations"].get<int>(),
-        l["cost_initial"].get<double>(), l["cost_final"].get<double>(), l["seconds"].get<double>(),
-        l["termination"].get<std::string>().c_str());
+        l["cost_initial"].get<double>(), l["cost_final"].get<double>(), l["window_gain"].get<double>(),
+        l["seconds"].get<double>(), l["termination"].get<std::string>().c_str());
   return 0;
 }

@@ -20,9 +20,13 @@
 #include "recon/synthesis/blob_split.h"
 #include "recon/synthesis/first_return_seeds.h"
 #include "recon/synthesis/rim_pruning.h"
+#include "recon/synthesis/significance_stop.h"
 
 namespace umbra::recon::synthesis {
 namespace {
+
+// L-BFGS's memory (Ceres' default rank), also the window over which the stop judges the gains.
+constexpr int kLbfgsMemory = 20;
 
 // Median distance from each wall point to its nearest neighbour.
 double WallSpacing(const ScanGeometry& g) {
@@ -71,22 +75,17 @@ class BlobCost final : public ceres::FirstOrderFunction {
   bool albedo_;
 };
 
-// Stops L-BFGS once the fit has stopped improving significantly: `patience` consecutive iterations that
-// each lowered the normalised objective by less than `min_decrease` (one unit of Poisson deviance over D0:
-// a likelihood ratio of e^0.5, below what a single parameter fitted to noise gains, chi^2_1's mean).
+// The significance stop (significance_stop.h) as Ceres' callback.
 class StopWhenInsignificant final : public ceres::IterationCallback {
  public:
-  StopWhenInsignificant(double min_decrease, int patience)
-      : min_decrease_(min_decrease), patience_(patience) {}
+  explicit StopWhenInsignificant(SignificanceStop* stop) : stop_(stop) {}
   ceres::CallbackReturnType operator()(const ceres::IterationSummary& s) override {
     if (s.iteration == 0) return ceres::SOLVER_CONTINUE;
-    small_ = s.cost_change < min_decrease_ ? small_ + 1 : 0;
-    return small_ >= patience_ ? ceres::SOLVER_TERMINATE_SUCCESSFULLY : ceres::SOLVER_CONTINUE;
+    return stop_->Converged(s.cost_change) ? ceres::SOLVER_TERMINATE_SUCCESSFULLY : ceres::SOLVER_CONTINUE;
   }
 
  private:
-  double min_decrease_;
-  int patience_, small_ = 0;
+  SignificanceStop* stop_;
 };
 
 // Depth along +z of the first point of the column (x, y) where the field reaches its level, searched over
@@ -129,6 +128,7 @@ struct LevelReport {
   int iterations = 0;
   bool refit = false;  // the last level fitted again after its moves
   double mesh_spacing_m = 0, cost_initial = 0, cost_final = 0, seconds = 0;
+  double window_gain = 0;  // deviance units gained over the last kLbfgsMemory iterations (the stop's test)
   std::string termination;
   nlohmann::json ToJson() const {
     return {{"level", level},
@@ -143,6 +143,7 @@ struct LevelReport {
             {"iterations", iterations},
             {"cost_initial", cost_initial},
             {"cost_final", cost_final},
+            {"window_gain", window_gain},
             {"seconds", seconds},
             {"termination", termination}};
   }
@@ -556,14 +557,16 @@ Result<Volume> SynthesisMethod::Reconstruct(const Capture& capture, const ReconO
     ceres::GradientProblemSolver::Options so;
     so.line_search_direction_type = ceres::LBFGS;
     so.max_num_iterations = options_.iterations_per_level;
-    // The stop is StopWhenInsignificant's (below): Ceres' relative function tolerance fires on one stalled
-    // iteration (|dJ|/J < 1e-5 is a fraction of one unit of deviance on these captures) while the next
-    // ones still gain thousands of units; it stopped the spheres' levels early.
+    // The stop is the significance rule's (significance_stop.h): Ceres' relative function tolerance fires
+    // on one stalled iteration (|dJ|/J < 1e-5 is a fraction of one unit of deviance on these captures)
+    // while the next ones still gain thousands of units; it stopped the spheres' levels early.
     so.function_tolerance = 0;
+    so.max_lbfgs_rank = kLbfgsMemory;
     so.gradient_tolerance = 1e-9;
     so.parameter_tolerance = 1e-7;
     so.logging_type = ceres::SILENT;
-    StopWhenInsignificant converged(1.0 / objective->no_surface_deviance(), 3);
+    SignificanceStop stop(1.0 / objective->no_surface_deviance(), kLbfgsMemory);
+    StopWhenInsignificant converged(&stop);
     so.callbacks.push_back(&converged);
     so.callbacks.push_back(&fit_callback);
     ceres::GradientProblemSolver::Summary ss;
@@ -579,6 +582,7 @@ Result<Volume> SynthesisMethod::Reconstruct(const Capture& capture, const ReconO
     rep.cost_initial = ss.initial_cost;
     rep.cost_final = ss.final_cost;
     rep.termination = ss.message;
+    rep.window_gain = stop.WindowGainUnits();
     iterations += rep.iterations;
 
     // Prune, add, grow and split, except after the last fit (the result is the optimum just found).

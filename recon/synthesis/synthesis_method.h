@@ -3,12 +3,12 @@
 //   1. Initialise blobs on the surface of a baseline reconstruction (lct for confocal planar grids, bp
 //      otherwise): one blob per depth-map pixel, moved back so that the level set's front lies on it.
 //   2. Coarse to fine: levels with summed time bins and a coarser level-set grid first; each level runs
-//      Ceres' L-BFGS (GradientProblem) on SynthesisObjective until three iterations in a row gain less than
-//      one unit of deviance (or the iteration cap), then prunes blobs too weak to reach the level, adds
-//      blobs where the residual shows light the model lacks (at the depth of the residual's peak) and
-//      grows the rim: blobs on empty lattice sites next to rim blobs, kept where they lower the objective.
-//      Optionally (final_refits) the same moves after the last level and the last level fitted again.
-//      Then rim blobs the data do not support (removing one does not raise the objective)
+//      Ceres' L-BFGS (GradientProblem) on SynthesisObjective until its last 20 iterations gained less than
+//      one unit of deviance each on average (significance_stop.h; or the iteration cap), then prunes blobs
+//      too weak to reach the level, adds blobs where the residual shows light the model lacks (at the depth
+//      of the residual's peak) and grows the rim: blobs on empty lattice sites next to rim blobs, kept where
+//      they lower the objective. Optionally (final_refits) the same moves after the last level and the last
+//      level fitted again. Then rim blobs the data do not support (removing one does not raise the objective)
 //      are removed.
 //   3. Output: volume.h5 is the wall-facing band of the final level set (along each column, at every front
 //      crossing, 0.5 + 0.5 cos toward the wall times a Gaussian of the distance along z to the crossing, so
@@ -37,9 +37,9 @@ struct SynthesisOptions {
   Material material;             // BRDF the fitted surface is rendered with (SynthesisObjectiveOptions)
   bool per_blob_albedo = false;  // fit an albedo per blob (SynthesisObjectiveOptions)
   int levels = 2;                // coarse-to-fine levels (the last at full time resolution)
-  // L-BFGS iterations per level at most, a safety bound: a level stops once three iterations in a row
-  // gained less than one unit of deviance each (or by Ceres' tolerances). A cap of 100 stopped the
-  // spheres' last level with thousands of units still to gain (docs/synthesis.md, Quality).
+  // L-BFGS iterations per level at most, a safety bound: a level stops once its last 20 iterations
+  // together gained less than 20 units of deviance (significance_stop.h; or by Ceres' tolerances). A cap of
+  // 100 stopped the spheres' last level with thousands of units still to gain (docs/synthesis.md, Quality).
   int iterations_per_level = 500;
   int max_blobs = 400;
   // After the last level: its moves (prune, add, grow the rim, split) and a refit of the same level, at

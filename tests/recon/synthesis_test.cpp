@@ -259,6 +259,7 @@ TEST(LevelSetMesh, AreaGradientChainMatchesFiniteDifferences) {
 #include "recon/surface.h"
 #include "recon/synthesis/blob_split.h"
 #include "recon/synthesis/first_return_seeds.h"
+#include "recon/synthesis/significance_stop.h"
 #include "recon/synthesis/synthesis_method.h"
 #include "sim/sensor_response.h"
 #include "tests/support/test_support.h"
@@ -613,6 +614,53 @@ TEST(SynthesisMethod, PerBlobAlbedoOfTwoPatches) {
   std::printf("fitted albedo ratio %.3f (truth 0.4)\n", ratio);
   const Evaluation e = Evaluate(*v, s.truth, /*noise_free=*/true);
   EXPECT_GE(e.coverage, 0.9) << e.ToJson().dump();
+}
+
+// The gains (deviance units) of level 0's iterations on the degradation study's 150 % noise row (mannequin,
+// 1286 photons, seed 1): bursts after lulls. The former rule (three iterations in a row below one unit)
+// stopped there, after iteration 37, while the window before it had gained 73 units.
+TEST(SignificanceStop, WaitsThroughALullAndStopsOnAFlatWindow) {
+  const double d0 = 11444;  // that level's no-surface deviance: one unit is 1 / D0 of the objective
+  const double gains[] = {8.24, 14.4,  18.1,  3.8,  13.2, 18.3, 5.41, 1.41, 1.96,  3.21,  5.31,  8.59,  11.1,
+                          6.12, 0.748, 0.678, 1.09, 1.99, 2.52, 3.92, 14,   2.81,  1.65,  0.392, 0.227, 2.39,
+                          3.75, 5.08,  2.62,  3.4,  5.24, 8.94, 9.51, 4.22, 0.058, 0.233, 0.207};
+  SignificanceStop stop(1 / d0, 20);
+  for (double g : gains) EXPECT_FALSE(stop.Converged(g / d0)) << g;
+  EXPECT_GT(stop.WindowGainUnits(), 20);
+  // Then a flat stretch of 0.5 units per iteration: stopped once the window holds less than 20 units.
+  int iterations = 0;
+  while (!stop.Converged(0.5 / d0) && iterations < 100) ++iterations;
+  EXPECT_GT(iterations, 0);
+  EXPECT_LT(iterations, 20);
+  EXPECT_LT(stop.WindowGainUnits(), 20);
+  // Never before a whole window, however flat.
+  SignificanceStop fresh(1 / d0, 20);
+  for (int i = 0; i < 19; ++i) EXPECT_FALSE(fresh.Converged(0));
+  EXPECT_TRUE(fresh.Converged(0));
+}
+
+// A capture of few photons (the 150 % noise row's 1300 signal photons): no level ends by the significance
+// rule while its last window still gained a significant deviance (a rule on a few consecutive iterations
+// ended level 0 so, in a lull between bursts); levels end by the rule or by a stalled line search, never at
+// the cap.
+TEST(SynthesisMethod, FewPhotonsAreNotStoppedInALull) {
+  const Scene s = MakeCapture("builtin:mannequin", 0.5, 0.5, 0, true, 1300, 1);
+  SynthesisMethod m;
+  ReconSummary summary;
+  auto v = m.Reconstruct(s.capture, ReconOptions{}, &summary);
+  ASSERT_TRUE(v.ok()) << v.status().ToString();
+  const nlohmann::json report = summary.ToJson();
+  ASSERT_EQ(report["levels"].size(), 2u);
+  for (const auto& level : report["levels"]) {
+    const std::string t = level["termination"].get<std::string>();
+    EXPECT_LT(level["iterations"].get<int>(), SynthesisOptions{}.iterations_per_level) << t;
+    if (t.find("User callback") != std::string::npos) {
+      EXPECT_GE(level["iterations"].get<int>(), 20) << t;
+      EXPECT_LT(level["window_gain"].get<double>(), 20) << level.dump();
+    }
+  }
+  const Evaluation e = Evaluate(*v, s.truth, /*noise_free=*/true);
+  EXPECT_GT(e.coverage, 0.5) << e.ToJson().dump();  // a surface, though the extremities are weakly supported
 }
 
 }  // namespace
