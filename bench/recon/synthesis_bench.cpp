@@ -1,11 +1,15 @@
 // Analysis-by-synthesis on simulated 16 x 16 x 256 captures (issue 10): wall time at the default settings,
 // renders per second inside the loop, where the time goes (render, gradient, meshing, solver), and the
-// quality against the ground truth beside the lct / bp baseline on the same data.
+// quality against the ground truth beside the baselines on the same data (lct; non-confocal: fbp, which
+// synthesis starts from, and phasor).
 // --glossy: the scene is Blinn-Phong with specular weight KS (shininess 50) and synthesis renders with the
 // same BRDF; --path-traced: the data come from the path tracer with up to BOUNCES bounces (interreflections
-// the model lacks); --albedo scales the scene's albedo.
+// the model lacks); --albedo scales the scene's albedo. --nonconfocal: one laser point at (0.05, 0) with the
+// 16 x 16 sensor grid; --lasers NXxNY: every laser point of an NX x NY grid over the wall's middle 0.3 m with
+// every sensor point (non-confocal, NX NY times the measurements).
 //   synthesis_bench [--scene builtin:plate|builtin:sphere|builtin:mannequin|PLY] [--depth M] [--size M]
-//                   [--tilt DEG] [--nonconfocal] [--photons N | --rel-noise R] [--seed S] [--threads N]
+//                   [--tilt DEG] [--nonconfocal | --lasers NXxNY] [--photons N | --rel-noise R] [--seed S]
+//                   [--threads N]
 //                   [--levels L] [--final-refits N] [--iterations N] [--sigma0 M] [--eta E] [--grow-passes N]
 //                   [--true-area]
 //                   [--split-renders N] [--per-blob-albedo] [--init lct|fbp|first-return]
@@ -95,6 +99,7 @@ int main(int argc, char** argv) {
   double depth = 0.5, size = 0.3, tilt = 0, photons = 2e6, rel_noise = 0;
   bool confocal = true, masks = false;
   int threads = 0, grid = 16, bins = 256, score_grid = 0;
+  GridSize lasers{1, 1};  // more than one: a laser grid with every sensor point
   std::uint64_t seed = 1;
   recon::synthesis::SynthesisOptions so;
   sim::SceneOptions sc;
@@ -128,7 +133,14 @@ int main(int argc, char** argv) {
       masks = true;
     else if (a == "--nonconfocal")
       confocal = false;
-    else if (a == "--photons")
+    else if (a == "--lasers") {
+      const char* v = next();
+      if (std::sscanf(v, "%dx%d", &lasers.nx, &lasers.ny) != 2 || lasers.nx < 1 || lasers.ny < 1) {
+        std::fprintf(stderr, "--lasers %s: expected NXxNY, e.g. 2x2\n", v);
+        return 2;
+      }
+      confocal = false;
+    } else if (a == "--photons")
       photons = std::atof(next());
     else if (a == "--rel-noise")
       rel_noise = std::atof(next());
@@ -180,8 +192,11 @@ int main(int argc, char** argv) {
     return 1;
   }
   Capture c;
+  const bool laser_grid = lasers.count() > 1;
   c.geometry = confocal ? ScanGeometry::ConfocalGrid({grid, grid}, 0.6)
-                        : ScanGeometry::SingleLaserGrid(Eigen::Vector3d(0.05, 0.0, 0.0), {grid, grid}, 0.6);
+               : laser_grid
+                   ? ScanGeometry::LaserSensorGrids(lasers, 0.3, {grid, grid}, 0.6)
+                   : ScanGeometry::SingleLaserGrid(Eigen::Vector3d(0.05, 0.0, 0.0), {grid, grid}, 0.6);
   c.time = TimeAxis{bins, PicosecondsToSeconds(32.0 * 256 / bins), 0.0, false};
   sim::RenderOptions ro;
   ro.threads = threads;
@@ -211,15 +226,22 @@ int main(int argc, char** argv) {
 
   recon::ReconOptions opt;
   opt.threads = threads;
+  // The renderer makes no direct wall return, so the baselines' automatic gate has nothing to find: with
+  // one laser it would gate an object's front nearer than about 0.37 m as if it were one.
+  opt.auto_gate = false;
   std::string model = sc.material.brdf == BrdfModel::kBlinnPhong
                           ? "Blinn-Phong ks " + std::to_string(sc.material.specular).substr(0, 4)
                           : "Lambertian";
   if (path_traced_bounces > 0) model += ", path traced (" + std::to_string(path_traced_bounces) + " bounces)";
+  const std::string layout = confocal ? "confocal"
+                             : laser_grid
+                                 ? std::to_string(lasers.nx) + "x" + std::to_string(lasers.ny) + " lasers"
+                                 : "one laser";
   std::printf(
       "%s at %.2f m, %.2f m, tilt %.0f deg, albedo %.2f, %s, %s %dx%dx%d, %.3g photons (relative L2 noise "
       "%.3f), %d threads\n",
-      scene.c_str(), depth, size, tilt, sc.albedo, model.c_str(), confocal ? "confocal" : "one laser", grid,
-      grid, bins, photons, noise, threads > 0 ? threads : omp_get_max_threads());
+      scene.c_str(), depth, size, tilt, sc.albedo, model.c_str(), layout.c_str(), grid, grid, bins, photons,
+      noise, threads > 0 ? threads : omp_get_max_threads());
   const char* base = confocal ? "lct" : "fbp";
   auto bm = recon::MakeMethod(base);
   recon::ReconSummary bs;
@@ -232,6 +254,16 @@ int main(int argc, char** argv) {
     return recon::ExtractDepthMap(v, noise_free ? recon::NoiseFreeSurfaceOptions(so) : so).depth;
   };
   if (masks) PrintMask(depth_map(*bv, bs.noise_free_volume), truth_depth);
+  if (!confocal) {
+    // The other baseline for non-confocal data, phasor fields by direct summation over the pairs (on its
+    // own raster; the comparison takes the better of the two).
+    auto pm = recon::MakeMethod("phasor");
+    recon::ReconSummary ps;
+    auto pv = (*pm)->Reconstruct(c, opt, &ps);
+    if (!pv.ok()) return 1;
+    Print("phasor", Evaluate(*pv, *mesh, ps.noise_free_volume), ps.total_s(), depth);
+    if (masks) PrintMask(depth_map(*pv, ps.noise_free_volume), recon::TruthDepthMap(*mesh, pv->x, pv->y));
+  }
 
   recon::synthesis::SynthesisMethod m(so);
   recon::ReconSummary s;

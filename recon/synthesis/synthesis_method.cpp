@@ -466,6 +466,11 @@ Result<Volume> SynthesisMethod::Reconstruct(const Capture& capture, const ReconO
                                                                           : "fbp";
   UMBRA_ASSIGN_OR_RETURN(auto baseline, MakeMethod(init));
   ReconOptions bo = options;
+  // The baseline sees the bins the objective fits: all after --gate. Its automatic gate would take the
+  // brightest light within the pair distance + 0.3 m of path for the wall's direct return (which the
+  // model has no term for, so real captures need --gate anyway): with one laser and a 16 x 16 sensor grid
+  // that is the front of an object nearer than about 0.37 m (the 0.42 m sphere's), which then has no seed.
+  bo.auto_gate = false;
   ReconSummary bsum;
   auto bvol = baseline->Reconstruct(capture, bo, &bsum);
   if (!bvol.ok()) return bvol.status().WithContext("synthesis: initial baseline");
@@ -592,8 +597,8 @@ Result<Volume> SynthesisMethod::Reconstruct(const Capture& capture, const ReconO
       const BlobField pruned(kept, par.sigma0_m);
       const int room = std::max(0, options_.max_blobs - static_cast<int>(kept.size()));
       UMBRA_ASSIGN_OR_RETURN(std::vector<Blob> added,
-                             AddFromResidual(pruned, objective->observed(), ev.predicted, baseline.get(),
-                                             options, seed_spacing, MedianFrontOffset(pruned), weight, room));
+                             AddFromResidual(pruned, objective->observed(), ev.predicted, baseline.get(), bo,
+                                             seed_spacing, MedianFrontOffset(pruned), weight, room));
       rep.blobs_added = static_cast<int>(added.size());
       kept.insert(kept.end(), added.begin(), added.end());
       if (kept.empty()) return InvalidArgumentError("synthesis: every blob was pruned (no surface fits)");
