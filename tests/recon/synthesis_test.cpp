@@ -615,5 +615,50 @@ TEST(SynthesisMethod, PerBlobAlbedoOfTwoPatches) {
   EXPECT_GE(e.coverage, 0.9) << e.ToJson().dump();
 }
 
+// Non-confocal: one laser point, 16 x 16 sensor points (docs/synthesis.md, Quality, non-confocal).
+// The 0.42 m sphere's front (0.295 m) lies within the path the automatic gate searches for a direct
+// return (pair distance + 0.3 m): seeded from a gated fbp, the initial surface lay 0.64 m behind the
+// sphere (median over 0.38 of it). The seeds must come from the bins the objective fits.
+TEST(SynthesisMethod, SeedsANearObjectWithOneLaserPoint) {
+  const Scene s = MakeCapture("builtin:sphere", 0.42, 0.25, 0, false, 1e6, 2);
+  SynthesisOptions o;
+  o.levels = 1;
+  o.iterations_per_level = 0;  // the seeded surface itself
+  o.split_renders = 0;
+  o.rim_growth_passes = 0;
+  SynthesisMethod m(o);
+  ReconSummary summary;
+  auto v = m.Reconstruct(s.capture, ReconOptions{}, &summary);
+  ASSERT_TRUE(v.ok()) << v.status().ToString();
+  EXPECT_EQ(summary.parameters["initialisation"], "fbp");
+  const Evaluation e = Evaluate(*v, s.truth, /*noise_free=*/true);
+  EXPECT_GE(e.coverage, 0.5) << e.ToJson().dump();
+  EXPECT_LE(e.median_abs_depth_error_m, 0.02) << e.ToJson().dump();
+}
+
+// At the defaults on a shape other than the plate: the targets, and at least the coverage of the
+// better of the two non-confocal baselines (fbp, phasor) on the same data.
+TEST(SynthesisMethod, MannequinOneLaserPoint) {
+  const Scene s = MakeCapture("builtin:mannequin", 0.5, 0.5, 0, false);
+  SynthesisMethod m{SynthesisOptions{}};
+  ReconSummary summary;
+  auto v = m.Reconstruct(s.capture, ReconOptions{}, &summary);
+  ASSERT_TRUE(v.ok()) << v.status().ToString();
+  const Evaluation e = Evaluate(*v, s.truth, /*noise_free=*/true);
+  EXPECT_GE(e.coverage, 0.9) << e.ToJson().dump();
+  EXPECT_LE(e.median_abs_depth_error_m, 0.01 * 0.5) << e.ToJson().dump();
+  // The simulated capture has no direct wall return: the baselines run without the automatic gate, as
+  // synthesis's seed baseline does.
+  ReconOptions no_gate;
+  no_gate.auto_gate = false;
+  for (const char* baseline : {"fbp", "phasor"}) {
+    auto b = MakeMethod(baseline);
+    auto bv = (*b)->Reconstruct(s.capture, no_gate, nullptr);
+    ASSERT_TRUE(bv.ok()) << baseline;
+    const Evaluation be = Evaluate(*bv, s.truth, /*noise_free=*/false);
+    EXPECT_GE(e.coverage, be.coverage) << baseline << " " << be.ToJson().dump();
+  }
+}
+
 }  // namespace
 }  // namespace umbra::recon::synthesis
