@@ -256,7 +256,7 @@ int main(int argc, char** argv) {
   if (masks) PrintMask(depth_map(*bv, bs.noise_free_volume), truth_depth);
   if (!confocal) {
     // The other baseline for non-confocal data, phasor fields by direct summation over the pairs (on its
-    // own raster; the comparison takes the better of the two).
+    // own raster; synthesis is compared with the better of the two).
     auto pm = recon::MakeMethod("phasor");
     recon::ReconSummary ps;
     auto pv = (*pm)->Reconstruct(c, opt, &ps);
