@@ -28,6 +28,7 @@ umbra_add_library(recon
     synthesis/first_return_seeds.cpp
     synthesis/level_set_mesh.cpp
     synthesis/rim_pruning.cpp
+    synthesis/sensor_estimate.cpp
     synthesis/synthesis_method.cpp
     synthesis/synthesis_objective.cpp
   # DESIGN.md section 1: recon uses sim's renderer as its forward model (synthesis).

@@ -94,6 +94,15 @@ class ReconstructCommand : public Command {
                 {"poisson", recon::synthesis::SynthesisLoss::kPoisson},
                 {"l2", recon::synthesis::SynthesisLoss::kL2}},
             CLI::ignore_case));
+    sub.add_option("--sensor-estimate", synthesis_.sensor_estimate,
+                   "synthesis, for a capture that states no sensor model: none | background | full (full: "
+                   "background, then the IRF tail fitted on the first level's surface)")
+        ->transform(CLI::CheckedTransformer(
+            std::map<std::string, recon::synthesis::SensorEstimateMode>{
+                {"none", recon::synthesis::SensorEstimateMode::kNone},
+                {"background", recon::synthesis::SensorEstimateMode::kBackground},
+                {"full", recon::synthesis::SensorEstimateMode::kFull}},
+            CLI::ignore_case));
     sub.add_option("--threshold", surface_.threshold, "depth map: fraction of the volume peak (0.25)");
     noise_sigmas_ = sub.add_option(
         "--noise-sigmas", surface_.noise_sigmas,

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <optional>
 
 #include "core/capture_io.h"
 #include "core/figure.h"
@@ -413,7 +414,7 @@ class FitProgress : public ceres::IterationCallback {
 SynthesisMethod::SynthesisMethod(SynthesisOptions options) : options_(std::move(options)) {}
 SynthesisMethod::~SynthesisMethod() = default;
 
-Result<Volume> SynthesisMethod::Reconstruct(const Capture& capture, const ReconOptions& options,
+Result<Volume> SynthesisMethod::Reconstruct(const Capture& input, const ReconOptions& options,
                                             ReconSummary* summary_out) {
   ReconSummary local_summary;
   ReconSummary* summary = summary_out ? summary_out : &local_summary;
@@ -421,6 +422,15 @@ Result<Volume> SynthesisMethod::Reconstruct(const Capture& capture, const ReconO
   UMBRA_RETURN_IF_ERROR(options_.Validate());
   StageTimer timer;
   const int threads = ResolveThreadCount(options.threads);
+  // A capture that states no sensor response gets one estimated from its counts (sensor_estimate.h).
+  std::optional<Capture> estimated;
+  SensorEstimate estimate;
+  if (!input.sensor_model && options.use_sensor_model && options_.sensor_estimate != SensorEstimateMode::kNone) {
+    UMBRA_ASSIGN_OR_RETURN(estimate, EstimateBackground(input));
+    estimated = input;
+    estimated->sensor_model = estimate.model;
+  }
+  const Capture& capture = estimated ? *estimated : input;
 
   // Parameters from the capture.
   SynthesisParameters par;
@@ -624,6 +634,13 @@ Result<Volume> SynthesisMethod::Reconstruct(const Capture& capture, const ReconO
     rep.seconds = timer.Total() - t_level;
     solver_s += rep.seconds - c.render_s - c.gradient_s - c.meshing_s - c.loss_s;
     reports.push_back(rep);
+    if (estimated && fit == 0 && level < last_level && options_.sensor_estimate == SensorEstimateMode::kFull) {
+      UMBRA_ASSIGN_OR_RETURN(const LevelSetMesh mesh, objective->MeshOf(field_));
+      UMBRA_ASSIGN_OR_RETURN(const SensorEstimate response,
+                             FitResponse(capture, mesh.mesh, estimate, {options.gate_m, options.downsample, threads}));
+      estimate.report.update(response.report);
+      estimated->sensor_model = response.model;
+    }
     if (level == last_level && !changed) break;  // nothing moved: refitting would find the same optimum
   }
   timer.Lap();
@@ -673,6 +690,10 @@ Result<Volume> SynthesisMethod::Reconstruct(const Capture& capture, const ReconO
   summary->parameters["final_refits"] = options_.final_refits;
   summary->parameters["iterations_per_level"] = options_.iterations_per_level;
   summary->parameters["initialisation"] = seeded_from;
+  if (estimated) {
+    summary->parameters["sensor_estimate"] = estimate.report;
+    summary->parameters["sensor_estimate"]["mode"] = SensorEstimateModeName(options_.sensor_estimate);
+  }
   nlohmann::json levels = nlohmann::json::array();
   for (const auto& r : reports) levels.push_back(r.ToJson());
   summary->fit = {

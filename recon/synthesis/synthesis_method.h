@@ -24,6 +24,7 @@
 
 #include "recon/method.h"
 #include "recon/synthesis/blob_field.h"
+#include "recon/synthesis/sensor_estimate.h"
 #include "recon/synthesis/synthesis_objective.h"
 
 namespace umbra::recon::synthesis {
@@ -54,6 +55,10 @@ struct SynthesisOptions {
   // Baseline method for the initial blobs (empty: lct when confocal, else fbp), or "first-return": seeds
   // from the capture's first returns (first_return_seeds.h), also taken where the baseline finds nothing.
   std::string initialisation;
+  // For a capture that states no sensor model: what is estimated from its counts (sensor_estimate.h; the
+  // first level with the background, the next ones with the response fitted on the first level's surface).
+  // A stated model is used as it is.
+  SensorEstimateMode sensor_estimate = SensorEstimateMode::kFull;
   Status Validate() const;
 };
 

@@ -5,7 +5,7 @@ set(recon_test_deps umbra_recon)
 # The end-to-end tests render their captures with the simulator (one copy of the physics).
 if(TARGET umbra_sim)
   list(APPEND recon_test_sources methods_test.cpp defaults_test.cpp pile_up_test.cpp
-       synthesis_test.cpp rim_pruning_test.cpp)
+       synthesis_test.cpp rim_pruning_test.cpp sensor_estimate_test.cpp)
   list(APPEND recon_test_deps umbra_sim)
 endif()
 umbra_add_test(recon_test SOURCES ${recon_test_sources} DEPS ${recon_test_deps})
