@@ -74,7 +74,8 @@ Result<SensorEstimate> EstimateBackground(const Capture& capture) {
       {"background_counts_per_native_bin", background},
       {"background_how",
        fmt::format("darkest stretch of the capture (all bins, before gating): {} of {} windows of {} native "
-                   "bins whose even bins are within 2 Poisson sigmas of a flat background (measured on their odd bins)",
+                   "bins whose even bins are within 2 Poisson sigmas of a flat background (measured on their "
+                   "odd bins)",
                    dark.size(), windows, width)},
       {"background_per_measurement",
        {{"p05", quantile(0.05)},
@@ -101,8 +102,8 @@ int FirstBinAfterGate(const Capture& c, double gate_m) {
 
 }  // namespace
 
-Result<SensorEstimate> FitResponse(const Capture& capture, const Mesh& surface, const SensorEstimate& background,
-                                   const ResponseFitOptions& options) {
+Result<SensorEstimate> FitResponse(const Capture& capture, const Mesh& surface,
+                                   const SensorEstimate& background, const ResponseFitOptions& options) {
   using namespace diagnose;
   // At most about 16 x 16 points: the response is one for all of them.
   const GridSize g = capture.geometry.sensor_grid;
@@ -138,8 +139,7 @@ Result<SensorEstimate> FitResponse(const Capture& capture, const Mesh& surface, 
   // The deviance of the start (no tail, the darkest stretch's background) against the fit's.
   SensorModel start = base;
   start.background_counts_per_bin = b0;
-  const double start_deviance =
-      TotalDeviance(data, PredictAll(data, start, ClosedFormScale(data, start)));
+  const double start_deviance = TotalDeviance(data, PredictAll(data, start, ClosedFormScale(data, start)));
 
   SensorEstimate e;
   e.model = model;
@@ -148,14 +148,14 @@ Result<SensorEstimate> FitResponse(const Capture& capture, const Mesh& surface, 
       {"irf", SensorModelToJson(e.model)["irf"]},
       {"tail_fraction", fit.params[0][0]},
       {"tail_ps", fit.params[0][1]},
-      {"background_counts_per_native_bin", e.model.background_counts_per_bin},
+      {"response_background_counts_per_native_bin", e.model.background_counts_per_bin},
       {"response_how",
-       fmt::format("diagnose's temporal_blur/tail_fraction and background fitted (FitEffects, {} iterations{}) "
-                   "on the given surface ({} triangles) over {} points every {} of the grid, {} bins of {} "
-                   "native from bin {}, on the 60 ps FWHM Gaussian of SensorModel's default",
-                   fit.iterations, fit.converged ? "" : ", not converged", surface.num_faces(),
-                   reduced.num_measurements(), ro.point_step, reduced.time.bins, ro.time_downsample,
-                   ro.first_bin)},
+       fmt::format(
+           "diagnose's temporal_blur/tail_fraction and background fitted (FitEffects, {} iterations{}) "
+           "on the given surface ({} triangles) over {} points every {} of the grid, {} bins of {} "
+           "native from bin {}, on the 60 ps FWHM Gaussian of SensorModel's default",
+           fit.iterations, fit.converged ? "" : ", not converged", surface.num_faces(),
+           reduced.num_measurements(), ro.point_step, reduced.time.bins, ro.time_downsample, ro.first_bin)},
       {"deviance_start", start_deviance},
       {"deviance_fitted", fit.deviance}};
   return e;

@@ -56,7 +56,7 @@ struct ResponseFitOptions {
 // with temporal_blur/tail_fraction (a share f of the response delayed by an exponential of tau) on top of
 // the 60 ps FWHM jitter of SensorModel's default IRF, and background, started at `background`'s value.
 // Returns the fitted model per native bin; the report says what was fitted, on what, and the deviances.
-Result<SensorEstimate> FitResponse(const Capture& capture, const Mesh& surface, const SensorEstimate& background,
-                                   const ResponseFitOptions& options);
+Result<SensorEstimate> FitResponse(const Capture& capture, const Mesh& surface,
+                                   const SensorEstimate& background, const ResponseFitOptions& options);
 
 }  // namespace umbra::recon::synthesis

@@ -425,12 +425,14 @@ Result<Volume> SynthesisMethod::Reconstruct(const Capture& input, const ReconOpt
   // A capture that states no sensor response gets one estimated from its counts (sensor_estimate.h).
   std::optional<Capture> estimated;
   SensorEstimate estimate;
-  if (!input.sensor_model && options.use_sensor_model && options_.sensor_estimate != SensorEstimateMode::kNone) {
+  if (!input.sensor_model && options.use_sensor_model &&
+      options_.sensor_estimate != SensorEstimateMode::kNone) {
     UMBRA_ASSIGN_OR_RETURN(estimate, EstimateBackground(input));
     estimated = input;
     estimated->sensor_model = estimate.model;
   }
   const Capture& capture = estimated ? *estimated : input;
+  const ResponseFitOptions fit_options{options.gate_m, options.downsample, threads};
 
   // Parameters from the capture.
   SynthesisParameters par;
@@ -634,10 +636,11 @@ Result<Volume> SynthesisMethod::Reconstruct(const Capture& input, const ReconOpt
     rep.seconds = timer.Total() - t_level;
     solver_s += rep.seconds - c.render_s - c.gradient_s - c.meshing_s - c.loss_s;
     reports.push_back(rep);
-    if (estimated && fit == 0 && level < last_level && options_.sensor_estimate == SensorEstimateMode::kFull) {
+    if (estimated && fit == 0 && level < last_level &&
+        options_.sensor_estimate == SensorEstimateMode::kFull) {
       UMBRA_ASSIGN_OR_RETURN(const LevelSetMesh mesh, objective->MeshOf(field_));
       UMBRA_ASSIGN_OR_RETURN(const SensorEstimate response,
-                             FitResponse(capture, mesh.mesh, estimate, {options.gate_m, options.downsample, threads}));
+                             FitResponse(capture, mesh.mesh, estimate, fit_options));
       estimate.report.update(response.report);
       estimated->sensor_model = response.model;
     }
@@ -690,10 +693,6 @@ Result<Volume> SynthesisMethod::Reconstruct(const Capture& input, const ReconOpt
   summary->parameters["final_refits"] = options_.final_refits;
   summary->parameters["iterations_per_level"] = options_.iterations_per_level;
   summary->parameters["initialisation"] = seeded_from;
-  if (estimated) {
-    summary->parameters["sensor_estimate"] = estimate.report;
-    summary->parameters["sensor_estimate"]["mode"] = SensorEstimateModeName(options_.sensor_estimate);
-  }
   nlohmann::json levels = nlohmann::json::array();
   for (const auto& r : reports) levels.push_back(r.ToJson());
   summary->fit = {
@@ -713,6 +712,18 @@ Result<Volume> SynthesisMethod::Reconstruct(const Capture& input, const ReconOpt
       {"contributions_per_s", fit_s > 0 ? contributions / fit_s : 0.0},
       {"levels", levels}};
   summary->used = bsum.used;
+  if (estimated) {  // the baseline saw the estimate as the capture's model
+    if (options_.sensor_estimate == SensorEstimateMode::kFull && options_.levels > 1) {
+      // Would a second round change the response? Fitted again on the final surface, reported only.
+      UMBRA_ASSIGN_OR_RETURN(const SensorEstimate again,
+                             FitResponse(capture, surface_, estimate, fit_options));
+      estimate.report["on_the_final_surface"] = again.report;
+    }
+    summary->parameters["sensor_estimate"] = estimate.report;
+    summary->parameters["sensor_estimate"]["mode"] = SensorEstimateModeName(options_.sensor_estimate);
+    summary->used["sensor_model"]["present"] = false;
+    summary->used["sensor_model"]["estimated"] = true;
+  }
   return out;
 }
 
