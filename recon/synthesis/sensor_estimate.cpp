@@ -48,9 +48,10 @@ Result<SensorEstimate> EstimateBackground(const Capture& capture) {
   };
   const double darkest = *std::min_element(even.begin(), even.end());
   const double first = background_below(darkest + 2.0 * std::sqrt(std::max(darkest, 1.0)));
-  // Then every window consistent with that background (within two Poisson sigmas).
+  // Then every window consistent with that background (within two Poisson sigmas), the darkest always.
   const double expected = first * (width / 2) * nm;
-  const double background = background_below(expected + 2.0 * std::sqrt(std::max(expected, 1.0)));
+  const double background =
+      background_below(std::max(darkest, expected + 2.0 * std::sqrt(std::max(expected, 1.0))));
 
   // The spread over the measurements, on all bins of the light-free windows.
   std::vector<double> per_point(nm, 0.0);
