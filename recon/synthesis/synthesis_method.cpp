@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <optional>
 
 #include "core/capture_io.h"
 #include "core/figure.h"
@@ -414,7 +415,7 @@ class FitProgress : public ceres::IterationCallback {
 SynthesisMethod::SynthesisMethod(SynthesisOptions options) : options_(std::move(options)) {}
 SynthesisMethod::~SynthesisMethod() = default;
 
-Result<Volume> SynthesisMethod::Reconstruct(const Capture& capture, const ReconOptions& options,
+Result<Volume> SynthesisMethod::Reconstruct(const Capture& input, const ReconOptions& options,
                                             ReconSummary* summary_out) {
   ReconSummary local_summary;
   ReconSummary* summary = summary_out ? summary_out : &local_summary;
@@ -422,6 +423,17 @@ Result<Volume> SynthesisMethod::Reconstruct(const Capture& capture, const ReconO
   UMBRA_RETURN_IF_ERROR(options_.Validate());
   StageTimer timer;
   const int threads = ResolveThreadCount(options.threads);
+  // A capture that states no sensor response gets one estimated from its counts (sensor_estimate.h).
+  std::optional<Capture> estimated;
+  SensorEstimate estimate;
+  if (!input.sensor_model && options.use_sensor_model &&
+      options_.sensor_estimate != SensorEstimateMode::kNone) {
+    UMBRA_ASSIGN_OR_RETURN(estimate, EstimateBackground(input));
+    estimated = input;
+    estimated->sensor_model = estimate.model;
+  }
+  const Capture& capture = estimated ? *estimated : input;
+  const ResponseFitOptions fit_options{options.gate_m, options.downsample, threads};
 
   // Parameters from the capture.
   SynthesisParameters par;
@@ -633,6 +645,14 @@ Result<Volume> SynthesisMethod::Reconstruct(const Capture& capture, const ReconO
     rep.seconds = timer.Total() - t_level;
     solver_s += rep.seconds - c.render_s - c.gradient_s - c.meshing_s - c.loss_s;
     reports.push_back(rep);
+    if (estimated && fit == 0 && level < last_level &&
+        options_.sensor_estimate == SensorEstimateMode::kFull) {
+      UMBRA_ASSIGN_OR_RETURN(const LevelSetMesh mesh, objective->MeshOf(field_));
+      UMBRA_ASSIGN_OR_RETURN(const SensorEstimate response,
+                             FitResponse(capture, mesh.mesh, estimate, fit_options));
+      estimate.report.update(response.report);
+      estimated->sensor_model = response.model;
+    }
     if (level == last_level && !changed) break;  // nothing moved: refitting would find the same optimum
   }
   timer.Lap();
@@ -701,6 +721,18 @@ Result<Volume> SynthesisMethod::Reconstruct(const Capture& capture, const ReconO
       {"contributions_per_s", fit_s > 0 ? contributions / fit_s : 0.0},
       {"levels", levels}};
   summary->used = bsum.used;
+  if (estimated) {  // the baseline saw the estimate as the capture's model
+    if (options_.sensor_estimate == SensorEstimateMode::kFull && options_.levels > 1) {
+      // Would a second round change the response? Fitted again on the final surface, reported only.
+      UMBRA_ASSIGN_OR_RETURN(const SensorEstimate again,
+                             FitResponse(capture, surface_, estimate, fit_options));
+      estimate.report["on_the_final_surface"] = again.report;
+    }
+    summary->parameters["sensor_estimate"] = estimate.report;
+    summary->parameters["sensor_estimate"]["mode"] = SensorEstimateModeName(options_.sensor_estimate);
+    summary->used["sensor_model"]["present"] = false;
+    summary->used["sensor_model"]["estimated"] = true;
+  }
   return out;
 }
 
