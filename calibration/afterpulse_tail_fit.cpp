@@ -7,6 +7,9 @@
 #include <cmath>
 #include <numeric>
 
+#include "core/sensor_model.h"
+#include "core/time_axis.h"
+#include "core/units.h"
 #include "sim/sensor_response.h"
 
 namespace umbra::calibration {
@@ -69,6 +72,95 @@ LinearFit FitLinear(const TailProblem& t, const std::vector<double>& a) {
         f = {background, p, l};
         break;
       }
+    }
+    if (!improved) break;
+  }
+  return f;
+}
+
+// The simulator's detector (sim::ExpectedCounts: stationary pile-up with cascading afterpulses, an
+// afterpulse lost in a later detection's dead time as photons are) over the whole period, for theta = (B, p,
+// tau in bins): B photons per bin everywhere (background and dark counts), plus the peak's photons, held at
+// those its measured detections imply (their pile-up inverted; the afterpulses among them are a few 1e-4 of
+// the peak).
+struct SharedModel {
+  SensorModel model;
+  TimeAxis time;
+  std::vector<double> peak_photons;  // per bin over the recording, 0 outside the peak
+
+  SharedModel(std::span<const double> counts, const std::vector<bool>& in_peak, double bin_width_ps,
+              double dead_time_ns, double pulses) {
+    const int n = static_cast<int>(counts.size());
+    time = TimeAxis{n, PicosecondsToSeconds(bin_width_ps), 0.0, false};
+    model = SensorModel::Ideal();
+    model.dead_time_ns = dead_time_ns;
+    model.laser_repetition_rate_hz = 1e12 / (n * bin_width_ps);  // the histogram is the period
+    model.exposure_s = pulses / model.laser_repetition_rate_hz;
+    peak_photons.assign(counts.begin(), counts.end());
+    sim::InvertPileUp(model, time, peak_photons);
+    for (int b = 0; b < n; ++b)
+      if (!in_peak[b]) peak_photons[b] = 0.0;
+  }
+
+  std::vector<double> Expected(const Eigen::Vector3d& theta) const {
+    SensorModel m = model;
+    m.background_counts_per_bin = theta[0];
+    m.afterpulsing_probability = theta[1];
+    m.afterpulsing_tau_ns = theta[2] * SecondsToPicoseconds(time.bin_width_s) * 1e-3;
+    std::vector<float> signal(peak_photons.size());
+    for (size_t b = 0; b < signal.size(); ++b)
+      signal[b] = static_cast<float>(std::max(0.0, peak_photons[b] - theta[0]));
+    std::vector<double> mu(signal.size());
+    sim::ExpectedCounts(m, time, 0, signal, /*convolve_irf=*/false, mu);
+    return mu;
+  }
+};
+
+// Maximum likelihood of theta under the shared model on the fitted bins, by Fisher scoring from `start`
+// (the reduced model's fit, close to it), the Jacobian by central differences (one-sided at a bound).
+// Returns theta and its covariance (the inverse Fisher information); `mu` gets the expected counts.
+struct SharedFit {
+  Eigen::Vector3d theta;
+  Eigen::Matrix3d covariance;
+  std::vector<double> mu;
+};
+
+SharedFit FitShared(const TailProblem& t, const SharedModel& shared, const Eigen::Vector3d& start) {
+  const Eigen::Vector3d lower(1e-9, 0.0, 0.5);
+  auto log_likelihood = [&](const std::vector<double>& mu) {
+    double l = 0.0;
+    for (int b : t.bins) l += (t.counts[b] > 0 ? t.counts[b] * std::log(mu[b]) : 0.0) - mu[b];
+    return l;
+  };
+  SharedFit f{start, Eigen::Matrix3d::Zero(), shared.Expected(start)};
+  double l = log_likelihood(f.mu);
+  for (int iteration = 0; iteration < 20; ++iteration) {
+    std::vector<Eigen::Vector3d> jacobian(t.counts.size(), Eigen::Vector3d::Zero());
+    for (int i = 0; i < 3; ++i) {
+      const double h = 1e-4 * std::max(std::abs(f.theta[i]), i == 1 ? 0.01 : 1.0);
+      Eigen::Vector3d up = f.theta, down = f.theta;
+      up[i] += h;
+      down[i] = std::max(lower[i], f.theta[i] - h);
+      const std::vector<double> mu_up = shared.Expected(up), mu_down = shared.Expected(down);
+      for (int b : t.bins) jacobian[b][i] = (mu_up[b] - mu_down[b]) / (up[i] - down[i]);
+    }
+    Eigen::Vector3d g = Eigen::Vector3d::Zero();
+    Eigen::Matrix3d info = Eigen::Matrix3d::Zero();
+    for (int b : t.bins) {
+      g += (t.counts[b] / f.mu[b] - 1.0) * jacobian[b];
+      info += jacobian[b] * jacobian[b].transpose() / f.mu[b];
+    }
+    f.covariance = info.inverse();
+    const Eigen::Vector3d step = info.ldlt().solve(g);
+    bool small = true;
+    for (int i = 0; i < 3; ++i) small = small && std::abs(step[i]) < 1e-3 * std::sqrt(f.covariance(i, i));
+    if (small) break;
+    bool improved = false;
+    for (double scale = 1.0; scale > 1e-3 && !improved; scale *= 0.5) {
+      const Eigen::Vector3d theta = (f.theta + scale * step).cwiseMax(lower);
+      std::vector<double> mu = shared.Expected(theta);
+      const double next = log_likelihood(mu);
+      if (next > l) f.theta = theta, f.mu = std::move(mu), l = next, improved = true;
     }
     if (!improved) break;
   }
@@ -140,8 +232,10 @@ Result<AfterpulseTailFitSummary> FitAfterpulseTail(std::span<const double> count
   t.counts = counts;
   t.period_bins = n;
   t.dead_bins = static_cast<int>(std::llround(options.dead_time_ns * 1e3 / bin_width_ps));
+  std::vector<bool> recovery(n, false);
+  for (int k = lo - 1; k <= hi + 1; ++k) recovery[((k + t.dead_bins) % n + n) % n] = true;
   for (int b = 0; b < n; ++b)
-    if (!in_peak[b]) t.bins.push_back(b);
+    if (!in_peak[b] && !recovery[b]) t.bins.push_back(b);
   // D_b: the detections per pulse in the dead time before bin b (wrapped over the period), the bin a whole
   // dead time back counting half (its detections' dead time ends inside bin b).
   t.live.assign(n, 1.0);
@@ -179,29 +273,26 @@ Result<AfterpulseTailFitSummary> FitAfterpulseTail(std::span<const double> count
       a = x1, x1 = x2, f1 = f2, x2 = a + golden * (c - a), f2 = profile(x2);
     }
   }
-  const double tau_bins = std::exp(0.5 * (a + c));
-  const std::vector<double> kernel = t.Kernel(tau_bins);
-  const LinearFit fit = FitLinear(t, kernel);
+  const double start_tau_bins = std::exp(0.5 * (a + c));
+  const LinearFit start = FitLinear(t, t.Kernel(start_tau_bins));
 
-  // Fisher information of (B, p, tau) at the fit.
-  const double dt = 1e-3 * tau_bins;
-  const std::vector<double> up = t.Kernel(tau_bins + dt), down = t.Kernel(tau_bins - dt);
-  Eigen::Matrix3d info = Eigen::Matrix3d::Zero();
+  // The estimate: the shared model's likelihood from there.
+  const SharedModel shared(counts, in_peak, bin_width_ps, options.dead_time_ns, options.pulses);
+  const SharedFit fit =
+      FitShared(t, shared, Eigen::Vector3d(start.background, start.probability, start_tau_bins));
   AfterpulseTailFitSummary s;
   s.model_counts.assign(counts.begin(), counts.end());
   double deviance = 0.0;
   for (int b : t.bins) {
-    const double mu = fit.background * t.live[b] + fit.probability * kernel[b];
-    const Eigen::Vector3d d(t.live[b], kernel[b], fit.probability * (up[b] - down[b]) / (2 * dt));
-    info += d * d.transpose() / mu;
+    const double mu = fit.mu[b], y = counts[b];
     s.model_counts[b] = mu;
-    const double y = counts[b];
     deviance += 2.0 * ((y > 0 ? y * std::log(y / mu) : 0.0) - (y - mu));
   }
-  const Eigen::Matrix3d cov = info.inverse();
-  s.background_per_bin = fit.background;
+  const Eigen::Matrix3d& cov = fit.covariance;
+  const double tau_bins = fit.theta[2];
+  s.background_per_bin = fit.theta[0];
   s.background_sigma = std::sqrt(std::max(0.0, cov(0, 0)));
-  s.probability = fit.probability;
+  s.probability = fit.theta[1];
   s.probability_sigma = std::sqrt(std::max(0.0, cov(1, 1)));
   s.tau_ns = tau_bins * bin_width_ps * 1e-3;
   s.tau_sigma_ns = std::sqrt(std::max(0.0, cov(2, 2))) * bin_width_ps * 1e-3;

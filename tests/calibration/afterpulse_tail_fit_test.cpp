@@ -62,6 +62,27 @@ TEST(AfterpulseTailFit, ProbabilityAndDelayFromTheTailAfterAStrongPeak) {
   EXPECT_LT(s->probability, 3 * s->probability_sigma + 1e-4) << s->BriefReport();
 }
 
+TEST(AfterpulseTailFit, StrongAfterpulsingAtAHighRateWithALongDeadTime) {
+  // 30 % afterpulsing behind a peak detected in a quarter of the pulses (1 s), a 60 ns dead time: an
+  // afterpulse is lost in a later detection's dead time. The fit's model is the simulator's
+  // (sim::ExpectedCounts); the unblocked one it replaced found p = 0.271 +- 0.003 and tau = 45.6 ns here.
+  // What remains is the shared model's own mismatch against the sampler at this rate: over 12 seeds p is
+  // -2.3 +- 0.3 sigma low (-2.3 % of p; docs/calibration.md), so the bound is 4 sigma and 5 %.
+  SensorModel m = Detector(0.3);
+  m.dead_time_ns = 60;
+  AfterpulseTailFitOptions o = Options(1e7);
+  o.dead_time_ns = 60;
+  for (unsigned seed : {11u, 12u}) {
+    const std::vector<double> h = T3Histogram(m, 0.3, 10'000'000, seed);
+    auto s = FitAfterpulseTail(h, 100.0, o, "sim T3");
+    ASSERT_TRUE(s.ok()) << s.status().message();
+    EXPECT_NEAR(s->probability, 0.3, 4 * s->probability_sigma) << s->BriefReport();
+    EXPECT_NEAR(s->probability, 0.3, 0.015) << s->BriefReport();
+    EXPECT_NEAR(s->tau_ns, 50, 4 * s->tau_sigma_ns) << s->BriefReport();
+    EXPECT_LT(s->reduced_chi2, 1.3) << s->BriefReport();
+  }
+}
+
 TEST(AfterpulseTailFit, RecordingsThatCannotSupportItSayWhatIsNeeded) {
   // A weak peak (0.1 % for 0.1 s: 1000 counts).
   const std::vector<double> weak = T3Histogram(Detector(0.03), 0.001, 1'000'000, 5);
