@@ -33,6 +33,24 @@ TEST(InterArrivalFit, RecoversDeadTimeAfterpulsingAndRateUnderSteadyLight) {
   EXPECT_LT(fit->reduced_chi2, 1.5);
 }
 
+TEST(InterArrivalFit, StrongAfterpulsingAtAHighRateWithALongDeadTime) {
+  // The gap model is the sampler's renewal process but for two afterpulses pending at one recovery (a fresh
+  // one and a pre-empted one that outlived the dead time), a share p pi c of the recoveries, c = r tau / (1 +
+  // r tau) e^{-d / tau}: 0.2 % here (30 % afterpulsing, a 100 ns dead time, 3 MHz, r tau = 0.15 of the fit's
+  // limit 0.2). p and tau stay within their sigma (docs/calibration.md: the bias at 3.9 MHz).
+  SensorModel truth = testing::CalibrationDetector();
+  truth.afterpulsing_probability = 0.3;
+  truth.dead_time_ns = 100.0;
+  for (std::uint64_t seed : {7u, 8u, 9u}) {
+    auto fit = FitInterArrival(Record(truth, 3e6, 0.5, seed), {}, "sim");
+    ASSERT_TRUE(fit.ok()) << fit.status().message();
+    EXPECT_NEAR(fit->afterpulsing_probability, 0.3, 3 * fit->afterpulsing_sigma) << fit->BriefReport();
+    EXPECT_NEAR(fit->afterpulsing_tau_ns, 50.0, 3 * fit->afterpulsing_tau_sigma_ns) << fit->BriefReport();
+    EXPECT_NEAR(fit->dead_time_ns, 100.0, 4 * fit->dead_time_sigma_ns + 1e-3) << fit->BriefReport();
+    EXPECT_LT(fit->reduced_chi2, 1.3) << fit->BriefReport();
+  }
+}
+
 TEST(InterArrivalFit, DarkCountRateFromALaserOffRecording) {
   SensorModel truth = testing::CalibrationDetector();
   truth.dark_count_rate_hz = 20'000.0;
