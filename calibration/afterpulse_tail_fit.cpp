@@ -7,6 +7,7 @@
 #include <cmath>
 #include <numeric>
 
+#include "core/median.h"
 #include "core/sensor_model.h"
 #include "core/time_axis.h"
 #include "core/units.h"
@@ -208,9 +209,7 @@ Result<AfterpulseTailFitSummary> FitAfterpulseTail(std::span<const double> count
                     source, n * bin_width_ps * 1e-3, options.period_ps * 1e-3));
   // The peak and its width above the median; its bins (5 FWHM before to 10 after) are left out.
   const int peak = static_cast<int>(std::max_element(counts.begin(), counts.end()) - counts.begin());
-  std::vector<double> sorted(counts.begin(), counts.end());
-  std::nth_element(sorted.begin(), sorted.begin() + n / 2, sorted.end());
-  const double floor = sorted[n / 2];
+  const double floor = Median(counts);
   const double half = 0.5 * (counts[peak] + floor);
   int lo = peak, hi = peak;
   while (lo - peak > -n / 2 && counts[(lo - 1 + n) % n] > half) --lo;

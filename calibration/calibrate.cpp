@@ -15,6 +15,7 @@
 #include "calibration/recordings.h"
 #include "core/capture_io.h"
 #include "core/json_io.h"
+#include "core/median.h"
 #include "core/units.h"
 
 namespace umbra::calibration {
@@ -244,10 +245,8 @@ std::vector<double> HistogramOf(const Capture& c, int m) {
 
 // The bin of a histogram's maximum and its full width at half maximum above the median, in bins.
 std::pair<int, int> PeakAndWidth(const std::vector<double>& h) {
-  std::vector<double> sorted = h;
-  std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
   const int peak = static_cast<int>(std::max_element(h.begin(), h.end()) - h.begin());
-  const double half = 0.5 * (h[peak] + sorted[sorted.size() / 2]);
+  const double half = 0.5 * (h[peak] + Median(h));
   int lo = peak, hi = peak;
   while (lo > 0 && h[lo] > half) --lo;
   while (hi + 1 < static_cast<int>(h.size()) && h[hi] > half) ++hi;
@@ -272,8 +271,7 @@ Result<CalibrationPart> CalibrateTiming(const CalibrateOptions& o, const SensorM
     points[m] = HistogramOf(c, m);
     std::tie(reference[m], widths[m]) = PeakAndWidth(points[m]);
   }
-  std::nth_element(widths.begin(), widths.begin() + nm / 2, widths.end());
-  const int width = widths[nm / 2], before = 4 * width, after = 5 * width;
+  const int width = Median(widths), before = 4 * width, after = 5 * width;
   const int len = before + after + 1;
   auto window_of = [&](int m, std::vector<double>* t, std::vector<double>* counts) {
     t->clear(), counts->clear();
@@ -357,9 +355,7 @@ Result<CalibrationPart> CalibrateTiming(const CalibrateOptions& o, const SensorM
   }
   part.uncertainty["time_offset_ps"] = sigmas;
   part.extra["time_zero_ps"] = zeros;
-  std::vector<double> sorted_sigmas = sigmas;
-  std::nth_element(sorted_sigmas.begin(), sorted_sigmas.begin() + nm / 2, sorted_sigmas.end());
-  const double median_sigma = sorted_sigmas[nm / 2];
+  const double median_sigma = Median(sigmas);
   part.report = fmt::format(
       "{} points, shape from {}: time zero mean {:.2f} ps, spread (rms) {:.2f} ps, drift {:.4f} ps per "
       "point, median uncertainty {:.2f} ps",

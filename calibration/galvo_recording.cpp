@@ -8,6 +8,7 @@
 #include <limits>
 
 #include "core/mat_file.h"
+#include "core/median.h"
 #include "core/units.h"
 
 namespace umbra::calibration {
@@ -82,9 +83,7 @@ DirectReturnTime DirectReturnCentroid(std::span<const double> h) {
   const int bins = static_cast<int>(h.size());
   if (bins == 0) return {kNaN, kNaN};
   const int peak = static_cast<int>(std::max_element(h.begin(), h.end()) - h.begin());
-  std::vector<double> sorted(h.begin(), h.end());
-  std::nth_element(sorted.begin(), sorted.begin() + bins / 2, sorted.end());
-  const double floor = sorted[bins / 2];
+  const double floor = Median(h);
   const int from = std::max(0, peak - 2), to = std::min(bins - 1, peak + 2);
   double sum = 0, moment = 0;
   for (int b = from; b <= to; ++b) {

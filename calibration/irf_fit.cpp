@@ -10,6 +10,7 @@
 
 #include "calibration/poisson_deviance.h"
 #include "core/irf_cdf.h"
+#include "core/median.h"
 
 namespace umbra::calibration {
 
@@ -41,9 +42,7 @@ struct BinResidual {
 
 // The median count: the flat background level of a histogram whose response covers less than half of it.
 double FloorLevel(std::span<const double> counts) {
-  std::vector<double> sorted(counts.begin(), counts.end());
-  std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
-  return std::max(0.0, sorted[sorted.size() / 2]);
+  return std::max(0.0, Median(counts));
 }
 
 Result<IrfFitSummary> FitTable(std::span<const double> times_ps, std::span<const double> counts, double step,

@@ -11,6 +11,7 @@
 #include "core/capture_io.h"
 #include "core/file_head.h"
 #include "core/mat_file.h"
+#include "core/median.h"
 #include "core/tttr/event_codec.h"
 
 namespace umbra::calibration {
@@ -115,9 +116,7 @@ Result<PeriodHistogram> ReadT3PeriodHistogram(const std::string& path, int chann
 MeasuredHistogram CutAroundPeak(const MeasuredHistogram& h, double before, double after) {
   const size_t n = h.counts.size();
   if (n < 3) return h;
-  std::vector<double> sorted = h.counts;
-  std::nth_element(sorted.begin(), sorted.begin() + n / 2, sorted.end());
-  const double floor_level = sorted[n / 2];
+  const double floor_level = Median(h.counts);
   const size_t peak = std::max_element(h.counts.begin(), h.counts.end()) - h.counts.begin();
   const double half = 0.5 * (h.counts[peak] + floor_level);
   size_t lo = peak, hi = peak;

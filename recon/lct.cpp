@@ -4,6 +4,7 @@
 #include <cmath>
 #include <map>
 
+#include "core/median.h"
 #include "recon/internal/method_run.h"
 
 namespace umbra::recon {
@@ -78,9 +79,7 @@ double LctSnrFromCapture(const PreparedCapture& prep, SnrPlan* plan_cache) {
     for (int m = 0; m < n; ++m) power[k] += std::norm(spec[static_cast<size_t>(m) * hc + k]) / n;
   // Noise: white, measured where the IRF leaves no signal (the upper half of the band; Poisson noise
   // grows with the signal, so the floor's noise would underestimate it).
-  std::vector<double> upper(power.begin() + hc / 2, power.end());
-  std::nth_element(upper.begin(), upper.begin() + upper.size() / 2, upper.end());
-  const double white = upper[upper.size() / 2];
+  const double white = Median(std::vector<double>(power.begin() + hc / 2, power.end()));
   if (!(white > 0)) return 100.0;
   double signal = 0;
   for (int k = 1; k < hc; ++k) signal += std::max(0.0, power[k] - white);

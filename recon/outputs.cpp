@@ -8,6 +8,7 @@
 #include "core/exr_io.h"
 #include "core/figure.h"
 #include "core/json_io.h"
+#include "core/median.h"
 #include "core/mesh_io.h"
 #include "core/volume_io.h"
 #include "core/wall_pictures.h"
@@ -97,9 +98,8 @@ ValueRange DepthColourRange(const Image& depth, const std::vector<double>& volum
     return volume_z.empty() ? ValueRange{}
                             : ValueRange{std::min(volume_z.front(), volume_z.back()),
                                          std::max(volume_z.front(), volume_z.back())};
-  std::nth_element(found.begin(), found.begin() + found.size() / 2, found.end());
   RobustRangeOptions o;
-  o.min_span = 0.1 * std::abs(found[found.size() / 2]);
+  o.min_span = 0.1 * std::abs(Median(found));
   return RobustRange(found, o);
 }
 

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "core/median.h"
 #include "recon/marching_cubes.h"
 
 namespace umbra::recon {
@@ -35,12 +36,9 @@ std::vector<float> SliceNoiseFloor(const Volume& v, double sigmas, double window
       level[iz] = 0.0f;
       continue;
     }
-    const size_t mid = slice.size() / 2;
-    std::nth_element(slice.begin(), slice.begin() + mid, slice.end());
-    const float median = slice[mid];
+    const float median = MedianInPlace(std::span<float>(slice));
     for (float& x : slice) x = std::abs(x - median);
-    std::nth_element(slice.begin(), slice.begin() + mid, slice.end());
-    level[iz] = median + static_cast<float>(sigmas * 1.4826) * slice[mid];
+    level[iz] = median + static_cast<float>(sigmas * 1.4826) * MedianInPlace(std::span<float>(slice));
   }
   const int w = v.nz > 1 ? static_cast<int>(std::lround(window_m / std::abs(v.voxel_size_z()))) : 0;
   std::vector<float> floor(v.nz);

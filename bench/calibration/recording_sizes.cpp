@@ -11,16 +11,13 @@
 #include "acquisition/ptu_file.h"
 #include "calibration/recordings.h"
 #include "core/capture_io.h"
+#include "core/median.h"
 #include "core/units.h"
 
 namespace {
 
 using namespace umbra;
 
-double Median(std::vector<double> v) {
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
-}
 
 // Per point: the counts of the direct return (bins [0, direct_bins) of a rectified LCT capture, else the
 // maximum's bin +-2) and the mean counts per bin before it (where the capture has bins before it).

@@ -17,6 +17,7 @@
 #include "core/capture_io.h"
 #include "core/internal/hdf5_header_check.h"
 #include "core/internal/hdf5_header_read.h"
+#include "core/median.h"
 
 namespace {
 
@@ -31,8 +32,7 @@ double MedianMs(int repeats, const std::function<void()>& before, const std::fun
     f();
     ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
   }
-  std::nth_element(ms.begin(), ms.begin() + repeats / 2, ms.end());
-  return ms[repeats / 2];
+  return umbra::Median(ms);
 }
 
 }  // namespace

@@ -1,4 +1,5 @@
 #include "recon/synthesis/first_return_seeds.h"
+#include "core/median.h"
 
 #include <algorithm>
 #include <cmath>
@@ -9,9 +10,7 @@ std::vector<FirstReturnSeed> FirstReturnSeeds(const Capture& capture) {
   std::vector<FirstReturnSeed> seeds;
   if (capture.histograms.empty()) return seeds;
   // Background: the median bin (signal fills a few bins of each histogram).
-  std::vector<float> sorted = capture.histograms;
-  std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
-  const double background = std::max(0.0f, sorted[sorted.size() / 2]);
+  const double background = std::max(0.0f, Median(capture.histograms));
   const ScanGeometry& g = capture.geometry;
   const TimeAxis& t = capture.time;
   for (int m = 0; m < capture.num_measurements(); ++m) {

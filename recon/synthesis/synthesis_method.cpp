@@ -10,6 +10,7 @@
 
 #include "core/capture_io.h"
 #include "core/figure.h"
+#include "core/median.h"
 #include "core/mesh_io.h"
 #include "core/thread_count.h"
 #include "core/volume_io.h"
@@ -35,8 +36,7 @@ double WallSpacing(const ScanGeometry& g) {
     if (std::isfinite(best) && best > 0) nn.push_back(best);
   }
   if (nn.empty()) return 0.0;
-  std::nth_element(nn.begin(), nn.begin() + nn.size() / 2, nn.end());
-  return nn[nn.size() / 2];
+  return Median(nn);
 }
 
 // The unconstrained parameters Ceres sees: centres in units of sigma0 (so every parameter is of order one
@@ -220,8 +220,7 @@ double MedianFrontOffset(const BlobField& field) {
     if (std::isfinite(zf)) off.push_back(b.centre.z() - zf);
   }
   if (off.empty()) return 0.5 * field.sigma0();
-  std::nth_element(off.begin(), off.begin() + off.size() / 2, off.end());
-  return off[off.size() / 2];
+  return Median(off);
 }
 
 // The wall-facing band of the level set on `grid`'s voxels: along each column (x, y), wherever the column
@@ -370,8 +369,8 @@ Status StartAlbedos(SynthesisObjective* objective, BlobField* field) {
     for (size_t i = 0; i < blobs.size(); ++i) blobs[i].albedo *= ratio[i];
     std::vector<double> sorted;
     for (const Blob& b : blobs) sorted.push_back(b.albedo);
-    std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
-    for (Blob& b : blobs) b.albedo /= sorted[sorted.size() / 2];
+    const double median = Median(sorted);
+    for (Blob& b : blobs) b.albedo /= median;
     *field = BlobField(blobs, field->sigma0(), field->level());
   }
   return Status::Ok();

@@ -9,6 +9,7 @@
 #include <numbers>
 #include <span>
 
+#include "core/median.h"
 #include "recon/internal/lct.h"
 #include "recon/method.h"
 #include "recon/preprocess.h"
@@ -91,10 +92,7 @@ SurfaceStats Stats(const Volume& v) {
       if (r > 0.22) ++out, out_hit += !std::isnan(zz);
     }
   SurfaceStats s;
-  if (!z.empty()) {
-    std::nth_element(z.begin(), z.begin() + z.size() / 2, z.end());
-    s.central_depth = z[z.size() / 2];
-  }
+  if (!z.empty()) s.central_depth = Median(z);
   s.on_plate = in ? static_cast<double>(in_hit) / in : 0;
   s.off_plate = out ? static_cast<double>(out_hit) / out : 0;
   return s;

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <map>
 
+#include "core/median.h"
 #include "recon/evaluate.h"
 #include "recon/internal/backprojection.h"
 #include "recon/method.h"
@@ -57,8 +58,7 @@ double CentralDepth(const Volume& v, double r, int* count) {
     }
   *count = static_cast<int>(z.size());
   if (z.empty()) return -1;
-  std::nth_element(z.begin(), z.begin() + z.size() / 2, z.end());
-  return z[z.size() / 2];
+  return Median(z);
 }
 
 ReconOptions OptionsFor(const std::string& method) {

@@ -10,6 +10,7 @@
 #include "core/capture_io.h"
 #include "core/exr_io.h"
 #include "core/json_io.h"
+#include "core/median.h"
 #include "core/mesh_io.h"
 #include "sim/scenes.h"
 #include "sim/transient_renderer.h"
@@ -48,8 +49,7 @@ TEST(ReconstructCli, SurfaceIsosurfaceWritesTheMarchingCubesMesh) {
   for (int f = 0; f < mesh->num_faces(); ++f)
     if (mesh->face_normal(f).z() < -0.9) front.push_back(mesh->vertices[mesh->faces[f][0]].z());
   ASSERT_FALSE(front.empty());
-  std::nth_element(front.begin(), front.begin() + front.size() / 2, front.end());
-  EXPECT_NEAR(front[front.size() / 2], 0.5, 0.0096);
+  EXPECT_NEAR(Median(front), 0.5, 0.0096);
   const auto bad = testing::RunUmbra({"reconstruct", "--method", "lct", "--in", dir.file("plate.h5"), "--out",
                                       dir.file("bad"), "--surface", "voxels", "--quiet"});
   EXPECT_EQ(bad.exit_code, 2);
@@ -113,8 +113,7 @@ TEST(ReconstructCli, RealExitSignAtItsDepth) {
   for (float v : depth->pixels)
     if (!std::isnan(v)) z.push_back(v);
   ASSERT_GT(z.size(), 100u);
-  std::nth_element(z.begin(), z.begin() + z.size() / 2, z.end());
-  EXPECT_NEAR(z[z.size() / 2], 0.8, 0.15);
+  EXPECT_NEAR(Median(z), 0.8, 0.15);
 }
 
 TEST(ReconstructCli, RealExitSignWithNoOptionsByEveryMethod) {
@@ -162,9 +161,8 @@ TEST(ReconstructCli, RealGalvoWallByLctAndFkWithNoOptions) {
     for (float v : depth->pixels)
       if (!std::isnan(v)) z.push_back(v);
     ASSERT_GT(z.size(), 100u) << method;
-    std::nth_element(z.begin(), z.begin() + z.size() / 2, z.end());
-    EXPECT_GT(z[z.size() / 2], 1.25) << method;
-    EXPECT_LT(z[z.size() / 2], 1.65) << method;
+    EXPECT_GT(Median(z), 1.25) << method;
+    EXPECT_LT(Median(z), 1.65) << method;
   }
 }
 
