@@ -31,16 +31,17 @@ struct DeviceContext {
 
 struct Backend {
   DeviceKind kind = DeviceKind::kGalvo;
-  std::string scheme;    // "sim", "serial", "usb", "picoquant"
-  std::string protocol;  // serial backends: the `protocol=` value that selects them; else ""
-  std::string summary;
-  std::string example;  // a connection string
-  std::vector<Capability> capabilities;
+  // Every field has a default (a table names only the ones it sets: a galvo no open_tagger).
+  std::string scheme{};    // "sim", "serial", "usb", "picoquant"
+  std::string protocol{};  // serial backends: the `protocol=` value that selects them; else ""
+  std::string summary{};
+  std::string example{};  // a connection string
+  std::vector<Capability> capabilities{};
   std::function<Result<std::unique_ptr<GalvoScanner>>(const ConnectionString&, const Settings&,
                                                       DeviceContext&)>
-      open_galvo;
+      open_galvo{};
   std::function<Result<std::unique_ptr<TimeTagger>>(const ConnectionString&, const Settings&, DeviceContext&)>
-      open_tagger;
+      open_tagger{};
 };
 
 }  // namespace umbra::drivers

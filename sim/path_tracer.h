@@ -24,8 +24,8 @@ struct PathTracerOptions {
   int min_bounces = 3;
   std::int64_t samples_per_laser_point = 1 << 20;  // subpaths started at each laser point
   std::uint64_t seed = 0;
-  int threads = 0;            // 0 = all
-  ProgressCallback progress;  // blocks of subpaths traced, as the stage "path tracing"
+  int threads = 0;              // 0 = all
+  ProgressCallback progress{};  // blocks of subpaths traced, as the stage "path tracing"
   Status Validate() const;
 };
 

@@ -21,7 +21,7 @@ struct SceneOptions {
   Eigen::Vector3d offset{0, 0, 0};
   double albedo = 1.0;
   bool override_file_albedo = false;  // apply `albedo` to meshes read from files too
-  Material material;                  // BRDF of built-ins (and of files when override_material)
+  Material material{};                // BRDF of built-ins (and of files when override_material)
   bool override_file_material = false;
   // Refine built-ins until no edge is longer than this (0: the natural coarse tessellation; the renderer
   // subdivides for accuracy by itself, refinement only matters to optimisers that move vertices).

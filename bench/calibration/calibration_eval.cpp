@@ -49,7 +49,7 @@ struct Figure {
   // The seed of the largest error, its error in its own standard deviations and a note on it.
   int worst_seed = -1;
   double worst_z = 0.0;
-  std::string worst_note;
+  std::string worst_note{};
   // After Add: `z` the last error in its own standard deviations.
   int beyond_3_sigma = 0;
   void Track(int seed, double z, const std::string& note) {

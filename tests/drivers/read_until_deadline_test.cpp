@@ -17,7 +17,7 @@ struct ScriptedPort {
   ManualClock* clock;
   std::deque<std::string> chunks;
   double delay_s = 0.0;
-  std::vector<int> asked_ms;
+  std::vector<int> asked_ms{};
   Result<std::string> Read(int timeout_ms) {
     asked_ms.push_back(timeout_ms);
     if (chunks.empty()) {
