@@ -17,6 +17,7 @@
 #include "core/json_io.h"
 #include "core/median.h"
 #include "core/units.h"
+#include "core/wall_legs.h"
 
 namespace umbra::calibration {
 
@@ -231,8 +232,7 @@ Result<Capture> ReadCaptureFor(const CalibrateOptions& o) {
 // The time of the wall return of measurement m in the capture's time axis (0 where the axis starts at the
 // wall).
 double WallReturnPs(const Capture& c, int m) {
-  if (!c.time.includes_wall_legs) return 0.0;
-  return SecondsToPicoseconds(MetresToSeconds(c.geometry.WallLegsLength(m)));
+  return SecondsToPicoseconds(MetresToSeconds(WallLegsInTime(c.geometry, c.time, m)));
 }
 
 std::vector<double> HistogramOf(const Capture& c, int m) {

@@ -9,6 +9,7 @@
 
 #include "core/thread_count.h"
 #include "core/units.h"
+#include "core/wall_legs.h"
 #include "sim/internal/embree_scene.h"
 #include "sim/internal/render_kernel.h"
 #include "sim/rng.h"
@@ -105,7 +106,7 @@ Status PathTraceTransients(const Mesh& mesh, const PathTracerOptions& options, C
     const int nms = static_cast<int>(ms.size());
     std::vector<double> offsets(nms);  // (legs - path start) in bins, per measurement of this laser
     for (int k = 0; k < nms; ++k) {
-      const double legs = time.includes_wall_legs ? g.WallLegsLength(ms[k]) : 0.0;
+      const double legs = WallLegsInTime(g, time, ms[k]);
       offsets[k] = (legs - time.path_start_m()) * inv_bw;
     }
     for (std::int64_t wave = 0; wave < blocks; wave += kWave) {

@@ -10,6 +10,7 @@
 
 #include "core/thread_count.h"
 #include "core/units.h"
+#include "core/wall_legs.h"
 #include "sim/internal/embree_scene.h"
 #include "sim/internal/irf_kernel.h"
 #include "sim/internal/render_kernel.h"
@@ -50,7 +51,7 @@ std::vector<MeasurementPoint> MeasurementPoints(const ScanGeometry& g, const Tim
     mp.nl = g.laser_normals[p.laser];
     mp.ns = g.sensor_normals[p.sensor];
     mp.confocal = (mp.l - mp.s).squaredNorm() == 0.0;
-    const double legs = time.includes_wall_legs ? g.WallLegsLength(m) : 0.0;
+    const double legs = WallLegsInTime(g, time, m);
     mp.bin_offset = (legs - time.path_start_m()) / bw;
     mp.inv_bin_width = 1.0 / bw;
   }

@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include "core/capture.h"
+#include "core/wall_legs.h"
 #include "recon/synthesis/blob_field.h"
 
 namespace umbra::recon::synthesis {
@@ -20,8 +21,7 @@ void ForEachBinOfBlob(const Capture& capture, const Blob& blob, Fn&& fn) {
   for (int m = 0; m < capture.num_measurements(); ++m) {
     const MeasurementPair p = g.pair(m);
     const double path = (g.laser_points[p.laser] - blob.centre).norm() +
-                        (blob.centre - g.sensor_points[p.sensor]).norm() +
-                        (t.includes_wall_legs ? g.WallLegsLength(m) : 0.0);
+                        (blob.centre - g.sensor_points[p.sensor]).norm() + WallLegsInTime(g, t, m);
     const int lo = std::max(0, static_cast<int>(std::floor(t.FractionalBinOfPath(path - 4 * blob.sigma))));
     const int hi =
         std::min(t.bins - 1, static_cast<int>(std::floor(t.FractionalBinOfPath(path + 2 * blob.sigma))));

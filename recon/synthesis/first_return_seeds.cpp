@@ -1,5 +1,6 @@
 #include "recon/synthesis/first_return_seeds.h"
 #include "core/median.h"
+#include "core/wall_legs.h"
 
 #include <algorithm>
 #include <cmath>
@@ -29,7 +30,7 @@ std::vector<FirstReturnSeed> FirstReturnSeeds(const Capture& capture) {
     const MeasurementPair p = g.pair(m);
     const Eigen::Vector3d& l = g.laser_points[p.laser];
     const Eigen::Vector3d& s = g.sensor_points[p.sensor];
-    const double legs = t.includes_wall_legs ? g.WallLegsLength(m) : 0.0;
+    const double legs = WallLegsInTime(g, t, m);
     const double r = t.bin_centre_m(first) - legs;
     const double half_baseline = 0.5 * (l - s).norm();
     if (!(0.5 * r > half_baseline)) continue;

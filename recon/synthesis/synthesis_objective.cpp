@@ -1,4 +1,5 @@
 #include "recon/synthesis/synthesis_objective.h"
+#include "core/wall_legs.h"
 
 #include <fmt/format.h>
 
@@ -85,7 +86,7 @@ Result<std::unique_ptr<SynthesisObjective>> SynthesisObjective::Make(
   double total = 0;
   size_t used = 0;
   for (int m = 0; m < nm; ++m) {
-    const double legs = obs.time.includes_wall_legs ? g.WallLegsLength(m) : 0.0;
+    const double legs = WallLegsInTime(g, obs.time, m);
     for (int b = 0; b < obs.time.bins; ++b) {
       const size_t i = static_cast<size_t>(m) * obs.time.bins + b;
       double& v = o->y_[i];
