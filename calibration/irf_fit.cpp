@@ -41,9 +41,7 @@ struct BinResidual {
 };
 
 // The median count: the flat background level of a histogram whose response covers less than half of it.
-double FloorLevel(std::span<const double> counts) {
-  return std::max(0.0, Median(counts));
-}
+double FloorLevel(std::span<const double> counts) { return std::max(0.0, Median(counts)); }
 
 Result<IrfFitSummary> FitTable(std::span<const double> times_ps, std::span<const double> counts, double step,
                                const IrfFitOptions& options) {
@@ -59,9 +57,23 @@ Result<IrfFitSummary> FitTable(std::span<const double> times_ps, std::span<const
   }
   for (double& v : s.irf.table) v /= s.total_counts;
   s.fwhm_ps = s.irf.fwhm_ps();
-  // The FWHM is read off the histogram: its uncertainty is that of the two half-maximum crossings, about a
-  // bin each (uniform).
-  s.fwhm_sigma_ps = step * std::sqrt(2.0 / 12.0);
+  // The FWHM is read off the counts (Irf::fwhm_ps interpolates the half-maximum crossings): its uncertainty
+  // from their Poisson noise by the delta method, var = sum_k (dFWHM / dc_k)^2 c_k, the derivatives by
+  // central differences of the same fwhm_ps (only the bins at the crossings and the peak, which sets the
+  // half level, have any). The table is the binned response: its FWHM differs from a continuous shape's by
+  // up to about half a bin, a resolution, not a noise that a longer recording would shrink.
+  double variance = 0.0;
+  for (size_t k = 0; k < counts.size(); ++k) {
+    if (!(counts[k] > 0.0) || !(s.irf.table[k] > 0.0)) continue;
+    const double h = 0.1 * std::sqrt(counts[k]) / s.total_counts;  // in the normalised table
+    Irf up = s.irf, down = s.irf;
+    up.table[k] += h;
+    down.table[k] = std::max(0.0, down.table[k] - h);
+    const double derivative =
+        (up.fwhm_ps() - down.fwhm_ps()) / ((up.table[k] - down.table[k]) * s.total_counts);
+    variance += derivative * derivative * counts[k];
+  }
+  s.fwhm_sigma_ps = std::sqrt(variance);
   s.model_counts.resize(counts.size());
   for (size_t k = 0; k < counts.size(); ++k)
     s.model_counts[k] = s.irf.table[k] * s.total_counts + s.background;

@@ -91,12 +91,18 @@ std::vector<double> Irf::Discretise(double bin_width_ps, double* first_bin_start
 
 double Irf::fwhm_ps() const {
   if (model == IrfModel::kGaussian) return 2.0 * std::sqrt(2.0 * std::log(2.0)) * sigma_ps;
-  // Numerically: sample finely and measure the width at half the maximum.
+  // Numerically: sample finely and measure the width at half the maximum. A table is sampled at its own
+  // bin centres (the FWHM read off a histogram, linear between them: it moves smoothly with the counts,
+  // where finer samples of the piecewise-constant table would jump by a bin as the crossing bin changes).
   double start = 0.0;
   const double step = model == IrfModel::kTable
-                          ? std::max(table_step_ps / 4.0, 1e-3)
+                          ? table_step_ps
                           : std::max(std::min(sigma_ps, std::max(tau_ps, 1e-3)) / 50.0, 1e-3);
-  const std::vector<double> k = Discretise(step, &start);
+  std::vector<double> k;
+  if (model == IrfModel::kTable)
+    for (double v : table) k.push_back(std::max(v, 0.0));
+  else
+    k = Discretise(step, &start);
   if (k.empty()) return 0.0;
   const auto peak = std::max_element(k.begin(), k.end());
   const double half = *peak / 2.0;

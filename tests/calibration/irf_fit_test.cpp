@@ -108,7 +108,35 @@ TEST(IrfFit, TableHasTheFwhmOfTheResponse) {
   ASSERT_TRUE(fit.ok());
   EXPECT_EQ(fit->irf.model, IrfModel::kTable);
   EXPECT_TRUE(fit->irf.Validate().ok());
-  EXPECT_NEAR(fit->fwhm_ps, truth.fwhm_ps(), 4 * fit->fwhm_sigma_ps) << fit->BriefReport();
+  // The binned response's FWHM: within its counting noise and half a bin (the table's resolution).
+  EXPECT_NEAR(fit->fwhm_ps, truth.fwhm_ps(), 4 * fit->fwhm_sigma_ps + 2.0) << fit->BriefReport();
+}
+
+TEST(IrfFit, TheTablesFwhmSigmaIsTheScatterOverSeeds) {
+  // The count-based sigma against the spread of the FWHM over recordings of the same response: two narrow
+  // responses (7 and 3 bins FWHM), 4e4 counts each.
+  for (const Irf& truth : {Emg(10, 10, 0), Emg(4, 3, 0)}) {
+    std::vector<double> fwhm;
+    double sigma = 0.0;
+    constexpr int kSeeds = 32;
+    for (int seed = 0; seed < kSeeds; ++seed) {
+      const Recording r = DirectReturn(truth, 0.01, 400'000, 100 + seed);
+      IrfFitOptions options;
+      options.model = IrfModel::kTable;
+      auto fit = FitIrf(r.t, r.counts, options);
+      ASSERT_TRUE(fit.ok()) << fit.status().message();
+      fwhm.push_back(fit->fwhm_ps);
+      sigma += fit->fwhm_sigma_ps / kSeeds;
+    }
+    double mean = 0.0, scatter = 0.0;
+    for (double f : fwhm) mean += f / kSeeds;
+    for (double f : fwhm) scatter += (f - mean) * (f - mean) / (kSeeds - 1);
+    scatter = std::sqrt(scatter);
+    // 32 seeds estimate the scatter to about 13 % (measured: 0.89 and 1.02 of the mean sigma, 1.48 and 0.36
+    // ps; the rounding sigma of the old whole-bin FWHM was 1.63 ps for both).
+    EXPECT_GT(scatter, 0.7 * sigma) << "fwhm " << mean << " scatter " << scatter << " sigma " << sigma;
+    EXPECT_LT(scatter, 1.4 * sigma) << "fwhm " << mean << " scatter " << scatter << " sigma " << sigma;
+  }
 }
 
 TEST(IrfFit, FixedShapeFindsTheTimeZero) {
