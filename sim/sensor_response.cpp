@@ -194,7 +194,8 @@ PeriodMarch MarchPeriod(std::span<const double> photons, std::span<const double>
     if (measured[j]) q_at[ring - i] = std::max(0.0, detections[j]);
   }
   for (long j = 1; j <= before; ++j) dead += q_at[ring - j];
-  std::vector<double> value(period), previous(period, -1.0), change(period);  // q, or the arrival where measured
+  // Per bin what the march solves for: q, or the arrival where measured; its last lap and its change.
+  std::vector<double> value(period), previous(period, -1.0), change(period);
   const bool extrapolate = march.extrapolate && afterpulsing;  // only afterpulses converge slowly
   MarchState lap_before = extrapolate ? s : MarchState{};
   GeometricTail tail(period, march.tolerance, march.absolute_tolerance);
@@ -318,7 +319,8 @@ StationaryDetections StationaryDetectionWithAfterpulses(std::span<const double> 
                                                         int window_start, int period_bins, int dead_bins,
                                                         double outside_per_bin, double p, double tau_bins,
                                                         const StationaryMarch& march) {
-  const std::vector<double> photons = OverPeriod(photons_per_pulse, window_start, period_bins, outside_per_bin);
+  const std::vector<double> photons =
+      OverPeriod(photons_per_pulse, window_start, period_bins, outside_per_bin);
   const PeriodMarch m =
       MarchPeriod(photons, {}, std::vector<bool>(photons.size(), false), dead_bins, p, tau_bins, march);
   const size_t n = photons_per_pulse.size();

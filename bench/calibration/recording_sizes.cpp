@@ -18,7 +18,6 @@ namespace {
 
 using namespace umbra;
 
-
 // Per point: the counts of the direct return (bins [0, direct_bins) of a rectified LCT capture, else the
 // maximum's bin +-2) and the mean counts per bin before it (where the capture has bins before it).
 void DirectReturns(const std::string& path, int direct_bins) {

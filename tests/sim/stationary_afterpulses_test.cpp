@@ -45,9 +45,8 @@ TEST(StationaryAfterpulses, ExtrapolatedMarchEqualsTheLongMarch) {
     lap_by_lap.tolerance = 1e-13;
     lap_by_lap.absolute_tolerance = 1e-17;
     lap_by_lap.max_laps = 100000;
-    const StationaryDetections reference =
-        StationaryDetectionWithAfterpulses(photons, 0, Period(photons), c.dead_bins, 0.0, c.p, c.tau_bins,
-                                           lap_by_lap);
+    const StationaryDetections reference = StationaryDetectionWithAfterpulses(
+        photons, 0, Period(photons), c.dead_bins, 0.0, c.p, c.tau_bins, lap_by_lap);
     ASSERT_LT(reference.laps, lap_by_lap.max_laps) << "the reference must converge";
     // Relative to the value, or to 0.01 detections per pulse for fainter bins (the march's own absolute
     // tolerance is 1e-13 per pulse).
