@@ -375,17 +375,15 @@ std::vector<double> StationaryDetectionProbability(std::span<const double> photo
 }
 
 std::vector<double> InvertStationaryDetection(std::span<const double> detections_per_pulse, int window_start,
-                                              int period_bins, int dead_bins, double outside_per_bin,
-                                              double p, double tau_bins) {
-  // The window's detections are measured, so the dead fraction and the afterpulses at each bin follow from
-  // them (and from the outside bins, still marched forward); then
-  // lambda_b = -log(1 - (q_b - afterpulses_b) / (1 - dead_b)).
+                                              int period_bins, int dead_bins, double outside_per_bin) {
+  // The window's detections are measured, so the dead fraction at each bin follows from them (and from the
+  // outside bins, still marched forward); then lambda_b = -log(1 - q_b / (1 - dead_b)).
   const std::vector<double> photons =
       OverPeriod(detections_per_pulse, window_start, period_bins, outside_per_bin);
   const std::vector<double> detections = OverPeriod(detections_per_pulse, window_start, period_bins, 0.0);
   std::vector<bool> measured(photons.size(), false);
   std::fill_n(measured.begin() + window_start, detections_per_pulse.size(), true);
-  const PeriodMarch m = MarchPeriod(photons, detections, measured, dead_bins, p, tau_bins, {});
+  const PeriodMarch m = MarchPeriod(photons, detections, measured, dead_bins, 0.0, 1.0, {});
   return InWindow(m.photons, window_start, detections_per_pulse.size());
 }
 
@@ -411,8 +409,7 @@ std::vector<double> ApplyPileUp(const SensorModel& model, const TimeAxis& time, 
 void InvertPileUp(const SensorModel& model, const TimeAxis& time, std::span<double> counts) {
   const PileUpWindow w = PileUpWindow::Of(model, time);
   PerPulse(w, counts, [&](std::span<const double> detections) {
-    return InvertStationaryDetection(detections, w.start, w.period_bins, w.dead_bins, w.outside,
-                                     w.afterpulsing, w.tau_bins);
+    return InvertStationaryDetection(detections, w.start, w.period_bins, w.dead_bins, w.outside);
   });
 }
 

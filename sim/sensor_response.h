@@ -77,7 +77,7 @@ std::vector<double> Afterpulses(std::span<const double> det, double p, double ta
 // (s < dead time, the detector was alive then) or when the detector is dead at its bin (s >= dead time).
 // Solved by marching the expected values around the period until they repeat, jumping over the geometric
 // tail of a slowly converging march (afterpulse delays of many periods). `total` includes `afterpulses`.
-// With p = 0 it is StationaryDetectionProbability, and the march with the window's detections given is
+// With p = 0 it is StationaryDetectionProbability, and that march with the window's detections given is
 // InvertStationaryDetection: one model of the detector.
 struct StationaryDetections {
   std::vector<double> total, afterpulses;
@@ -108,20 +108,20 @@ std::vector<double> StationaryDetectionProbability(std::span<const double> photo
                                                    int window_start, int period_bins, int dead_bins,
                                                    double outside_per_bin);
 
-// The inverse of StationaryDetectionWithAfterpulses (StationaryDetectionProbability for p = 0): the
-// expected photons per pulse in each window bin from the detections per pulse there, afterpulses included
-// (same window, period, dead time, outside photons and afterpulsing). Bins whose detections fill all their
-// live time (a saturated detector) get the rate of 1 - 1e-9 detection probability.
+// The inverse of StationaryDetectionProbability: the expected photons per pulse in each window bin from the
+// detections per pulse there (same window, period, dead time and outside photons; the march with the
+// window's detections given). Bins whose detections fill all their live time (a saturated detector) get the
+// rate of 1 - 1e-9 detection probability. Afterpulses are not removed: subtracting their expectation from
+// Poisson counts clips the bins where it exceeds them (a biased, non-Poisson floor); fits model them instead.
 std::vector<double> InvertStationaryDetection(std::span<const double> detections_per_pulse, int window_start,
-                                              int period_bins, int dead_bins, double outside_per_bin,
-                                              double p = 0.0, double tau_bins = 1.0);
+                                              int period_bins, int dead_bins, double outside_per_bin);
 
 // Dead time / pile-up and afterpulsing of one histogram of expected counts over the model's exposure (the
 // background and dark counts of the model fill the period outside the window): ApplyPileUp (used by
 // ExpectedCounts) replaces the photons (signal and background) by the detections, afterpulses included, and
 // returns the afterpulses among them (no dead time: nothing lost, the afterpulses' cascade added);
-// InvertPileUp (reconstruction's correction) replaces the detections by the photons, the afterpulses
-// removed with the pile-up (no dead time: unchanged).
+// InvertPileUp (reconstruction's correction) replaces the detections by the photons of the pile-up inverse
+// (afterpulses left in, see InvertStationaryDetection; no dead time: unchanged).
 std::vector<double> ApplyPileUp(const SensorModel& model, const TimeAxis& time, std::span<double> counts);
 void InvertPileUp(const SensorModel& model, const TimeAxis& time, std::span<double> counts);
 

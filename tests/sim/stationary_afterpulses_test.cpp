@@ -67,29 +67,20 @@ TEST(StationaryAfterpulses, ExtrapolatedMarchEqualsTheLongMarch) {
   }
 }
 
-TEST(StationaryAfterpulses, TheInverseGivesBackThePhotonsAfterpulsesIncluded) {
+TEST(StationaryAfterpulses, TheInverseOfThePileUpIsTheSameMarch) {
   // The window (the first 1200 bins of the 1562-bin period, 1e-4 photons per pulse and bin outside it):
-  // its detections, afterpulses included, inverted by the same march with them given.
+  // its detections without afterpulsing, inverted by the same march with them given.
   const std::vector<double> period = Photons(0.5);
   const std::vector<double> photons(period.begin(), period.begin() + 1200);
-  for (const MarchCase& c : {MarchCase{0.5, 125, 0.3, 300.0 / 0.016}, MarchCase{0.5, 2000, 0.05, 50.0},
-                             MarchCase{0.5, 125, 0.0, 1.0}}) {
+  for (int dead_bins : {125, 2000}) {
     const StationaryDetections d =
-        StationaryDetectionWithAfterpulses(photons, 0, Period(period), c.dead_bins, 1e-4, c.p, c.tau_bins);
-    const std::vector<double> back =
-        InvertStationaryDetection(d.total, 0, Period(period), c.dead_bins, 1e-4, c.p, c.tau_bins);
+        StationaryDetectionWithAfterpulses(photons, 0, Period(period), dead_bins, 1e-4, 0.0, 1.0);
+    EXPECT_EQ(d.total, StationaryDetectionProbability(photons, 0, Period(period), dead_bins, 1e-4));
+    const std::vector<double> back = InvertStationaryDetection(d.total, 0, Period(period), dead_bins, 1e-4);
     double worst = 0.0;
     for (size_t b = 0; b < photons.size(); ++b)
       worst = std::max(worst, std::abs(back[b] - photons[b]) / (photons[b] + 1e-3));
-    EXPECT_LT(worst, 1e-8) << "p " << c.p << " dead " << c.dead_bins;
-    // Without the afterpulses in the inverse they read as photons.
-    if (c.p > 0.0) {
-      const std::vector<double> pile_up_only =
-          InvertStationaryDetection(d.total, 0, Period(period), c.dead_bins, 1e-4);
-      double excess = 0.0;
-      for (size_t b = 0; b < photons.size(); ++b) excess += pile_up_only[b] - photons[b];
-      EXPECT_GT(excess, 1e-3) << "p " << c.p;
-    }
+    EXPECT_LT(worst, 1e-9) << "dead " << dead_bins;
   }
 }
 
