@@ -1,4 +1,6 @@
 #include "recon/synthesis/first_return_seeds.h"
+#include "core/median.h"
+#include "core/wall_legs.h"
 
 #include <algorithm>
 #include <cmath>
@@ -9,9 +11,7 @@ std::vector<FirstReturnSeed> FirstReturnSeeds(const Capture& capture) {
   std::vector<FirstReturnSeed> seeds;
   if (capture.histograms.empty()) return seeds;
   // Background: the median bin (signal fills a few bins of each histogram).
-  std::vector<float> sorted = capture.histograms;
-  std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
-  const double background = std::max(0.0f, sorted[sorted.size() / 2]);
+  const double background = std::max(0.0f, Median(capture.histograms));
   const ScanGeometry& g = capture.geometry;
   const TimeAxis& t = capture.time;
   for (int m = 0; m < capture.num_measurements(); ++m) {
@@ -30,7 +30,7 @@ std::vector<FirstReturnSeed> FirstReturnSeeds(const Capture& capture) {
     const MeasurementPair p = g.pair(m);
     const Eigen::Vector3d& l = g.laser_points[p.laser];
     const Eigen::Vector3d& s = g.sensor_points[p.sensor];
-    const double legs = t.includes_wall_legs ? g.WallLegsLength(m) : 0.0;
+    const double legs = WallLegsInTime(g, t, m);
     const double r = t.bin_centre_m(first) - legs;
     const double half_baseline = 0.5 * (l - s).norm();
     if (!(0.5 * r > half_baseline)) continue;
