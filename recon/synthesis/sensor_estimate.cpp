@@ -88,6 +88,8 @@ Result<SensorEstimate> EstimateBackground(const Capture& capture) {
 
 namespace {
 
+constexpr double kBaseSigmaPs = 1.0;  // the fit's base jitter, below any bin: temporal_blur widens it
+
 // The first bin the objective keeps for every measurement (SynthesisObjective's gate: a bin counts once
 // its path, wall legs removed, ends at or beyond the gate).
 int FirstBinAfterGate(const Capture& c, double gate_m) {
@@ -117,28 +119,45 @@ Result<SensorEstimate> FitResponse(const Capture& capture, const Mesh& surface,
   Capture plain = capture;  // the reduction carries the capture's model; the fit's base is set below
   plain.sensor_model.reset();
   UMBRA_ASSIGN_OR_RETURN(Capture reduced, ReduceCapture(plain, ro));
-  SensorModel base;  // the default IRF: a Gaussian of 60 ps FWHM (O'Toole 2018's system jitter)
+  // The fit's base: a Gaussian of 1 ps, widened by temporal_blur/gaussian (sigma^2 = 1 + x^2 ps^2, started
+  // at SensorModel's default 60 ps FWHM, O'Toole 2018's system jitter), no background, no offset.
+  const SensorModel default_model;
+  SensorModel base;
+  base.irf.sigma_ps = kBaseSigmaPs;
   base.dark_count_rate_hz = 0;
   base.background_counts_per_bin = 0;
   reduced.sensor_model = base;
   UMBRA_ASSIGN_OR_RETURN(ForwardData data, PrepareForwardData(reduced, surface, RenderAccuracy{}));
 
   std::vector<std::unique_ptr<Effect>> all = MakeSensorEffects();
-  std::vector<const Effect*> effects;
+  std::vector<const Effect*> effects;  // in MakeSensorEffects' order: width, tail, offset, background
+  const auto wanted = [&](const Effect& e) {
+    return (e.name() == "temporal_blur" && (e.variant() == "gaussian" || e.variant() == "tail_fraction")) ||
+           (e.name() == "time_offset" && e.variant() == "global" && options.fit_offset) ||
+           e.name() == "background";
+  };
   for (const auto& e : all)
-    if ((e->name() == "temporal_blur" && e->variant() == "tail_fraction") || e->name() == "background")
-      effects.push_back(e.get());
-  if (effects.size() != 2 || effects[0]->name() != "temporal_blur")
-    return InternalError("synthesis: the diagnosis' tail_fraction and background effects are missing");
+    if (wanted(*e)) effects.push_back(e.get());
+  if (effects.size() != (options.fit_offset ? 4u : 3u) || effects[0]->variant() != "gaussian" ||
+      effects[1]->variant() != "tail_fraction")
+    return InternalError("synthesis: the diagnosis' temporal_blur, time_offset or background effect is missing");
   const double b0 = background.model.background_counts_per_bin * ro.time_downsample;
-  const std::vector<std::vector<double>> initial = {{}, {b0}};
+  const double sigma0 = std::sqrt(std::max(0.0, std::pow(default_model.irf.sigma_ps, 2) - kBaseSigmaPs * kBaseSigmaPs));
+  std::vector<std::vector<double>> initial = {{sigma0}, {}};
+  if (options.fit_offset) initial.push_back({0.0, 0.0});
+  initial.push_back({b0});
   FitOptions fo;
   fo.threads = options.threads;
   UMBRA_ASSIGN_OR_RETURN(const FitSummary fit, FitEffects(data, effects, initial, fo));
   SensorModel model = FittedModel(data, effects, fit, AlbedoNuisance{});
+  // The global offset is the IRF's (the renderer's kernel shifts it, as a stated model's); the reduced
+  // capture's per-point offsets (and the fit's row alternation, on the reduced grid's rows) are not carried.
+  model.time_offset_ps.clear();
+  if (options.fit_offset) model.irf.offset_ps = fit.params[2][0];
 
-  // The deviance of the start (no tail, the darkest stretch's background) against the fit's.
-  SensorModel start = base;
+  // The deviance of the start (SensorModel's default response, the darkest stretch's background).
+  SensorModel start = default_model;
+  start.dark_count_rate_hz = 0;
   start.background_counts_per_bin = b0;
   const double start_deviance = TotalDeviance(data, PredictAll(data, start, ClosedFormScale(data, start)));
 
@@ -147,18 +166,22 @@ Result<SensorEstimate> FitResponse(const Capture& capture, const Mesh& surface,
   e.model.background_counts_per_bin = model.background_counts_per_bin / ro.time_downsample;
   e.report = {
       {"irf", SensorModelToJson(e.model)["irf"]},
-      {"tail_fraction", fit.params[0][0]},
-      {"tail_ps", fit.params[0][1]},
+      {"sigma_ps", e.model.irf.sigma_ps},
+      {"tail_fraction", fit.params[1][0]},
+      {"tail_ps", fit.params[1][1]},
+      {"offset_ps", e.model.irf.offset_ps},
       {"response_background_counts_per_native_bin", e.model.background_counts_per_bin},
       {"response_how",
        fmt::format(
-           "diagnose's temporal_blur/tail_fraction and background fitted (FitEffects, {} iterations{}) "
-           "on the given surface ({} triangles) over {} points every {} of the grid, {} bins of {} "
-           "native from bin {}, on the 60 ps FWHM Gaussian of SensorModel's default",
-           fit.iterations, fit.converged ? "" : ", not converged", surface.num_faces(),
-           reduced.num_measurements(), ro.point_step, reduced.time.bins, ro.time_downsample, ro.first_bin)},
+           "diagnose's temporal_blur/gaussian (the jitter's width) and tail_fraction, {}background fitted "
+           "(FitEffects, {} iterations{}) on the given surface ({} triangles) over {} points every {} of the "
+           "grid, {} bins of {} native from bin {}",
+           options.fit_offset ? "time_offset/global, " : "", fit.iterations,
+           fit.converged ? "" : ", not converged", surface.num_faces(), reduced.num_measurements(),
+           ro.point_step, reduced.time.bins, ro.time_downsample, ro.first_bin)},
       {"deviance_start", start_deviance},
       {"deviance_fitted", fit.deviance}};
+  if (options.fit_offset) e.report["row_alternation_ps"] = fit.params[2][1];
   return e;
 }
 

@@ -3,7 +3,7 @@
 // lacks (ambient counts before the returns, the detector's slow tail after them) with surface that is not
 // there (docs/synthesis.md, Real data). Both parts are estimated from the capture itself:
 //   - the background: counts per native bin of the capture's darkest stretch of time (EstimateBackground);
-//   - the response: the IRF's slow tail and the background fitted by maximum likelihood on a surface the fit
+//   - the response: the IRF's jitter width, slow tail, offset and the background fitted by maximum likelihood on a surface the fit
 //     already has (FitResponse), with the diagnosis' own effects (recon/diagnose: temporal_blur in its
 //     tail_fraction form and background, FitEffects on a reduced capture), so the estimate is a
 //     core/sensor_model.h SensorModel that the objective renders through the renderer's IRF convolution as it
@@ -48,13 +48,17 @@ struct ResponseFitOptions {
   double gate_m = 0;        // bins the objective gates are left out (the direct return)
   int time_downsample = 1;  // bins of the fit: the objective's finest
   int threads = 0;
+  // Fit diagnose's time_offset (global form) too. On a surface the fit placed itself the offset trades with
+  // the surface's depth (the fit has already moved the surface to where the returns are): see FitResponse.
+  bool fit_offset = true;
 };
 
 // The response fitted on `surface` (e.g. the first level's mesh): the capture reduced to at most about
 // 16 x 16 points (every k-th grid point), `time_downsample` bins summed, bins before the gate dropped
 // (recon/diagnose/reduce_capture.h); `surface` rendered there once (PrepareForwardData); then FitEffects
-// with temporal_blur/tail_fraction (a share f of the response delayed by an exponential of tau) on top of
-// the 60 ps FWHM jitter of SensorModel's default IRF, and background, started at `background`'s value.
+// with the diagnosis' own effects: temporal_blur/gaussian (the jitter's width, started at SensorModel's
+// default 60 ps FWHM), temporal_blur/tail_fraction (a share f of the response delayed by an exponential of
+// tau), time_offset/global (carried as the IRF's offset) and background, started at `background`'s value.
 // Returns the fitted model per native bin; the report says what was fitted, on what, and the deviances.
 Result<SensorEstimate> FitResponse(const Capture& capture, const Mesh& surface,
                                    const SensorEstimate& background, const ResponseFitOptions& options);

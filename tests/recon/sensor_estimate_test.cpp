@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <iostream>
+#include <utility>
 #include <nlohmann/json.hpp>
 
 #include "recon/evaluate.h"
@@ -20,15 +22,23 @@ namespace {
 constexpr double kBackground = 0.5;  // counts per 32 ps bin and point
 constexpr double kTailFraction = 0.3, kTailPs = 300.0;
 
+// The detector's response: a jitter of sigma, a share of 0.3 delayed by 300 ps, a delay of offset.
+struct Response {
+  double sigma_ps = 25.5;  // SensorModel's default: 60 ps FWHM
+  double offset_ps = 0.0;
+};
+// Not the default: a wider jitter (85 ps FWHM) arriving 40 ps late (1.25 bins of 32 ps).
+constexpr Response kOther{36.0, 40.0};
+
 struct Scene {
   Mesh truth;
   Capture capture;  // without its sensor model
 };
 
-// A tilted plate, 16 x 16 confocal points over 0.6 m, 256 bins of 32 ps, 2e6 signal photons; the detector a
-// 60 ps FWHM jitter with a share of 0.3 delayed by 300 ps, and 0.5 background counts per bin (about 2 % of
-// the counts, as on the LCT exit sign).
-Scene TailedPlate(std::uint64_t seed) {
+// A tilted plate, 16 x 16 confocal points over 0.6 m, 256 bins of 32 ps, 2e6 signal photons; the detector
+// `response` with a share of 0.3 delayed by 300 ps, and 0.5 background counts per bin (about 2 % of the
+// counts, as on the LCT exit sign).
+Scene TailedPlate(std::uint64_t seed, Response response = {}) {
   Scene s;
   sim::SceneOptions so;
   so.depth_m = 0.5, so.size_m = 0.3, so.tilt_deg = 30;
@@ -44,7 +54,8 @@ Scene TailedPlate(std::uint64_t seed) {
   for (float& v : c.histograms) v = static_cast<float>(v * 2e6 / total);
   SensorModel sm;
   sm.irf.model = IrfModel::kEmg2;
-  sm.irf.sigma_ps = 25.5;
+  sm.irf.sigma_ps = response.sigma_ps;
+  sm.irf.offset_ps = response.offset_ps;
   sm.irf.tau2_ps = kTailPs;
   sm.irf.tail2_fraction = kTailFraction;
   sm.dark_count_rate_hz = 0;
@@ -70,17 +81,26 @@ TEST(SensorEstimate, BackgroundFromTheDarkestStretch) {
   }
 }
 
+// On the true surface every part of the response is recovered: the default jitter without a delay, and a
+// wider one arriving late.
 TEST(SensorEstimate, ResponseFittedOnTheTrueSurface) {
-  const Scene s = TailedPlate(3);
-  auto b = EstimateBackground(s.capture);
-  ASSERT_TRUE(b.ok());
-  auto e = FitResponse(s.capture, s.truth, *b, {});
-  ASSERT_TRUE(e.ok()) << e.status().ToString();
-  EXPECT_NEAR(e->report["tail_fraction"].get<double>(), kTailFraction, 0.05) << e->report.dump();
-  EXPECT_NEAR(e->report["tail_ps"].get<double>(), kTailPs, 0.15 * kTailPs) << e->report.dump();
-  EXPECT_NEAR(e->model.background_counts_per_bin, kBackground, 0.05 * kBackground);
-  EXPECT_EQ(e->model.irf.model, IrfModel::kEmg2);
-  EXPECT_LT(e->report["deviance_fitted"].get<double>(), e->report["deviance_start"].get<double>());
+  for (const auto& [seed, truth] : {std::pair<std::uint64_t, Response>{3, {}}, {6, kOther}}) {
+    const Scene s = TailedPlate(seed, truth);
+    auto b = EstimateBackground(s.capture);
+    ASSERT_TRUE(b.ok());
+    auto e = FitResponse(s.capture, s.truth, *b, {});
+    ASSERT_TRUE(e.ok()) << e.status().ToString();
+    const nlohmann::json& r = e->report;
+    EXPECT_NEAR(r["tail_fraction"].get<double>(), kTailFraction, 0.05) << r.dump();
+    EXPECT_NEAR(r["tail_ps"].get<double>(), kTailPs, 0.15 * kTailPs) << r.dump();
+    EXPECT_NEAR(r["sigma_ps"].get<double>(), truth.sigma_ps, 0.15 * truth.sigma_ps) << r.dump();
+    EXPECT_NEAR(r["offset_ps"].get<double>(), truth.offset_ps, 5.0) << r.dump();
+    EXPECT_NEAR(e->model.background_counts_per_bin, kBackground, 0.05 * kBackground);
+    EXPECT_EQ(e->model.irf.model, IrfModel::kEmg2);
+    EXPECT_TRUE(e->model.time_offset_ps.empty());  // the offset is the IRF's
+    EXPECT_LT(r["deviance_fitted"].get<double>(), r["deviance_start"].get<double>());
+    std::cout << r.dump() << "\n";
+  }
 }
 
 // Synthesis on the capture without its model: the estimated response against a delta one.
