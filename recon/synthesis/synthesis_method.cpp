@@ -434,6 +434,18 @@ Result<Volume> SynthesisMethod::Reconstruct(const Capture& input, const ReconOpt
   }
   const Capture& capture = estimated ? *estimated : input;
   const ResponseFitOptions fit_options{options.gate_m, options.downsample, threads};
+  // The response (full) becomes the capture's model twice: fitted on the seed surface (the baseline's
+  // blobs, before any fit has bought part of the tail with surface) for the first level, and on the first
+  // level's surface for the next ones (the seed's alone leaves the width and the share high, the first
+  // level's alone the share low: docs/synthesis.md, Real data). Returns the fit's report.
+  const bool estimate_response = estimated && options_.sensor_estimate == SensorEstimateMode::kFull;
+  const auto response_on = [&](SynthesisObjective& o) -> Result<nlohmann::json> {
+    UMBRA_ASSIGN_OR_RETURN(const LevelSetMesh mesh, o.MeshOf(field_));
+    UMBRA_ASSIGN_OR_RETURN(const SensorEstimate response,
+                           FitResponse(capture, mesh.mesh, estimate, fit_options));
+    estimated->sensor_model = response.model;
+    return response.report;
+  };
 
   // Parameters from the capture.
   SynthesisParameters par;
@@ -560,6 +572,12 @@ Result<Volume> SynthesisMethod::Reconstruct(const Capture& input, const ReconOpt
     oo.mesh_spacing = rep.mesh_spacing_m;
     oo.path_tolerance_bins = level == options_.levels - 1 ? 0.25 : 0.5;
     UMBRA_ASSIGN_OR_RETURN(objective, SynthesisObjective::Make(capture, oo));
+    if (estimate_response && fit == 0) {  // on the seed surface, for the first level
+      UMBRA_ASSIGN_OR_RETURN(const nlohmann::json seed, response_on(*objective));
+      estimate.report.update(seed);  // the top level's values: the response the last level used
+      estimate.report["on_the_seed"] = seed;
+      UMBRA_ASSIGN_OR_RETURN(objective, SynthesisObjective::Make(capture, oo));
+    }
     if (level == 0 && options_.per_blob_albedo) UMBRA_RETURN_IF_ERROR(StartAlbedos(objective.get(), &field_));
     rep.blobs_in = field_.num_blobs();
     std::vector<double> p = field_.Parameters();
@@ -645,13 +663,9 @@ Result<Volume> SynthesisMethod::Reconstruct(const Capture& input, const ReconOpt
     rep.seconds = timer.Total() - t_level;
     solver_s += rep.seconds - c.render_s - c.gradient_s - c.meshing_s - c.loss_s;
     reports.push_back(rep);
-    if (estimated && fit == 0 && level < last_level &&
-        options_.sensor_estimate == SensorEstimateMode::kFull) {
-      UMBRA_ASSIGN_OR_RETURN(const LevelSetMesh mesh, objective->MeshOf(field_));
-      UMBRA_ASSIGN_OR_RETURN(const SensorEstimate response,
-                             FitResponse(capture, mesh.mesh, estimate, fit_options));
-      estimate.report.update(response.report);
-      estimated->sensor_model = response.model;
+    if (estimate_response && fit == 0 && level < last_level) {  // on the first level's surface, for the next
+      UMBRA_ASSIGN_OR_RETURN(const nlohmann::json report, response_on(*objective));
+      estimate.report.update(report);
     }
     if (level == last_level && !changed) break;  // nothing moved: refitting would find the same optimum
   }

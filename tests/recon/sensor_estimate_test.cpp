@@ -132,6 +132,23 @@ Fit Reconstruct(const Scene& s, SensorEstimateMode mode) {
   return f;
 }
 
+// The response synthesis estimated on surfaces of its own (the seed's, then the first level's; not the true
+// mesh): the one it used and the one fitted again on its final surface, against the truth. The share is
+// recovered within 0.06 and the width within 25 % (the first level's surface holds some of the tail's
+// light, the width buys a little of it); on the final surface within 0.05 and 15 %. The offset is not
+// checked: on a surface the fit placed itself it trades with the surface's depth (docs/synthesis.md).
+void ExpectTheResponse(const nlohmann::json& estimate, const Response& truth) {
+  ASSERT_TRUE(estimate.contains("on_the_seed")) << estimate.dump();
+  const nlohmann::json& again = estimate["on_the_final_surface"];
+  EXPECT_NEAR(estimate["tail_fraction"].get<double>(), kTailFraction, 0.06) << estimate.dump();
+  EXPECT_NEAR(estimate["sigma_ps"].get<double>(), truth.sigma_ps, 0.25 * truth.sigma_ps) << estimate.dump();
+  EXPECT_NEAR(estimate["tail_ps"].get<double>(), kTailPs, 0.15 * kTailPs) << estimate.dump();
+  EXPECT_NEAR(again["tail_fraction"].get<double>(), kTailFraction, 0.05) << again.dump();
+  EXPECT_NEAR(again["sigma_ps"].get<double>(), truth.sigma_ps, 0.15 * truth.sigma_ps) << again.dump();
+  EXPECT_NEAR(estimate["response_background_counts_per_native_bin"].get<double>(), kBackground,
+              0.05 * kBackground);
+}
+
 TEST(SensorEstimate, SynthesisWithTheEstimateExplainsTheTailWithoutSurface) {
   const Scene s = TailedPlate(4);
   const Fit delta = Reconstruct(s, SensorEstimateMode::kNone);
@@ -139,16 +156,19 @@ TEST(SensorEstimate, SynthesisWithTheEstimateExplainsTheTailWithoutSurface) {
   const nlohmann::json& estimate = full.report["parameters"]["sensor_estimate"];
   ASSERT_TRUE(estimate.contains("tail_fraction")) << full.report["parameters"].dump();
   EXPECT_FALSE(delta.report["parameters"].contains("sensor_estimate"));
-  // One round: fitted on the first level's surface, which bought part of the tail with surface, the share
-  // comes out low (0.13 of 0.3 here); fitted again on the final surface it moves toward the truth (0.19).
-  const double first = estimate["tail_fraction"].get<double>();
-  const double again = estimate["on_the_final_surface"]["tail_fraction"].get<double>();
-  EXPECT_GT(first, 0.1) << estimate.dump();
-  EXPECT_GT(again, first);
-  EXPECT_LT(again, kTailFraction + 0.05);
+  ExpectTheResponse(estimate, {});
   EXPECT_LT(full.deviance, 0.5 * delta.deviance) << full.deviance << " " << delta.deviance;
   EXPECT_LT(full.evaluation.excess_fraction, delta.evaluation.excess_fraction)
       << full.evaluation.ToJson().dump() << delta.evaluation.ToJson().dump();
+  EXPECT_GE(full.evaluation.coverage, 0.9) << full.evaluation.ToJson().dump();
+}
+
+// Another jitter, arriving late: the width is recovered on the surfaces synthesis makes.
+TEST(SensorEstimate, SynthesisRecoversAnotherWidth) {
+  const Scene s = TailedPlate(7, kOther);
+  const Fit full = Reconstruct(s, SensorEstimateMode::kFull);
+  ExpectTheResponse(full.report["parameters"]["sensor_estimate"], kOther);
+  EXPECT_LT(full.evaluation.excess_fraction, 0.7) << full.evaluation.ToJson().dump();
   EXPECT_GE(full.evaluation.coverage, 0.9) << full.evaluation.ToJson().dump();
 }
 
