@@ -140,9 +140,11 @@ Result<SensorEstimate> FitResponse(const Capture& capture, const Mesh& surface,
     if (wanted(*e)) effects.push_back(e.get());
   if (effects.size() != (options.fit_offset ? 4u : 3u) || effects[0]->variant() != "gaussian" ||
       effects[1]->variant() != "tail_fraction")
-    return InternalError("synthesis: the diagnosis' temporal_blur, time_offset or background effect is missing");
+    return InternalError(
+        "synthesis: the diagnosis' temporal_blur, time_offset or background effect is missing");
   const double b0 = background.model.background_counts_per_bin * ro.time_downsample;
-  const double sigma0 = std::sqrt(std::max(0.0, std::pow(default_model.irf.sigma_ps, 2) - kBaseSigmaPs * kBaseSigmaPs));
+  const double sigma0 =
+      std::sqrt(std::max(0.0, std::pow(default_model.irf.sigma_ps, 2) - kBaseSigmaPs * kBaseSigmaPs));
   std::vector<std::vector<double>> initial = {{sigma0}, {}};
   if (options.fit_offset) initial.push_back({0.0, 0.0});
   initial.push_back({b0});

@@ -3,9 +3,10 @@
 // lacks (ambient counts before the returns, the detector's slow tail after them) with surface that is not
 // there (docs/synthesis.md, Real data). Both parts are estimated from the capture itself:
 //   - the background: counts per native bin of the capture's darkest stretch of time (EstimateBackground);
-//   - the response: the IRF's jitter width, slow tail, offset and the background fitted by maximum likelihood on a surface the fit
-//     already has (FitResponse), with the diagnosis' own effects (recon/diagnose: temporal_blur in its
-//     tail_fraction form and background, FitEffects on a reduced capture), so the estimate is a
+//   - the response: the IRF's jitter width, slow tail and offset and the background fitted by maximum
+//     likelihood on a surface the fit already has (FitResponse), with the diagnosis' own effects
+//     (recon/diagnose: temporal_blur in its gaussian and tail_fraction forms, time_offset in its global
+//     form and background, FitEffects on a reduced capture), so the estimate is a
 //     core/sensor_model.h SensorModel that the objective renders through the renderer's IRF convolution as it
 //     does a stated one: no second model of the detector.
 #pragma once
@@ -24,7 +25,7 @@ namespace umbra::recon::synthesis {
 enum class SensorEstimateMode {
   kNone,        // a delta response and the objective's floor (as before)
   kBackground,  // a delta response and the estimated background
-  kFull,        // the background for the first level, then background and IRF tail fitted on its surface
+  kFull,        // the background, then the response fitted on the seed surface and the first level's
 };
 const char* SensorEstimateModeName(SensorEstimateMode mode);
 
