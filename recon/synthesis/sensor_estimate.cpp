@@ -5,7 +5,9 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
+#include <utility>
 
+#include "core/median.h"
 #include "recon/diagnose/effect_fit.h"
 #include "recon/diagnose/forward_model.h"
 #include "recon/diagnose/reduce_capture.h"
@@ -43,8 +45,7 @@ Result<SensorEstimate> EstimateBackground(const Capture& capture) {
     std::vector<double> counts;
     for (int w = 0; w < windows; ++w)
       if (even[w] <= limit) dark.push_back(w), counts.push_back(odd[w]);
-    std::nth_element(counts.begin(), counts.begin() + counts.size() / 2, counts.end());
-    return counts[counts.size() / 2] / ((width / 2) * nm);
+    return Median(std::move(counts)) / ((width / 2) * nm);
   };
   const double darkest = *std::min_element(even.begin(), even.end());
   const double first = background_below(darkest + 2.0 * std::sqrt(std::max(darkest, 1.0)));
