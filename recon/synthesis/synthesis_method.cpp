@@ -536,16 +536,19 @@ Result<Volume> SynthesisMethod::Reconstruct(const Capture& input, const ReconOpt
   double render_s = 0, gradient_s = 0, meshing_s = 0, loss_s = 0, solver_s = 0, contributions = 0;
   long renders = 0, gradients = 0, iterations = 0;
   std::vector<LevelReport> reports;
-  ProgressCounter fit_progress(
-      options.progress, "fit",
-      static_cast<long>(options_.levels + options_.final_refits) * options_.iterations_per_level);
+  // A seed lattice finer than sigma0 (fbp's 1 cm raster on a 16 x 16 scan) gets one round of moves after
+  // the last level, whose rim growth steps by that lattice (below), and the refit that judges it.
+  const bool fine_lattice = seed_spacing < 0.99 * par.sigma0_m;
+  const int final_refits = std::max(options_.final_refits, fine_lattice ? 1 : 0);
+  ProgressCounter fit_progress(options.progress, "fit",
+                               static_cast<long>(options_.levels + final_refits) * options_.iterations_per_level);
   FitProgress fit_callback(&fit_progress);
   std::unique_ptr<SynthesisObjective> objective;
   ObjectiveEvaluation final_eval;
   // Fits: one per level, then the last level again after each round of moves that changed the field, at
   // most final_refits times (the moves at the finest level need a refit to be judged against the others).
   const int last_level = options_.levels - 1;
-  for (int fit = 0; fit <= last_level + options_.final_refits; ++fit) {
+  for (int fit = 0; fit <= last_level + final_refits; ++fit) {
     const int level = std::min(fit, last_level);
     LevelReport rep;
     rep.level = level;
@@ -604,7 +607,7 @@ Result<Volume> SynthesisMethod::Reconstruct(const Capture& input, const ReconOpt
 
     // Prune, add, grow and split, except after the last fit (the result is the optimum just found).
     bool changed = false;
-    if (fit < last_level + options_.final_refits) {
+    if (fit < last_level + final_refits) {
       double value = 0;
       ObjectiveEvaluation ev;
       UMBRA_RETURN_IF_ERROR(objective->Evaluate(field_, &value, nullptr, &ev));
@@ -619,12 +622,17 @@ Result<Volume> SynthesisMethod::Reconstruct(const Capture& input, const ReconOpt
       kept.insert(kept.end(), added.begin(), added.end());
       if (kept.empty()) return InvalidArgumentError("synthesis: every blob was pruned (no surface fits)");
       field_ = BlobField(kept, par.sigma0_m);
-      // Beyond the rim, within the level's own cost in renders (a gradient costs about 5.5), by steps of
-      // at least sigma0 (the lateral resolution of the scan): a finer seed lattice (fbp's voxels) would grow
-      // rings thinner than the data resolve.
+      // Beyond the rim, within the level's own cost in renders (a gradient costs about 5.5). Between levels
+      // by steps of at least sigma0 (the lateral resolution of the scan): the coarse levels end far from
+      // their optimum (the one-laser plate's level 0 still gained 250,000 deviance units in its last 20
+      // iterations), so that any blob past the rim buys a share of that and a step of fbp's 1.9 cm lattice
+      // grew a ring of excess there. After the last level the fit is converged and its mesh (0.35 sigma0,
+      // 1.3 cm) resolves the seed lattice's step: a sphere's flanks, steeper than 67 degrees in the outer
+      // centimetre, are grown by it where the data ask for more surface.
       const ObjectiveCounters& c = objective->counters();
       const int before = field_.num_blobs();
-      UMBRA_RETURN_IF_ERROR(GrowRim(objective.get(), std::max(seed_spacing, par.sigma0_m),
+      const double step = fit >= last_level ? seed_spacing : std::max(seed_spacing, par.sigma0_m);
+      UMBRA_RETURN_IF_ERROR(GrowRim(objective.get(), step,
                                     options_.rim_growth_passes, static_cast<int>(c.renders + 5 * c.gradients),
                                     &field_)
                                 .status());
@@ -699,7 +707,7 @@ Result<Volume> SynthesisMethod::Reconstruct(const Capture& input, const ReconOpt
   summary->parameters = par.ToJson();
   summary->parameters["loss"] = SynthesisLossName(options_.loss);
   summary->parameters["levels"] = options_.levels;
-  summary->parameters["final_refits"] = options_.final_refits;
+  summary->parameters["final_refits"] = final_refits;
   summary->parameters["iterations_per_level"] = options_.iterations_per_level;
   summary->parameters["initialisation"] = seeded_from;
   nlohmann::json levels = nlohmann::json::array();
