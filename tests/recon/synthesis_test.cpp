@@ -708,5 +708,22 @@ TEST(SynthesisMethod, MannequinOneLaserPoint) {
   }
 }
 
+// One laser point: the sphere's outer centimetre (flanks steeper than 67 degrees) lies within a step of
+// fbp's 1.9 cm seed lattice of its fitted rim, not within sigma0's 3.75 cm. Main's rim growth stepped only by
+// sigma0 and ended at coverage 0.860 on fbp's raster; the rim grown by the seed lattice after the last level
+// (and the refit that judges it) reaches 0.9. About 30 s: the defaults' price on this sphere.
+TEST(SynthesisMethod, SphereRimOneLaserPoint) {
+  const Scene s = MakeCapture("builtin:sphere", 0.42, 0.25, 0, false, 1e6, 2);
+  SynthesisMethod m{SynthesisOptions{}};
+  ReconSummary summary;
+  auto v = m.Reconstruct(s.capture, ReconOptions{}, &summary);
+  ASSERT_TRUE(v.ok()) << v.status().ToString();
+  EXPECT_EQ(summary.parameters["final_refits"], 1);  // fbp's lattice is finer than sigma0
+  const Evaluation e = Evaluate(*v, s.truth, /*noise_free=*/true);
+  EXPECT_GE(e.coverage, 0.9) << e.ToJson().dump();
+  EXPECT_LE(e.median_abs_depth_error_m, 0.01 * 0.42) << e.ToJson().dump();
+  EXPECT_LE(e.excess_fraction, 0.05) << e.ToJson().dump();
+}
+
 }  // namespace
 }  // namespace umbra::recon::synthesis
