@@ -540,8 +540,9 @@ Result<Volume> SynthesisMethod::Reconstruct(const Capture& input, const ReconOpt
   // the last level, whose rim growth steps by that lattice (below), and the refit that judges it.
   const bool fine_lattice = seed_spacing < 0.99 * par.sigma0_m;
   const int final_refits = std::max(options_.final_refits, fine_lattice ? 1 : 0);
-  ProgressCounter fit_progress(options.progress, "fit",
-                               static_cast<long>(options_.levels + final_refits) * options_.iterations_per_level);
+  ProgressCounter fit_progress(
+      options.progress, "fit",
+      static_cast<long>(options_.levels + final_refits) * options_.iterations_per_level);
   FitProgress fit_callback(&fit_progress);
   std::unique_ptr<SynthesisObjective> objective;
   ObjectiveEvaluation final_eval;
@@ -632,9 +633,8 @@ Result<Volume> SynthesisMethod::Reconstruct(const Capture& input, const ReconOpt
       const ObjectiveCounters& c = objective->counters();
       const int before = field_.num_blobs();
       const double step = fit >= last_level ? seed_spacing : std::max(seed_spacing, par.sigma0_m);
-      UMBRA_RETURN_IF_ERROR(GrowRim(objective.get(), step,
-                                    options_.rim_growth_passes, static_cast<int>(c.renders + 5 * c.gradients),
-                                    &field_)
+      UMBRA_RETURN_IF_ERROR(GrowRim(objective.get(), step, options_.rim_growth_passes,
+                                    static_cast<int>(c.renders + 5 * c.gradients), &field_)
                                 .status());
       rep.blobs_grown = field_.num_blobs() - before;
       if (options_.split_renders > 0) {
