@@ -386,7 +386,8 @@ Status SynthesisOptions::Validate() const {
   if (levels < 1 || levels > 4) return InvalidArgumentError("synthesis: levels must be in 1..4");
   if (iterations_per_level < 0) return InvalidArgumentError("synthesis: iterations must be >= 0");
   if (split_renders < 0) return InvalidArgumentError("synthesis: split renders must be >= 0");
-  if (final_refits < 0) return InvalidArgumentError("synthesis: final refits must be >= 0");
+  if (final_refits < -1)
+    return InvalidArgumentError("synthesis: final refits must be >= 0 (or -1 for the default)");
   if (rim_growth_passes < 0) return InvalidArgumentError("synthesis: rim growth passes must be >= 0");
   if (max_blobs < 1) return InvalidArgumentError("synthesis: max_blobs must be >= 1");
   return Status::Ok();
@@ -536,10 +537,10 @@ Result<Volume> SynthesisMethod::Reconstruct(const Capture& input, const ReconOpt
   double render_s = 0, gradient_s = 0, meshing_s = 0, loss_s = 0, solver_s = 0, contributions = 0;
   long renders = 0, gradients = 0, iterations = 0;
   std::vector<LevelReport> reports;
-  // A seed lattice finer than sigma0 (fbp's 1 cm raster on a 16 x 16 scan) gets one round of moves after
-  // the last level, whose rim growth steps by that lattice (below), and the refit that judges it.
+  // By default a seed lattice finer than sigma0 (fbp's 1 cm raster on a 16 x 16 scan) gets one round of
+  // moves after the last level, whose rim growth steps by that lattice (below), and the refit that judges it.
   const bool fine_lattice = seed_spacing < 0.99 * par.sigma0_m;
-  const int final_refits = std::max(options_.final_refits, fine_lattice ? 1 : 0);
+  const int final_refits = options_.final_refits >= 0 ? options_.final_refits : fine_lattice ? 1 : 0;
   ProgressCounter fit_progress(
       options.progress, "fit",
       static_cast<long>(options_.levels + final_refits) * options_.iterations_per_level);

@@ -8,7 +8,7 @@
 //      too weak to reach the level, adds blobs where the residual shows light the model lacks (at the depth
 //      of the residual's peak) and grows the rim: blobs on empty lattice sites next to rim blobs, kept where
 //      they lower the objective. Optionally (final_refits) the same moves after the last level and the last
-//      level fitted again; once at least where the seed lattice is finer than sigma0 (fbp's on a 16 x 16
+//      level fitted again; by default once where the seed lattice is finer than sigma0 (fbp's on a 16 x 16
 //      non-confocal scan), growing the rim then by the seed lattice's step. Then rim blobs the data do not
 //      support (removing one does not raise the objective) are removed.
 //   3. Output: volume.h5 is the wall-facing band of the final level set (along each column, at every front
@@ -48,9 +48,10 @@ struct SynthesisOptions {
   // most this many times, while the moves change the field. The rim growth is judged by one render per
   // trial blob; only a refit tells whether the next ring out is supported (a sphere's receding flanks).
   // Off by default: on the quality table's spheres it moved nothing, and on the 64x64 exit sign it was a
-  // third of the run (docs/synthesis.md, Speed). At least one where the seed lattice is finer than sigma0:
-  // that round's rim growth steps by the seed lattice (a one-laser sphere's outer centimetre).
-  int final_refits = 0;
+  // third of the run (docs/synthesis.md, Speed). -1 (the default): one where the seed lattice is finer than
+  // sigma0, else none; rounds after the last level grow the rim by the seed lattice's step (a one-laser
+  // sphere's outer centimetre).
+  int final_refits = -1;
   int rim_growth_passes = 1;     // passes of blob additions beyond the rim between levels (0: none)
   int split_renders = 30;        // renders for the residual-driven splits between levels (0: none)
   double init_threshold = 0.25;  // depth-map threshold (fraction of the baseline's peak) for the seeds

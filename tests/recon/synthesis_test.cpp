@@ -674,6 +674,7 @@ TEST(SynthesisMethod, SeedsANearObjectWithOneLaserPoint) {
   o.iterations_per_level = 0;  // the seeded surface itself
   o.split_renders = 0;
   o.rim_growth_passes = 0;
+  o.final_refits = 0;
   SynthesisMethod m(o);
   ReconSummary summary;
   auto v = m.Reconstruct(s.capture, ReconOptions{}, &summary);
