@@ -26,6 +26,7 @@ umbra_add_library(recon
     synthesis/blob_field.cpp
     synthesis/blob_split.cpp
     synthesis/first_return_seeds.cpp
+    synthesis/front_of_field.cpp
     synthesis/level_set_mesh.cpp
     synthesis/rim_pruning.cpp
     synthesis/sensor_estimate.cpp

@@ -20,6 +20,7 @@
 #include "recon/synthesis/blob_region.h"
 #include "recon/synthesis/blob_split.h"
 #include "recon/synthesis/first_return_seeds.h"
+#include "recon/synthesis/front_of_field.h"
 #include "recon/synthesis/rim_pruning.h"
 #include "recon/synthesis/significance_stop.h"
 
@@ -88,24 +89,6 @@ class StopWhenInsignificant final : public ceres::IterationCallback {
  private:
   SignificanceStop* stop_;
 };
-
-// Depth along +z of the first point of the column (x, y) where the field reaches its level, searched over
-// [z0, z1]; NaN when it does not.
-double FrontDepth(const BlobField& field, double x, double y, double z0, double z1, double step) {
-  double prev = z0;
-  for (double z = z0; z <= z1; z += step) {
-    if (field.Value(Eigen::Vector3d(x, y, z)) > field.level()) {
-      double lo = prev, hi = z;
-      for (int it = 0; it < 40; ++it) {
-        const double mid = 0.5 * (lo + hi);
-        (field.Value(Eigen::Vector3d(x, y, mid)) > field.level() ? hi : lo) = mid;
-      }
-      return 0.5 * (lo + hi);
-    }
-    prev = z;
-  }
-  return NAN;
-}
 
 // Moves each blob along z so that the level set's front above it lies at its target depth (two passes:
 // neighbours move too).
@@ -683,6 +666,11 @@ Result<Volume> SynthesisMethod::Reconstruct(const Capture& input, const ReconOpt
   Volume grid = *bvol;
   if (options.volume) grid = Volume::Zeros(*options.volume, bvol->nx, bvol->ny, bvol->nz);
   Volume out = FrontBand(field_, grid);
+  if (options_.per_blob_albedo) {
+    albedo_map_ = FrontAlbedoMap(field_, grid);
+    albedo_grid_ = grid;
+    albedo_grid_.values.clear();
+  }
   const double fit_s = render_s + gradient_s;
 
   summary->method = "synthesis";
@@ -720,6 +708,17 @@ Result<Volume> SynthesisMethod::Reconstruct(const Capture& input, const ReconOpt
       {"renders_per_s", fit_s > 0 ? (renders - rim_renders + gradients) / fit_s : 0.0},  // in the loop
       {"contributions_per_s", fit_s > 0 ? contributions / fit_s : 0.0},
       {"levels", levels}};
+  if (options_.per_blob_albedo && field_.num_blobs() > 0) {  // the albedos' spread (relative: see Blob)
+    std::vector<double> a;
+    for (const Blob& b : field_.blobs()) a.push_back(b.albedo);
+    std::sort(a.begin(), a.end());
+    const auto quantile = [&a](double q) { return a[static_cast<size_t>(q * (a.size() - 1) + 0.5)]; };
+    summary->fit["blob_albedo"] = {{"min", a.front()},
+                                   {"p05", quantile(0.05)},
+                                   {"median", quantile(0.5)},
+                                   {"p95", quantile(0.95)},
+                                   {"max", a.back()}};
+  }
   summary->used = bsum.used;
   if (estimated) {  // the baseline saw the estimate as the capture's model
     if (options_.sensor_estimate == SensorEstimateMode::kFull && options_.levels > 1) {
@@ -799,7 +798,19 @@ Status SynthesisMethod::WriteExtraOutputs(const std::string& dir, const PreviewO
   f.panels.back().title = "residual";
   if (!grid_row)
     for (ImagePanel& p : f.panels) p.x = {"measurement", -0.5, w - 0.5};
-  return WriteImageFigure((fs::path(dir) / "streaks.png").string(), f);
+  UMBRA_RETURN_IF_ERROR(WriteImageFigure((fs::path(dir) / "streaks.png").string(), f));
+  if (albedo_map_.pixels.empty()) return Status::Ok();
+  // The fitted albedo (relative: the objective's global scale holds the absolute level) over its robust
+  // range (1st to 99th percentile).
+  robust.lo_quantile = 0.01, robust.hi_quantile = 0.99;
+  const ValueRange range = RobustRange(albedo_map_.pixels, robust);
+  const ColourScale albedo{Colormap::kInferno, range.lo, std::max(range.hi, range.lo + 1e-6),
+                           "albedo (relative)"};
+  return WriteImageFigure(
+      (fs::path(dir) / "albedo.png").string(),
+      {previews.title.empty() ? "synthesis: albedo at the surface"
+                              : previews.title + ": albedo at the surface",
+       {WallMapPanel(albedo_map_, albedo_grid_.x, albedo_grid_.y, previews.view, albedo)}});
 }
 
 }  // namespace umbra::recon::synthesis

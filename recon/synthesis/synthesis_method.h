@@ -14,14 +14,16 @@
 //      crossing, 0.5 + 0.5 cos toward the wall times a Gaussian of the distance along z to the crossing, so
 //      depth.exr is the fitted surface ray-cast from the wall points and mip.png shows it shaded);
 //      WriteExtraOutputs adds level_set.ply (the fitted mesh), field.h5 (the blob field sampled),
-//      predicted.h5 (the rendered histograms, the input's layout) and streaks.png (observed | predicted |
-//      residual for the middle scan row).
+//      predicted.h5 (the rendered histograms, the input's layout), streaks.png (observed | predicted |
+//      residual for the middle scan row) and, with per_blob_albedo, albedo.png (the fitted albedo at the
+//      surface's front, on depth.png's raster).
 #pragma once
 
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "core/image.h"
 #include "recon/method.h"
 #include "recon/synthesis/blob_field.h"
 #include "recon/synthesis/sensor_estimate.h"
@@ -92,6 +94,8 @@ class SynthesisMethod : public ReconstructionMethod {
   Capture observed_, predicted_;
   Mesh surface_;
   Volume field_samples_;
+  Volume albedo_grid_;  // the output raster's axes (no values) and, with per-blob albedo, its albedo map
+  Image albedo_map_;
 };
 
 }  // namespace umbra::recon::synthesis

@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "recon/synthesis/blob_field.h"
+#include "recon/synthesis/front_of_field.h"
 #include "recon/synthesis/level_set_mesh.h"
 #include "recon/synthesis/synthesis_objective.h"
 #include "sim/scenes.h"
@@ -705,6 +706,54 @@ TEST(SynthesisMethod, MannequinOneLaserPoint) {
     ASSERT_TRUE(bv.ok()) << baseline;
     const Evaluation be = Evaluate(*bv, s.truth, /*noise_free=*/false);
     EXPECT_GE(e.coverage, be.coverage) << baseline << " " << be.ToJson().dump();
+  }
+}
+
+// Two blobs of albedo 1 and 0.4 whose level set joins between them: the albedo map holds each blob's albedo
+// in front of it, their mean where they weigh alike (x = 0), nothing beside the surface, and the depth maps'
+// layout (image column nx - 1 - ix).
+TEST(FrontOfField, AlbedoMapShowsTheBlobsAlbedoAtTheFront) {
+  const BlobField field({{Eigen::Vector3d(-0.04, 0, 0.5), 0.03, 3.0, 1.0},  // f = 1 at 0.044 m from a centre
+                         {Eigen::Vector3d(0.04, 0, 0.5), 0.03, 3.0, 0.4}},
+                        0.05);
+  const Volume grid =
+      Volume::Zeros({-0.205, 0.205, -0.105, 0.105, 0.3, 0.7}, 41, 21, 40);  // x = -0.2 + 0.01 i
+  const Image map = FrontAlbedoMap(field, grid);
+  ASSERT_EQ(map.width, 41);
+  ASSERT_EQ(map.height, 21);
+  const auto at = [&](int ix) { return map.at(ImageCol(ix, 41), ImageRow(10, 21)); };  // y = 0
+  EXPECT_NEAR(at(20), 0.7, 1e-6);  // x = 0: both blobs alike
+  EXPECT_GT(at(16), 0.95);         // x = -0.04: the bright blob's front
+  EXPECT_LE(at(16), 1.0);
+  EXPECT_GE(at(24), 0.4);  // x = 0.04: the dark one's
+  EXPECT_LT(at(24), 0.45);
+  EXPECT_TRUE(std::isnan(at(5)));   // x = -0.15: beside the surface
+  EXPECT_TRUE(std::isnan(at(35)));  // x = 0.15
+  // The front at x = 0: 6 exp(-(0.04^2 + dz^2) / (2 0.03^2)) = 1.
+  const double dz = std::sqrt(2 * 0.03 * 0.03 * std::log(6.0) - 0.04 * 0.04);
+  EXPECT_NEAR(FrontDepth(field, 0, 0, 0.3, 0.7, 0.01), 0.5 - dz, 1e-6);
+}
+
+// With per-blob albedo the outputs add albedo.png and the report the albedos' spread; without, neither.
+TEST(SynthesisMethod, WritesTheAlbedoMapWithPerBlobAlbedo) {
+  const Scene s = MakeCapture("builtin:sphere", 0.5, 0.2, 0, true, 5e5, 5);
+  for (const bool per_blob : {true, false}) {
+    SynthesisOptions o;
+    o.levels = 1;
+    o.iterations_per_level = 3;
+    o.per_blob_albedo = per_blob;
+    SynthesisMethod m(o);
+    ReconSummary summary;
+    ASSERT_TRUE(m.Reconstruct(s.capture, ReconOptions{}, &summary).ok());
+    testing::TempDir dir;
+    ASSERT_TRUE(m.WriteExtraOutputs(dir.path(), {"synthesis test", PictureView::kWall}).ok());
+    EXPECT_EQ(std::filesystem::exists(dir.file("albedo.png")), per_blob);
+    EXPECT_EQ(summary.fit.contains("blob_albedo"), per_blob);
+    if (!per_blob) continue;
+    const nlohmann::json& a = summary.fit["blob_albedo"];
+    EXPECT_GT(a["min"].get<double>(), 0);
+    EXPECT_LE(a["min"].get<double>(), a["median"].get<double>());
+    EXPECT_LE(a["median"].get<double>(), a["max"].get<double>());
   }
 }
 
