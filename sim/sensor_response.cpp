@@ -133,22 +133,11 @@ void ExtrapolateLaps(const MarchState& from, double factor, MarchState& state) {
   state.early = std::max(0.0, state.early + factor * (state.early - from.early));
 }
 
-// A bin whose detections fill its live time (noise on a saturated detector) reads as this probability of a
-// photon per pulse (about 21 photons), not infinity.
-constexpr double kMostDetected = 1.0 - 1e-9;
+}  // namespace
 
-// The stationary detector marched around one whole period (bins 0..P-1, see
-// StationaryDetectionWithAfterpulses): bins marked `measured` keep their detections per pulse
-// (`detections`) and get the photons that give them (the inverse); the others get the detections of their
-// `photons`.
-struct PeriodMarch {
-  std::vector<double> total, afterpulses, photons;
-  long laps = 0;
-};
-
-PeriodMarch MarchPeriod(std::span<const double> photons, std::span<const double> detections,
-                        const std::vector<bool>& measured, int dead_bins, double p, double tau_bins,
-                        const StationaryMarch& march) {
+StationaryDetections StationaryDetectionWithAfterpulses(std::span<const double> photons, int dead_bins,
+                                                        int delay_bins, double p, double tau_bins,
+                                                        const StationaryMarch& march) {
   // Marched bin by bin over successive periods (k the step, k mod P the bin), every quantity from earlier
   // steps, so one lap is one more pulse of the expected detector:
   //   G_k = sum_{s >= 0} q_{k-delay-s} (1 - a) a^s       afterpulses pending at k (the Afterpulses kernel)
@@ -161,26 +150,18 @@ PeriodMarch MarchPeriod(std::span<const double> photons, std::span<const double>
   // where two successive laps shrink the change by the same ratio r, the march jumps over the rest of that
   // geometric series (Aitken's extrapolation on the whole state) and goes on from there. It stops when the
   // last lap's change, summed over its geometric tail, is below the march's tolerances in every bin.
-  // The afterpulses fire from the recovery, a dead time after their trigger (dead_bins counts the
-  // trigger's own bin, as the pile-up does: the next detection can come dead_bins bins later).
-  // Where measured, the march solves for the arrival probability 1 - e^{-lambda_b} instead:
-  //   1 - e^{-lambda_k} = (q_k - afterpulses_k) / (1 - D_k).
   const int period = static_cast<int>(photons.size());
-  PeriodMarch out{std::vector<double>(period, 0.0), std::vector<double>(period, 0.0),
-                  std::vector<double>(photons.begin(), photons.end())};
+  StationaryDetections out{std::vector<double>(period, 0.0), std::vector<double>(period, 0.0)};
   if (period == 0) return out;
-  const int delay = std::max(dead_bins, 0), before = std::max(dead_bins - 1, 0);
+  const int delay = std::max(delay_bins, 0), before = std::max(dead_bins - 1, 0);
   const double a = std::exp(-1.0 / std::max(tau_bins, 1e-12)), a_delay = std::pow(a, delay);
-  std::vector<double> arrive(period);  // 1 - e^{-lambda_b}: a photon in bin b (inferred where measured)
-  for (int b = 0; b < period; ++b) arrive[b] = -std::expm1(-photons[b]);
-  const bool afterpulsing = p > 0.0;  // without, the march is the pile-up's alone
-  const long ring = std::max<long>({period, afterpulsing ? 2L * delay + 1 : 0L, before + 1});
-  // Per step: the detections, the pending afterpulses G, and the chance that nothing arrives (the last two
-  // with afterpulsing only). (Steps before the first read the initial values: the ring is longer than any
-  // look back.)
-  const long afterpulse_ring = afterpulsing ? ring : 0;
-  MarchState s{std::vector<double>(ring, 0.0), std::vector<double>(afterpulse_ring, 0.0),
-               std::vector<double>(afterpulse_ring, 1.0)};
+  std::vector<double> no_photon(period);  // e^{-lambda_b}: no photon in bin b
+  for (int b = 0; b < period; ++b) no_photon[b] = std::exp(-photons[b]);
+  const long ring = std::max<long>({period, 2L * delay + 1, before + 1});
+  // Per step: the detections, the pending afterpulses G, and the chance that nothing arrives.
+  // (Steps before the first read the initial values: the ring is longer than any look back.)
+  MarchState s{std::vector<double>(ring, 0.0), std::vector<double>(ring, 0.0),
+               std::vector<double>(ring, 1.0)};
   std::vector<double>&q_at = s.q, &pending_at = s.pending, &none_at = s.none;
   long now = 0;  // k mod ring
   auto back = [&](long steps) { return now >= steps ? now - steps : now - steps + ring; };
@@ -188,103 +169,95 @@ PeriodMarch MarchPeriod(std::span<const double> photons, std::span<const double>
   double none_since = 1.0;      // the chance that nothing arrived over the last `delay` steps
   double dead = 0.0;            // detections over the last `before` steps
   double none_last_step = 1.0;  // the chance that nothing arrived in the step before
-  // A warm start for the inverse: the measured detections already in the laps before the first.
-  for (long i = 1; i <= ring; ++i) {
-    const long j = ((period - i) % period + period) % period;
-    if (measured[j]) q_at[ring - i] = std::max(0.0, detections[j]);
-  }
-  for (long j = 1; j <= before; ++j) dead += q_at[ring - j];
-  // Per bin what the march solves for: q, or the arrival where measured; its last lap and its change.
-  std::vector<double> value(period), previous(period, -1.0), change(period);
-  const bool extrapolate = march.extrapolate && afterpulsing;  // only afterpulses converge slowly
-  MarchState lap_before = extrapolate ? s : MarchState{};
+  std::vector<double> previous(period, -1.0), change(period);
+  MarchState lap_before = s;
   GeometricTail tail(period, march.tolerance, march.absolute_tolerance);
   long& lap = out.laps;
-  for (int b = 0; lap < march.max_laps; b = b + 1 == period ? 0 : b + 1) {
+  for (long k = 0; lap < march.max_laps; ++k) {
+    const int b = static_cast<int>(k % period);
+    const double recovered = q_at[back(delay)];  // detections whose dead time ends now
+    pending = a * pending + (1.0 - a) * recovered;
+    const double late = a_delay * pending_at[back(delay)];  // pending from triggers 2 delays back
+    if (delay > 0)
+      s.early = std::max(0.0, a * none_last_step * s.early + (1.0 - a) * recovered -
+                                  (1.0 - a) * a_delay * q_at[back(2L * delay)] * none_since);
     const double alive = std::max(0.0, 1.0 - dead);
-    double after = 0.0, late = 0.0;
-    if (afterpulsing) {
-      const double recovered = q_at[back(delay)];  // detections whose dead time ends now
-      pending = a * pending + (1.0 - a) * recovered;
-      late = a_delay * pending_at[back(delay)];  // pending from triggers 2 delays back
-      if (delay > 0)
-        s.early = std::max(0.0, a * none_last_step * s.early + (1.0 - a) * recovered -
-                                    (1.0 - a) * a_delay * q_at[back(2L * delay)] * none_since);
-      after = p * ((delay > 0 ? s.early : 0.0) + alive * late);
-    }
-    double q = 0.0;
-    if (measured[b]) {
-      q = std::max(0.0, detections[b]);
-      arrive[b] = std::min(alive > 0.0 ? std::max(0.0, q - after) / alive : 1.0, kMostDetected);
-      value[b] = arrive[b];
-    } else {
-      q = arrive[b] * alive + after;
-      value[b] = q;
-    }
+    const double after = p * ((delay > 0 ? s.early : 0.0) + alive * late);
+    const double q = (1.0 - no_photon[b]) * alive + after;
+    none_last_step = no_photon[b] * std::max(0.0, 1.0 - p * late);
     if (before > 0) dead = std::max(0.0, dead + q - q_at[back(before)]);
-    q_at[now] = q;
-    if (afterpulsing) {
-      none_last_step = (1.0 - arrive[b]) * std::max(0.0, 1.0 - p * late);
-      const double leaving = none_at[back(delay)];
-      pending_at[now] = pending, none_at[now] = none_last_step;
-      if (delay > 0)  // the window moves on by one step; recomputed once a lap against rounding
-        none_since = leaving > 0.0 ? none_since * none_last_step / leaving : 0.0;
-    }
+    const double leaving = none_at[back(delay)];
+    q_at[now] = q, pending_at[now] = pending, none_at[now] = none_last_step;
+    if (delay > 0)  // the window moves on by one step; recomputed once a lap against rounding
+      none_since = leaving > 0.0 ? none_since * none_last_step / leaving : 0.0;
     if (++now == ring) now = 0;
     out.total[b] = q, out.afterpulses[b] = after;
     if (b != period - 1) continue;
     // A lap is complete: the state oldest first, its change, and the decision to stop or to jump.
     for (std::vector<double>* v : {&q_at, &pending_at, &none_at})
-      if (!v->empty()) std::rotate(v->begin(), v->begin() + now, v->end());
+      std::rotate(v->begin(), v->begin() + now, v->end());
     now = 0;
-    for (int j = 0; j < period; ++j) change[j] = value[j] - previous[j];
-    previous = value;
+    for (int j = 0; j < period; ++j) change[j] = out.total[j] - previous[j];
+    previous = out.total;
     ++lap;
-    const GeometricTail::Lap step = tail.Next(change, value);
+    const GeometricTail::Lap step = tail.Next(change, out.total);
     if (step.converged) break;
-    if (extrapolate) {
-      if (step.jump > 0.0) {
-        ExtrapolateLaps(lap_before, step.jump, s);
-        tail.Jumped();
-      }
-      lap_before = s;
+    if (march.extrapolate && step.jump > 0.0) {
+      ExtrapolateLaps(lap_before, step.jump, s);
+      tail.Jumped();
     }
+    lap_before = s;
     // The running sums from the state (against rounding, and after an extrapolation).
+    pending = pending_at[ring - 1], none_last_step = none_at[ring - 1];
     dead = 0.0;
     for (long j = 1; j <= before; ++j) dead += q_at[ring - j];
-    if (!afterpulsing) continue;
-    pending = pending_at[ring - 1], none_last_step = none_at[ring - 1];
     none_since = 1.0;
     for (long j = 1; j <= delay; ++j) none_since *= none_at[ring - j];
   }
-  for (int b = 0; b < period; ++b)
-    if (measured[b]) out.photons[b] = -std::log1p(-arrive[b]);
   return out;
 }
 
-// The window's values at `start` of a period (at least the window), `outside` in the period's other bins.
-std::vector<double> OverPeriod(std::span<const double> window, int start, int period_bins, double outside) {
-  const int n = static_cast<int>(window.size());
-  std::vector<double> period(std::max(period_bins, n + std::max(start, 0)), outside);
-  std::copy(window.begin(), window.end(), period.begin() + start);
-  return period;
+namespace {
+
+// The stationary detection probabilities q_b = arrive_b (1 - dead_b) of a non-paralysable detector on the
+// periodic axis (see StationaryDetectionProbability), swept around the period until they repeat; bins
+// marked `known` keep their q (measured detections). Returns dead_b, the probability that the detector is
+// still dead from an earlier detection at bin b.
+std::vector<double> SweepStationary(std::span<const double> arrive, const std::vector<bool>& known,
+                                    int dead_bins, std::vector<double>& q) {
+  const int p = static_cast<int>(q.size());
+  std::vector<double> dead_at(p, 0.0);
+  // The bins before b that a detection keeps dead: whole periods (each sums to the period total) + a rest.
+  const int before = std::max(dead_bins - 1, 0);
+  const int whole = before / p, rest = before % p;
+  for (int sweep = 0; sweep < 200; ++sweep) {
+    double total = 0.0;
+    for (double v : q) total += v;
+    double partial = 0.0;  // q over the `rest` bins before b (cyclic), from the current values
+    for (int j = p - rest; j < p; ++j) partial += q[j];
+    double change = 0.0;
+    for (int b = 0; b < p; ++b) {
+      const double dead = std::min(1.0, whole * total + partial);
+      dead_at[b] = dead;
+      const double next = known[b] ? q[b] : arrive[b] * (1.0 - dead);
+      change = std::max(change, std::abs(next - q[b]));
+      total += next - q[b];
+      q[b] = next;
+      partial += q[b] - q[(b - rest + p) % p];  // the window moves on by one bin
+    }
+    if (change < 1e-13) break;
+  }
+  return dead_at;
 }
 
-// The window's part of a period's values.
-std::vector<double> InWindow(const std::vector<double>& period, int start, size_t bins) {
-  return std::vector<double>(period.begin() + start, period.begin() + start + bins);
-}
-
-// Where a histogram's window lies in the laser period, in bins, and the detector's dead time and
-// afterpulsing in bins.
+// Where a histogram's window lies in the laser period, in bins, and the dead time in bins.
 struct PileUpWindow {
   double pulses = 0.0;   // over the exposure
   int start = 0;         // first bin of the window in the period
   int period_bins = 0;   // at least the window
   int dead_bins = 0;     // dead time rounded up to whole bins (Coates' convention: counts the own bin)
   double outside = 0.0;  // photons per pulse in each bin outside the window (background and dark counts)
-  double afterpulsing = 0.0, tau_bins = 0.0;
-  bool active = false;  // a dead time and pulses to pile up over
+  bool active = false;   // a dead time and pulses to pile up over
 
   static PileUpWindow Of(const SensorModel& model, const TimeAxis& time) {
     PileUpWindow w;
@@ -294,8 +267,6 @@ struct PileUpWindow {
         std::max(time.bins, static_cast<int>(std::llround(1e12 / model.laser_repetition_rate_hz / bw_ps)));
     w.start = static_cast<int>(std::llround(SecondsToPicoseconds(time.start_s) / bw_ps));
     w.dead_bins = static_cast<int>(std::ceil(model.dead_time_ns * 1e3 / bw_ps));
-    w.afterpulsing = model.afterpulsing_probability;
-    w.tau_bins = model.afterpulsing_tau_ns * 1e3 / bw_ps;
     w.active = model.dead_time_ns > 0.0 && w.pulses > 0.0;
     if (w.active)
       w.outside = (model.background_counts_per_bin + model.DarkCountsPerBin(time.bin_width_s)) / w.pulses;
@@ -314,18 +285,6 @@ void PerPulse(const PileUpWindow& w, std::span<double> counts, F&& map) {
 }
 
 }  // namespace
-
-StationaryDetections StationaryDetectionWithAfterpulses(std::span<const double> photons_per_pulse,
-                                                        int window_start, int period_bins, int dead_bins,
-                                                        double outside_per_bin, double p, double tau_bins,
-                                                        const StationaryMarch& march) {
-  const std::vector<double> photons =
-      OverPeriod(photons_per_pulse, window_start, period_bins, outside_per_bin);
-  const PeriodMarch m =
-      MarchPeriod(photons, {}, std::vector<bool>(photons.size(), false), dead_bins, p, tau_bins, march);
-  const size_t n = photons_per_pulse.size();
-  return {InWindow(m.total, window_start, n), InWindow(m.afterpulses, window_start, n), m.laps};
-}
 
 void ShiftHistogram(std::span<double> h, double shift) {
   if (shift == 0.0) return;
@@ -368,42 +327,48 @@ std::vector<double> StationaryDetectionProbability(std::span<const double> photo
   // detection per pulse) this is Coates (1968); a shorter dead time allows several detections per pulse,
   // where Coates' exp(-sum lambda) is the paralysable detector's and this the non-paralysable one's (the
   // photon sampler's). Detections of earlier pulses (dead time reaching over the period boundary, background
-  // and dark counts outside the window) count too. The march without afterpulses.
-  return StationaryDetectionWithAfterpulses(photons_per_pulse, window_start, period_bins, dead_bins,
-                                            outside_per_bin, 0.0, 1.0)
-      .total;
+  // and dark counts outside the window) count too. Solved by sweeping around the period until it repeats.
+  const int n = static_cast<int>(photons_per_pulse.size());
+  const int p = std::max(period_bins, n + std::max(window_start, 0));
+  std::vector<double> arrive(p, -std::expm1(-outside_per_bin));
+  for (int b = 0; b < n; ++b) arrive[window_start + b] = -std::expm1(-photons_per_pulse[b]);
+  std::vector<double> q(p, 0.0);
+  SweepStationary(arrive, std::vector<bool>(p, false), dead_bins, q);
+  return std::vector<double>(q.begin() + window_start, q.begin() + window_start + n);
 }
+
+// A bin whose detections fill its live time (noise on a saturated detector) reads as this probability of a
+// photon per pulse (about 21 photons), not infinity.
+constexpr double kMostDetected = 1.0 - 1e-9;
 
 std::vector<double> InvertStationaryDetection(std::span<const double> detections_per_pulse, int window_start,
                                               int period_bins, int dead_bins, double outside_per_bin) {
   // The window's detections are measured, so the dead fraction at each bin follows from them (and from the
-  // outside bins, still marched forward); then lambda_b = -log(1 - q_b / (1 - dead_b)).
-  const std::vector<double> photons =
-      OverPeriod(detections_per_pulse, window_start, period_bins, outside_per_bin);
-  const std::vector<double> detections = OverPeriod(detections_per_pulse, window_start, period_bins, 0.0);
-  std::vector<bool> measured(photons.size(), false);
-  std::fill_n(measured.begin() + window_start, detections_per_pulse.size(), true);
-  const PeriodMarch m = MarchPeriod(photons, detections, measured, dead_bins, 0.0, 1.0, {});
-  return InWindow(m.photons, window_start, detections_per_pulse.size());
+  // outside bins, still swept with the forward relation); then lambda_b = -log(1 - q_b / (1 - dead_b)).
+  const int n = static_cast<int>(detections_per_pulse.size());
+  const int p = std::max(period_bins, n + std::max(window_start, 0));
+  std::vector<double> arrive(p, -std::expm1(-outside_per_bin));
+  std::vector<double> q(p, 0.0);
+  std::vector<bool> known(p, false);
+  for (int b = 0; b < n; ++b) {
+    q[window_start + b] = std::max(0.0, detections_per_pulse[b]);
+    known[window_start + b] = true;
+  }
+  const std::vector<double> dead = SweepStationary(arrive, known, dead_bins, q);
+  std::vector<double> lambda(n);
+  for (int b = 0; b < n; ++b) {
+    const double live = 1.0 - dead[window_start + b];
+    const double a = live > 0.0 ? q[window_start + b] / live : 1.0;
+    lambda[b] = -std::log1p(-std::min(a, kMostDetected));
+  }
+  return lambda;
 }
 
-std::vector<double> ApplyPileUp(const SensorModel& model, const TimeAxis& time, std::span<double> counts) {
+void ApplyPileUp(const SensorModel& model, const TimeAxis& time, std::span<double> counts) {
   const PileUpWindow w = PileUpWindow::Of(model, time);
-  if (!w.active) {  // no dead time: nothing lost, the afterpulses cascade unblocked
-    std::vector<double> after =
-        Afterpulses(counts, w.afterpulsing, w.tau_bins, w.dead_bins, w.period_bins, w.start);
-    for (size_t b = 0; b < counts.size(); ++b) counts[b] += after[b];
-    return after;
-  }
-  std::vector<double> after;
   PerPulse(w, counts, [&](std::span<const double> photons) {
-    StationaryDetections d = StationaryDetectionWithAfterpulses(photons, w.start, w.period_bins, w.dead_bins,
-                                                                w.outside, w.afterpulsing, w.tau_bins);
-    after = std::move(d.afterpulses);
-    return d.total;
+    return StationaryDetectionProbability(photons, w.start, w.period_bins, w.dead_bins, w.outside);
   });
-  for (double& v : after) v *= w.pulses;
-  return after;
 }
 
 void InvertPileUp(const SensorModel& model, const TimeAxis& time, std::span<double> counts) {
@@ -412,6 +377,37 @@ void InvertPileUp(const SensorModel& model, const TimeAxis& time, std::span<doub
     return InvertStationaryDetection(detections, w.start, w.period_bins, w.dead_bins, w.outside);
   });
 }
+
+namespace {
+
+// Replaces the photons of `counts` (signal and background over the exposure) by the detections, afterpulses
+// included; returns the afterpulses among them.
+std::vector<double> ApplyPileUpAndAfterpulses(const SensorModel& model, const TimeAxis& time,
+                                              std::span<double> counts) {
+  const int n = static_cast<int>(counts.size());
+  const double p = model.afterpulsing_probability, bw_ps = SecondsToPicoseconds(time.bin_width_s);
+  const double tau_bins = model.afterpulsing_tau_ns * 1e3 / bw_ps;
+  const int delay_bins = static_cast<int>(std::llround(model.dead_time_ns * 1e3 / bw_ps));
+  const PileUpWindow w = PileUpWindow::Of(model, time);
+  if (p <= 0.0 || !w.active) {  // no afterpulses, or no dead time to lose them in
+    ApplyPileUp(model, time, counts);
+    std::vector<double> after = Afterpulses(counts, p, tau_bins, delay_bins, w.period_bins, w.start);
+    for (int b = 0; b < n; ++b) counts[b] += after[b];
+    return after;
+  }
+  std::vector<double> photons(std::max(w.period_bins, n + std::max(w.start, 0)), w.outside);
+  for (int b = 0; b < n; ++b) photons[w.start + b] = counts[b] / w.pulses;
+  const StationaryDetections d =
+      StationaryDetectionWithAfterpulses(photons, w.dead_bins, delay_bins, p, tau_bins);
+  std::vector<double> after(n);
+  for (int b = 0; b < n; ++b) {
+    counts[b] = d.total[w.start + b] * w.pulses;
+    after[b] = d.afterpulses[w.start + b] * w.pulses;
+  }
+  return after;
+}
+
+}  // namespace
 
 void ExpectedCounts(const SensorModel& model, const TimeAxis& time, int measurement,
                     std::span<const float> intensity, bool convolve_irf, std::span<double> out,
@@ -432,7 +428,7 @@ void ExpectedCounts(const SensorModel& model, const TimeAxis& time, int measurem
   double lambda_sum = signal_sum + background * n;
   // Dead time, pile-up and afterpulses per pulse, folded over the laser period.
   std::vector<double> det = x;
-  const std::vector<double> after = ApplyPileUp(model, time, det);
+  const std::vector<double> after = ApplyPileUpAndAfterpulses(model, time, det);
   double det_sum = 0.0, after_sum = 0.0;
   for (int b = 0; b < n; ++b) det_sum += det[b] - after[b], after_sum += after[b];
   std::copy(det.begin(), det.end(), out.begin());

@@ -67,18 +67,15 @@ void ConvolveIrf(const Irf& irf, const TimeAxis& time, std::span<double> histogr
 std::vector<double> Afterpulses(std::span<const double> det, double p, double tau_bins, int dead_bins,
                                 int period_bins, int window_start, bool cascade = true);
 
-// Detections per pulse in the window's bins (`photons_per_pulse` the photons per pulse arriving in each; the
-// window starts at bin `window_start` of a period of `period_bins` bins, `outside_per_bin` photons per pulse
-// in each bin outside it) of a non-paralysable detector with afterpulsing, as the photon sampler has it:
-// every detection (afterpulses too) triggers an afterpulse with probability p at its recovery, a dead time
-// (`dead_bins`, counting the own bin as StationaryDetectionProbability does) later, plus Exp(tau); photons
-// and afterpulses are lost while an earlier detection within the dead time holds the detector dead. An
+// Detections per pulse over one whole laser period (bins 0..P-1, `photons_per_pulse` the photons per pulse
+// arriving in each) of a non-paralysable detector with afterpulsing, as the photon sampler has it: every
+// detection (afterpulses too) triggers an afterpulse with probability p at its recovery, `delay_bins` (the
+// dead time) later, plus Exp(tau); photons and afterpulses are lost while an earlier detection (within
+// `dead_bins`, counting the own bin as StationaryDetectionProbability does) holds the detector dead. An
 // afterpulse firing s bins after its trigger's recovery is lost when anything arrived since that recovery
-// (s < dead time, the detector was alive then) or when the detector is dead at its bin (s >= dead time).
-// Solved by marching the expected values around the period until they repeat, jumping over the geometric
-// tail of a slowly converging march (afterpulse delays of many periods). `total` includes `afterpulses`.
-// With p = 0 it is StationaryDetectionProbability, and that march with the window's detections given is
-// InvertStationaryDetection: one model of the detector.
+// (s < delay, the detector was alive then) or when the detector is dead at its bin (s >= delay). Solved by
+// marching the expected values around the period until they repeat, jumping over the geometric tail of
+// a slowly converging march (afterpulse delays of many periods). `total` includes `afterpulses`.
 struct StationaryDetections {
   std::vector<double> total, afterpulses;
   long laps = 0;  // periods marched
@@ -91,9 +88,8 @@ struct StationaryMarch {
   long max_laps = 5000;
 };
 StationaryDetections StationaryDetectionWithAfterpulses(std::span<const double> photons_per_pulse,
-                                                        int window_start, int period_bins, int dead_bins,
-                                                        double outside_per_bin, double p, double tau_bins,
-                                                        const StationaryMarch& march = {});
+                                                        int dead_bins, int delay_bins, double p,
+                                                        double tau_bins, const StationaryMarch& march = {});
 
 // Coates (1968) pile-up: detection probabilities per pulse from the expected photons per pulse and bin, for
 // a dead time of `dead_bins` bins (>= bins: at most one detection per pulse).
@@ -109,20 +105,16 @@ std::vector<double> StationaryDetectionProbability(std::span<const double> photo
                                                    double outside_per_bin);
 
 // The inverse of StationaryDetectionProbability: the expected photons per pulse in each window bin from the
-// detections per pulse there (same window, period, dead time and outside photons; the march with the
-// window's detections given). Bins whose detections fill all their live time (a saturated detector) get the
-// rate of 1 - 1e-9 detection probability. Afterpulses are not removed: subtracting their expectation from
-// Poisson counts clips the bins where it exceeds them (a biased, non-Poisson floor); fits model them instead.
+// detections per pulse there (same window, period, dead time and outside photons). Bins whose detections
+// fill all their live time (a saturated detector) get the rate of 1 - 1e-9 detection probability.
 std::vector<double> InvertStationaryDetection(std::span<const double> detections_per_pulse, int window_start,
                                               int period_bins, int dead_bins, double outside_per_bin);
 
-// Dead time / pile-up and afterpulsing of one histogram of expected counts over the model's exposure (the
-// background and dark counts of the model fill the period outside the window): ApplyPileUp (used by
-// ExpectedCounts) replaces the photons (signal and background) by the detections, afterpulses included, and
-// returns the afterpulses among them (no dead time: nothing lost, the afterpulses' cascade added);
-// InvertPileUp (reconstruction's correction) replaces the detections by the photons of the pile-up inverse
-// (afterpulses left in, see InvertStationaryDetection; no dead time: unchanged).
-std::vector<double> ApplyPileUp(const SensorModel& model, const TimeAxis& time, std::span<double> counts);
+// Dead time / pile-up of one histogram of expected counts over the model's exposure (signal and background,
+// before afterpulses; the background and dark counts of the model fill the period outside the window):
+// replaces the photons by the detections (ApplyPileUp, used by ExpectedCounts) or the detections by the
+// photons (InvertPileUp, reconstruction's correction). No dead time: unchanged.
+void ApplyPileUp(const SensorModel& model, const TimeAxis& time, std::span<double> counts);
 void InvertPileUp(const SensorModel& model, const TimeAxis& time, std::span<double> counts);
 
 }  // namespace umbra::sim

@@ -24,8 +24,6 @@ std::vector<double> Photons(double peak) {
   return photons;
 }
 
-int Period(const std::vector<double>& photons) { return static_cast<int>(photons.size()); }
-
 TEST(StationaryAfterpulses, ExtrapolatedMarchEqualsTheLongMarch) {
   const MarchCase cases[] = {
       {0.5, 125, 0.05, 1000.0 / 0.016},   // 2 ns dead time, 1 us afterpulse delay: 0.975 per lap
@@ -39,14 +37,14 @@ TEST(StationaryAfterpulses, ExtrapolatedMarchEqualsTheLongMarch) {
   for (const MarchCase& c : cases) {
     const std::vector<double> photons = Photons(c.peak);
     const StationaryDetections fast =
-        StationaryDetectionWithAfterpulses(photons, 0, Period(photons), c.dead_bins, 0.0, c.p, c.tau_bins);
+        StationaryDetectionWithAfterpulses(photons, c.dead_bins, c.dead_bins, c.p, c.tau_bins);
     StationaryMarch lap_by_lap;
     lap_by_lap.extrapolate = false;
     lap_by_lap.tolerance = 1e-13;
     lap_by_lap.absolute_tolerance = 1e-17;
     lap_by_lap.max_laps = 100000;
-    const StationaryDetections reference = StationaryDetectionWithAfterpulses(
-        photons, 0, Period(photons), c.dead_bins, 0.0, c.p, c.tau_bins, lap_by_lap);
+    const StationaryDetections reference =
+        StationaryDetectionWithAfterpulses(photons, c.dead_bins, c.dead_bins, c.p, c.tau_bins, lap_by_lap);
     ASSERT_LT(reference.laps, lap_by_lap.max_laps) << "the reference must converge";
     // Relative to the value, or to 0.01 detections per pulse for fainter bins (the march's own absolute
     // tolerance is 1e-13 per pulse).
@@ -64,23 +62,6 @@ TEST(StationaryAfterpulses, ExtrapolatedMarchEqualsTheLongMarch) {
       EXPECT_LT(fast.laps * 5, reference.laps)
           << name << ": " << fast.laps << " laps, lap by lap " << reference.laps;
     }
-  }
-}
-
-TEST(StationaryAfterpulses, TheInverseOfThePileUpIsTheSameMarch) {
-  // The window (the first 1200 bins of the 1562-bin period, 1e-4 photons per pulse and bin outside it):
-  // its detections without afterpulsing, inverted by the same march with them given.
-  const std::vector<double> period = Photons(0.5);
-  const std::vector<double> photons(period.begin(), period.begin() + 1200);
-  for (int dead_bins : {125, 2000}) {
-    const StationaryDetections d =
-        StationaryDetectionWithAfterpulses(photons, 0, Period(period), dead_bins, 1e-4, 0.0, 1.0);
-    EXPECT_EQ(d.total, StationaryDetectionProbability(photons, 0, Period(period), dead_bins, 1e-4));
-    const std::vector<double> back = InvertStationaryDetection(d.total, 0, Period(period), dead_bins, 1e-4);
-    double worst = 0.0;
-    for (size_t b = 0; b < photons.size(); ++b)
-      worst = std::max(worst, std::abs(back[b] - photons[b]) / (photons[b] + 1e-3));
-    EXPECT_LT(worst, 1e-9) << "dead " << dead_bins;
   }
 }
 
