@@ -8,9 +8,11 @@
 #include <utility>
 
 #include "core/median.h"
+#include "core/wall_legs.h"
 #include "recon/diagnose/effect_fit.h"
 #include "recon/diagnose/forward_model.h"
 #include "recon/diagnose/reduce_capture.h"
+#include "recon/synthesis/synthesis_objective.h"
 
 namespace umbra::recon::synthesis {
 
@@ -91,14 +93,13 @@ namespace {
 
 constexpr double kBaseSigmaPs = 1.0;  // the fit's base jitter, below any bin: temporal_blur widens it
 
-// The first bin the objective keeps for every measurement (SynthesisObjective's gate: a bin counts once
-// its path, wall legs removed, ends at or beyond the gate).
+// The first bin the objective keeps for every measurement (SynthesisObjective's gate, BinEndsBeforeGate).
 int FirstBinAfterGate(const Capture& c, double gate_m) {
   int first = 0;
   for (int m = 0; m < c.num_measurements(); ++m) {
-    const double legs = c.time.includes_wall_legs ? c.geometry.WallLegsLength(m) : 0.0;
+    const double legs = WallLegsInTime(c.geometry, c.time, m);
     int b = 0;
-    while (b < c.time.bins && c.time.path_start_m() + (b + 1) * c.time.bin_width_m() - legs < gate_m) ++b;
+    while (b < c.time.bins && BinEndsBeforeGate(c.time, legs, b, gate_m)) ++b;
     first = std::max(first, b);
   }
   return first;

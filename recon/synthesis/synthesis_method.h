@@ -49,10 +49,10 @@ struct SynthesisOptions {
   // After the last level: its moves (prune, add, grow the rim, split) and a refit of the same level, at
   // most this many times, while the moves change the field. The rim growth is judged by one render per
   // trial blob; only a refit tells whether the next ring out is supported (a sphere's receding flanks).
-  // Off by default: on the quality table's spheres it moved nothing, and on the 64x64 exit sign it was a
-  // third of the run (docs/synthesis.md, Speed). -1 (the default): one where the seed lattice is finer than
-  // sigma0, else none; rounds after the last level grow the rim by the seed lattice's step (a one-laser
-  // sphere's outer centimetre).
+  // -1 (the default): one round where the seed lattice is finer than sigma0, else none (on the quality
+  // table's confocal spheres a round moved nothing); rounds after the last level grow the rim by the seed
+  // lattice's step (a one-laser sphere's outer centimetre). On the 64x64 exit sign the round runs and is a
+  // third of the iterations (docs/synthesis.md, Speed).
   int final_refits = -1;
   int rim_growth_passes = 1;     // passes of blob additions beyond the rim between levels (0: none)
   int split_renders = 30;        // renders for the residual-driven splits between levels (0: none)
@@ -60,8 +60,9 @@ struct SynthesisOptions {
   // Baseline method for the initial blobs (empty: lct when confocal, else fbp), or "first-return": seeds
   // from the capture's first returns (first_return_seeds.h), also taken where the baseline finds nothing.
   std::string initialisation;
-  // For a capture that states no sensor model: what is estimated from its counts (sensor_estimate.h; the
-  // first level with the background, the next ones with the response fitted on the first level's surface).
+  // For a capture that states no sensor model: what is estimated from its counts (sensor_estimate.h; full:
+  // the first level with the response fitted on the seed surface, the next ones with it fitted again on the
+  // first level's surface).
   // A stated model is used as it is.
   SensorEstimateMode sensor_estimate = SensorEstimateMode::kFull;
   Status Validate() const;

@@ -91,8 +91,7 @@ Result<std::unique_ptr<SynthesisObjective>> SynthesisObjective::Make(
       const size_t i = static_cast<size_t>(m) * obs.time.bins + b;
       double& v = o->y_[i];
       if (!std::isfinite(v) || v < 0) v = 0;
-      // Gated: the bin ends before the gate (direct light); its counts are not modelled.
-      if (obs.time.path_start_m() + (b + 1) * obs.time.bin_width_m() - legs < options.gate_m) {
+      if (BinEndsBeforeGate(obs.time, legs, b, options.gate_m)) {
         o->used_[i] = 0;
         v = 0;
         continue;

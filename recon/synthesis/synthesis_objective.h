@@ -24,6 +24,12 @@
 
 namespace umbra::recon::synthesis {
 
+// True where bin `bin` of a measurement whose wall legs are `legs_m` (core/wall_legs.h) ends before the
+// gate: direct light, whose counts the objective does not model.
+inline bool BinEndsBeforeGate(const TimeAxis& time, double legs_m, int bin, double gate_m) {
+  return time.path_start_m() + (bin + 1) * time.bin_width_m() - legs_m < gate_m;
+}
+
 enum class SynthesisLoss { kPoisson, kL2 };
 const char* SynthesisLossName(SynthesisLoss loss);
 
